@@ -1,0 +1,12 @@
+# One Google Benchmark executable, nudge_benchmarks, from every bench_*.cpp here.
+file(GLOB NUDGE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+add_executable(nudge_benchmarks ${NUDGE_BENCH_SOURCES})
+target_link_libraries(nudge_benchmarks PRIVATE benchmark::benchmark benchmark::benchmark_main nudge_warnings)
+foreach(m IN ITEMS model control sim physics stats study runtime devices net console)
+  if(TARGET nudge_${m})
+    target_link_libraries(nudge_benchmarks PRIVATE nudge::${m})
+    string(TOUPPER ${m} M)
+    target_compile_definitions(nudge_benchmarks PRIVATE NUDGE_HAVE_${M}=1)
+  endif()
+endforeach()
+target_compile_definitions(nudge_benchmarks PRIVATE NUDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

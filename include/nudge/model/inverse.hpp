@@ -1,0 +1,35 @@
+#pragma once
+// Singularity-robust inverse of the arm Jacobian, computed once per tick.
+//
+// Arms with a spherical wrist use the block structure of the Jacobian at the wrist centre,
+//   J_wc = [A 0; B C],  A = ∂v_wc/∂q_arm, B = [z1 z2 z3], C = [z4 z5 z6],
+// so J⁻¹ needs two 3x3 inverses. Each block is damped on its own (damped least squares,
+// A# = Aᵀ(AAᵀ + μ²I)⁻¹) with μ growing as its smallest singular value falls below a
+// threshold, so motion slows smoothly near the elbow/shoulder or the wrist singularity
+// and never stops dead. Other arms use a damped SVD of the whole 6x6 Jacobian with the
+// linear rows scaled by the arm's characteristic length.
+#include "nudge/model/model.hpp"
+
+namespace nudge::model {
+
+struct DampingParams {
+  double sigma_arm_threshold_m = 0.05;  // positional block: damping starts below this σ_min (m/rad)
+  double mu_arm_max_m = 0.04;           // largest positional damping (m/rad)
+  double sigma_wrist_threshold = 0.12;  // wrist block (dimensionless; σ_min ≈ |sin q5| on the Viper)
+  double mu_wrist_max = 0.08;
+};
+
+struct InverseInfo {
+  double sigma_min_arm = 0.0;    // smallest singular value of the positional block (or scaled J)
+  double sigma_min_wrist = 0.0;  // of the wrist block (spherical wrists only)
+  double mu_arm = 0.0, mu_wrist = 0.0;
+  bool damped = false;  // any damping applied this tick
+};
+
+// j_inv maps a twist of `frame`'s origin expressed in `frame` to joint velocities
+// (q̇ = j_inv · t). Equal to J_local⁻¹ away from singularities; always finite for finite
+// data. No allocation.
+void damped_inverse_local(const Model& model, const Data& data, Frame frame, const DampingParams& params,
+                          Mat6& j_inv, InverseInfo& info);
+
+}  // namespace nudge::model

@@ -1,0 +1,75 @@
+#pragma once
+// Constant serial-arm model and per-tick kinematic data (the Pinocchio/MuJoCo split):
+// a Model is built once (setup may allocate and throw); forward_kinematics and the
+// Jacobians write into a caller-owned Data and never allocate.
+//
+// Canonical chain: every joint moves about (revolute) or along (prismatic) the local z
+// axis of its joint frame, so that
+//   base_T_flange = Π_i [ parent_T_joint_i · Motion_z(q_i + q_offset_i) ] · last_T_flange
+// A DH table or a URDF chain with arbitrary axes is brought to this form when loaded.
+#include <array>
+#include <string>
+
+#include "nudge/math/types.hpp"
+
+namespace nudge::model {
+
+enum class JointType { kRevolute, kPrismatic };
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  Pose parent_T_joint = Pose::Identity();  // previous joint frame (after its motion) -> this joint frame
+  double q_offset = 0.0;                   // added to q before the motion (rad or m)
+  double q_min = 0.0, q_max = 0.0;         // position limits (rad or m)
+  double qd_max = 0.0;                     // velocity limit (rad/s or m/s), > 0
+  double qdd_max = 0.0;                    // acceleration limit (rad/s² or m/s²), > 0
+};
+
+// Which frame of the arm a quantity refers to.
+enum class Frame {
+  kFlange,  // F_e, the robot's mounting flange
+  kTool,    // F_G = F_e · flange_T_tool, the gripper frame of the paper
+};
+
+struct Model {
+  std::string name;
+  std::array<Joint, kArmDof> joints;
+  Pose last_T_flange = Pose::Identity();  // last joint frame (after its motion) -> flange F_e
+  Pose flange_T_tool = Pose::Identity();  // F_e -> gripper frame F_G
+
+  // Derived in finalize(): limits as vectors and the wrist structure.
+  JointVec q_min = JointVec::Zero(), q_max = JointVec::Zero();
+  JointVec qd_max = JointVec::Zero(), qdd_max = JointVec::Zero();
+  bool spherical_wrist = false;  // axes 4, 5, 6 revolute and meeting in one point
+  Vec3 joint4_p_wrist = Vec3::Zero();  // that point, in joint 4's frame (constant there)
+  double characteristic_length_m = 1.0;  // scales linear vs. angular parts (reach of the arm)
+};
+
+// Checks the joints (finite transforms, q_min < q_max, positive rate limits), fills the
+// derived fields and detects a spherical wrist. Throws std::invalid_argument on bad input.
+void finalize(Model& model);
+
+struct Data {
+  std::array<Pose, kArmDof> base_T_joint;  // joint frames after their motion; z = joint axis
+  Pose base_T_flange = Pose::Identity();
+  Pose base_T_tool = Pose::Identity();
+  Vec3 base_p_wrist = Vec3::Zero();  // wrist centre (valid when model.spherical_wrist)
+};
+
+// Fills data for joint positions q. No allocation; q must be finite.
+void forward_kinematics(const Model& model, const JointVec& q, Data& data);
+
+const Pose& frame_pose(const Data& data, Frame frame);
+
+// Geometric Jacobian mapping q̇ to the twist [v; ω] of the frame's origin, expressed in
+// the base frame. Requires forward_kinematics for the same q.
+void jacobian_base(const Model& model, const Data& data, Frame frame, Jacobian& j);
+
+// Same twist expressed in the frame itself (body coordinates).
+void jacobian_local(const Model& model, const Data& data, Frame frame, Jacobian& j);
+
+// True when every q_i lies inside [q_min, q_max].
+bool within_limits(const Model& model, const JointVec& q);
+
+}  // namespace nudge::model

@@ -1,0 +1,24 @@
+#pragma once
+// Built-in robot models and loaders.
+#include <string>
+
+#include "nudge/model/model.hpp"
+
+namespace nudge::model {
+
+// Standard Denavit-Hartenberg row: T = Rz(θ + offset)·Tz(d)·Tx(a)·Rx(α).
+struct DhRow {
+  double a_m, d_m, alpha_rad, theta_offset_rad;
+};
+
+// Adept Viper S850 with the DH parameters of ViSP's vpViper850 and a flange at Tz(0.1816 m)
+// from the wrist. flange_T_tool is the gripper mounting (identity: F_G = F_e).
+Model viper850(const Pose& flange_T_tool = Pose::Identity());
+
+// Builds a canonical model from a standard DH table (6 rows), then a fixed
+// last_T_flange after row 6. Limits are given per joint.
+Model from_dh(const std::string& name, const std::array<DhRow, kArmDof>& dh,
+              const Pose& last_T_flange, const JointVec& q_min, const JointVec& q_max,
+              const JointVec& qd_max, const JointVec& qdd_max);
+
+}  // namespace nudge::model

@@ -1,0 +1,94 @@
+#include "nudge/model/inverse.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+#include "nudge/math/lie.hpp"
+
+namespace nudge::model {
+namespace {
+
+// Damping for smallest singular value sigma: zero above the threshold, growing
+// quadratically to mu_max at sigma = 0 (Maciejewski & Klein's variable damping).
+inline double damping(double sigma, double threshold, double mu_max) {
+  if (sigma >= threshold) return 0.0;
+  const double r = sigma / threshold;
+  return mu_max * std::sqrt(1.0 - r * r);
+}
+
+// Damped inverse of a 3x3 block; returns its smallest singular value and damping.
+inline Mat3 damped_inverse3(const Mat3& a, double threshold, double mu_max, double& sigma_min, double& mu) {
+  const Mat3 aat = a * a.transpose();
+  Eigen::SelfAdjointEigenSolver<Mat3> eig;
+  eig.computeDirect(aat, Eigen::EigenvaluesOnly);
+  sigma_min = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+  mu = damping(sigma_min, threshold, mu_max);
+  if (mu == 0.0) return a.inverse();
+  return a.transpose() * (aat + mu * mu * Mat3::Identity()).inverse();
+}
+
+void spherical_inverse(const Model& m, const Data& data, Frame frame, const DampingParams& p, Mat6& j_inv,
+                       InverseInfo& info) {
+  const Vec3& pw = data.base_p_wrist;
+  Mat3 a, b, c;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 z = data.base_T_joint[i].linear().col(2);
+    a.col(i) = z.cross(pw - data.base_T_joint[i].translation());
+    b.col(i) = z;
+    c.col(i) = data.base_T_joint[i + 3].linear().col(2);
+  }
+  (void)m;
+  const Mat3 a_inv = damped_inverse3(a, p.sigma_arm_threshold_m, p.mu_arm_max_m, info.sigma_min_arm, info.mu_arm);
+  const Mat3 c_inv =
+      damped_inverse3(c, p.sigma_wrist_threshold, p.mu_wrist_max, info.sigma_min_wrist, info.mu_wrist);
+  info.damped = info.mu_arm > 0.0 || info.mu_wrist > 0.0;
+
+  // Local twist of `frame` -> base twist at the wrist centre: ω_b = R ω, v_w = R v + ω_b × (p_w − p_f).
+  const Pose& f = frame_pose(data, frame);
+  const Mat3& r = f.linear();
+  const Mat3 lever = -skew(pw - f.translation()) * r;
+  // q̇_arm = A#(R v + lever ω);  q̇_wrist = C#(R ω − B q̇_arm)
+  const Mat3 a_inv_r = a_inv * r;
+  const Mat3 a_inv_lever = a_inv * lever;
+  const Mat3 cb = c_inv * b;
+  j_inv.topLeftCorner<3, 3>() = a_inv_r;
+  j_inv.topRightCorner<3, 3>() = a_inv_lever;
+  j_inv.bottomLeftCorner<3, 3>() = -cb * a_inv_r;
+  j_inv.bottomRightCorner<3, 3>() = c_inv * r - cb * a_inv_lever;
+}
+
+void generic_inverse(const Model& m, const Data& data, Frame frame, const DampingParams& p, Mat6& j_inv,
+                     InverseInfo& info) {
+  Jacobian j;
+  jacobian_local(m, data, frame, j);
+  const double inv_l = 1.0 / m.characteristic_length_m;
+  j.topRows<3>() *= inv_l;  // scaled so both row blocks are dimensionless
+  Eigen::JacobiSVD<Mat6> svd(j, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Vec6& s = svd.singularValues();
+  info.sigma_min_arm = s[5];
+  const double thr = p.sigma_arm_threshold_m * inv_l, mu_max = p.mu_arm_max_m * inv_l;
+  info.mu_arm = damping(s[5], thr, mu_max);
+  info.damped = info.mu_arm > 0.0;
+  Vec6 s_inv;
+  for (int i = 0; i < 6; ++i) {
+    const double den = s[i] * s[i] + info.mu_arm * info.mu_arm;
+    s_inv[i] = den > 0.0 ? s[i] / den : 0.0;
+  }
+  j_inv = svd.matrixV() * s_inv.asDiagonal() * svd.matrixU().transpose();
+  j_inv.leftCols<3>() *= inv_l;
+}
+
+}  // namespace
+
+void damped_inverse_local(const Model& m, const Data& data, Frame frame, const DampingParams& p, Mat6& j_inv,
+                          InverseInfo& info) {
+  info = InverseInfo{};
+  if (m.spherical_wrist)
+    spherical_inverse(m, data, frame, p, j_inv, info);
+  else
+    generic_inverse(m, data, frame, p, j_inv, info);
+}
+
+}  // namespace nudge::model

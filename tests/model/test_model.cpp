@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "nudge/math/lie.hpp"
+#include "nudge/model/inverse.hpp"
+#include "nudge/model/robots.hpp"
+
+using namespace nudge;
+using namespace nudge::model;
+
+namespace {
+
+JointVec random_q(const Model& m, std::mt19937& rng, double margin = 0.0) {
+  JointVec q;
+  for (int i = 0; i < kArmDof; ++i) {
+    std::uniform_real_distribution<double> u(m.q_min[i] + margin, m.q_max[i] - margin);
+    q[i] = u(rng);
+  }
+  return q;
+}
+
+// Twist of frame between two nearby poses, by central finite difference in q.
+Jacobian fd_jacobian_base(const Model& m, const JointVec& q, Frame f) {
+  const double h = 1e-6;
+  Jacobian j;
+  Data dp, dm;
+  for (int i = 0; i < kArmDof; ++i) {
+    JointVec qp = q, qm = q;
+    qp[i] += h;
+    qm[i] -= h;
+    forward_kinematics(m, qp, dp);
+    forward_kinematics(m, qm, dm);
+    const Pose& tp = frame_pose(dp, f);
+    const Pose& tm = frame_pose(dm, f);
+    j.block<3, 1>(0, i) = (tp.translation() - tm.translation()) / (2 * h);
+    j.block<3, 1>(3, i) = log_so3(tp.linear() * tm.linear().transpose()) / (2 * h);
+  }
+  return j;
+}
+
+}  // namespace
+
+TEST(Viper850, FlangeAtZeroMatchesVispFact) {
+  const Model m = viper850();
+  Data d;
+  forward_kinematics(m, JointVec::Zero(), d);
+  EXPECT_TRUE(d.base_T_flange.linear().isApprox(Mat3::Identity(), 1e-12));
+  EXPECT_NEAR(d.base_T_flange.translation().x(), 0.350, 1e-12);
+  EXPECT_NEAR(d.base_T_flange.translation().y(), 0.0, 1e-12);
+  EXPECT_NEAR(d.base_T_flange.translation().z(), 0.9216, 1e-12);
+  EXPECT_TRUE(m.spherical_wrist);
+}
+
+TEST(Viper850, JacobiansMatchFiniteDifferences) {
+  Pose tool = Pose::Identity();
+  tool.translate(Vec3(0.01, -0.02, 0.15));
+  tool.rotate(Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()));
+  const Model m = viper850(tool);
+  std::mt19937 rng(7);
+  for (int k = 0; k < 50; ++k) {
+    const JointVec q = random_q(m, rng);
+    Data d;
+    forward_kinematics(m, q, d);
+    for (Frame f : {Frame::kFlange, Frame::kTool}) {
+      Jacobian jb, jl;
+      jacobian_base(m, d, f, jb);
+      jacobian_local(m, d, f, jl);
+      const Jacobian jfd = fd_jacobian_base(m, q, f);
+      EXPECT_LT((jb - jfd).cwiseAbs().maxCoeff(), 1e-7);
+      const Mat3 rt = frame_pose(d, f).linear().transpose();
+      Jacobian jl_expected;
+      jl_expected.topRows<3>() = rt * jfd.topRows<3>();
+      jl_expected.bottomRows<3>() = rt * jfd.bottomRows<3>();
+      EXPECT_LT((jl - jl_expected).cwiseAbs().maxCoeff(), 1e-7);
+    }
+  }
+}
+
+TEST(Viper850, DeterminantMatchesClosedForm) {
+  // det J = a2 (a3 s3 + d4 c3)(a1 + a2 c2 + d4 s23 − a3 c23) s5 (flange frame, base coordinates,
+  // up to sign), from ViSP's vpViper850.
+  const Model m = viper850();
+  std::mt19937 rng(3);
+  const double a1 = 0.075, a2 = 0.365, a3 = 0.090, d4 = 0.405;
+  for (int k = 0; k < 30; ++k) {
+    const JointVec q = random_q(m, rng);
+    Data d;
+    forward_kinematics(m, q, d);
+    Jacobian j;
+    jacobian_base(m, d, Frame::kFlange, j);
+    const double expected = a2 * (a3 * std::sin(q[2]) + d4 * std::cos(q[2])) *
+                            (a1 + a2 * std::cos(q[1]) + d4 * std::sin(q[1] + q[2]) - a3 * std::cos(q[1] + q[2])) *
+                            std::sin(q[4]);
+    EXPECT_NEAR(std::abs(j.determinant()), std::abs(expected), 1e-9);
+  }
+}
+
+TEST(DampedInverse, EqualsInverseAwayFromSingularities) {
+  Pose tool = Pose::Identity();
+  tool.translate(Vec3(0.0, 0.0, 0.12));
+  const Model m = viper850(tool);
+  std::mt19937 rng(11);
+  int checked = 0;
+  for (int k = 0; k < 200 && checked < 50; ++k) {
+    const JointVec q = random_q(m, rng);
+    Data d;
+    forward_kinematics(m, q, d);
+    Mat6 j_inv;
+    InverseInfo info;
+    damped_inverse_local(m, d, Frame::kTool, DampingParams{}, j_inv, info);
+    if (info.damped) continue;
+    Jacobian jl;
+    jacobian_local(m, d, Frame::kTool, jl);
+    EXPECT_LT((j_inv * jl - Mat6::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
+TEST(DampedInverse, FiniteAndBoundedAtSingularities) {
+  const Model m = viper850();
+  JointVec singular[] = {JointVec::Zero(), (JointVec() << 0.2, -0.5, 1.78947, 0.3, 0.0, 0.1).finished()};
+  for (const JointVec& q : singular) {
+    Data d;
+    forward_kinematics(m, q, d);
+    Mat6 j_inv;
+    InverseInfo info;
+    damped_inverse_local(m, d, Frame::kFlange, DampingParams{}, j_inv, info);
+    EXPECT_TRUE(j_inv.allFinite());
+    EXPECT_TRUE(info.damped);
+    EXPECT_LT(j_inv.norm(), 1e3);
+  }
+}
