@@ -23,3 +23,17 @@ if [ "${#missing[@]}" -gt 0 ]; then
 else
   echo "setup: all ${#pkgs[@]} Debian packages present"
 fi
+
+# Front-end packages (npm registry only), for each folder listed in npm-dirs.txt.
+if [ -f "$here/npm-dirs.txt" ]; then
+  root="$(cd "$here/.." && pwd)"
+  while read -r d; do
+    d="${d%%#*}"; d="$(echo "$d" | xargs)"; [ -n "$d" ] || continue
+    if [ -f "$root/$d/package.json" ]; then
+      if [ ! -d "$root/$d/node_modules" ] || [ "$root/$d/package-lock.json" -nt "$root/$d/node_modules" ]; then
+        echo "setup: npm ci in $d"
+        (cd "$root/$d" && npm ci --no-audit --no-fund --loglevel=error && touch node_modules)
+      fi
+    fi
+  done < "$here/npm-dirs.txt"
+fi

@@ -1,0 +1,95 @@
+#pragma once
+// One 1 kHz shared-control tick (Sect. II), as one input struct -> one output struct ->
+// one result (the ruckig pattern):
+//
+//   q, master state, object pose
+//     -> forward kinematics, damped inverse J_G#          (model)
+//     -> task: primary twist, operator basis N             (eqs. 1-5 or teleop)
+//     -> coupling: λ from x_M or ẋ_M (clutch)              (eqs. 7, 10, 12, 15)
+//     -> u = primary + N λ ;  q̇ = J_G# u                   (eq. 4)
+//     -> command guard: finite, velocity/acceleration/position limits
+//     -> cues f_i = −∇H(q)ᵀ J_G# n_i, master wrench τ      (eqs. 8, 9, 11, 13, 14, 16)
+//
+// The Controller owns a constant Model copy, the task and preallocated scratch; step() does
+// no allocation, no I/O, throws nothing and has bounded work. Construction validates the
+// configuration and throws std::invalid_argument.
+#include <cstdint>
+#include <memory>
+
+#include "nudge/control/command_guard.hpp"
+#include "nudge/control/cost.hpp"
+#include "nudge/control/coupling.hpp"
+#include "nudge/control/task.hpp"
+#include "nudge/model/inverse.hpp"
+#include "nudge/model/model.hpp"
+
+namespace nudge::control {
+
+struct ControllerConfig {
+  double dt_s = 1e-3;
+  double velocity_scale = 0.5;  // fraction of the model's joint velocity limits allowed
+  double max_tool_speed_m_s = 0.25;    // translational speed cap of the gripper twist
+  double max_tool_rate_rad_s = 1.0;    // rotational speed cap of the gripper twist
+  model::DampingParams damping;
+  JointLimitCostParams cost;
+  CouplingParams coupling;
+};
+
+struct ControlInput {
+  JointVec q = JointVec::Zero();          // measured slave joints (rad)
+  Pose base_T_object = Pose::Identity();  // object pose from the exteroceptive sensor
+  bool object_valid = true;               // false: no fresh object pose -> autonomy holds still
+  MasterState master;                     // handle x, ẋ, clutch
+};
+
+enum class StepResult {
+  kOk,
+  kLimited,  // command altered by a limit (velocity, acceleration, position, damping)
+  kStopped,  // invalid input (non-finite q or master): decelerating to rest, cues zero
+};
+
+struct ControlOutput {
+  JointVec qd_command = JointVec::Zero();  // to the slave (rad/s), after the guard
+  Twist tool_twist = Twist::Zero();        // requested gripper twist u (tool frame)
+  Twist primary_twist = Twist::Zero();     // autonomous part
+  DirVec lambda;                           // operator commands (k)
+  DirVec cues;                             // f (k)
+  Wrench master_wrench = Wrench::Zero();   // τ for the master (master frame, saturated)
+  double cost = 0.0;                       // H(q)
+  TaskOutput task;                         // s, d, basis, status
+  model::InverseInfo inverse;
+  Pose base_T_tool = Pose::Identity();
+  std::uint32_t guard_flags = 0;
+  bool force_saturated = false;
+};
+
+class Controller {
+ public:
+  Controller(const model::Model& model, const ControllerConfig& config, std::unique_ptr<PrimaryTask> task,
+             const AxisMap& map);
+
+  // Real-time tick.
+  StepResult step(const ControlInput& in, ControlOutput& out) noexcept;
+
+  // Non-real-time: restart from rest at joints q (clears the guard's memory).
+  void reset(const JointVec& q_unused = JointVec::Zero()) noexcept;
+  void set_hold(bool hold) noexcept { task_->set_hold(hold); }
+
+  const model::Model& model() const noexcept { return model_; }
+  const ControllerConfig& config() const noexcept { return config_; }
+  const PrimaryTask& task() const noexcept { return *task_; }
+  const AxisMap& axis_map() const noexcept { return map_; }
+  const JointLimitCost& cost() const noexcept { return cost_; }
+
+ private:
+  model::Model model_;
+  ControllerConfig config_;
+  std::unique_ptr<PrimaryTask> task_;
+  AxisMap map_;
+  JointLimitCost cost_;
+  CommandGuard guard_;
+  model::Data data_;
+  Mat6 j_inv_ = Mat6::Zero();
+};
+
+}  // namespace nudge::control

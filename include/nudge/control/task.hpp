@@ -1,0 +1,112 @@
+#pragma once
+// Primary tasks: how the gripper's 6 DoF are split between the autonomy and the operator.
+//
+// A task maps the current gripper/object relation to
+//   - an autonomous twist (tool frame) that regulates the task variables, and
+//   - a basis N (6 x k, tool frame) of the directions left to the operator,
+// so that the gripper twist is  u = primary + N·λ  (eq. 4). Teleoperation is the task with
+// no autonomy and N = I (eqs. 12, 15). New tasks (another split of the DoF) implement this
+// interface and plug into the Controller without touching the loop.
+#include <memory>
+#include <string_view>
+
+#include "nudge/math/types.hpp"
+
+namespace nudge::control {
+
+struct TaskInput {
+  Pose base_T_tool = Pose::Identity();    // gripper frame F_G from forward kinematics
+  Pose base_T_object = Pose::Identity();  // object frame F_O from the exteroceptive sensor
+};
+
+enum class TaskStatus {
+  kOk,
+  kNearObject,  // d below d_min: the bearing s is ill-defined, autonomy holds still
+  kAntipodal,   // s opposite to s_d: a fixed escape direction is used
+};
+
+struct TaskOutput {
+  Twist primary = Twist::Zero();  // autonomous twist, tool frame (eq. 2)
+  DirBasis basis;                 // operator directions n_i, tool frame (eq. 5), 6 x k
+  Vec3 s = Vec3::UnitZ();         // bearing of the object in the tool frame (eq. 1)
+  double distance_m = 0.0;        // d = ||ᴳP_O||
+  double error = 0.0;             // task error norm (angle between s and s_d for bearing tasks, rad)
+  TaskStatus status = TaskStatus::kOk;
+};
+
+class PrimaryTask {
+ public:
+  virtual ~PrimaryTask() = default;
+  virtual std::string_view name() const = 0;
+  virtual int operator_dof() const = 0;  // k = columns of the basis
+  // Real-time: no allocation, no exceptions.
+  virtual void evaluate(const TaskInput& in, TaskOutput& out) const noexcept = 0;
+  // After a grasp the autonomy gives way: the primary twist becomes zero and the basis is
+  // frozen at the grasp so the operator's mapping does not change while lifting.
+  virtual void set_hold(bool hold) noexcept { hold_ = hold; }
+  bool hold() const noexcept { return hold_; }
+
+ protected:
+  bool hold_ = false;
+};
+
+// Full 6-DoF teleoperation: no autonomy, the operator commands the whole twist.
+// kTool: λ is the tool-frame twist, as in the paper (eqs. 12, 15). kBase: λ is the twist
+// expressed in base axes (often easier for people), converted to the tool frame.
+class TeleopTask final : public PrimaryTask {
+ public:
+  enum class CommandFrame { kTool, kBase };
+  explicit TeleopTask(CommandFrame frame = CommandFrame::kTool) : frame_(frame) {}
+  std::string_view name() const override { return "teleop"; }
+  int operator_dof() const override { return 6; }
+  void evaluate(const TaskInput& in, TaskOutput& out) const noexcept override;
+
+ private:
+  CommandFrame frame_;
+};
+
+struct ApproachParams {
+  double k_gain = 1.0;       // k_G (1/s)
+  double d_min_m = 0.02;     // below this the bearing is not regulated
+  double hold_distance_m = 0.10;  // d used for the frozen basis after a grasp
+};
+
+// The paper's task (eqs. 1-5): the autonomy keeps the approach axis Z_G on the object
+// (2 DoF); the operator moves along n1 (towards the object), n2 (roll about s), n3, n4
+// (over the sphere around the object).
+class ApproachAxisTask final : public PrimaryTask {
+ public:
+  explicit ApproachAxisTask(ApproachParams p = {}) : p_(p) {}
+  std::string_view name() const override { return "approach_axis"; }
+  int operator_dof() const override { return 4; }
+  void evaluate(const TaskInput& in, TaskOutput& out) const noexcept override;
+  const ApproachParams& params() const { return p_; }
+
+ private:
+  ApproachParams p_;
+};
+
+// A 3-DoF autonomy: the approach axis as above, plus the roll about s so the finger
+// closing axis X_G lies across the object's short side (Y_O). The operator keeps n1, n3, n4.
+class ApproachAxisRollTask final : public PrimaryTask {
+ public:
+  explicit ApproachAxisRollTask(ApproachParams p = {}, double k_roll = 1.0) : p_(p), k_roll_(k_roll) {}
+  std::string_view name() const override { return "approach_axis_roll"; }
+  int operator_dof() const override { return 3; }
+  void evaluate(const TaskInput& in, TaskOutput& out) const noexcept override;
+
+ private:
+  ApproachParams p_;
+  double k_roll_;
+};
+
+// Bearing-task building blocks (eqs. 1, 3, 5), exposed for tests and new tasks.
+// All in the tool frame; s must be a unit vector and d > 0.
+Eigen::Matrix<double, 3, 6> interaction_matrix(const Vec3& s, double d);            // L_s (eq. 3)
+Eigen::Matrix<double, 6, 3> interaction_pseudo_inverse(const Vec3& s, double d);    // L_s⁺ (closed form)
+Eigen::Matrix<double, 6, 4> bearing_null_basis(const Vec3& s, double d);           // n1..n4 (eq. 5)
+
+enum class TaskKind { kTeleop, kApproachAxis, kApproachAxisRoll };
+std::unique_ptr<PrimaryTask> make_task(TaskKind kind, const ApproachParams& p = {});
+
+}  // namespace nudge::control
