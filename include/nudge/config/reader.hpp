@@ -1,0 +1,61 @@
+#pragma once
+// Strict YAML configuration reading: every key is looked up through a Reader, which
+// remembers what was read, so a misspelt or unknown key, a value of the wrong type or one
+// out of range is reported with its full path ("control.coupling.k_lambda[2]: ...").
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <functional>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace nudge::config {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Reader {
+ public:
+  // node may be a null node (section absent): every get() then returns its default.
+  Reader(YAML::Node node, std::string path);
+
+  static Reader from_file(const std::string& file);   // throws ConfigError (file, line)
+  static Reader from_string(const std::string& text, const std::string& origin = "<string>");
+
+  bool has(const std::string& key) const;
+  Reader section(const std::string& key);  // absent -> empty reader; not a map -> error
+
+  double get_double(const std::string& key, double def, double min = -1e300, double max = 1e300);
+  double get_positive(const std::string& key, double def) { return get_double_exclusive_min(key, def, 0.0); }
+  double get_double_exclusive_min(const std::string& key, double def, double exclusive_min);
+  int get_int(const std::string& key, int def, int min, int max);
+  bool get_bool(const std::string& key, bool def);
+  std::string get_string(const std::string& key, const std::string& def, const std::set<std::string>& allowed = {});
+  // Fixed-length list of numbers; a single number is broadcast to all entries.
+  template <std::size_t N>
+  std::array<double, N> get_array(const std::string& key, const std::array<double, N>& def,
+                                  double min = -1e300, double max = 1e300) {
+    std::array<double, N> out = def;
+    read_list(key, out.data(), N, min, max);
+    return out;
+  }
+
+  // Throws ConfigError listing every key of this map that was never read.
+  void finish() const;
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+  const std::string& path() const { return path_; }
+
+ private:
+  void read_list(const std::string& key, double* out, std::size_t n, double min, double max);
+  YAML::Node child(const std::string& key);
+  std::string key_path(const std::string& key) const;
+
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+}  // namespace nudge::config

@@ -1,0 +1,3 @@
+nudge_add_module(config
+  SOURCES reader.cpp
+  PUBLIC_DEPS yaml-cpp)

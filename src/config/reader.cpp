@@ -1,0 +1,150 @@
+#include "nudge/config/reader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace nudge::config {
+namespace {
+
+std::string where(const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  if (m.line < 0) return "";
+  return " (line " + std::to_string(m.line + 1) + ")";
+}
+
+}  // namespace
+
+Reader::Reader(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)) {
+  if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
+    throw ConfigError((path_.empty() ? std::string("configuration") : path_) + ": expected a map of keys" +
+                      where(node_));
+}
+
+Reader Reader::from_string(const std::string& text, const std::string& origin) {
+  try {
+    return Reader(YAML::Load(text), "");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+Reader Reader::from_file(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file + ": cannot open configuration file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return from_string(ss.str(), file);
+}
+
+std::string Reader::key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+void Reader::fail(const std::string& key, const std::string& message) const {
+  throw ConfigError(key_path(key) + ": " + message);
+}
+
+bool Reader::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
+
+YAML::Node Reader::child(const std::string& key) {
+  used_.insert(key);
+  if (!node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  return node_[key];
+}
+
+Reader Reader::section(const std::string& key) {
+  YAML::Node n = child(key);
+  if (n.IsDefined() && !n.IsNull() && !n.IsMap()) fail(key, "expected a section (map)" + where(n));
+  return Reader(n.IsDefined() ? n : YAML::Node(), key_path(key));
+}
+
+double Reader::get_double(const std::string& key, double def, double min, double max) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return def;
+  double v = 0.0;
+  if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(key, "expected a number" + where(n));
+  if (!std::isfinite(v)) fail(key, "must be finite" + where(n));
+  if (v < min || v > max) {
+    std::ostringstream ss;
+    ss << "value " << v << " out of range [" << min << ", " << max << "]" << where(n);
+    fail(key, ss.str());
+  }
+  return v;
+}
+
+double Reader::get_double_exclusive_min(const std::string& key, double def, double exclusive_min) {
+  const double v = get_double(key, def);
+  if (!(v > exclusive_min)) {
+    std::ostringstream ss;
+    ss << "value " << v << " must be > " << exclusive_min;
+    fail(key, ss.str());
+  }
+  return v;
+}
+
+int Reader::get_int(const std::string& key, int def, int min, int max) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return def;
+  int v = 0;
+  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v)) fail(key, "expected an integer" + where(n));
+  if (v < min || v > max)
+    fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(min) + ", " + std::to_string(max) +
+                  "]" + where(n));
+  return v;
+}
+
+bool Reader::get_bool(const std::string& key, bool def) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return def;
+  bool v = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(key, "expected true or false" + where(n));
+  return v;
+}
+
+std::string Reader::get_string(const std::string& key, const std::string& def, const std::set<std::string>& allowed) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return def;
+  if (!n.IsScalar()) fail(key, "expected a string" + where(n));
+  const std::string v = n.as<std::string>();
+  if (!allowed.empty() && !allowed.count(v)) {
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail(key, "'" + v + "' is not one of: " + list + where(n));
+  }
+  return v;
+}
+
+void Reader::read_list(const std::string& key, double* out, std::size_t count, double min, double max) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return;
+  auto check = [&](const YAML::Node& item, std::size_t i) {
+    double v = 0.0;
+    const std::string k = key + "[" + std::to_string(i) + "]";
+    if (!item.IsScalar() || !YAML::convert<double>::decode(item, v)) fail(k, "expected a number" + where(item));
+    if (!std::isfinite(v) || v < min || v > max) {
+      std::ostringstream ss;
+      ss << "value " << v << " out of range [" << min << ", " << max << "]" << where(item);
+      fail(k, ss.str());
+    }
+    return v;
+  };
+  if (n.IsScalar()) {
+    const double v = check(n, 0);
+    for (std::size_t i = 0; i < count; ++i) out[i] = v;
+    return;
+  }
+  if (!n.IsSequence() || n.size() != count)
+    fail(key, "expected a number or a list of " + std::to_string(count) + " numbers" + where(n));
+  for (std::size_t i = 0; i < count; ++i) out[i] = check(n[i], i);
+}
+
+void Reader::finish() const {
+  if (!node_.IsMap()) return;
+  std::string unknown;
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    if (!used_.count(k)) unknown += (unknown.empty() ? "" : ", ") + key_path(k) + where(kv.first);
+  }
+  if (!unknown.empty()) throw ConfigError("unknown configuration key(s): " + unknown);
+}
+
+}  // namespace nudge::config
