@@ -137,6 +137,19 @@ void Reader::read_list(const std::string& key, double* out, std::size_t count, d
   for (std::size_t i = 0; i < count; ++i) out[i] = check(n[i], i);
 }
 
+std::vector<double> Reader::get_list(const std::string& key, const std::vector<double>& def, std::size_t min_len,
+                                     std::size_t max_len, double min, double max) {
+  YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return def;
+  if (!n.IsSequence() || n.size() < min_len || n.size() > max_len)
+    fail(key, "expected a list of " + std::to_string(min_len) + (min_len == max_len ? "" : "-" + std::to_string(max_len)) +
+                  " numbers" + where(n));
+  std::vector<double> out(n.size());
+  used_.erase(key);  // read_list marks it again
+  read_list(key, out.data(), out.size(), min, max);
+  return out;
+}
+
 void Reader::finish() const {
   if (!node_.IsMap()) return;
   std::string unknown;

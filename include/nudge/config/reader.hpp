@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace nudge::config {
 
@@ -42,6 +43,10 @@ class Reader {
     read_list(key, out.data(), N, min, max);
     return out;
   }
+
+  // Variable-length list of numbers with between min_len and max_len entries.
+  std::vector<double> get_list(const std::string& key, const std::vector<double>& def, std::size_t min_len,
+                               std::size_t max_len, double min = -1e300, double max = 1e300);
 
   // Throws ConfigError listing every key of this map that was never read.
   void finish() const;

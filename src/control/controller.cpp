@@ -1,0 +1,115 @@
+#include "nudge/control/controller.hpp"
+
+#include "nudge/math/lie.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace nudge::control {
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("controller configuration: " + what);
+}
+
+void validate(const ControllerConfig& c, const AxisMap& map, const PrimaryTask* task) {
+  require(task != nullptr, "no primary task");
+  require(map.valid(), "axis map has repeated or out-of-range axes, or signs other than ±1");
+  require(map.dof == task->operator_dof(), "axis map has " + std::to_string(map.dof) + " directions but task '" +
+                                               std::string(task->name()) + "' leaves " +
+                                               std::to_string(task->operator_dof()) + " to the operator");
+  require(std::isfinite(c.dt_s) && c.dt_s > 0.0 && c.dt_s <= 0.1, "dt_s must be in (0, 0.1]");
+  require(c.velocity_scale > 0.0 && c.velocity_scale <= 1.0, "velocity_scale must be in (0, 1]");
+  require(c.max_tool_speed_m_s > 0.0 && c.max_tool_rate_rad_s > 0.0, "tool speed caps must be positive");
+  require(c.cost.k_h >= 0.0 && c.cost.q_threshold_rad >= 0.0, "joint-limit cost k_h and q_threshold must be >= 0");
+  const auto& p = c.coupling;
+  for (int i = 0; i < map.dof; ++i) require(std::isfinite(p.k_lambda[i]) && p.k_lambda[i] >= 0.0, "k_lambda must be >= 0");
+  require(p.k_spring.allFinite() && (p.k_spring.array() >= 0).all(), "k_spring must be >= 0");
+  require(p.b_damping.allFinite() && (p.b_damping.array() >= 0).all(), "b_damping must be >= 0");
+  require(p.max_force_N > 0.0 && p.max_torque_Nm > 0.0, "force/torque limits must be positive");
+  const auto& d = c.damping;
+  require(d.sigma_arm_threshold_m > 0.0 && d.sigma_wrist_threshold > 0.0 && d.mu_arm_max_m > 0.0 &&
+              d.mu_wrist_max > 0.0,
+          "damping thresholds and maxima must be positive");
+}
+
+}  // namespace
+
+Controller::Controller(const model::Model& model, const ControllerConfig& config, std::unique_ptr<PrimaryTask> task,
+                       const AxisMap& map)
+    : model_(model), config_(config), task_(std::move(task)), map_(map) {
+  validate(config_, map_, task_.get());
+  cost_.q_min = model_.q_min;
+  cost_.q_max = model_.q_max;
+  cost_.params = config_.cost;
+  GuardLimits lim;
+  lim.q_min = model_.q_min;
+  lim.q_max = model_.q_max;
+  lim.qd_max = model_.qd_max * config_.velocity_scale;
+  lim.qdd_max = model_.qdd_max;
+  lim.dt_s = config_.dt_s;
+  guard_ = CommandGuard(lim);
+}
+
+void Controller::reset(const JointVec&) noexcept {
+  guard_.reset();
+  task_->set_hold(false);
+}
+
+StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept {
+  const int k = map_.dof;
+  out.lambda.setZero(k);
+  out.cues.setZero(k);
+  out.master_wrench.setZero();
+  out.force_saturated = false;
+
+  const bool q_ok = in.q.allFinite();
+  const bool master_ok = in.master.x.allFinite() && in.master.xd.allFinite();
+  const bool object_ok = !in.object_valid || all_finite(in.base_T_object);
+  if (!q_ok || !master_ok || !object_ok) {
+    // Invalid input: bring the arm to rest within its limits and render no cue.
+    JointVec nan = JointVec::Constant(std::numeric_limits<double>::quiet_NaN());
+    out.guard_flags = guard_.filter(q_ok ? in.q : JointVec(JointVec::Constant(std::numeric_limits<double>::quiet_NaN())),
+                                    nan, out.qd_command);
+    out.tool_twist.setZero();
+    out.primary_twist.setZero();
+    return StepResult::kStopped;
+  }
+
+  model::forward_kinematics(model_, in.q, data_);
+  model::damped_inverse_local(model_, data_, model::Frame::kTool, config_.damping, j_inv_, out.inverse);
+  out.base_T_tool = data_.base_T_tool;
+
+  TaskInput task_in;
+  task_in.base_T_tool = data_.base_T_tool;
+  task_in.base_T_object = in.base_T_object;
+  task_->evaluate(task_in, out.task);
+  if (!in.object_valid) out.task.primary.setZero();  // no fresh object pose: autonomy holds still
+
+  operator_commands(config_.coupling, map_, in.master, out.lambda);
+  out.primary_twist = out.task.primary;
+  out.tool_twist = out.task.primary + out.task.basis * out.lambda;
+
+  // Cap the gripper's speed, keeping the twist's direction.
+  const double v = out.tool_twist.head<3>().norm(), w = out.tool_twist.tail<3>().norm();
+  const double scale = std::max({1.0, v / config_.max_tool_speed_m_s, w / config_.max_tool_rate_rad_s});
+  bool limited = scale > 1.0;
+  if (limited) out.tool_twist /= scale;
+
+  const JointVec qd_request = j_inv_ * out.tool_twist;
+  out.guard_flags = guard_.filter(in.q, qd_request, out.qd_command);
+
+  // Force cues (eqs. 9, 14): f_i = −∇Hᵀ J_G⁻¹ n_i = −(J_G⁻ᵀ ∇H)·n_i.
+  out.cost = cost_.value(in.q);
+  const Vec6 y = j_inv_.transpose() * cost_.gradient(in.q);
+  out.cues.noalias() = -(out.task.basis.transpose() * y);
+  master_feedback(config_.coupling, map_, in.master, out.cues, out.master_wrench, out.force_saturated);
+
+  limited = limited || out.guard_flags != kGuardNone || out.inverse.damped || out.force_saturated;
+  return limited ? StepResult::kLimited : StepResult::kOk;
+}
+
+}  // namespace nudge::control

@@ -1,0 +1,77 @@
+#include "nudge/control/coupling.hpp"
+
+#include <cmath>
+
+namespace nudge::control {
+
+AxisMap AxisMap::shared_default() {
+  AxisMap m;
+  m.dof = 4;
+  m.axis = {0, 3, 1, 2, 4, 5};
+  m.sign = {1, 1, 1, 1, 1, 1};
+  return m;
+}
+
+AxisMap AxisMap::identity(int dof) {
+  AxisMap m;
+  m.dof = dof;
+  for (int i = 0; i < 6; ++i) {
+    m.axis[i] = i;
+    m.sign[i] = 1.0;
+  }
+  return m;
+}
+
+bool AxisMap::valid() const noexcept {
+  if (dof < 1 || dof > 6) return false;
+  bool used[6] = {false, false, false, false, false, false};
+  for (int i = 0; i < dof; ++i) {
+    if (axis[i] < 0 || axis[i] > 5 || used[axis[i]]) return false;
+    if (sign[i] != 1.0 && sign[i] != -1.0) return false;
+    used[axis[i]] = true;
+  }
+  return true;
+}
+
+void operator_commands(const CouplingParams& p, const AxisMap& map, const MasterState& m, DirVec& lambda) noexcept {
+  lambda.resize(map.dof);
+  lambda.setZero();
+  if (m.clutch) return;  // decoupled: the slave does not follow the handle
+  const Vec6& src = p.mode == CouplingMode::kPositionVelocity ? m.x : m.xd;
+  for (int i = 0; i < map.dof; ++i) lambda[i] = p.k_lambda[i] * map.sign[i] * src[map.axis[i]];
+}
+
+void master_feedback(const CouplingParams& p, const AxisMap& map, const MasterState& m, const DirVec& cues,
+                     Wrench& tau, bool& saturated) noexcept {
+  tau.setZero();
+  saturated = false;
+  if (!m.x.allFinite() || !m.xd.allFinite()) return;  // render nothing rather than a wild force
+  bool driven[6] = {false, false, false, false, false, false};
+  for (int i = 0; i < map.dof; ++i) driven[map.axis[i]] = true;
+  for (int j = 0; j < 6; ++j) {
+    const bool rot = j >= 3;
+    if (driven[j]) {
+      tau[j] = -p.b_damping[j] * m.xd[j];
+      if (p.mode == CouplingMode::kPositionVelocity) tau[j] -= p.k_spring[j] * m.x[j];
+    } else {
+      // Blocked axis (shared control): a stiff spring to zero.
+      tau[j] = rot ? -p.k_block_Nm_per_rad * m.x[j] - p.b_block_Nms_per_rad * m.xd[j]
+                   : -p.k_block_N_per_m * m.x[j] - p.b_block_Ns_per_m * m.xd[j];
+    }
+  }
+  if (!m.clutch && cues.size() == map.dof && cues.allFinite())
+    for (int i = 0; i < map.dof; ++i) tau[map.axis[i]] += p.cue_gain * map.sign[i] * cues[i];
+
+  // Saturate to the device's force and torque limits, keeping each direction.
+  const double f = tau.head<3>().norm(), t = tau.tail<3>().norm();
+  if (f > p.max_force_N) {
+    tau.head<3>() *= p.max_force_N / f;
+    saturated = true;
+  }
+  if (t > p.max_torque_Nm) {
+    tau.tail<3>() *= p.max_torque_Nm / t;
+    saturated = true;
+  }
+}
+
+}  // namespace nudge::control
