@@ -1,0 +1,257 @@
+#pragma once
+// The 1 kHz control loop. One tick:
+//
+//   read master device (RT read)
+//     -> watchdog (input older than the timeout, or missed reads -> stop the slave)
+//     -> control::Controller::step       (its CommandGuard checks every command)
+//     -> CommandCheck                    (defence in depth, right before the slave)
+//     -> sim::Slave::step                (kinematic, physics, or a remote slave)
+//     -> write master wrench (RT write)
+//     -> publish a snapshot (triple buffer) and a log record (SPSC ring)
+//
+// ControlLoop::step(now_ns) runs exactly one tick and needs no thread, so tests drive it
+// with a fake clock. start() runs it on its own thread with absolute-deadline sleeps on
+// std::chrono::steady_clock. Nothing inside a tick allocates, locks, does I/O or throws.
+//
+// Watchdog: when the newest master sample is older than watchdog_timeout_s (device
+// timestamp), invalid, or no read succeeded for that long, the loop enters kWatchdogStop:
+// the controller is fed a neutral master (x = ẋ = 0) and no object (the autonomy holds
+// still), so the command goes to zero through the controller's CommandGuard, decelerating
+// at the joints' acceleration limits. It leaves the stop only on fresh input, and without
+// a jump: in position-velocity coupling the handle must first be back within
+// resume_threshold of zero on the driven axes (kWaitingForNeutral); then the operator's
+// input ramps in linearly over resume_ramp_s (kResuming). Velocity-velocity coupling uses
+// the current handle velocity only, so nothing accumulated during the stop is replayed.
+// The loop also starts in kWaitingForInput/kWaitingForNeutral, so a handle held off-centre
+// at start-up does not move the robot.
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "nudge/control/controller.hpp"
+#include "nudge/runtime/lockfree.hpp"
+#include "nudge/runtime/master_device.hpp"
+#include "nudge/runtime/timing.hpp"
+#include "nudge/sim/slave.hpp"
+
+namespace nudge::runtime {
+
+TimeNs steady_now_ns() noexcept;
+
+struct LoopConfig {
+  double period_s = 1e-3;
+  double watchdog_timeout_s = 0.010;  // master input older than this stops the slave
+  double resume_ramp_s = 0.5;         // operator input ramps from 0 to 1 after a stop
+  double resume_threshold_m = 0.01;   // PV: handle translation must be this close to 0 ...
+  double resume_threshold_rad = 0.05; // ... and its rotation this close, on the driven axes
+  bool hold_on_grasp = true;          // Controller::set_hold(true) once the slave grasps
+  // Defence-in-depth check before Slave::step: relative tolerance on the limits the
+  // controller's guard applies (model limits × velocity_scale, model acceleration limits).
+  double check_tolerance = 1e-6;
+  // Real-time thread options (threaded mode only). Off by default: measured worse on the
+  // shared 2-core machines (docs/runtime.md). Failures are reported, not fatal.
+  bool sched_fifo = false;
+  int fifo_priority = 80;
+  int cpu_affinity = -1;   // CPU index, -1: any
+  bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
+  std::size_t log_capacity = 1 << 14;  // log records (ticks) buffered between drains
+};
+
+enum class LoopMode : std::uint8_t {
+  kWaitingForInput,    // no valid, fresh master sample yet
+  kWaitingForNeutral,  // PV: fresh input, handle not yet back near zero
+  kResuming,           // operator input ramping in
+  kRunning,
+  kWatchdogStop,       // stale or missing input: slave commanded to rest
+  kPaused,             // paused from the UI: slave commanded to rest (same path)
+  kFault,              // slave reported a fault: commanded to rest until reset()
+};
+const char* to_string(LoopMode m) noexcept;
+
+struct LoopCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t missed_reads = 0;      // read() returned false
+  std::uint64_t stale_ticks = 0;       // ticks spent with stale/invalid input
+  std::uint64_t watchdog_trips = 0;    // transitions into kWatchdogStop
+  std::uint64_t check_rejections = 0;  // commands the final check refused
+  std::uint64_t controller_stops = 0;  // StepResult::kStopped from the controller
+  std::uint64_t limited_ticks = 0;     // StepResult::kLimited
+  std::uint64_t slave_faults = 0;
+  std::uint64_t overruns = 0;          // ticks that started one period or more late
+  std::uint64_t skipped_periods = 0;   // deadlines dropped to get back on the grid
+  std::uint64_t log_drops = 0;         // log records lost because the ring was full
+};
+
+// What the UI and the console see, published every tick (read the latest with snapshot()).
+struct LoopSnapshot {
+  std::uint64_t tick = 0;
+  TimeNs t_ns = 0;
+  LoopMode mode = LoopMode::kWaitingForInput;
+  double input_gain = 0.0;      // 0..1 ramp applied to the operator's input
+  double input_age_s = 0.0;     // age of the newest master sample
+  MasterSample master;
+  JointVec q = JointVec::Zero();
+  JointVec qd_command = JointVec::Zero();  // what the slave was sent
+  Wrench master_wrench = Wrench::Zero();   // what the device was sent
+  std::array<double, 6> lambda{}, cues{};
+  int operator_dof = 0;
+  double cost = 0.0;
+  control::TaskStatus task_status = control::TaskStatus::kOk;
+  double distance_m = 0.0;
+  double task_error = 0.0;
+  Pose base_T_tool = Pose::Identity();
+  Pose base_T_object = Pose::Identity();
+  double gripper_opening_m = 0.0;
+  bool close_gripper = false, gripper_closed = false, object_grasped = false, table_contact = false;
+  std::uint32_t guard_flags = 0;
+  control::StepResult step_result = control::StepResult::kOk;
+  sim::SlaveStatus slave_status = sim::SlaveStatus::kOk;
+  LoopCounters counters;
+};
+
+// One per tick into the log ring (drain it from a non-RT thread with drain_log()).
+struct LogRecord {
+  std::uint64_t tick = 0;
+  TimeNs t_ns = 0;
+  std::int64_t period_ns = 0;   // since the previous tick
+  std::int64_t compute_ns = 0;  // this tick's work (filled from the previous tick's measure in step())
+  LoopMode mode = LoopMode::kWaitingForInput;
+  Vec6 master_x = Vec6::Zero();
+  JointVec q = JointVec::Zero();
+  JointVec qd_command = JointVec::Zero();
+  Wrench master_wrench = Wrench::Zero();
+  double cost = 0.0;
+  std::uint32_t guard_flags = 0;
+  bool close_gripper = false;
+};
+
+// Commands from the UI thread (one writer), taken by the tick.
+struct LoopCommand {
+  bool pause = false;  // true: slave to rest (as the watchdog), resume rules apply on release
+};
+
+// The final check right before Slave::step: finite, |q̇_i| ≤ q̇_max,i and
+// |q̇_i − q̇_prev,i| ≤ q̈_max,i·dt (with a relative tolerance). A rejected command is
+// replaced by a braking one: the previous command moved towards zero at q̈_max.
+class CommandCheck {
+ public:
+  CommandCheck() = default;
+  CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, double dt_s, double tolerance);
+  // Returns true when `cmd` passed; otherwise overwrites it with the braking command.
+  bool check(JointVec& cmd) noexcept;
+  void reset(const JointVec& qd = JointVec::Zero()) noexcept { last_ = qd; }
+  std::uint64_t rejections() const noexcept { return rejections_; }
+  const JointVec& last() const noexcept { return last_; }
+
+ private:
+  JointVec qd_max_ = JointVec::Zero(), dqd_max_ = JointVec::Zero();
+  double tol_ = 1e-6;
+  JointVec last_ = JointVec::Zero();
+  std::uint64_t rejections_ = 0;
+};
+
+struct RtSetupReport {
+  bool sched_fifo = false, affinity = false, memory_locked = false;
+  std::string messages;  // why an option could not be applied
+};
+
+class ControlLoop {
+ public:
+  // The controller, slave and device must outlive the loop. The device must be configured
+  // and activated by the caller (non-RT); the slave reset. Throws std::invalid_argument on
+  // a bad configuration (period, timeouts, a controller dt different from the period).
+  ControlLoop(control::Controller& controller, sim::Slave& slave, MasterDevice& device, LoopConfig config = {});
+  ~ControlLoop();
+  ControlLoop(const ControlLoop&) = delete;
+  ControlLoop& operator=(const ControlLoop&) = delete;
+
+  // Non-RT, loop not running: back to kWaitingForInput, counters and histograms cleared,
+  // controller reset (not the slave: reset it yourself when needed).
+  void reset();
+
+  // Exactly one tick at time now_ns (monotonic). Real-time safe. Used by the thread and by
+  // tests with a fake clock.
+  LoopMode step(TimeNs now_ns) noexcept;
+
+  // Threaded mode: runs step() every period until stop(). Throws if already running.
+  void start();
+  void stop() noexcept;  // joins the thread; safe to call when not running
+  bool running() const noexcept { return running_.load(std::memory_order_acquire); }
+  const RtSetupReport& rt_report() const noexcept { return rt_report_; }
+
+  // From one UI thread.
+  void submit(const LoopCommand& cmd) noexcept { commands_.publish(cmd); }
+  // From one reader thread: the newest snapshot; true if it is newer than the last call's.
+  bool snapshot(LoopSnapshot& out) noexcept { return snapshots_.read(out); }
+  // From one logger thread: pops up to max records into fn(const LogRecord&). Returns count.
+  template <typename Fn>
+  std::size_t drain_log(Fn&& fn, std::size_t max = SIZE_MAX) {
+    LogRecord r;
+    std::size_t n = 0;
+    while (n < max && log_.pop(r)) {
+      fn(r);
+      ++n;
+    }
+    return n;
+  }
+
+  // Timing, readable from any thread while running.
+  const TimingHistogram& period_histogram() const noexcept { return period_hist_; }    // actual period
+  const TimingHistogram& lateness_histogram() const noexcept { return lateness_hist_; }  // wake-up − deadline
+  const TimingHistogram& compute_histogram() const noexcept { return compute_hist_; }  // tick work
+  LoopCounters counters() const noexcept;  // relaxed copy, any thread
+
+  const LoopConfig& config() const noexcept { return cfg_; }
+  LoopMode mode() const noexcept { return static_cast<LoopMode>(mode_atomic_.load(std::memory_order_relaxed)); }
+
+ private:
+  void thread_main();
+  void publish_counters() noexcept;
+
+  control::Controller& controller_;
+  sim::Slave& slave_;
+  MasterDevice& device_;
+  LoopConfig cfg_;
+  std::int64_t period_ns_ = 1'000'000;
+  std::int64_t timeout_ns_ = 10'000'000;
+  control::CouplingMode coupling_ = control::CouplingMode::kPositionVelocity;
+
+  // Tick state (loop thread only).
+  LoopMode mode_ = LoopMode::kWaitingForInput;
+  MasterSample sample_;
+  bool have_sample_ = false;
+  TimeNs last_tick_ns_ = 0;
+  TimeNs last_good_read_ns_ = 0;
+  TimeNs ramp_start_ns_ = 0;
+  double gain_ = 0.0;
+  control::ControlInput in_;
+  control::ControlOutput out_;
+  sim::SlaveCommand slave_cmd_;
+  CommandCheck check_;
+  LoopCounters c_;
+  LoopCommand command_;
+  std::uint64_t tick_ = 0;
+
+  SpscRing<LogRecord> log_;
+  TripleBuffer<LoopSnapshot> snapshots_;
+  TripleBuffer<LoopCommand> commands_;
+  TimingHistogram period_hist_, lateness_hist_, compute_hist_;
+  std::array<std::atomic<std::uint64_t>, 11> counters_pub_{};
+  std::atomic<std::uint8_t> mode_atomic_{0};
+
+  std::thread thread_;
+  std::atomic<bool> running_{false}, stop_requested_{false};
+  RtSetupReport rt_report_;
+};
+
+// Percentile summary of a running or finished loop, for the CLI and docs/performance.md.
+struct LoopTimingReport {
+  TimingSummary period, period_error, lateness, compute;
+  LoopCounters counters;
+};
+LoopTimingReport timing_report(const ControlLoop& loop);
+
+}  // namespace nudge::runtime
