@@ -1,0 +1,117 @@
+#pragma once
+// The experiment's scene (paper Sect. III-A), shared by the kinematic slave, the MuJoCo
+// physics slave, the trial runner and the console.
+//
+// Frames and conventions (all lengths in m, angles in rad unless the name says _deg):
+//   - F_B, the robot base frame, is the Viper S850's mounting face, which sits ON the table:
+//     the table top is the plane z = 0 of F_B, x points forward (towards the object), z up.
+//   - F_O, the object frame, is at the CENTRE of the wooden block: X_O along its 21 cm side,
+//     Y_O along its 9 cm side, Z_O up along its 3 cm side. Lying flat on the table, its
+//     centre is at z = size.z/2 = 0.015 m and its pose is a yaw about Z_B.
+//   - F_G, the gripper frame (TCP), is the point midway between the two fingertips:
+//     Z_G = approach axis (out of the flange, from the palm towards the fingertips),
+//     X_G = finger closing direction, Y_G = Z_G × X_G. flange_T_tool is a pure translation
+//     along the flange's z axis by tcp_offset_m.
+//   - A top grasp (the one the task calls for): Z_G ≈ −Z_O, X_G ≈ ±Y_O (the fingers close
+//     across the 9 cm side), TCP near the block centre and deep enough that the fingertips
+//     overlap the block's sides.
+#include <cstdint>
+#include <string>
+
+#include "nudge/config/reader.hpp"
+#include "nudge/math/types.hpp"
+#include "nudge/model/model.hpp"
+
+namespace nudge::sim {
+
+struct ObjectSpec {
+  Vec3 size_m = Vec3(0.21, 0.09, 0.03);  // along X_O, Y_O, Z_O
+  double mass_kg = 0.28;
+  double friction = 0.5;  // wood on rubber finger pads / wood on table (physics slave)
+};
+
+// Pneumatic parallel gripper. The opening moves at a constant rate (an on/off valve), and
+// the fingers stall on the object when they reach its width.
+struct GripperSpec {
+  double tcp_offset_m = 0.17;        // flange -> TCP along the flange z axis
+  double max_opening_m = 0.12;       // stroke: fully open (> 9 cm object width)
+  double min_opening_m = 0.0;        // fully closed (fingers touch)
+  double close_time_s = 0.25;        // full stroke, valve to closed
+  double open_time_s = 0.25;         // full stroke, valve to open
+  double finger_length_m = 0.06;     // palm face -> fingertip along Z_G (palm at tcp_offset − this)
+  double finger_width_m = 0.02;      // along Y_G
+  double finger_thickness_m = 0.01;  // along X_G
+  double grip_force_N = 40.0;        // pneumatic squeeze (physics slave)
+};
+
+// When closing fingers hold the block (kinematic grasp model; the physics slave lets
+// contacts decide). All evaluated when the fingers reach the object's width.
+struct GraspTolerance {
+  double max_axis_angle_rad = 0.26;     // angle(Z_G, −Z_O) (≈15°)
+  double max_finger_angle_rad = 0.26;   // angle between X_G and ±Y_O in the table plane (≈15°)
+  double max_offset_long_m = 0.05;      // |TCP − centre| along X_O (fingers stay on the block)
+  double min_finger_overlap_m = 0.008;  // fingertips must reach this far below the block's top
+  // Across the fingers (Y_O) the block must fit inside the opening with the fingers either
+  // side: |offset along Y_O| <= (opening − width)/2 at the moment of closing.
+};
+
+// The exteroceptive camera that gives the controller the object pose (Sect. II-A).
+struct ObjectSensorSpec {
+  double rate_hz = 30.0;              // new pose samples (zero-order hold in between)
+  double bias_position_m = 0.0;       // per-trial constant offset: σ of each component
+  double bias_angle_rad = 0.0;        // per-trial constant yaw error: σ
+  double noise_position_m = 0.0;      // per-sample white noise: σ of each component
+  double noise_angle_rad = 0.0;       // per-sample white noise on the yaw: σ
+};
+
+struct Scene {
+  ObjectSpec object;
+  // Block centre on the table: (x, y) in F_B and yaw about Z_B.
+  double object_x_m = 0.55;
+  double object_y_m = 0.10;
+  double object_yaw_rad = 0.5236;  // 30°
+  GripperSpec gripper;
+  GraspTolerance grasp;
+  ObjectSensorSpec sensor;
+  // Start pose: TCP ≈ (0.537, −0.110, 0.296) m, 0.35 m from the block, Z_G pointing down
+  // but 40° off the block's bearing; wrist (q5 = 1.02, σ ≈ 0.7), elbow (q3 far from
+  // 1.789) and shoulder away from singularities; every joint outside its cue band.
+  JointVec q_home = (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
+  double lift_height_m = 0.05;  // success: block centre this far above its rest height
+};
+
+Scene default_scene();
+
+// Rest pose of the block centre (lying flat on the table).
+Pose object_rest_pose(const Scene& scene);
+// flange -> TCP of the scene's gripper.
+Pose flange_T_tool(const Scene& scene);
+// The Viper S850 carrying the scene's gripper.
+model::Model scene_robot(const Scene& scene);
+
+// Reads the `scene:` section (absent keys keep the defaults of `base`). Keys:
+//   object: {size_m: [x,y,z], mass_kg, friction, x_m, y_m, yaw_deg}
+//   gripper: {tcp_offset_m, max_opening_m, min_opening_m, close_time_s, open_time_s,
+//             finger_length_m, finger_width_m, finger_thickness_m, grip_force_N}
+//   grasp: {max_axis_angle_deg, max_finger_angle_deg, max_offset_long_m, min_finger_overlap_m}
+//   sensor: {rate_hz, bias_position_m, bias_angle_deg, noise_position_m, noise_angle_deg}
+//   q_home_deg: [6 numbers]  (must be within the joint limits)
+//   lift_height_m
+// Throws config::ConfigError naming the key.
+Scene read_scene(config::Reader& section, const Scene& base = default_scene());
+
+// Grasp geometry check (kinematic grasp model). Returns true when fingers closing at
+// opening `opening_m` (the opening at which they meet the block's sides) would hold the block
+// at base_T_object with the TCP at base_T_tool. `why` (optional) gets the first failed
+// criterion ("axis", "finger", "long", "across", "depth", "opening") or "".
+struct GraspCheck {
+  double axis_angle_rad = 0.0, finger_angle_rad = 0.0;
+  double offset_long_m = 0.0, offset_across_m = 0.0;
+  double finger_overlap_m = 0.0;  // how far the fingertips reach below the block's top
+  const char* failed = "";        // static string
+  bool ok = false;
+};
+GraspCheck check_grasp(const Scene& scene, const Pose& base_T_tool, const Pose& base_T_object,
+                       double opening_m) noexcept;
+
+}  // namespace nudge::sim
