@@ -117,7 +117,7 @@ struct LogRecord {
   std::uint64_t tick = 0;
   TimeNs t_ns = 0;
   std::int64_t period_ns = 0;   // since the previous tick
-  std::int64_t compute_ns = 0;  // this tick's work (filled from the previous tick's measure in step())
+  std::int64_t compute_ns = 0;  // the previous tick's work (this one is still running)
   LoopMode mode = LoopMode::kWaitingForInput;
   Vec6 master_x = Vec6::Zero();
   JointVec q = JointVec::Zero();
@@ -200,6 +200,7 @@ class ControlLoop {
 
   // Timing, readable from any thread while running.
   const TimingHistogram& period_histogram() const noexcept { return period_hist_; }    // actual period
+  const TimingHistogram& period_error_histogram() const noexcept { return period_err_hist_; }  // |period − nominal|
   const TimingHistogram& lateness_histogram() const noexcept { return lateness_hist_; }  // wake-up − deadline
   const TimingHistogram& compute_histogram() const noexcept { return compute_hist_; }  // tick work
   LoopCounters counters() const noexcept;  // relaxed copy, any thread
@@ -210,6 +211,9 @@ class ControlLoop {
  private:
   void thread_main();
   void publish_counters() noexcept;
+  void begin_resume(TimeNs now_ns) noexcept;
+  bool handle_near_zero() const noexcept;
+  std::int64_t last_compute_ns_ = 0;
 
   control::Controller& controller_;
   sim::Slave& slave_;
@@ -238,7 +242,9 @@ class ControlLoop {
   SpscRing<LogRecord> log_;
   TripleBuffer<LoopSnapshot> snapshots_;
   TripleBuffer<LoopCommand> commands_;
-  TimingHistogram period_hist_, lateness_hist_, compute_hist_;
+  TimingHistogram period_hist_, period_err_hist_, lateness_hist_, compute_hist_;
+  bool hold_set_ = false;
+  bool close_gripper_ = false;
   std::array<std::atomic<std::uint64_t>, 11> counters_pub_{};
   std::atomic<std::uint8_t> mode_atomic_{0};
 

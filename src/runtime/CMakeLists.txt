@@ -1,0 +1,4 @@
+find_package(Threads REQUIRED)
+nudge_add_module(runtime
+  SOURCES loop.cpp timing.cpp
+  PUBLIC_DEPS nudge::control Threads::Threads)

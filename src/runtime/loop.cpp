@@ -1,0 +1,412 @@
+#include "nudge/runtime/loop.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace nudge::runtime {
+
+TimeNs steady_now_ns() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+const char* to_string(LoopMode m) noexcept {
+  switch (m) {
+    case LoopMode::kWaitingForInput: return "waiting_for_input";
+    case LoopMode::kWaitingForNeutral: return "waiting_for_neutral";
+    case LoopMode::kResuming: return "resuming";
+    case LoopMode::kRunning: return "running";
+    case LoopMode::kWatchdogStop: return "watchdog_stop";
+    case LoopMode::kPaused: return "paused";
+    case LoopMode::kFault: return "fault";
+  }
+  return "unknown";
+}
+
+// ---------------------------------------------------------------------------- CommandCheck
+
+CommandCheck::CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, double dt_s, double tolerance)
+    : qd_max_(qd_max), dqd_max_(qdd_max * dt_s), tol_(tolerance) {
+  if (!(qd_max.array() > 0.0).all() || !(qdd_max.array() > 0.0).all() || !(dt_s > 0.0) || !(tolerance >= 0.0))
+    throw std::invalid_argument("CommandCheck: limits, dt and tolerance must be positive");
+}
+
+bool CommandCheck::check(JointVec& cmd) noexcept {
+  bool ok = cmd.allFinite();
+  for (int i = 0; ok && i < kArmDof; ++i) {
+    const double v_lim = qd_max_[i] * (1.0 + tol_) + 1e-12;
+    const double a_lim = dqd_max_[i] * (1.0 + tol_) + 1e-12;
+    ok = std::abs(cmd[i]) <= v_lim && std::abs(cmd[i] - last_[i]) <= a_lim;
+  }
+  if (!ok) {
+    // Brake: previous command towards zero at the acceleration limit.
+    for (int i = 0; i < kArmDof; ++i) {
+      const double v = last_[i];
+      const double step = std::min(std::abs(v), dqd_max_[i]);
+      cmd[i] = std::clamp(v - std::copysign(step, v), -qd_max_[i], qd_max_[i]);
+    }
+    ++rejections_;
+  }
+  last_ = cmd;
+  return ok;
+}
+
+// ---------------------------------------------------------------------------- ControlLoop
+
+namespace {
+constexpr std::int64_t kHistBins = 50000;  // 1 µs bins up to 50 ms
+}
+
+ControlLoop::ControlLoop(control::Controller& controller, sim::Slave& slave, MasterDevice& device, LoopConfig config)
+    : controller_(controller),
+      slave_(slave),
+      device_(device),
+      cfg_(config),
+      log_(std::max<std::size_t>(config.log_capacity, 2)),
+      period_hist_(kHistBins, 1000),
+      period_err_hist_(kHistBins, 1000),
+      lateness_hist_(kHistBins, 1000),
+      compute_hist_(kHistBins, 1000) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("LoopConfig: ") + what);
+  };
+  require(cfg_.period_s > 0.0 && cfg_.period_s <= 0.1, "period_s must be in (0, 0.1]");
+  require(cfg_.watchdog_timeout_s >= cfg_.period_s && cfg_.watchdog_timeout_s <= 1.0,
+          "watchdog_timeout_s must be in [period_s, 1]");
+  require(cfg_.resume_ramp_s >= 0.0 && std::isfinite(cfg_.resume_ramp_s), "resume_ramp_s must be >= 0");
+  require(cfg_.resume_threshold_m > 0.0 && cfg_.resume_threshold_rad > 0.0, "resume thresholds must be positive");
+  require(cfg_.check_tolerance >= 0.0 && cfg_.check_tolerance < 0.1, "check_tolerance must be in [0, 0.1)");
+  require(cfg_.fifo_priority >= 1 && cfg_.fifo_priority <= 99, "fifo_priority must be in [1, 99]");
+  const double dt = controller_.config().dt_s;
+  if (std::abs(dt - cfg_.period_s) > 1e-9 * cfg_.period_s)
+    throw std::invalid_argument("ControlLoop: controller dt_s (" + std::to_string(dt) +
+                                " s) differs from the loop period (" + std::to_string(cfg_.period_s) + " s)");
+  period_ns_ = static_cast<std::int64_t>(std::llround(cfg_.period_s * 1e9));
+  timeout_ns_ = static_cast<std::int64_t>(std::llround(cfg_.watchdog_timeout_s * 1e9));
+  coupling_ = controller_.config().coupling.mode;
+  const auto& m = controller_.model();
+  check_ = CommandCheck(m.qd_max * controller_.config().velocity_scale, m.qdd_max, cfg_.period_s, cfg_.check_tolerance);
+  out_.lambda.setZero(controller_.axis_map().dof);
+  out_.cues.setZero(controller_.axis_map().dof);
+}
+
+ControlLoop::~ControlLoop() { stop(); }
+
+void ControlLoop::reset() {
+  if (running()) throw std::logic_error("ControlLoop::reset: stop the loop first");
+  mode_ = LoopMode::kWaitingForInput;
+  mode_atomic_.store(static_cast<std::uint8_t>(mode_));
+  sample_ = MasterSample{};
+  have_sample_ = false;
+  last_tick_ns_ = last_good_read_ns_ = ramp_start_ns_ = 0;
+  gain_ = 0.0;
+  c_ = LoopCounters{};
+  command_ = LoopCommand{};
+  tick_ = 0;
+  hold_set_ = false;
+  close_gripper_ = false;
+  last_compute_ns_ = 0;
+  check_.reset();
+  controller_.reset();
+  period_hist_.clear();
+  period_err_hist_.clear();
+  lateness_hist_.clear();
+  compute_hist_.clear();
+  publish_counters();
+}
+
+bool ControlLoop::handle_near_zero() const noexcept {
+  const auto& map = controller_.axis_map();
+  for (int i = 0; i < map.dof; ++i) {
+    const int a = map.axis[static_cast<std::size_t>(i)];
+    const double lim = a < 3 ? cfg_.resume_threshold_m : cfg_.resume_threshold_rad;
+    if (std::abs(sample_.x[a]) > lim) return false;
+  }
+  return true;
+}
+
+void ControlLoop::begin_resume(TimeNs now_ns) noexcept {
+  ramp_start_ns_ = now_ns;
+  gain_ = 0.0;
+  mode_ = cfg_.resume_ramp_s > 0.0 ? LoopMode::kResuming : LoopMode::kRunning;
+  if (mode_ == LoopMode::kRunning) gain_ = 1.0;
+}
+
+LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
+  const TimeNs t_work0 = steady_now_ns();
+  const std::int64_t period = tick_ > 0 ? now_ns - last_tick_ns_ : period_ns_;
+  if (tick_ > 0) {
+    period_hist_.add(period);
+    period_err_hist_.add(std::abs(period - period_ns_));
+  }
+  last_tick_ns_ = now_ns;
+  if (tick_ == 0) last_good_read_ns_ = now_ns;  // the read timeout counts from the first tick
+  commands_.read(command_);
+
+  // 1. Read the master (RT).
+  MasterSample s;
+  if (device_.read(s, now_ns)) {
+    last_good_read_ns_ = now_ns;
+    const bool sane = s.valid && s.x.allFinite() && s.xd.allFinite();
+    if (sane) {
+      sample_ = s;
+      have_sample_ = true;
+    } else {
+      sample_.valid = false;  // an explicit invalid reading stops at once
+    }
+  } else {
+    ++c_.missed_reads;
+  }
+
+  // 2. Watchdog.
+  const std::int64_t age = have_sample_ ? now_ns - sample_.t_ns : INT64_MAX;
+  const bool fresh = have_sample_ && sample_.valid && age <= timeout_ns_ && age >= -timeout_ns_ &&
+                     now_ns - last_good_read_ns_ <= timeout_ns_;
+  if (!fresh) ++c_.stale_ticks;
+  if (mode_ != LoopMode::kFault) {
+    if (!fresh) {
+      if (mode_ == LoopMode::kRunning || mode_ == LoopMode::kResuming || mode_ == LoopMode::kWaitingForNeutral) {
+        ++c_.watchdog_trips;
+        mode_ = LoopMode::kWatchdogStop;
+      } else if (mode_ == LoopMode::kPaused) {
+        mode_ = LoopMode::kWatchdogStop;
+      }
+    } else if (command_.pause) {
+      mode_ = LoopMode::kPaused;
+    } else {
+      const bool pv = coupling_ == control::CouplingMode::kPositionVelocity;
+      switch (mode_) {
+        case LoopMode::kWaitingForInput:
+        case LoopMode::kWatchdogStop:
+        case LoopMode::kPaused:
+          mode_ = LoopMode::kWaitingForNeutral;
+          [[fallthrough]];
+        case LoopMode::kWaitingForNeutral:
+          if (!pv || handle_near_zero()) begin_resume(now_ns);
+          break;
+        case LoopMode::kResuming: {
+          gain_ = static_cast<double>(now_ns - ramp_start_ns_) / (cfg_.resume_ramp_s * 1e9);
+          if (gain_ >= 1.0) {
+            gain_ = 1.0;
+            mode_ = LoopMode::kRunning;
+          }
+          break;
+        }
+        case LoopMode::kRunning:
+        case LoopMode::kFault: break;
+      }
+    }
+  }
+  const bool engaged = mode_ == LoopMode::kRunning || mode_ == LoopMode::kResuming;
+  if (!engaged) gain_ = 0.0;
+
+  // 3. Controller (its CommandGuard limits the command).
+  const sim::SlaveState& st = slave_.state();
+  if (cfg_.hold_on_grasp && !hold_set_ && st.object_grasped) {
+    controller_.set_hold(true);
+    hold_set_ = true;
+  }
+  in_.q = st.q;
+  if (engaged) {
+    in_.master.x = sample_.x * gain_;
+    in_.master.xd = sample_.xd * gain_;
+    in_.master.clutch = sample_.clutch;
+    in_.base_T_object = st.base_T_object;
+    in_.object_valid = true;
+    close_gripper_ = sample_.gripper;
+  } else {
+    // Neutral master and no object: the command goes to rest through the guard. The
+    // gripper keeps its state (a stop must not drop the object).
+    in_.master = control::MasterState{};
+    in_.object_valid = false;
+  }
+  const control::StepResult res = controller_.step(in_, out_);
+  if (res == control::StepResult::kStopped) ++c_.controller_stops;
+  if (res == control::StepResult::kLimited) ++c_.limited_ticks;
+
+  // 4. Final check, right before the slave.
+  slave_cmd_.qd = out_.qd_command;
+  if (!check_.check(slave_cmd_.qd)) ++c_.check_rejections;
+  slave_cmd_.close_gripper = close_gripper_;
+
+  // 5. Slave.
+  const sim::SlaveStatus sst = slave_.step(slave_cmd_, cfg_.period_s);
+  if (sst == sim::SlaveStatus::kFault) {
+    ++c_.slave_faults;
+    mode_ = LoopMode::kFault;
+  }
+
+  // 6. Master wrench (zero while disengaged: the input is stale or the slave is stopping).
+  Wrench tau = engaged ? out_.master_wrench : Wrench::Zero();
+  if (!tau.allFinite()) tau.setZero();
+  device_.write(tau);
+
+  // 7. Snapshot and log.
+  ++c_.ticks;
+  c_.log_drops = log_.dropped();
+  const sim::SlaveState& st2 = slave_.state();
+  LoopSnapshot& snap = snapshots_.write_slot();
+  snap.tick = tick_;
+  snap.t_ns = now_ns;
+  snap.mode = mode_;
+  snap.input_gain = gain_;
+  snap.input_age_s = have_sample_ ? static_cast<double>(age) * 1e-9 : INFINITY;
+  snap.master = sample_;
+  snap.q = st2.q;
+  snap.qd_command = slave_cmd_.qd;
+  snap.master_wrench = tau;
+  const int k = static_cast<int>(out_.lambda.size());
+  snap.operator_dof = k;
+  for (int i = 0; i < 6; ++i) {
+    snap.lambda[static_cast<std::size_t>(i)] = i < k ? out_.lambda[i] : 0.0;
+    snap.cues[static_cast<std::size_t>(i)] = i < static_cast<int>(out_.cues.size()) ? out_.cues[i] : 0.0;
+  }
+  snap.cost = out_.cost;
+  snap.task_status = out_.task.status;
+  snap.distance_m = out_.task.distance_m;
+  snap.task_error = out_.task.error;
+  snap.base_T_tool = out_.base_T_tool;
+  snap.base_T_object = st2.base_T_object;
+  snap.gripper_opening_m = st2.gripper_opening_m;
+  snap.close_gripper = close_gripper_;
+  snap.gripper_closed = st2.gripper_closed;
+  snap.object_grasped = st2.object_grasped;
+  snap.table_contact = st2.table_contact;
+  snap.guard_flags = out_.guard_flags;
+  snap.step_result = res;
+  snap.slave_status = sst;
+  snap.counters = c_;
+  snapshots_.publish();
+
+  LogRecord rec;
+  rec.tick = tick_;
+  rec.t_ns = now_ns;
+  rec.period_ns = period;
+  rec.compute_ns = last_compute_ns_;
+  rec.mode = mode_;
+  rec.master_x = sample_.x;
+  rec.q = st2.q;
+  rec.qd_command = slave_cmd_.qd;
+  rec.master_wrench = tau;
+  rec.cost = out_.cost;
+  rec.guard_flags = out_.guard_flags;
+  rec.close_gripper = close_gripper_;
+  log_.push(rec);
+
+  ++tick_;
+  mode_atomic_.store(static_cast<std::uint8_t>(mode_), std::memory_order_relaxed);
+  publish_counters();
+  last_compute_ns_ = steady_now_ns() - t_work0;
+  compute_hist_.add(last_compute_ns_);
+  return mode_;
+}
+
+void ControlLoop::publish_counters() noexcept {
+  const std::uint64_t v[] = {c_.ticks,        c_.missed_reads,     c_.stale_ticks,     c_.watchdog_trips,
+                             c_.check_rejections, c_.controller_stops, c_.limited_ticks, c_.slave_faults,
+                             c_.overruns,     c_.skipped_periods,  log_.dropped()};
+  for (std::size_t i = 0; i < counters_pub_.size(); ++i) counters_pub_[i].store(v[i], std::memory_order_relaxed);
+}
+
+LoopCounters ControlLoop::counters() const noexcept {
+  LoopCounters c;
+  std::uint64_t* f[] = {&c.ticks,        &c.missed_reads,     &c.stale_ticks,     &c.watchdog_trips,
+                        &c.check_rejections, &c.controller_stops, &c.limited_ticks, &c.slave_faults,
+                        &c.overruns,     &c.skipped_periods,  &c.log_drops};
+  for (std::size_t i = 0; i < counters_pub_.size(); ++i) *f[i] = counters_pub_[i].load(std::memory_order_relaxed);
+  return c;
+}
+
+// ---------------------------------------------------------------------------- thread
+
+void ControlLoop::start() {
+  if (running_.exchange(true)) throw std::logic_error("ControlLoop::start: already running");
+  stop_requested_.store(false);
+  rt_report_ = RtSetupReport{};
+  try {
+    thread_ = std::thread([this] { thread_main(); });
+  } catch (...) {
+    running_.store(false);
+    throw;
+  }
+}
+
+void ControlLoop::stop() noexcept {
+  stop_requested_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+  running_.store(false, std::memory_order_release);
+}
+
+void ControlLoop::thread_main() {
+  // Real-time options, each optional; failures are reported in rt_report_ (read it after
+  // stop(), or after a few ticks).
+  std::string msgs;
+  if (cfg_.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
+      rt_report_.memory_locked = true;
+    else
+      msgs += std::string("mlockall: ") + std::strerror(errno) + "; ";
+  }
+  if (cfg_.cpu_affinity >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cfg_.cpu_affinity, &set);
+    const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    if (e == 0)
+      rt_report_.affinity = true;
+    else
+      msgs += std::string("affinity: ") + std::strerror(e) + "; ";
+  }
+  if (cfg_.sched_fifo) {
+    sched_param sp{};
+    sp.sched_priority = cfg_.fifo_priority;
+    const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (e == 0)
+      rt_report_.sched_fifo = true;
+    else
+      msgs += std::string("SCHED_FIFO: ") + std::strerror(e) + "; ";
+  }
+  rt_report_.messages = msgs;
+
+  // Absolute deadlines on CLOCK_MONOTONIC (= steady_clock on Linux): sleeping until the
+  // next deadline, never for a duration, so lateness does not accumulate.
+  TimeNs next = steady_now_ns() + period_ns_;
+  while (!stop_requested_.load(std::memory_order_acquire)) {
+    timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    const TimeNs now = steady_now_ns();
+    const std::int64_t late = now - next;
+    lateness_hist_.add(late);
+    if (late >= period_ns_) {
+      // Missed whole periods: drop them rather than running a burst of catch-up ticks.
+      const std::int64_t skipped = late / period_ns_;
+      ++c_.overruns;
+      c_.skipped_periods += static_cast<std::uint64_t>(skipped);
+      next += skipped * period_ns_;
+    }
+    step(now);
+    next += period_ns_;
+  }
+}
+
+LoopTimingReport timing_report(const ControlLoop& loop) {
+  LoopTimingReport r;
+  r.period = loop.period_histogram().summary();
+  r.period_error = loop.period_error_histogram().summary();
+  r.lateness = loop.lateness_histogram().summary();
+  r.compute = loop.compute_histogram().summary();
+  r.counters = loop.counters();
+  return r;
+}
+
+}  // namespace nudge::runtime
