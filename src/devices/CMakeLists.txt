@@ -1,0 +1,62 @@
+# Master-device backends. The SpaceMouse (libspnav) and game-controller (SDL2) backends are
+# built when their libraries are found; vendor haptic adapters only where the vendor SDK is
+# installed (docs/devices.md).
+set(_dev_sources devices.cpp options.cpp)
+set(_dev_private nudge::runtime)
+
+find_path(NUDGE_SPNAV_INCLUDE spnav.h)
+find_library(NUDGE_SPNAV_LIB spnav)
+if(NUDGE_SPNAV_INCLUDE AND NUDGE_SPNAV_LIB)
+  list(APPEND _dev_sources spacemouse.cpp)
+  set(_have_spnav 1)
+else()
+  set(_have_spnav 0)
+endif()
+
+find_package(SDL2 QUIET CONFIG)
+if(TARGET SDL2::SDL2)
+  list(APPEND _dev_sources gamepad.cpp)
+  set(_have_sdl2 1)
+else()
+  set(_have_sdl2 0)
+endif()
+
+# Haption Virtuose (VirtuoseAPI) and Force Dimension (DHD SDK): compiled only when found.
+find_path(NUDGE_VIRTUOSE_INCLUDE VirtuoseAPI.h PATHS ENV VIRTUOSE_SDK_DIR PATH_SUFFIXES include)
+find_library(NUDGE_VIRTUOSE_LIB NAMES virtuose VirtuoseAPI PATHS ENV VIRTUOSE_SDK_DIR PATH_SUFFIXES lib)
+find_path(NUDGE_DHD_INCLUDE dhdc.h PATHS ENV FORCEDIMENSION_SDK_DIR PATH_SUFFIXES include)
+find_library(NUDGE_DHD_LIB NAMES dhd PATHS ENV FORCEDIMENSION_SDK_DIR PATH_SUFFIXES lib lib/release/lin-x86_64-gcc)
+set(_have_virtuose 0)
+set(_have_dhd 0)
+if(NUDGE_VIRTUOSE_INCLUDE AND NUDGE_VIRTUOSE_LIB)
+  list(APPEND _dev_sources vendor/virtuose_device.cpp)
+  set(_have_virtuose 1)
+endif()
+if(NUDGE_DHD_INCLUDE AND NUDGE_DHD_LIB)
+  list(APPEND _dev_sources vendor/dhd_device.cpp)
+  set(_have_dhd 1)
+endif()
+
+nudge_add_module(devices
+  SOURCES ${_dev_sources}
+  PUBLIC_DEPS nudge::runtime nudge::control)
+target_compile_definitions(nudge_devices PRIVATE
+  NUDGE_DEVICES_HAVE_SPNAV=${_have_spnav} NUDGE_DEVICES_HAVE_SDL2=${_have_sdl2}
+  NUDGE_DEVICES_HAVE_VIRTUOSE=${_have_virtuose} NUDGE_DEVICES_HAVE_DHD=${_have_dhd})
+target_compile_definitions(nudge_devices INTERFACE
+  NUDGE_DEVICES_HAVE_SPNAV=${_have_spnav} NUDGE_DEVICES_HAVE_SDL2=${_have_sdl2})
+if(_have_spnav)
+  target_include_directories(nudge_devices PRIVATE ${NUDGE_SPNAV_INCLUDE})
+  target_link_libraries(nudge_devices PRIVATE ${NUDGE_SPNAV_LIB})
+endif()
+if(_have_sdl2)
+  target_link_libraries(nudge_devices PRIVATE SDL2::SDL2)
+endif()
+if(_have_virtuose)
+  target_include_directories(nudge_devices PRIVATE ${NUDGE_VIRTUOSE_INCLUDE})
+  target_link_libraries(nudge_devices PRIVATE ${NUDGE_VIRTUOSE_LIB})
+endif()
+if(_have_dhd)
+  target_include_directories(nudge_devices PRIVATE ${NUDGE_DHD_INCLUDE})
+  target_link_libraries(nudge_devices PRIVATE ${NUDGE_DHD_LIB})
+endif()
