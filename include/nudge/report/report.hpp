@@ -1,0 +1,53 @@
+#pragma once
+// The study report: Fig. 4 of the paper as a self-contained HTML page plus SVG figures.
+//
+//   study_dir/report/index.html        charts (Vega-Lite, inlined), sentences, tables
+//   study_dir/report/fig4a_time.svg    ... fig4b_length.svg, fig4c_angle.svg, fig4d_likert.svg
+//
+// The charts are Vega-Lite specs rendered in the browser by the inlined vega/vega-lite/vega-embed
+// bundles; the SVG files are rendered by the same bundles in node (web/report/render_svg.cjs).
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "nudge/report/study_data.hpp"
+
+namespace nudge::report {
+
+struct ReportOptions {
+  /// Folder holding vega.min.js, vega-lite.min.js, vega-embed.min.js and render_svg.cjs.
+  /// Empty: $NUDGE_REPORT_ASSETS, then the build tree, then <exe>/../share/nudge/report, then the
+  /// install prefix.
+  std::filesystem::path asset_dir;
+  /// node executable for the SVG figures. Empty: $NUDGE_NODE, then `node` on PATH.
+  std::filesystem::path node;
+  bool render_svg = true;       ///< false: only index.html
+  bool subject_points = true;   ///< faint per-subject means on every panel
+  double alpha = 0.05;          ///< significance level of the sentences
+  std::string title = "Study report";
+  /// Axis units by metric; defaults s, m, rad. protocol.json {"units": {"time": "s", ...}} overrides
+  /// the defaults, and these (if set) override protocol.json.
+  std::map<std::string, std::string> units;
+};
+
+struct ReportResult {
+  std::filesystem::path html;
+  std::vector<std::filesystem::path> svgs;  ///< empty when node was missing or failed
+  bool svg_rendered = false;
+  std::vector<std::string> warnings;        ///< also shown on the page
+};
+
+/// Reads study_dir/stats.json (+ trials.csv, likert.csv, preferences.csv, protocol.json when
+/// present) and writes study_dir/report/. Throws std::runtime_error with a clear message if
+/// stats.json is missing or malformed or the chart bundles cannot be found.
+ReportResult write_report(const std::filesystem::path& study_dir, const ReportOptions& options = {});
+
+/// Folder of the chart bundles that write_report would use; throws listing the searched places.
+std::filesystem::path find_asset_dir(const ReportOptions& options = {});
+
+/// Paper-style sentences (plain UTF-8 text, no markup), exposed for tests and other front ends.
+std::string metric_sentences(const std::string& metric, const MetricStats& stats, double alpha);
+std::string likert_sentences(const LikertStats& stats, double alpha);
+
+}  // namespace nudge::report

@@ -1,0 +1,686 @@
+// Study report writer: reads a study folder, builds one Vega-Lite spec per Fig. 4 panel, writes
+// a self-contained index.html (bundles inlined) and renders the SVG figures in node.
+#include "nudge/report/report.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "nudge/report/format.hpp"
+
+extern char** environ;
+
+namespace nudge::report {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kAssetFiles[] = {"vega.min.js", "vega-lite.min.js", "vega-embed.min.js", "render_svg.cjs"};
+
+struct Panel {
+  std::string id, file, letter, metric, title, axis_title;
+};
+
+// Shared control in blue, teleoperation in red; position-velocity dark, velocity-velocity light.
+const std::map<std::string, std::string> kConditionColours = {
+    {"S+PV", "#2166ac"}, {"S+VV", "#67a9cf"}, {"T+PV", "#b2182b"}, {"T+VV", "#ef8a62"}};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("cannot read {}", p.string()));
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return buf.str();
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", p.string()));
+}
+
+bool has_assets(const fs::path& dir) {
+  if (dir.empty()) return false;
+  std::error_code ec;
+  for (const char* f : kAssetFiles)
+    if (!fs::is_regular_file(dir / f, ec)) return false;
+  return true;
+}
+
+fs::path executable_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path{} : exe.parent_path();
+}
+
+std::optional<fs::path> find_in_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/local/bin:/usr/bin:/bin");
+  std::string d;
+  while (std::getline(dirs, d, ':')) {
+    if (d.empty()) continue;
+    const fs::path candidate = fs::path(d) / name;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return std::nullopt;
+}
+
+// Makes text safe inside <script>: "</script" (any case) would end the element early.
+std::string script_safe(std::string text) {
+  for (std::size_t i = 0; (i = text.find("</", i)) != std::string::npos; i += 3) {
+    std::string next = text.substr(i + 2, 6);
+    std::transform(next.begin(), next.end(), next.begin(), ::tolower);
+    if (next == "script") text.replace(i, 2, "<\\/");
+  }
+  return text;
+}
+
+std::vector<std::string> ordered_conditions(const std::map<std::string, Descriptive>& d) {
+  std::vector<std::string> out;
+  for (const auto& c : kConditions)
+    if (d.count(c)) out.push_back(c);
+  for (const auto& [c, _] : d)
+    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  return out;
+}
+
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// One Fig. 4 panel: bars = mean, error bars = 95 % CI, faint dots = subject means.
+json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& desc,
+                const std::vector<SubjectPoint>& points, bool likert) {
+  const auto conds = ordered_conditions(desc);
+  json means = json::array();
+  for (const auto& c : conds) {
+    const auto& d = desc.at(c);
+    means.push_back({{"condition", c}, {"mean", finite_or_null(d.mean)}, {"lo", finite_or_null(d.ci95_lower)},
+                     {"hi", finite_or_null(d.ci95_upper)}, {"sd", finite_or_null(d.sd)}, {"n", d.n}});
+  }
+  json colours = json::array();
+  for (const auto& c : conds) {
+    auto it = kConditionColours.find(c);
+    colours.push_back(it != kConditionColours.end() ? it->second : "#888888");
+  }
+  // Deterministic jitter: subjects spread evenly across the bar, same offset in every panel.
+  std::set<std::string> subject_ids;
+  for (const auto& p : points) subject_ids.insert(p.subject);
+  std::map<std::string, double> jitter;
+  int k = 0;
+  for (const auto& s : subject_ids) {
+    jitter[s] = subject_ids.size() > 1 ? -0.6 + 1.2 * k / double(subject_ids.size() - 1) : 0.0;
+    ++k;
+  }
+  json dots = json::array();
+  for (const auto& p : points)
+    if (desc.count(p.condition))
+      dots.push_back({{"condition", p.condition}, {"subject", p.subject}, {"value", p.value}, {"jitter", jitter[p.subject]}});
+
+  json y_scale = likert ? json{{"domain", {1, 9}}, {"nice", false}} : json{{"zero", true}};
+  json y_axis = {{"title", panel.axis_title}, {"grid", true}, {"tickCount", 6}};
+  if (likert) y_axis["values"] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  const json x = {{"field", "condition"}, {"type", "nominal"}, {"sort", conds},
+                  {"scale", {{"paddingInner", 0.25}, {"paddingOuter", 0.15}}},
+                  {"axis", {{"title", "Condition"}, {"labelAngle", 0}, {"labelFontWeight", "bold"}}}};
+  const json colour = {{"field", "condition"}, {"type", "nominal"},
+                       {"scale", {{"domain", conds}, {"range", colours}}}, {"legend", nullptr}};
+
+  json bar = {{"data", {{"values", means}}},
+              {"mark", {{"type", "bar"}, {"opacity", 0.85}, {"stroke", "#333333"}, {"strokeWidth", 0.6}}},
+              {"encoding",
+               {{"x", x},
+                {"y", {{"field", "mean"}, {"type", "quantitative"}, {"scale", y_scale}, {"axis", y_axis}}},
+                {"color", colour},
+                {"tooltip", json::array({{{"field", "condition"}, {"title", "Condition"}},
+                                         {{"field", "mean"}, {"format", ".3f"}, {"title", "Mean"}},
+                                         {{"field", "lo"}, {"format", ".3f"}, {"title", "95% CI lower"}},
+                                         {{"field", "hi"}, {"format", ".3f"}, {"title", "95% CI upper"}},
+                                         {{"field", "n"}, {"title", "n"}}})}}}};
+  if (likert) bar["encoding"]["y2"] = {{"datum", 1}};
+  json err = {{"data", {{"values", means}}},
+              {"mark", {{"type", "errorbar"}, {"ticks", {{"width", 14}}}, {"color", "#111111"}, {"thickness", 1.5}}},
+              {"encoding",
+               {{"x", x},
+                {"y", {{"field", "lo"}, {"type", "quantitative"}, {"scale", y_scale}, {"axis", y_axis}}},
+                {"y2", {{"field", "hi"}}}}}};
+  json layers = json::array({bar});
+  if (!dots.empty())
+    layers.push_back(
+        {{"data", {{"values", dots}}},
+         {"mark", {{"type", "circle"}, {"size", 20}, {"opacity", 0.55}, {"color", "#222222"}}},
+         {"encoding",
+          {{"x", x},
+           {"xOffset", {{"field", "jitter"}, {"type", "quantitative"}, {"scale", {{"domain", {-1, 1}}}}}},
+           {"y", {{"field", "value"}, {"type", "quantitative"}, {"scale", y_scale}, {"axis", y_axis}}},
+           {"tooltip", json::array({{{"field", "subject"}, {"title", "Subject"}},
+                                    {{"field", "value"}, {"format", ".3f"}, {"title", "Subject mean"}}})}}}});
+  layers.push_back(err);
+
+  return {{"width", 210},
+          {"height", 230},
+          {"background", "white"},
+          {"padding", 6},
+          {"title", {{"text", panel.title}, {"anchor", "start"}, {"fontSize", 13}, {"fontWeight", "bold"}}},
+          {"layer", layers},
+          {"config",
+           {{"font", "Helvetica, Arial, sans-serif"},
+            {"view", {{"stroke", nullptr}}},
+            {"axis", {{"labelFontSize", 11}, {"titleFontSize", 12}, {"titleFontWeight", "normal"},
+                      {"gridColor", "#e6e6e6"}, {"domainColor", "#333333"}, {"tickColor", "#333333"}}},
+            {"axisX", {{"grid", false}}}}}};
+}
+
+// ---- HTML helpers -------------------------------------------------------------------------
+
+std::string td(const std::string& s, bool num = true) {
+  return fmt::format("<td{}>{}</td>", num ? " class=\"num\"" : "", html_escape(s));
+}
+
+std::string p_cell(double p, double alpha) {
+  const bool sig = std::isfinite(p) && p < alpha;
+  return fmt::format("<td class=\"num{}\">{}</td>", sig ? " sig" : "", html_escape(fmt_p_value(p)));
+}
+
+std::string cond_cell(const std::string& c) {
+  auto it = kConditionColours.find(c);
+  const std::string colour = it != kConditionColours.end() ? it->second : "#888888";
+  return fmt::format("<td><span class=\"swatch\" style=\"background:{}\"></span>{}</td>", colour, html_escape(c));
+}
+
+std::string descriptives_table(const std::map<std::string, Descriptive>& d, const std::string& unit) {
+  std::string h = fmt::format(
+      "<table><caption>Descriptive statistics{}</caption><thead><tr><th>Condition</th><th>n</th><th>Mean</th>"
+      "<th>SD</th><th>95% CI</th></tr></thead><tbody>",
+      unit.empty() ? "" : " [" + html_escape(unit) + "]");
+  for (const auto& c : ordered_conditions(d)) {
+    const auto& x = d.at(c);
+    h += "<tr>" + cond_cell(c) + td(std::to_string(x.n)) + td(fmt3(x.mean)) + td(fmt3(x.sd)) +
+         td(fmt::format("[{}, {}]", fmt3(x.ci95_lower), fmt3(x.ci95_upper))) + "</tr>";
+  }
+  return h + "</tbody></table>";
+}
+
+std::string metric_tables(const MetricStats& s, const std::string& unit, double alpha) {
+  std::string h = "<div class=\"tables\">" + descriptives_table(s.descriptives, unit);
+  if (!s.shapiro.empty()) {
+    h += "<table><caption>Shapiro-Wilk normality test</caption><thead><tr><th>Condition</th><th>W</th><th>p</th>"
+         "</tr></thead><tbody>";
+    for (const auto& c : kConditions)
+      if (auto it = s.shapiro.find(c); it != s.shapiro.end())
+        h += "<tr>" + cond_cell(c) + td(fmt3(it->second.W)) + p_cell(it->second.p, alpha) + "</tr>";
+    for (const auto& [c, t] : s.shapiro)
+      if (std::find(kConditions.begin(), kConditions.end(), c) == kConditions.end())
+        h += "<tr>" + cond_cell(c) + td(fmt3(t.W)) + p_cell(t.p, alpha) + "</tr>";
+    h += "</tbody></table>";
+  }
+  if (!s.anova_2way.empty() || s.anova_1way) {
+    h += "<table><caption>Repeated-measures ANOVA</caption><thead><tr><th>Effect</th><th>F</th><th>df1</th>"
+         "<th>df2</th><th>p</th><th>&eta;<sup>2</sup><sub>p</sub></th></tr></thead><tbody>";
+    const std::pair<const char*, const char*> effects[] = {{"involvement", "Involvement (S vs. T)"},
+                                                           {"coupling", "Coupling (PV vs. VV)"},
+                                                           {"involvement:coupling", "Involvement &times; coupling"}};
+    for (const auto& [key, name] : effects)
+      if (auto it = s.anova_2way.find(key); it != s.anova_2way.end()) {
+        const auto& e = it->second;
+        h += fmt::format("<tr><td>{}</td>", name) + td(fmt3(e.F)) + td(fmt_df(e.df1)) + td(fmt_df(e.df2)) +
+             p_cell(e.p, alpha) + td(fmt3(e.pes)) + "</tr>";
+      }
+    if (s.anova_1way) {
+      const auto& o = *s.anova_1way;
+      h += "<tr><td>Condition (one-way)</td>" + td(fmt3(o.F)) + td(fmt_df(o.df1)) + td(fmt_df(o.df2)) +
+           p_cell(o.p, alpha) + td("") + "</tr>";
+      if (o.gg_epsilon)
+        h += fmt::format("<tr><td>&nbsp;&nbsp;Greenhouse-Geisser (&epsilon; = {})</td>", fmt3(*o.gg_epsilon)) +
+             td(fmt3(o.F)) + td(fmt_df(o.gg_df1.value_or(NAN))) + td(fmt_df(o.gg_df2.value_or(NAN))) +
+             p_cell(o.gg_p.value_or(NAN), alpha) + td("") + "</tr>";
+      if (o.hf_epsilon)
+        h += fmt::format("<tr><td>&nbsp;&nbsp;Huynh-Feldt (&epsilon; = {})</td>", fmt3(*o.hf_epsilon)) +
+             td(fmt3(o.F)) + td("") + td("") + p_cell(o.hf_p.value_or(NAN), alpha) + td("") + "</tr>";
+    }
+    h += "</tbody>";
+    if (s.anova_1way) {
+      const auto& o = *s.anova_1way;
+      std::string foot = fmt::format("Reported: {} ({}).",
+                                     fmt_F(o.reported_F, o.reported_df1, o.reported_df2, o.reported_p),
+                                     o.reported_correction == "none" ? "sphericity assumed" : o.reported_correction + " correction");
+      if (o.mauchly) foot += fmt::format(" Mauchly's test: W = {}, {}.", fmt3(o.mauchly->W), fmt_p(o.mauchly->p));
+      h += "<tfoot><tr><td colspan=\"6\">" + html_escape(foot) + "</td></tr></tfoot>";
+    }
+    h += "</table>";
+  }
+  if (!s.posthoc.empty()) {
+    h += "<table><caption>Post hoc paired t tests (Bonferroni)</caption><thead><tr><th>Pair</th><th>t</th>"
+         "<th>df</th><th>p</th><th>p<sub>Bonf</sub></th></tr></thead><tbody>";
+    for (const auto& t : s.posthoc)
+      h += "<tr>" + td(t.a + " vs. " + t.b, false) + td(fmt3(t.statistic)) + td(fmt_df(t.df_or_z)) +
+           td(fmt_p_value(t.p)) + p_cell(t.p_bonf, alpha) + "</tr>";
+    h += "</tbody></table>";
+  }
+  return h + "</div>";
+}
+
+std::string likert_tables(const LikertStats& s, double alpha) {
+  std::string h = "<div class=\"tables\">" + descriptives_table(s.descriptives, "1-9");
+  if (s.friedman) {
+    const auto& f = *s.friedman;
+    h += "<table><caption>Friedman test</caption><thead><tr><th>&chi;<sup>2</sup></th><th>df</th><th>p</th>"
+         "<th>Kendall's W</th></tr></thead><tbody><tr>" +
+         td(fmt3(f.chisq)) + td(fmt_df(f.df)) + p_cell(f.p, alpha) + td(f.kendall_W ? fmt3(*f.kendall_W) : "") +
+         "</tr></tbody></table>";
+  }
+  if (!s.posthoc.empty()) {
+    h += "<table><caption>Post hoc Wilcoxon signed-rank tests (Bonferroni)</caption><thead><tr><th>Pair</th>"
+         "<th>V</th><th>z</th><th>p</th><th>p<sub>Bonf</sub></th></tr></thead><tbody>";
+    for (const auto& t : s.posthoc)
+      h += "<tr>" + td(t.a + " vs. " + t.b, false) + td(fmt3(t.statistic)) + td(fmt3(t.df_or_z)) +
+           td(fmt_p_value(t.p)) + p_cell(t.p_bonf, alpha) + "</tr>";
+    h += "</tbody></table>";
+  }
+  return h + "</div>";
+}
+
+std::string preferences_section(const std::map<std::string, int>& counts, int n_subjects) {
+  int total = 0, shared = 0;
+  for (const auto& [c, k] : counts) {
+    total += k;
+    if (c.rfind("S+", 0) == 0) shared += k;
+  }
+  const int n = n_subjects > 0 ? n_subjects : total;
+  std::string h = "<table><caption>Preferred condition</caption><thead><tr><th>Condition</th><th>Subjects</th>"
+                  "</tr></thead><tbody>";
+  std::vector<std::string> order(kConditions.begin(), kConditions.end());
+  for (const auto& [c, _] : counts)
+    if (std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
+  std::string best;
+  int best_count = -1;
+  for (const auto& c : order) {
+    const int k = counts.count(c) ? counts.at(c) : 0;
+    if (k > best_count) best = c, best_count = k;
+    h += "<tr>" + cond_cell(c) + td(std::to_string(k)) + "</tr>";
+  }
+  h += "</tbody></table>";
+  std::string sentence =
+      fmt::format("{} of {} subjects found a shared-control condition (S+PV or S+VV) to be the most effective. ",
+                  shared, n);
+  if (best_count > 0)
+    sentence += fmt::format("{} of {} subjects chose {} as the most effective condition.", best_count, n, best);
+  return "<p class=\"sentences\">" + html_escape(sentence) + "</p>" + h;
+}
+
+constexpr const char* kCss = R"CSS(
+:root { --ink:#1a1a1a; --muted:#666; --rule:#d0d0d0; --accent:#2166ac; }
+* { box-sizing: border-box; }
+body { margin: 0; font: 15px/1.5 "Source Serif Pro", Georgia, "Times New Roman", serif; color: var(--ink);
+       background: #f4f4f2; }
+main { max-width: 1120px; margin: 0 auto; padding: 28px 36px 48px; background: #fff;
+       box-shadow: 0 0 12px rgba(0,0,0,.06); }
+header h1 { font: 600 26px/1.2 Helvetica, Arial, sans-serif; margin: 0 0 4px; }
+header .meta { color: var(--muted); font: 13px Helvetica, Arial, sans-serif; }
+h2 { font: 600 19px Helvetica, Arial, sans-serif; margin: 34px 0 8px; padding-bottom: 4px;
+     border-bottom: 1px solid var(--rule); }
+h3 { font: 600 16px Helvetica, Arial, sans-serif; margin: 22px 0 6px; }
+figure { margin: 12px 0 0; }
+.panels { display: grid; grid-template-columns: repeat(4, 1fr); gap: 6px; justify-items: center; }
+.panel { min-height: 250px; }
+figcaption { font-size: 14px; color: #333; margin-top: 6px; }
+figcaption .legend span { white-space: nowrap; margin-right: 14px; font-family: Helvetica, Arial, sans-serif;
+                          font-size: 13px; }
+.swatch { display: inline-block; width: 11px; height: 11px; margin-right: 6px; border: 1px solid #333;
+          vertical-align: -1px; }
+p.sentences { max-width: 880px; text-align: justify; }
+.tables { display: flex; flex-wrap: wrap; gap: 12px 28px; align-items: flex-start; }
+table { border-collapse: collapse; font: 13px Helvetica, Arial, sans-serif; margin: 6px 0; }
+caption { text-align: left; font-weight: 600; padding-bottom: 4px; }
+thead th { border-top: 1.5px solid #000; border-bottom: 1px solid #000; padding: 3px 9px; text-align: left; }
+tbody td { padding: 2px 9px; }
+tbody tr:last-child td { border-bottom: 1.5px solid #000; }
+tfoot td { color: var(--muted); font-size: 12px; padding-top: 3px; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.sig { font-weight: 700; }
+.warnings { background: #fff8e1; border-left: 4px solid #f0b400; padding: 8px 14px; }
+.warnings li { font: 13px Helvetica, Arial, sans-serif; }
+.snapshot img { max-width: 100%; border: 1px solid var(--rule); }
+.files a { font: 13px Helvetica, Arial, sans-serif; margin-right: 12px; color: var(--accent); }
+footer { margin-top: 36px; color: var(--muted); font: 12px Helvetica, Arial, sans-serif; }
+@media (max-width: 980px) { .panels { grid-template-columns: repeat(2, 1fr); } }
+@media print { body { background: #fff; } main { box-shadow: none; } }
+)CSS";
+
+constexpr const char* kBootJs = R"JS(
+(function () {
+  var figs = JSON.parse(document.getElementById('nudge-figures').textContent);
+  var done = 0;
+  figs.forEach(function (f) {
+    var el = document.getElementById(f.id);
+    vegaEmbed(el, f.spec, { actions: false, renderer: 'svg' }).then(function () {
+      el.setAttribute('data-rendered', 'true');
+      if (++done === figs.length) document.body.setAttribute('data-charts-ready', 'true');
+    }).catch(function (e) {
+      el.textContent = 'This chart could not be rendered: ' + e.message;
+      console.error('nudge report: chart ' + f.id + ' failed: ' + e.message);
+    });
+  });
+})();
+)JS";
+
+// Runs `node render_svg.cjs job.json`; returns "" on success, else the reason.
+std::string run_node(const fs::path& node, const fs::path& script, const fs::path& job, const fs::path& err_file) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::string a0 = node.string(), a1 = script.string(), a2 = job.string();
+  char* argv[] = {a0.data(), a1.data(), a2.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, node.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return fmt::format("cannot start {}: {}", node.string(), std::strerror(rc));
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return "waitpid failed";
+  std::string err;
+  try {
+    err = read_file(err_file);
+  } catch (const std::exception&) {
+  }
+  std::error_code ec;
+  fs::remove(err_file, ec);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
+  if (err.size() > 2000) err = err.substr(0, 2000) + "...";
+  return fmt::format("{} exited with status {}: {}", node.string(),
+                     WIFEXITED(status) ? WEXITSTATUS(status) : -1, err);
+}
+
+std::string now_utc() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
+}  // namespace
+
+fs::path find_asset_dir(const ReportOptions& options) {
+  std::vector<fs::path> candidates;
+  if (!options.asset_dir.empty()) {
+    if (has_assets(options.asset_dir)) return options.asset_dir;
+    candidates.push_back(options.asset_dir);
+  } else {
+    if (const char* env = std::getenv("NUDGE_REPORT_ASSETS"); env && *env) candidates.emplace_back(env);
+#ifdef NUDGE_REPORT_ASSETS_BUILD
+    candidates.emplace_back(NUDGE_REPORT_ASSETS_BUILD);
+#endif
+    if (const fs::path exe = executable_dir(); !exe.empty())
+      candidates.push_back(exe.parent_path() / "share" / "nudge" / "report");
+#ifdef NUDGE_REPORT_ASSETS_INSTALL
+    candidates.emplace_back(NUDGE_REPORT_ASSETS_INSTALL);
+#endif
+    for (const auto& c : candidates)
+      if (has_assets(c)) return c;
+  }
+  std::string searched;
+  for (const auto& c : candidates) searched += "\n  " + c.string();
+  throw std::runtime_error(
+      "report: the chart bundles (vega.min.js, vega-lite.min.js, vega-embed.min.js, render_svg.cjs) were not "
+      "found; searched:" + searched +
+      "\nRun `npm ci` in web/report (scripts/setup.sh does it), re-run cmake and rebuild, or set NUDGE_REPORT_ASSETS.");
+}
+
+ReportResult write_report(const fs::path& study_dir, const ReportOptions& options) {
+  if (!fs::is_directory(study_dir))
+    throw std::runtime_error(fmt::format("report: {} is not a study folder (not a directory)", study_dir.string()));
+  const fs::path stats_file = study_dir / "stats.json";
+  if (!fs::is_regular_file(stats_file))
+    throw std::runtime_error(fmt::format("report: {} not found: run the statistics step on this study first",
+                                         stats_file.string()));
+  const fs::path assets = find_asset_dir(options);  // fail early, before writing anything
+  StudyStats stats = load_stats(stats_file);
+  ReportResult result;
+  auto warn = [&](std::string w) { result.warnings.push_back(std::move(w)); };
+
+  // Units: defaults < protocol.json "units" < options.
+  std::map<std::string, std::string> units = {{"time", "s"}, {"length", "m"}, {"angle", "rad"}};
+  json protocol;
+  if (const fs::path pf = study_dir / "protocol.json"; fs::is_regular_file(pf)) {
+    try {
+      protocol = json::parse(read_file(pf));
+      if (protocol.is_object() && protocol.contains("units") && protocol["units"].is_object())
+        for (const auto& [k, v] : protocol["units"].items())
+          if (v.is_string()) units[k] = v.get<std::string>();
+    } catch (const std::exception& e) {
+      warn(fmt::format("protocol.json could not be read ({}); default units used", e.what()));
+      protocol = nullptr;
+    }
+  }
+  for (const auto& [k, v] : options.units) units[k] = v;
+
+  const Panel panels[] = {
+      {"fig4a", "fig4a_time.svg", "a", "time", "(a) Completion time", "Completion time [" + units["time"] + "]"},
+      {"fig4b", "fig4b_length.svg", "b", "length", "(b) Trajectory length", "Trajectory length [" + units["length"] + "]"},
+      {"fig4c", "fig4c_angle.svg", "c", "angle", "(c) Angular motion", "Angular motion [" + units["angle"] + "]"},
+      {"fig4d", "fig4d_likert.svg", "d", "likert", "(d) Perceived effectiveness", "Perceived effectiveness [1-9]"},
+  };
+
+  // Per-subject points, cross-checked against the descriptives of stats.json.
+  std::map<std::string, std::vector<SubjectPoint>> points;
+  if (options.subject_points) {
+    const fs::path trials = study_dir / "trials.csv";
+    for (const auto& m : kMetrics) {
+      if (!stats.metrics.count(m)) continue;
+      if (!fs::is_regular_file(trials)) {
+        warn("trials.csv not found: no per-subject points on panels (a)-(c)");
+        break;
+      }
+      int skipped = 0;
+      try {
+        points[m] = load_trial_subject_means(trials, m, &skipped);
+      } catch (const std::exception& e) {
+        warn(fmt::format("per-subject points of '{}' skipped: {}", m, e.what()));
+        continue;
+      }
+      if (skipped > 0) warn(fmt::format("trials.csv: {} row(s) without a finite '{}' value were ignored", skipped, m));
+    }
+    if (stats.likert) {
+      const fs::path lf = study_dir / "likert.csv";
+      if (fs::is_regular_file(lf)) {
+        int skipped = 0;
+        try {
+          points["likert"] = load_likert(lf, &skipped);
+          if (skipped > 0) warn(fmt::format("likert.csv: {} row(s) without a rating in 1-9 were ignored", skipped));
+        } catch (const std::exception& e) {
+          warn(fmt::format("per-subject Likert points skipped: {}", e.what()));
+        }
+      } else {
+        warn("likert.csv not found: no per-subject points on panel (d)");
+      }
+    }
+    for (const auto& [metric, pts] : points) {
+      const auto& desc = metric == "likert" ? stats.likert->descriptives : stats.metrics[metric].descriptives;
+      for (const auto& [cond, d] : desc) {
+        double sum = 0;
+        int n = 0;
+        for (const auto& p : pts)
+          if (p.condition == cond) sum += p.value, ++n;
+        if (n == 0) continue;
+        const double mean = sum / n;
+        if (n != d.n || std::abs(mean - d.mean) > 1e-3 * std::max(1.0, std::abs(d.mean)))
+          warn(fmt::format("{} {}: the raw CSV gives n = {}, mean = {} but stats.json has n = {}, mean = {} "
+                           "(stale stats.json or excluded trials?)", metric, cond, n, fmt3(mean), d.n, fmt3(d.mean)));
+      }
+    }
+  }
+
+  // Preferences: stats.json counts, cross-checked with preferences.csv.
+  std::map<std::string, int> prefs = stats.preferences;
+  if (const fs::path pf = study_dir / "preferences.csv"; fs::is_regular_file(pf)) {
+    try {
+      const auto counted = load_preference_counts(pf);
+      if (prefs.empty()) {
+        prefs = counted;
+      } else {
+        auto nonzero = [](const std::map<std::string, int>& m) {
+          std::map<std::string, int> out;
+          for (const auto& [k, v] : m)
+            if (v != 0) out[k] = v;
+          return out;
+        };
+        if (nonzero(prefs) != nonzero(counted))
+          warn("preferences.csv and stats.json disagree on the preferred-condition counts; stats.json is shown");
+      }
+    } catch (const std::exception& e) {
+      warn(fmt::format("preferences.csv skipped: {}", e.what()));
+    }
+  }
+
+  for (const auto& m : kMetrics)
+    if (!stats.metrics.count(m)) warn(fmt::format("stats.json has no metric '{}': panel left empty", m));
+  if (!stats.likert) warn("stats.json has no 'likert' section: panel (d) left empty");
+
+  // ---- Specs --------------------------------------------------------------------------------
+  json figures = json::array();
+  for (const auto& p : panels) {
+    const std::map<std::string, Descriptive>* desc = nullptr;
+    if (p.metric == "likert" && stats.likert) desc = &stats.likert->descriptives;
+    if (p.metric != "likert" && stats.metrics.count(p.metric)) desc = &stats.metrics[p.metric].descriptives;
+    if (!desc || desc->empty()) continue;
+    figures.push_back({{"id", p.id}, {"file", p.file},
+                       {"spec", panel_spec(p, *desc, points[p.metric], p.metric == "likert")}});
+  }
+
+  const fs::path out_dir = study_dir / "report";
+  fs::create_directories(out_dir);
+
+  // ---- SVG figures in node (same bundles as the page) ---------------------------------------
+  if (options.render_svg && !figures.empty()) {
+    std::optional<fs::path> node;
+    if (!options.node.empty()) node = options.node;
+    else if (const char* env = std::getenv("NUDGE_NODE"); env && *env) node = fs::path(env);
+    else node = find_in_path("node");
+    if (!node || ::access(node->c_str(), X_OK) != 0) {
+      warn(fmt::format("node not found{}: the SVG figures were skipped (the HTML report is complete)",
+                       node ? " at " + node->string() : " on PATH"));
+    } else {
+      json job = {{"assets", assets.string()}, {"out_dir", out_dir.string()}, {"figures", figures}};
+      const fs::path job_file = out_dir / ".render_job.json";
+      write_file(job_file, job.dump());
+      for (const auto& f : figures) fs::remove(out_dir / f["file"].get<std::string>());
+      const std::string err = run_node(*node, assets / "render_svg.cjs", job_file, out_dir / ".render_stderr.txt");
+      std::error_code ec;
+      fs::remove(job_file, ec);
+      if (!err.empty()) {
+        warn("SVG figures were not rendered: " + err);
+      } else {
+        for (const auto& f : figures) {
+          const fs::path svg = out_dir / f["file"].get<std::string>();
+          if (fs::is_regular_file(svg)) result.svgs.push_back(svg);
+          else warn(fmt::format("SVG renderer did not write {}", svg.string()));
+        }
+        result.svg_rendered = result.svgs.size() == figures.size();
+      }
+    }
+  }
+
+  // ---- HTML ---------------------------------------------------------------------------------
+  std::string all_warnings_html;
+  for (const auto& w : stats.warnings) all_warnings_html += "<li>stats: " + html_escape(w) + "</li>";
+  for (const auto& w : result.warnings) all_warnings_html += "<li>report: " + html_escape(w) + "</li>";
+
+  std::string h;
+  h.reserve(1400000);
+  h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">";
+  h += "<title>" + html_escape(options.title) + " - " + html_escape(study_dir.filename().string()) + "</title>";
+  h += "<style>" + std::string(kCss) + "</style></head><body><main>";
+  std::string study_name = fs::absolute(study_dir).lexically_normal().filename().string();
+  if (study_name.empty()) study_name = fs::absolute(study_dir).lexically_normal().parent_path().filename().string();
+  h += "<header><h1>" + html_escape(options.title) + "</h1><div class=\"meta\">Study <b>" + html_escape(study_name) +
+       "</b>";
+  if (stats.n_subjects > 0) h += fmt::format(" &middot; {} subjects", stats.n_subjects);
+  h += " &middot; generated " + now_utc() + " by <code>nudge report</code></div></header>";
+
+  h += "<h2>Figure 4</h2><figure><div class=\"panels\">";
+  for (const auto& p : panels) h += fmt::format("<div class=\"panel\" id=\"{}\"></div>", p.id);
+  h += "</div><figcaption><p><b>Fig. 4.</b> Experimental evaluation. Mean and 95% confidence interval of "
+       "(a) completion time, (b) trajectory length, (c) angular motion, and (d) perceived effectiveness of the "
+       "four feedback conditions";
+  if (options.subject_points) h += "; faint dots are the means of individual subjects";
+  h += ".</p><p class=\"legend\">";
+  h += "<span><span class=\"swatch\" style=\"background:#2166ac\"></span>S+PV shared control, position-velocity</span>"
+       "<span><span class=\"swatch\" style=\"background:#67a9cf\"></span>S+VV shared control, velocity-velocity</span>"
+       "<span><span class=\"swatch\" style=\"background:#b2182b\"></span>T+PV teleoperation, position-velocity</span>"
+       "<span><span class=\"swatch\" style=\"background:#ef8a62\"></span>T+VV teleoperation, velocity-velocity</span>";
+  h += "</p>";
+  if (!result.svgs.empty()) {
+    h += "<p class=\"files\">Figures as SVG: ";
+    for (const auto& s : result.svgs)
+      h += fmt::format("<a href=\"{0}\">{0}</a>", html_escape(s.filename().string()));
+    h += "</p>";
+  }
+  h += "</figcaption></figure>";
+
+  if (const fs::path snap = out_dir / "snapshot.png"; fs::is_regular_file(snap)) {
+    h += "<h2>Simulation snapshot</h2><figure class=\"snapshot\"><img alt=\"snapshot of the simulated setup\" "
+         "src=\"data:image/png;base64," + base64_encode(read_file(snap)) + "\"></figure>";
+  }
+
+  for (const auto& p : panels) {
+    if (p.metric == "likert") continue;
+    auto it = stats.metrics.find(p.metric);
+    if (it == stats.metrics.end()) continue;
+    h += fmt::format("<h2 id=\"metric-{}\">{}</h2>", p.metric, html_escape(p.title));
+    h += "<p class=\"sentences\">" + html_escape(metric_sentences(p.metric, it->second, options.alpha)) + "</p>";
+    h += metric_tables(it->second, units[p.metric], options.alpha);
+  }
+  if (stats.likert) {
+    h += "<h2 id=\"metric-likert\">(d) Perceived effectiveness</h2>";
+    h += "<p class=\"sentences\">" + html_escape(likert_sentences(*stats.likert, options.alpha)) + "</p>";
+    h += likert_tables(*stats.likert, options.alpha);
+  }
+  if (!prefs.empty()) h += "<h2 id=\"preferences\">Preferred condition</h2>" + preferences_section(prefs, stats.n_subjects);
+
+  h += "<h2 id=\"warnings\">Warnings</h2>";
+  h += all_warnings_html.empty() ? "<p>None.</p>" : "<ul class=\"warnings\">" + all_warnings_html + "</ul>";
+  if (!protocol.is_null() && !protocol.empty())
+    h += "<h2>Protocol</h2><details><summary>protocol.json</summary><pre>" + html_escape(protocol.dump(2)) +
+         "</pre></details>";
+  h += fmt::format("<footer>Significance level &alpha; = {}. Numbers rounded to 3 decimals; p values below 0.001 "
+                   "shown as p &lt; 0.001. Charts: Vega-Lite, rendered offline from inlined bundles.</footer>",
+                   fmt3(options.alpha));
+  h += "</main>";
+
+  for (const char* f : {"vega.min.js", "vega-lite.min.js", "vega-embed.min.js"})
+    h += "<script>" + script_safe(read_file(assets / f)) + "\n</script>";
+  json page_figs = json::array();
+  for (const auto& f : figures) page_figs.push_back({{"id", f["id"]}, {"spec", f["spec"]}});
+  // "<" as \u003c keeps the JSON inert inside <script> whatever the subject ids contain.
+  std::string figs_json;
+  for (char c : page_figs.dump()) figs_json += c == '<' ? std::string("\\u003c") : std::string(1, c);
+  h += "<script type=\"application/json\" id=\"nudge-figures\">" + figs_json + "</script>";
+  h += "<script>" + std::string(kBootJs) + "</script></body></html>\n";
+
+  result.html = out_dir / "index.html";
+  write_file(result.html, h);
+  return result;
+}
+
+}  // namespace nudge::report
