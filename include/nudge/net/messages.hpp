@@ -1,0 +1,66 @@
+#pragma once
+// The two 1 kHz streams between `nudge master` and `nudge slave`, as plain fixed-size C++
+// structs (no DDS types leak out of src/net). Their wire form is idl/nudge_msgs.idl;
+// src/net converts field by field. Times (stamp_ns) are nanoseconds of the sender's steady clock; a receiver never compares them with its own clock (the two
+// hosts' clocks are not synchronised), except for echoes of its own stamps.
+#include <cstdint>
+
+#include "nudge/control/coupling.hpp"
+#include "nudge/math/types.hpp"
+
+namespace nudge::net {
+
+// master -> slave (rt/nudge/operator_command).
+struct CommandMsg {
+  std::uint64_t session = 0;   // random per master run
+  std::uint64_t sequence = 0;  // +1 per master tick, starting at 1
+  std::int64_t stamp_ns = 0;   // master clock at send
+  control::MasterState master;  // x_M, ẋ_M, clutch (master frame)
+  int lambda_dof = 0;
+  Vec6 lambda = Vec6::Zero();  // λ as the master computed it (informational)
+  bool close_gripper = false;
+  Vec6 energy_in_J = Vec6::Zero();  // TDPA, per master axis: energy into the channel at the master port
+  std::uint64_t state_sequence_echo = 0;
+};
+
+enum class LinkState : std::uint8_t {
+  kWaiting = 0,    // no fresh, continuous command stream: the slave is stopping / stopped
+  kFollowing = 1,  // commands are fresh: the slave follows them
+};
+
+// slave -> master (rt/nudge/slave_state).
+struct StateMsg {
+  std::uint64_t session = 0;   // random per slave run
+  std::uint64_t sequence = 0;
+  std::int64_t stamp_ns = 0;   // slave clock at send
+  std::uint64_t command_sequence_echo = 0;
+  std::int64_t command_stamp_echo_ns = 0;  // master clock (echo)
+  std::int64_t command_hold_ns = 0;        // slave clock: arrival of that command -> this send
+  JointVec q = JointVec::Zero();
+  JointVec qd = JointVec::Zero();
+  JointVec qd_command = JointVec::Zero();
+  double gripper_opening_m = 0.0;
+  bool gripper_closed = false;
+  bool object_grasped = false;
+  Pose base_T_tool = Pose::Identity();
+  Pose base_T_object = Pose::Identity();
+  int cue_dof = 0;
+  Vec6 cues = Vec6::Zero();        // f (λ space)
+  Mat6 operator_basis = Mat6::Zero();  // n_1..n_k in the first k columns (tool frame)
+  Wrench cue_wrench = Wrench::Zero();  // f in master axes, scaled by cue_gain (no saturation)
+  double cost = 0.0;               // H(q)
+  LinkState link_state = LinkState::kWaiting;
+  std::uint8_t step_result = 0;
+  std::uint32_t guard_flags = 0;
+  Vec6 energy_in_J = Vec6::Zero();  // TDPA, per master axis: energy into the channel at the slave port
+};
+
+// Topic names (ROS 2 convention: "rt/" + the ROS topic name).
+inline constexpr const char* kCommandTopic = "rt/nudge/operator_command";
+inline constexpr const char* kStateTopic = "rt/nudge/slave_state";
+inline constexpr const char* kJointStateTopic = "rt/joint_states";
+inline constexpr const char* kCommandType = "nudge_msgs::msg::dds_::OperatorCommand_";
+inline constexpr const char* kStateType = "nudge_msgs::msg::dds_::SlaveState_";
+inline constexpr const char* kJointStateType = "sensor_msgs::msg::dds_::JointState_";
+
+}  // namespace nudge::net

@@ -1,0 +1,119 @@
+#pragma once
+// The tick logic of the two processes, independent of the transport: `nudge slave` and
+// `nudge master` run them over DDS, tests run them over the in-process ChannelModel with a
+// fake clock.
+//
+// Where the law runs: on the slave. SlaveNode::step runs Controller::step with the newest
+// master sample, so the cues f = −∇H(q)ᵀ J_G⁻¹ n_i use the slave's current q and the
+// commands act on the robot without a second network hop; it sends back q, poses and the
+// cues. MasterNode renders the cues with its local spring and damping (which need no
+// network), through a fader (stale state) and a time-domain passivity controller (delay).
+// docs/distributed.md explains the choice.
+#include <cstdint>
+
+#include "nudge/control/controller.hpp"
+#include "nudge/net/link.hpp"
+#include "nudge/net/messages.hpp"
+#include "nudge/net/passivity.hpp"
+#include "nudge/net/transport.hpp"
+#include "nudge/runtime/master_device.hpp"
+#include "nudge/runtime/timing.hpp"
+#include "nudge/sim/slave.hpp"
+
+namespace nudge::net {
+
+struct SlaveNodeConfig {
+  LinkParams link;
+  PassivityParams passivity;
+  double resume_ramp_s = 0.2;  // operator input ramps in after each (re)start
+  bool hold_on_grasp = true;   // Controller::set_hold(true) while the slave holds the object
+};
+
+struct SlaveNodeCounters {
+  std::uint64_t ticks = 0, following_ticks = 0, stops = 0, resumes = 0, controller_stops = 0;
+};
+
+class SlaveNode {
+ public:
+  // controller and slave must outlive the node; the slave must be reset. session: random.
+  SlaveNode(control::Controller& controller, sim::Slave& slave, const SlaveNodeConfig& config,
+            std::uint64_t session);
+
+  // One tick (real-time). have/cmd: the newest accepted command, if any ever arrived.
+  // Fills `state` for publication.
+  void step(std::int64_t now_ns, bool have, const Received<CommandMsg>& cmd, StateMsg& state) noexcept;
+
+  bool following() const noexcept { return gate_.following(); }
+  const SlaveNodeCounters& counters() const noexcept { return c_; }
+  const SlavePassivity& passivity() const noexcept { return pc_; }
+  const control::ControlOutput& output() const noexcept { return out_; }
+
+ private:
+  control::Controller& controller_;
+  sim::Slave& slave_;
+  SlaveNodeConfig cfg_;
+  std::uint64_t session_;
+  std::uint64_t seq_ = 0;
+  CommandGate gate_;
+  SlavePassivity pc_;
+  control::ControlInput in_;
+  control::ControlOutput out_;
+  Wrench f_prev_ = Wrench::Zero();  // cue force of the previous tick (master axes)
+  std::int64_t resume_ns_ = 0;
+  bool was_following_ = false;
+  bool close_gripper_ = false;
+  bool hold_ = false;
+  SlaveNodeCounters c_;
+};
+
+struct MasterNodeConfig {
+  LinkParams link;
+  PassivityParams passivity;
+  double dt_s = 1e-3;
+  control::CouplingParams coupling;
+  control::AxisMap map;
+};
+
+struct MasterNodeCounters {
+  std::uint64_t ticks = 0, missed_reads = 0, states = 0, fresh_ticks = 0;
+};
+
+class MasterNode {
+ public:
+  MasterNode(runtime::MasterDevice& device, const MasterNodeConfig& config, std::uint64_t session);
+
+  // One tick (real-time): reads the device, renders τ from the newest state, writes the
+  // device, fills the command. Returns false when the device gave no valid sample: then
+  // publish nothing, so that the slave stops.
+  bool step(std::int64_t now_ns, bool have, const Received<StateMsg>& state, CommandMsg& cmd) noexcept;
+
+  const runtime::MasterSample& sample() const noexcept { return sample_; }
+  const Wrench& wrench() const noexcept { return tau_; }
+  double cue_gain() const noexcept { return fader_.gain(); }
+  const MasterPassivity& passivity() const noexcept { return pc_; }
+  const MasterNodeCounters& counters() const noexcept { return c_; }
+  // Round trips measured from the slave's echoes (transport only: the command's time at the
+  // slave is subtracted) and end to end (command send -> state arrival, includes the ticks).
+  const runtime::TimingHistogram& rtt_transport() const noexcept { return rtt_transport_; }
+  const runtime::TimingHistogram& rtt_end_to_end() const noexcept { return rtt_total_; }
+
+ private:
+  runtime::MasterDevice& device_;
+  MasterNodeConfig cfg_;
+  std::uint64_t session_;
+  std::uint64_t seq_ = 0, last_state_seq_ = 0;
+  CueFader fader_;
+  MasterPassivity pc_;
+  runtime::MasterSample sample_;
+  Wrench tau_ = Wrench::Zero();
+  DirVec zero_cues_;
+  runtime::TimingHistogram rtt_transport_{20000, 10000}, rtt_total_{20000, 10000};  // 10 µs bins to 200 ms
+  MasterNodeCounters c_;
+};
+
+// f (λ space) -> force on the master axes: axis map and cue gain, as master_feedback does.
+Wrench cue_wrench(const control::CouplingParams& p, const control::AxisMap& map, const DirVec& cues) noexcept;
+// Norm saturation of force and torque as the controller's coupling does.
+bool saturate(const control::CouplingParams& p, Wrench& tau) noexcept;
+
+}  // namespace nudge::net

@@ -1,0 +1,21 @@
+# Distributed master/slave over Cyclone DDS (C API + idlc). Skipped when DDS is off or absent.
+if(NOT NUDGE_WITH_DDS)
+  message(STATUS "nudge: NUDGE_WITH_DDS is OFF, module 'net' skipped")
+  return()
+endif()
+find_package(CycloneDDS QUIET)
+if(NOT CycloneDDS_FOUND)
+  message(STATUS "nudge: Cyclone DDS not found (apt install cyclonedds-dev cyclonedds-tools), module 'net' skipped")
+  return()
+endif()
+
+# ROS 2-compatible types; the generated .c is compiled as C inside nudge_net.
+idlc_generate(TARGET nudge_net_idl FILES ${PROJECT_SOURCE_DIR}/idl/nudge_msgs.idl DEFAULT_EXTENSIBILITY final)
+get_target_property(NUDGE_NET_IDL_SOURCES nudge_net_idl INTERFACE_SOURCES)
+
+nudge_add_module(net
+  SOURCES link.cpp passivity.cpp nodes.cpp dds_endpoints.cpp ${NUDGE_NET_IDL_SOURCES}
+  PUBLIC_DEPS nudge::runtime nudge::control Eigen3::Eigen
+  PRIVATE_DEPS CycloneDDS::ddsc)
+target_include_directories(nudge_net PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+add_dependencies(nudge_net nudge_net_idl_generate)

@@ -1,0 +1,521 @@
+// Cyclone DDS (C API) endpoints. Everything DDS-specific is in this file.
+#include <dds/dds.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "nudge/net/mailbox.hpp"
+#include "nudge/net/transport.hpp"
+#include "nudge_msgs.h"
+
+namespace nudge::net {
+
+std::int64_t steady_now_ns() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what, dds_return_t rc) {
+  throw std::runtime_error("DDS: " + what + ": " + dds_strretcode(rc));
+}
+dds_entity_t check(dds_entity_t e, const std::string& what) {
+  if (e < 0) fail(what, e);
+  return e;
+}
+
+bool looks_like_address(const std::string& s) {
+  return !s.empty() && s.find_first_not_of("0123456789.:abcdefABCDEF") == std::string::npos &&
+         s.find_first_of(".:") != std::string::npos;
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// One Cyclone domain per domain id and process, shared by the endpoints living in it (a
+// test may run a master and a slave in one process).
+struct DomainRegistry {
+  struct Entry {
+    dds_entity_t domain = 0;
+    int refs = 0;
+    std::string config;
+  };
+  std::mutex mutex;
+  std::map<std::uint32_t, Entry> domains;
+
+  static DomainRegistry& get() {
+    static DomainRegistry r;
+    return r;
+  }
+  void acquire(std::uint32_t id, const std::string& config) {
+    std::lock_guard lock(mutex);
+    auto& e = domains[id];
+    if (e.refs > 0) {
+      if (e.config != config)
+        throw std::runtime_error("DDS: domain " + std::to_string(id) +
+                                 " already exists in this process with another network configuration");
+      ++e.refs;
+      return;
+    }
+    if (!config.empty()) {
+      e.domain = dds_create_domain(id, config.c_str());
+      if (e.domain < 0) {
+        domains.erase(id);
+        fail("cannot create domain " + std::to_string(id) + " with configuration " + config, e.domain);
+      }
+    }
+    e.config = config;
+    e.refs = 1;
+  }
+  void release(std::uint32_t id) {
+    std::lock_guard lock(mutex);
+    auto it = domains.find(id);
+    if (it == domains.end()) return;
+    if (--it->second.refs == 0) {
+      if (it->second.domain > 0) dds_delete(it->second.domain);
+      domains.erase(it);
+    }
+  }
+};
+
+void to_ros_time(builtin_interfaces_msg_dds__Time_& t) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::system_clock::now().time_since_epoch())
+                      .count();
+  t.sec = static_cast<std::int32_t>(ns / 1000000000);
+  t.nanosec = static_cast<std::uint32_t>(ns % 1000000000);
+}
+
+void to_wire(const Pose& p, geometry_msgs_msg_dds__Pose_& w) {
+  const Eigen::Quaterniond q(p.rotation());
+  w.position = {p.translation().x(), p.translation().y(), p.translation().z()};
+  w.orientation = {q.x(), q.y(), q.z(), q.w()};
+}
+Pose from_wire(const geometry_msgs_msg_dds__Pose_& w) {
+  Pose p = Pose::Identity();
+  Eigen::Quaterniond q(w.orientation.w, w.orientation.x, w.orientation.y, w.orientation.z);
+  const double n = q.norm();
+  // A malformed quaternion must not turn into a shear; NaN propagates and is rejected by
+  // the consumer's finiteness checks.
+  if (std::isfinite(n) && n > 1e-9)
+    q.coeffs() /= n;
+  else
+    q.coeffs().setConstant(std::numeric_limits<double>::quiet_NaN());
+  p.linear() = q.toRotationMatrix();
+  p.translation() = Vec3(w.position.x, w.position.y, w.position.z);
+  return p;
+}
+template <int N>
+void copy_out(const Eigen::Matrix<double, N, 1>& v, double (&a)[N]) {
+  for (int i = 0; i < N; ++i) a[i] = v[i];
+}
+template <int N>
+void copy_in(const double (&a)[N], Eigen::Matrix<double, N, 1>& v) {
+  for (int i = 0; i < N; ++i) v[i] = a[i];
+}
+int clamp_dof(int k) { return k < 0 ? 0 : (k > 6 ? 6 : k); }
+
+char kMasterFrame[] = "master";
+char kBaseFrame[] = "base";
+char kEmpty[] = "";
+
+void to_wire(const CommandMsg& m, nudge_msgs_msg_dds__OperatorCommand_& w) {
+  to_ros_time(w.header.stamp);
+  w.header.frame_id = kMasterFrame;
+  w.send_steady_ns = m.stamp_ns;
+  w.session = m.session;
+  w.sequence_number = m.sequence;
+  copy_out(m.master.x, w.handle_x);
+  copy_out(m.master.xd, w.handle_xd);
+  w.handle_twist.linear = {m.master.xd[0], m.master.xd[1], m.master.xd[2]};
+  w.handle_twist.angular = {m.master.xd[3], m.master.xd[4], m.master.xd[5]};
+  w.lambda_dof = static_cast<std::uint8_t>(clamp_dof(m.lambda_dof));
+  copy_out(m.lambda, w.lambda);
+  w.clutch = m.master.clutch;
+  w.close_gripper = m.close_gripper;
+  copy_out(m.energy_in_J, w.energy_in_J);
+  w.state_sequence_echo = m.state_sequence_echo;
+}
+void from_wire(const nudge_msgs_msg_dds__OperatorCommand_& w, CommandMsg& m) {
+  m.stamp_ns = w.send_steady_ns;
+  m.session = w.session;
+  m.sequence = w.sequence_number;
+  copy_in(w.handle_x, m.master.x);
+  copy_in(w.handle_xd, m.master.xd);
+  m.master.clutch = w.clutch;
+  m.lambda_dof = clamp_dof(w.lambda_dof);
+  copy_in(w.lambda, m.lambda);
+  m.close_gripper = w.close_gripper;
+  copy_in(w.energy_in_J, m.energy_in_J);
+  m.state_sequence_echo = w.state_sequence_echo;
+}
+void to_wire(const StateMsg& m, nudge_msgs_msg_dds__SlaveState_& w) {
+  to_ros_time(w.header.stamp);
+  w.header.frame_id = kBaseFrame;
+  w.send_steady_ns = m.stamp_ns;
+  w.session = m.session;
+  w.sequence_number = m.sequence;
+  w.command_sequence_echo = m.command_sequence_echo;
+  w.command_stamp_echo_ns = m.command_stamp_echo_ns;
+  w.command_hold_ns = m.command_hold_ns;
+  copy_out(m.q, w.q);
+  copy_out(m.qd, w.qd);
+  copy_out(m.qd_command, w.qd_command);
+  w.gripper_opening_m = m.gripper_opening_m;
+  w.gripper_closed = m.gripper_closed;
+  w.object_grasped = m.object_grasped;
+  to_wire(m.base_T_tool, w.base_T_tool);
+  to_wire(m.base_T_object, w.base_T_object);
+  w.cue_dof = static_cast<std::uint8_t>(clamp_dof(m.cue_dof));
+  copy_out(m.cues, w.cues);
+  for (int i = 0; i < 36; ++i) w.operator_basis[i] = m.operator_basis.data()[i];
+  copy_out(m.cue_wrench, w.cue_wrench);
+  w.cost = m.cost;
+  w.link_state = static_cast<std::uint8_t>(m.link_state);
+  w.step_result = m.step_result;
+  w.guard_flags = m.guard_flags;
+  copy_out(m.energy_in_J, w.energy_in_J);
+}
+void from_wire(const nudge_msgs_msg_dds__SlaveState_& w, StateMsg& m) {
+  m.stamp_ns = w.send_steady_ns;
+  m.session = w.session;
+  m.sequence = w.sequence_number;
+  m.command_sequence_echo = w.command_sequence_echo;
+  m.command_stamp_echo_ns = w.command_stamp_echo_ns;
+  m.command_hold_ns = w.command_hold_ns;
+  copy_in(w.q, m.q);
+  copy_in(w.qd, m.qd);
+  copy_in(w.qd_command, m.qd_command);
+  m.gripper_opening_m = w.gripper_opening_m;
+  m.gripper_closed = w.gripper_closed;
+  m.object_grasped = w.object_grasped;
+  m.base_T_tool = from_wire(w.base_T_tool);
+  m.base_T_object = from_wire(w.base_T_object);
+  m.cue_dof = clamp_dof(w.cue_dof);
+  copy_in(w.cues, m.cues);
+  for (int i = 0; i < 36; ++i) m.operator_basis.data()[i] = w.operator_basis[i];
+  copy_in(w.cue_wrench, m.cue_wrench);
+  m.cost = w.cost;
+  m.link_state = w.link_state == 1 ? LinkState::kFollowing : LinkState::kWaiting;
+  m.step_result = w.step_result;
+  m.guard_flags = w.guard_flags;
+  copy_in(w.energy_in_J, m.energy_in_J);
+}
+
+dds_qos_t* stream_qos() {
+  dds_qos_t* q = dds_create_qos();
+  // 1 kHz control streams: a late sample is worthless, a retransmission only delays the
+  // next one (reliable QoS stalls over a lossy link).
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  return q;
+}
+
+// The machinery shared by both endpoints: participant, partitioned publisher/subscriber,
+// one outgoing and one incoming stream.
+template <class OutMsg, class OutWire, class InMsg, class InWire>
+class Endpoint {
+ public:
+  Endpoint(const DdsOptions& opt, const LinkParams& link, const dds_topic_descriptor_t* out_desc,
+           const char* out_topic, const dds_topic_descriptor_t* in_desc, const char* in_topic)
+      : opt_(opt), receiver_(link) {
+    opt.validate();
+    config_ = opt.cyclone_config();
+    DomainRegistry::get().acquire(opt.domain_id, config_);
+    try {
+      participant_ = check(dds_create_participant(opt.domain_id, nullptr, nullptr), "create participant");
+      dds_qos_t* pq = dds_create_qos();
+      const char* part = opt.partition.c_str();
+      dds_qset_partition(pq, 1, &part);
+      publisher_ = check(dds_create_publisher(participant_, pq, nullptr), "create publisher");
+      subscriber_ = check(dds_create_subscriber(participant_, pq, nullptr), "create subscriber");
+      dds_delete_qos(pq);
+      dds_qos_t* q = stream_qos();
+      out_topic_ = check(dds_create_topic(participant_, out_desc, out_topic, q, nullptr), out_topic);
+      in_topic_ = check(dds_create_topic(participant_, in_desc, in_topic, q, nullptr), in_topic);
+      writer_ = check(dds_create_writer(publisher_, out_topic_, q, nullptr), std::string("writer ") + out_topic);
+      dds_listener_t* l = dds_create_listener(this);
+      dds_lset_data_available(l, &Endpoint::on_data);
+      reader_ = check(dds_create_reader(subscriber_, in_topic_, q, l), std::string("reader ") + in_topic);
+      dds_delete_listener(l);
+      dds_delete_qos(q);
+    } catch (...) {
+      teardown();
+      throw;
+    }
+  }
+
+  virtual ~Endpoint() { teardown(); }
+  Endpoint(const Endpoint&) = delete;
+  Endpoint& operator=(const Endpoint&) = delete;
+
+  void start_writer_thread() {
+    if (opt_.writer_thread) thread_ = std::thread([this] { writer_loop(); });
+  }
+
+  void publish(const OutMsg& m) noexcept {
+    if (!opt_.writer_thread) {
+      write_now(m);
+      return;
+    }
+    out_box_.write(m);
+    ticket_.fetch_add(1, std::memory_order_release);
+    ticket_.notify_one();
+  }
+
+  bool latest(Received<InMsg>& out) noexcept { return in_box_.read(out); }
+
+  EndpointStatus status() const {
+    EndpointStatus s;
+    dds_publication_matched_status_t pm{};
+    dds_subscription_matched_status_t sm{};
+    if (dds_get_publication_matched_status(writer_, &pm) == DDS_RETCODE_OK) s.matched_readers = int(pm.current_count);
+    if (dds_get_subscription_matched_status(reader_, &sm) == DDS_RETCODE_OK) s.matched_writers = int(sm.current_count);
+    {
+      std::lock_guard lock(stats_mutex_);
+      s.incoming = stats_;
+    }
+    s.published = published_.load();
+    s.write_errors = write_errors_.load();
+    return s;
+  }
+
+  bool wait_for_peer(double timeout_s) const {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const auto s = status();
+      if (s.matched_readers > 0 && s.matched_writers > 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+
+ protected:
+  // Writes one sample (writer thread, or the caller in direct mode).
+  virtual void write_now(const OutMsg& m) noexcept {
+    OutWire w{};
+    to_wire(m, w);
+    if (dds_write(writer_, &w) < 0)
+      write_errors_.fetch_add(1, std::memory_order_relaxed);
+    else
+      published_.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  // Derived classes call this first in their destructor: the writer thread calls the
+  // virtual write_now().
+  void teardown() {
+    if (thread_.joinable()) {
+      stop_.store(true, std::memory_order_release);
+      ticket_.fetch_add(1, std::memory_order_release);
+      ticket_.notify_all();
+      thread_.join();
+    }
+    if (participant_ > 0) {
+      dds_delete(participant_);  // deletes every child entity, and stops the listener
+      participant_ = 0;
+    }
+    if (!released_) {
+      released_ = true;
+      DomainRegistry::get().release(opt_.domain_id);
+    }
+  }
+
+  dds_entity_t participant_ = 0, publisher_ = 0;
+
+ private:
+  static void on_data(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<Endpoint*>(arg);
+    void* samples[4] = {nullptr, nullptr, nullptr, nullptr};
+    dds_sample_info_t infos[4];
+    for (;;) {
+      const dds_return_t n = dds_take(reader, samples, infos, 4, 4);
+      if (n <= 0) break;
+      const std::int64_t now = steady_now_ns();
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        Received<InMsg> r;
+        from_wire(*static_cast<const InWire*>(samples[i]), r.msg);
+        SampleVerdict v;
+        {
+          std::lock_guard lock(self->stats_mutex_);  // listener thread vs status(); never the tick
+          v = self->receiver_.on_sample(r.msg.session, r.msg.sequence, now, r.arrival);
+          self->stats_ = self->receiver_.stats();
+        }
+        if (accepted(v)) self->in_box_.write(r);
+      }
+      dds_return_loan(reader, samples, n);
+    }
+  }
+
+  void writer_loop() {
+    std::uint32_t seen = 0;
+    OutMsg m;
+    while (!stop_.load(std::memory_order_acquire)) {
+      ticket_.wait(seen, std::memory_order_acquire);
+      seen = ticket_.load(std::memory_order_acquire);
+      if (stop_.load(std::memory_order_acquire)) break;
+      if (out_box_.read(m)) write_now(m);
+    }
+  }
+
+  DdsOptions opt_;
+  std::string config_;
+  dds_entity_t subscriber_ = 0, out_topic_ = 0, in_topic_ = 0, writer_ = 0, reader_ = 0;
+  StreamReceiver receiver_;
+  mutable std::mutex stats_mutex_;
+  StreamStats stats_;
+  Mailbox<OutMsg> out_box_;
+  Mailbox<Received<InMsg>> in_box_;
+  std::atomic<std::uint32_t> ticket_{0};
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> published_{0}, write_errors_{0};
+  std::thread thread_;
+  bool released_ = false;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+void DdsOptions::validate() const {
+  if (domain_id > 232) throw std::invalid_argument("dds: domain id must be in [0, 232], got " + std::to_string(domain_id));
+  if (partition.empty()) throw std::invalid_argument("dds: partition must not be empty");
+  if (partition.find_first_of("*?[]\\") != std::string::npos)
+    throw std::invalid_argument("dds: partition '" + partition + "' must not contain wildcards");
+  if (joint_states_decimation < 0) throw std::invalid_argument("dds: joint_states_decimation must be >= 0");
+  for (const auto& p : peers)
+    if (p.empty()) throw std::invalid_argument("dds: empty peer address");
+  if (!ros_namespace.empty() &&
+      ros_namespace.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/") !=
+          std::string::npos)
+    throw std::invalid_argument("dds: ros_namespace '" + ros_namespace + "' has characters ROS 2 does not allow");
+}
+
+std::string DdsOptions::cyclone_config() const {
+  if (network_interface.empty() && peers.empty()) return "";
+  std::string x = "<CycloneDDS><Domain Id=\"any\"><General>";
+  if (!network_interface.empty()) {
+    x += "<Interfaces><NetworkInterface ";
+    x += looks_like_address(network_interface) ? "address=\"" : "name=\"";
+    x += xml_escape(network_interface) + "\"/></Interfaces>";
+  }
+  if (!peers.empty()) x += "<AllowMulticast>false</AllowMulticast>";
+  x += "</General>";
+  if (!peers.empty()) {
+    // Unicast discovery: every participant needs a well-known port (participant index).
+    x += "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers>";
+    for (const auto& p : peers) x += "<Peer address=\"" + xml_escape(p) + "\"/>";
+    x += "</Peers></Discovery>";
+  }
+  x += "</Domain></CycloneDDS>";
+  return x;
+}
+
+using MasterBase = Endpoint<CommandMsg, nudge_msgs_msg_dds__OperatorCommand_, StateMsg, nudge_msgs_msg_dds__SlaveState_>;
+using SlaveBase = Endpoint<StateMsg, nudge_msgs_msg_dds__SlaveState_, CommandMsg, nudge_msgs_msg_dds__OperatorCommand_>;
+
+struct MasterEndpoint::Impl : MasterBase {
+  Impl(const DdsOptions& o, const LinkParams& l)
+      : MasterBase(o, l, &nudge_msgs_msg_dds__OperatorCommand__desc, kCommandTopic,
+                   &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic) {
+    start_writer_thread();
+  }
+  ~Impl() override { teardown(); }
+};
+
+MasterEndpoint::MasterEndpoint(const DdsOptions& options, const LinkParams& link)
+    : impl_(std::make_unique<Impl>(options, link)) {}
+MasterEndpoint::~MasterEndpoint() = default;
+void MasterEndpoint::publish(const CommandMsg& msg) noexcept { impl_->publish(msg); }
+bool MasterEndpoint::latest(Received<StateMsg>& out) noexcept { return impl_->latest(out); }
+EndpointStatus MasterEndpoint::status() const { return impl_->status(); }
+bool MasterEndpoint::wait_for_peer(double timeout_s) const { return impl_->wait_for_peer(timeout_s); }
+
+// The slave also publishes its joints as sensor_msgs/JointState for ROS 2 tools.
+struct SlaveEndpoint::Impl : SlaveBase {
+  Impl(const DdsOptions& o, const std::array<std::string, kArmDof>& names, const LinkParams& l)
+      : SlaveBase(o, l, &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, &nudge_msgs_msg_dds__OperatorCommand__desc,
+                  kCommandTopic),
+        names_(names),
+        decimation_(o.joint_states_decimation) {
+    if (decimation_ > 0) {
+      std::string topic = "rt/";
+      if (!o.ros_namespace.empty()) {
+        std::string ns = o.ros_namespace;
+        while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
+        while (!ns.empty() && ns.back() == '/') ns.pop_back();
+        if (!ns.empty()) topic += ns + "/";
+      }
+      topic += "joint_states";
+      // ROS 2 nodes use the default partition; reliable keep-last-1 matches both reliable
+      // and best-effort ROS subscribers and never blocks the writer.
+      dds_qos_t* q = dds_create_qos();
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+      js_topic_ = check(dds_create_topic(participant_, &sensor_msgs_msg_dds__JointState__desc, topic.c_str(), q, nullptr),
+                        topic);
+      js_writer_ = check(dds_create_writer(participant_, js_topic_, q, nullptr), "writer " + topic);
+      dds_delete_qos(q);
+      for (int i = 0; i < kArmDof; ++i) name_ptrs_[i] = names_[i].data();
+    }
+    start_writer_thread();
+  }
+  ~Impl() override { teardown(); }
+
+ protected:
+  void write_now(const StateMsg& m) noexcept override {
+    SlaveBase::write_now(m);
+    if (decimation_ <= 0 || ++count_ % static_cast<unsigned>(decimation_) != 0) return;
+    sensor_msgs_msg_dds__JointState_ js{};
+    to_ros_time(js.header.stamp);
+    js.header.frame_id = kEmpty;
+    double pos[kArmDof], vel[kArmDof];
+    for (int i = 0; i < kArmDof; ++i) {
+      pos[i] = m.q[i];
+      vel[i] = m.qd[i];
+    }
+    js.name = {kArmDof, kArmDof, name_ptrs_.data(), false};
+    js.position = {kArmDof, kArmDof, pos, false};
+    js.velocity = {kArmDof, kArmDof, vel, false};
+    js.effort = {0, 0, nullptr, false};
+    dds_write(js_writer_, &js);
+  }
+
+ private:
+  std::array<std::string, kArmDof> names_;
+  std::array<char*, kArmDof> name_ptrs_{};
+  int decimation_;
+  unsigned count_ = 0;
+  dds_entity_t js_topic_ = 0, js_writer_ = 0;
+};
+
+SlaveEndpoint::SlaveEndpoint(const DdsOptions& options, const std::array<std::string, kArmDof>& joint_names,
+                             const LinkParams& link)
+    : impl_(std::make_unique<Impl>(options, joint_names, link)) {}
+SlaveEndpoint::~SlaveEndpoint() = default;
+void SlaveEndpoint::publish(const StateMsg& msg) noexcept { impl_->publish(msg); }
+bool SlaveEndpoint::latest(Received<CommandMsg>& out) noexcept { return impl_->latest(out); }
+EndpointStatus SlaveEndpoint::status() const { return impl_->status(); }
+bool SlaveEndpoint::wait_for_peer(double timeout_s) const { return impl_->wait_for_peer(timeout_s); }
+
+}  // namespace nudge::net

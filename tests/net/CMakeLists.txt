@@ -1,0 +1,11 @@
+if(NOT TARGET nudge_net)
+  return()
+endif()
+find_package(CycloneDDS REQUIRED)  # imported targets are directory-scoped
+set(_net_test_sources test_link.cpp test_passivity.cpp test_dds.cpp)
+set(_net_test_deps nudge::net)
+if(TARGET nudge_sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_nodes.cpp)
+  list(APPEND _net_test_sources test_nodes.cpp)
+  list(APPEND _net_test_deps nudge::sim)
+endif()
+nudge_add_test(nudge_net_tests SOURCES ${_net_test_sources} DEPS ${_net_test_deps} CycloneDDS::ddsc LABELS net)

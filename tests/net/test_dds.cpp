@@ -1,0 +1,173 @@
+// The DDS endpoints over loopback: field round trip, ROS 2 wire names (as any DDS tool sees
+// them through the built-in discovery topics), partition isolation.
+#include <dds/dds.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "nudge/net/transport.hpp"
+
+using namespace nudge;
+using namespace nudge::net;
+
+namespace {
+
+DdsOptions loopback(const std::string& partition) {
+  DdsOptions o;
+  // A domain of our own per test process, so parallel ctest runs cannot cross-talk.
+  o.domain_id = 100 + static_cast<std::uint32_t>(getpid() % 100);
+  o.partition = partition + "_" + std::to_string(getpid());
+  o.network_interface = "lo";
+  o.peers = {"127.0.0.1"};
+  o.joint_states_decimation = 1;
+  return o;
+}
+
+const std::array<std::string, kArmDof> kNames{"joint1", "joint2", "joint3", "joint4", "joint5", "joint6"};
+
+template <class Pred>
+bool eventually(Pred p, double timeout_s = 5.0) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (p()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(DdsOptions, ConfigurationAndValidation) {
+  DdsOptions o;
+  EXPECT_EQ(o.cyclone_config(), "");
+  o.network_interface = "10.200.0.1";
+  o.peers = {"10.200.0.2"};
+  const std::string x = o.cyclone_config();
+  EXPECT_NE(x.find("<NetworkInterface address=\"10.200.0.1\"/>"), std::string::npos) << x;
+  EXPECT_NE(x.find("<Peer address=\"10.200.0.2\"/>"), std::string::npos) << x;
+  EXPECT_NE(x.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << x;
+  o.network_interface = "veth0";
+  EXPECT_NE(o.cyclone_config().find("name=\"veth0\""), std::string::npos);
+  DdsOptions bad;
+  bad.domain_id = 300;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = {};
+  bad.partition = "a*";
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = {};
+  bad.ros_namespace = "bad ns";
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(DdsEndpoints, CommandsAndStatesRoundTripOverLoopback) {
+  const DdsOptions o = loopback("roundtrip");
+  MasterEndpoint master(o);
+  SlaveEndpoint slave(o, kNames);
+  ASSERT_TRUE(master.wait_for_peer(10.0));
+  ASSERT_TRUE(slave.wait_for_peer(10.0));
+
+  CommandMsg c;
+  c.session = 0xABCDEF;
+  c.master.x << 0.01, -0.02, 0.03, 0.1, -0.2, 0.3;
+  c.master.xd << 1, 2, 3, 4, 5, 6;
+  c.master.clutch = true;
+  c.close_gripper = true;
+  c.lambda_dof = 4;
+  c.lambda << 0.5, 0.6, 0.7, 0.8, 0, 0;
+  c.energy_in_J << 1e-3, 2e-3, 0, 0, 0, 4e-3;
+  Received<CommandMsg> rc;
+  std::uint64_t seq = 0;
+  ASSERT_TRUE(eventually([&] {
+    c.sequence = ++seq;
+    c.stamp_ns = steady_now_ns();
+    master.publish(c);
+    return slave.latest(rc);
+  }));
+  EXPECT_EQ(rc.msg.session, c.session);
+  EXPECT_LE(rc.msg.sequence, seq);
+  EXPECT_TRUE(rc.msg.master.x.isApprox(c.master.x));
+  EXPECT_TRUE(rc.msg.master.xd.isApprox(c.master.xd));
+  EXPECT_TRUE(rc.msg.master.clutch);
+  EXPECT_TRUE(rc.msg.close_gripper);
+  EXPECT_EQ(rc.msg.lambda_dof, 4);
+  EXPECT_TRUE(rc.msg.energy_in_J.isApprox(c.energy_in_J));
+  EXPECT_EQ(rc.arrival.session, c.session);
+
+  StateMsg s;
+  s.session = 77;
+  s.q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
+  s.base_T_tool = Pose(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
+  s.base_T_tool.translation() = Vec3(0.4, 0.1, 0.5);
+  s.cue_dof = 4;
+  s.cues << 1, -2, 3, -4, 0, 0;
+  s.operator_basis.setRandom();
+  s.link_state = LinkState::kFollowing;
+  s.command_stamp_echo_ns = rc.msg.stamp_ns;
+  Received<StateMsg> rs;
+  std::uint64_t sseq = 0;
+  ASSERT_TRUE(eventually([&] {
+    s.sequence = ++sseq;
+    slave.publish(s);
+    return master.latest(rs);
+  }));
+  EXPECT_TRUE(rs.msg.q.isApprox(s.q));
+  EXPECT_TRUE(rs.msg.base_T_tool.isApprox(s.base_T_tool, 1e-12));
+  EXPECT_TRUE(rs.msg.cues.isApprox(s.cues));
+  EXPECT_TRUE(rs.msg.operator_basis.isApprox(s.operator_basis));
+  EXPECT_EQ(rs.msg.link_state, LinkState::kFollowing);
+  EXPECT_EQ(master.status().incoming.duplicates, 0u);
+}
+
+TEST(DdsEndpoints, WireNamesFollowRos2Conventions) {
+  const DdsOptions o = loopback("names");
+  MasterEndpoint master(o);
+  SlaveEndpoint slave(o, kNames);
+  ASSERT_TRUE(master.wait_for_peer(10.0));
+  // What a ROS 2 tool or ddsls sees: the discovered writers' topic and type names.
+  const dds_entity_t pp = dds_create_participant(o.domain_id, nullptr, nullptr);
+  ASSERT_GT(pp, 0);
+  const dds_entity_t rd = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  ASSERT_GT(rd, 0);
+  std::set<std::string> seen;
+  eventually([&] {
+    void* samples[16] = {};
+    dds_sample_info_t infos[16];
+    const int n = dds_take(rd, samples, infos, 16, 16);
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      seen.insert(std::string(ep->topic_name) + " " + ep->type_name);
+    }
+    if (n > 0) dds_return_loan(rd, samples, n);
+    return seen.size() >= 3;
+  });
+  dds_delete(pp);
+  EXPECT_TRUE(seen.count("rt/nudge/operator_command nudge_msgs::msg::dds_::OperatorCommand_"));
+  EXPECT_TRUE(seen.count("rt/nudge/slave_state nudge_msgs::msg::dds_::SlaveState_"));
+  EXPECT_TRUE(seen.count("rt/joint_states sensor_msgs::msg::dds_::JointState_"));
+}
+
+TEST(DdsEndpoints, PartitionsSeparatePairs) {
+  DdsOptions a = loopback("pair_a"), b = loopback("pair_b");
+  MasterEndpoint master(a);
+  SlaveEndpoint other(b, kNames);
+  SlaveEndpoint mine(a, kNames);
+  ASSERT_TRUE(mine.wait_for_peer(10.0));
+  CommandMsg c;
+  c.session = 5;
+  Received<CommandMsg> r;
+  bool got_mine = false;
+  for (int i = 1; i <= 300; ++i) {
+    c.sequence = i;
+    master.publish(c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    got_mine = mine.latest(r) || got_mine;
+  }
+  EXPECT_TRUE(got_mine);
+  EXPECT_FALSE(other.latest(r)) << "a slave in another partition must not see these commands";
+  EXPECT_EQ(other.status().matched_writers, 0);
+}
