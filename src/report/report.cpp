@@ -120,31 +120,45 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
     auto it = kConditionColours.find(c);
     colours.push_back(it != kConditionColours.end() ? it->second : "#888888");
   }
+  // x is the condition index on a linear scale, so bars, error bars and the jittered subject dots
+  // share one centre per condition (a band scale + xOffset shifts the layers apart).
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < conds.size(); ++i) index[conds[i]] = static_cast<int>(i);
+  for (auto& m : means) m["pos"] = index[m["condition"].get<std::string>()];
   // Deterministic jitter: subjects spread evenly across the bar, same offset in every panel.
   std::set<std::string> subject_ids;
   for (const auto& p : points) subject_ids.insert(p.subject);
   std::map<std::string, double> jitter;
   int k = 0;
   for (const auto& s : subject_ids) {
-    jitter[s] = subject_ids.size() > 1 ? -0.6 + 1.2 * k / double(subject_ids.size() - 1) : 0.0;
+    jitter[s] = subject_ids.size() > 1 ? -0.22 + 0.44 * k / double(subject_ids.size() - 1) : 0.0;
     ++k;
   }
   json dots = json::array();
   for (const auto& p : points)
     if (desc.count(p.condition))
-      dots.push_back({{"condition", p.condition}, {"subject", p.subject}, {"value", p.value}, {"jitter", jitter[p.subject]}});
+      dots.push_back({{"condition", p.condition}, {"subject", p.subject}, {"value", p.value},
+                      {"pos", index[p.condition] + jitter[p.subject]}});
 
+  const double n_cond = static_cast<double>(conds.size());
+  const double width_px = 200.0, bar_px = std::round(0.62 * width_px / n_cond);
   json y_scale = likert ? json{{"domain", {1, 9}}, {"nice", false}} : json{{"zero", true}};
   json y_axis = {{"title", panel.axis_title}, {"grid", true}, {"tickCount", 6}};
   if (likert) y_axis["values"] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
-  const json x = {{"field", "condition"}, {"type", "nominal"}, {"sort", conds},
-                  {"scale", {{"paddingInner", 0.25}, {"paddingOuter", 0.15}}},
-                  {"axis", {{"title", "Condition"}, {"labelAngle", 0}, {"labelFontWeight", "bold"}}}};
+  json tick_values = json::array();
+  for (std::size_t i = 0; i < conds.size(); ++i) tick_values.push_back(i);
+  // Vega expression: an array literal of the names (JSON strings are valid expression strings).
+  const std::string label_expr = json(conds).dump() + "[datum.value]";
+  const json x = {{"field", "pos"}, {"type", "quantitative"},
+                  {"scale", {{"domain", {-0.6, n_cond - 0.4}}, {"nice", false}, {"zero", false}}},
+                  {"axis", {{"title", "Condition"}, {"values", tick_values}, {"labelExpr", label_expr},
+                            {"grid", false}, {"labelFontWeight", "bold"}, {"labelFontSize", 11}}}};
   const json colour = {{"field", "condition"}, {"type", "nominal"},
                        {"scale", {{"domain", conds}, {"range", colours}}}, {"legend", nullptr}};
 
   json bar = {{"data", {{"values", means}}},
-              {"mark", {{"type", "bar"}, {"opacity", 0.85}, {"stroke", "#333333"}, {"strokeWidth", 0.6}}},
+              {"mark", {{"type", "bar"}, {"size", bar_px}, {"opacity", 0.85}, {"stroke", "#333333"},
+                        {"strokeWidth", 0.6}}},
               {"encoding",
                {{"x", x},
                 {"y", {{"field", "mean"}, {"type", "quantitative"}, {"scale", y_scale}, {"axis", y_axis}}},
@@ -156,7 +170,7 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
                                          {{"field", "n"}, {"title", "n"}}})}}}};
   if (likert) bar["encoding"]["y2"] = {{"datum", 1}};
   json err = {{"data", {{"values", means}}},
-              {"mark", {{"type", "errorbar"}, {"ticks", {{"width", 14}}}, {"color", "#111111"}, {"thickness", 1.5}}},
+              {"mark", {{"type", "errorbar"}, {"ticks", {{"size", 14}}}, {"color", "#111111"}, {"thickness", 1.5}}},
               {"encoding",
                {{"x", x},
                 {"y", {{"field", "lo"}, {"type", "quantitative"}, {"scale", y_scale}, {"axis", y_axis}}},
@@ -165,16 +179,15 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
   if (!dots.empty())
     layers.push_back(
         {{"data", {{"values", dots}}},
-         {"mark", {{"type", "circle"}, {"size", 20}, {"opacity", 0.55}, {"color", "#222222"}}},
+         {"mark", {{"type", "circle"}, {"size", 18}, {"opacity", 0.45}, {"color", "#222222"}}},
          {"encoding",
           {{"x", x},
-           {"xOffset", {{"field", "jitter"}, {"type", "quantitative"}, {"scale", {{"domain", {-1, 1}}}}}},
            {"y", {{"field", "value"}, {"type", "quantitative"}, {"scale", y_scale}, {"axis", y_axis}}},
            {"tooltip", json::array({{{"field", "subject"}, {"title", "Subject"}},
                                     {{"field", "value"}, {"format", ".3f"}, {"title", "Subject mean"}}})}}}});
   layers.push_back(err);
 
-  return {{"width", 210},
+  return {{"width", width_px},
           {"height", 230},
           {"background", "white"},
           {"padding", 6},
@@ -341,8 +354,8 @@ figure { margin: 12px 0 0; }
 .panels { display: grid; grid-template-columns: repeat(4, 1fr); gap: 6px; justify-items: center; }
 .panel { min-height: 250px; }
 figcaption { font-size: 14px; color: #333; margin-top: 6px; }
-figcaption .legend span { white-space: nowrap; margin-right: 14px; font-family: Helvetica, Arial, sans-serif;
-                          font-size: 13px; }
+figcaption .legend span { white-space: nowrap; margin-right: 10px; font-family: Helvetica, Arial, sans-serif;
+                          font-size: 12px; }
 .swatch { display: inline-block; width: 11px; height: 11px; margin-right: 6px; border: 1px solid #333;
           vertical-align: -1px; }
 p.sentences { max-width: 880px; text-align: justify; }

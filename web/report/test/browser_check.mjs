@@ -21,6 +21,7 @@ try {
     executablePath: exe,
     headless: true,
     viewport: { width: 1240, height: 900 },
+    deviceScaleFactor: 2,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
            '--disable-component-update', '--disable-sync', '--no-first-run'],
   });
@@ -54,7 +55,9 @@ try {
     console.log(`${id}: svg ${Math.round(info.width)}x${Math.round(info.height)} px, ${info.marks} marks`);
   }
   await page.screenshot({ path: shot, fullPage: true });
-  console.log('screenshot: ' + shot);
+  const figShot = shot.replace(/\.png$/, '') + '_fig4.png';
+  await page.locator('figure').first().screenshot({ path: figShot });
+  console.log('screenshot: ' + shot + ', ' + figShot);
 } catch (e) {
   failures.push('browser check crashed: ' + (e && e.message ? e.message : e));
 } finally {
