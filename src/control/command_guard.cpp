@@ -27,7 +27,10 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
     for (int i = 0; i < kArmDof; ++i) {
       const double a = lim_.qdd_max[i];
       const double room = target[i] > 0.0 ? lim_.q_max[i] - q[i] : q[i] - lim_.q_min[i];
-      const double v_max = room <= 0.0 ? 0.0 : std::min(std::sqrt(2.0 * a * room), room / lim_.dt_s);
+      // Largest v such that after this tick (q += v·dt) the joint can still stop within the
+      // room left, decelerating by a·dt per tick: v²/(2a) + 1.5·v·dt ≤ room.
+      const double dt = lim_.dt_s;
+      const double v_max = room <= 0.0 ? 0.0 : a * (-1.5 * dt + std::sqrt(2.25 * dt * dt + 2.0 * room / a));
       if (std::abs(target[i]) > v_max) {
         target[i] = std::copysign(v_max, target[i]);
         flags |= kGuardPositionBrake;

@@ -1,0 +1,248 @@
+#include <gtest/gtest.h>
+
+#include "nudge/control/condition.hpp"
+#include "nudge/control/master_dynamics.hpp"
+#include "nudge/math/lie.hpp"
+#include "nudge/model/robots.hpp"
+
+using namespace nudge;
+using namespace nudge::control;
+
+namespace {
+
+Pose tool_transform() {
+  Pose t = Pose::Identity();
+  t.translate(Vec3(0, 0, 0.16));
+  return t;
+}
+
+JointVec ready_q() {
+  JointVec q;
+  q << 0.2, -1.2, 2.6, 0.3, 1.0, -0.4;
+  return q;
+}
+
+// Places the object ahead of the tool, off its approach axis by `off_axis_rad`.
+Pose object_near(const model::Model& m, const JointVec& q, double dist, double off_axis_rad) {
+  model::Data d;
+  model::forward_kinematics(m, q, d);
+  const Vec3 dir_tool = Eigen::AngleAxisd(off_axis_rad, Vec3(1, 1, 0).normalized()) * Vec3::UnitZ();
+  return make_pose(Mat3::Identity(), d.base_T_tool * (dir_tool * dist));
+}
+
+// Joint motion that moves the tool by exactly exp(eps·u) (body twist), by Newton iterations on
+// forward kinematics only.
+JointVec move_tool(const model::Model& m, const JointVec& q0, const Twist& u, double eps) {
+  model::Data d;
+  model::forward_kinematics(m, q0, d);
+  const Pose target = make_pose(d.base_T_tool.linear() * exp_so3(u.tail<3>() * eps),
+                                d.base_T_tool.translation() + d.base_T_tool.linear() * u.head<3>() * eps);
+  JointVec q = q0;
+  for (int it = 0; it < 20; ++it) {
+    model::forward_kinematics(m, q, d);
+    Twist err;
+    err.head<3>() = target.translation() - d.base_T_tool.translation();
+    err.tail<3>() = log_so3(target.linear() * d.base_T_tool.linear().transpose());
+    Jacobian j;
+    model::jacobian_base(m, d, model::Frame::kTool, j);
+    q += j.fullPivLu().solve(err);
+  }
+  return q;
+}
+
+ControlInput input_at(const JointVec& q, const Pose& obj) {
+  ControlInput in;
+  in.q = q;
+  in.base_T_object = obj;
+  return in;
+}
+
+}  // namespace
+
+TEST(Controller, SharedControlOrientsGripperToObject) {
+  const model::Model m = model::viper850(tool_transform());
+  const ControlSettings s = default_control_settings();
+  Controller c = make_controller(m, s, parse_condition("S+PV"));
+  JointVec q = ready_q();
+  const Pose obj = object_near(m, q, 0.35, 0.5);
+  ControlOutput out;
+  for (int i = 0; i < 8000; ++i) {
+    c.step(input_at(q, obj), out);
+    q += out.qd_command * 1e-3;
+  }
+  EXPECT_LT(out.task.error, 1e-3);
+  EXPECT_LT(out.qd_command.norm(), 1e-3);
+  EXPECT_TRUE(model::within_limits(m, q));
+}
+
+TEST(Controller, CuesMatchFiniteDifferenceOfCostAlongEachDirection) {
+  const model::Model m = model::viper850(tool_transform());
+  ControlSettings s = default_control_settings();
+  for (const char* label : {"S+PV", "T+VV"}) {
+    Controller c = make_controller(m, s, parse_condition(label));
+    JointVec q = ready_q();
+    q[4] = 1.95;   // wrist inside its cue band (limit 2.094, band 0.35)
+    q[2] = 4.25;   // elbow too (limit 4.468)
+    ControlOutput out;
+    c.step(input_at(q, object_near(m, q, 0.3, 0.2)), out);
+    ASSERT_GT(out.cost, 0.0);
+    for (int i = 0; i < out.task.basis.cols(); ++i) {
+      const double h = 1e-5;
+      const Twist n = out.task.basis.col(i);
+      const double dh = (c.cost().value(move_tool(m, q, n, h)) - c.cost().value(move_tool(m, q, n, -h))) / (2 * h);
+      // f_i = −dH/dλ_i: the cue pushes away from the limit with the rate H grows.
+      EXPECT_NEAR(out.cues[i], -dh, 1e-5 * std::max(1.0, std::abs(dh))) << label << " direction " << i;
+    }
+  }
+}
+
+TEST(Controller, NoCueOutsideThreshold) {
+  const model::Model m = model::viper850(tool_transform());
+  Controller c = make_controller(m, default_control_settings(), parse_condition("S+VV"));
+  ControlOutput out;
+  c.step(input_at(ready_q(), object_near(m, ready_q(), 0.3, 0.2)), out);
+  EXPECT_EQ(out.cost, 0.0);
+  EXPECT_EQ(out.cues.norm(), 0.0);
+}
+
+TEST(Controller, PositionVelocityWithoutHandForceStopsTheSlave) {
+  const model::Model m = model::viper850(tool_transform());
+  const ControlSettings s = default_control_settings();
+  Controller c = make_controller(m, s, parse_condition("S+PV"));
+  MasterDynamics dev;
+  MasterState start;
+  start.x << 0.06, 0.03, -0.02, 0.2, 0.0, 0.0;
+  dev.reset(start);
+  JointVec q = ready_q();
+  const Pose obj = object_near(m, q, 0.4, 0.0);
+  ControlOutput out;
+  double peak_speed = 0.0;
+  for (int i = 0; i < 6000; ++i) {
+    ControlInput in = input_at(q, obj);
+    in.master = dev.state();
+    c.step(in, out);
+    q += out.qd_command * 1e-3;
+    dev.step(out.master_wrench, Wrench::Zero(), 1e-3);
+    peak_speed = std::max(peak_speed, out.qd_command.norm());
+  }
+  EXPECT_GT(peak_speed, 0.05);  // it did move while the handle was displaced
+  EXPECT_LT(dev.state().x.norm(), 1e-3);
+  EXPECT_LT(out.qd_command.norm(), 1e-3);
+}
+
+TEST(Controller, VelocityVelocityClutchHoldsTheSlave) {
+  const model::Model m = model::viper850(tool_transform());
+  Controller c = make_controller(m, default_control_settings(), parse_condition("T+VV"));
+  JointVec q = ready_q();
+  const Pose obj = object_near(m, q, 0.4, 0.0);
+  ControlOutput out;
+  ControlInput in = input_at(q, obj);
+  in.master.xd << 0.2, 0.1, 0.0, 0.0, 0.3, 0.0;
+  for (int i = 0; i < 500; ++i) c.step(in, out);
+  EXPECT_GT(out.qd_command.norm(), 0.1);
+  in.master.clutch = true;
+  for (int i = 0; i < 2000; ++i) c.step(in, out);
+  EXPECT_EQ(out.qd_command.norm(), 0.0);
+  EXPECT_EQ(out.lambda.norm(), 0.0);
+}
+
+TEST(Controller, TeleopPushIntoJointLimitFeelsOpposingCueAndNeverPasses) {
+  const model::Model m = model::viper850(tool_transform());
+  const ControlSettings s = default_control_settings();
+  Controller c = make_controller(m, s, parse_condition("T+PV"));
+  JointVec q = ready_q();
+  q[4] = 1.6;  // wrist just outside its cue band
+  const Pose obj = object_near(m, q, 0.4, 0.0);
+  // The master axis (tool-frame twist component) that drives q5 up the most.
+  model::Data d;
+  model::forward_kinematics(m, q, d);
+  Jacobian j;
+  model::jacobian_local(m, d, model::Frame::kTool, j);
+  const Twist u5 = j.col(4);
+  int axis = 3;
+  for (int a = 3; a < 6; ++a)
+    if (std::abs(u5[a]) > std::abs(u5[axis])) axis = a;
+  const double push = u5[axis] > 0 ? 0.4 : -0.4;
+
+  ControlInput in = input_at(q, obj);
+  ControlOutput out;
+  bool cue_opposed = false;
+  double q5_peak = q[4];
+  for (int i = 0; i < 10000; ++i) {
+    in.q = q;
+    in.master.x.setZero();
+    in.master.x[axis] = push;
+    c.step(in, out);
+    q += out.qd_command * 1e-3;
+    q5_peak = std::max(q5_peak, q[4]);
+    if (out.cost > 0.0 && out.cues[axis] * push < 0.0) cue_opposed = true;
+    ASSERT_TRUE(model::within_limits(m, q)) << "step " << i << " q " << q.transpose();
+  }
+  EXPECT_GT(q5_peak, m.q_max[4] - s.common.cost.q_threshold_rad);  // it did enter the band
+  EXPECT_TRUE(cue_opposed);
+}
+
+TEST(Controller, DegenerateInputsGiveFiniteBoundedOutput) {
+  const model::Model m = model::viper850(tool_transform());
+  const ControlSettings s = default_control_settings();
+  for (const Condition& cond : kPaperConditions) {
+    Controller c = make_controller(m, s, cond);
+    ControlOutput out;
+    // Singular pose (wrist and q = 0), object at the gripper (d = 0).
+    model::Data d;
+    model::forward_kinematics(m, JointVec::Zero(), d);
+    ControlInput in = input_at(JointVec::Zero(), d.base_T_tool);
+    in.master.x << 0.1, 0.1, 0.1, 0.5, 0.5, 0.5;
+    in.master.xd = in.master.x;
+    for (int i = 0; i < 100; ++i) {
+      EXPECT_NE(c.step(in, out), StepResult::kStopped);
+      ASSERT_TRUE(out.qd_command.allFinite());
+      ASSERT_TRUE(out.master_wrench.allFinite());
+      ASSERT_TRUE((out.qd_command.array().abs() <= m.qd_max.array() * s.common.velocity_scale + 1e-12).all());
+    }
+    // NaN and Inf inputs: stop safely.
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    in.master.x[0] = nan;
+    EXPECT_EQ(c.step(in, out), StepResult::kStopped);
+    EXPECT_TRUE(out.qd_command.allFinite());
+    EXPECT_EQ(out.master_wrench.norm(), 0.0);
+    in.master.x[0] = 0;
+    in.q[2] = inf;
+    EXPECT_EQ(c.step(in, out), StepResult::kStopped);
+    EXPECT_TRUE(out.qd_command.allFinite());
+    in.q[2] = 0;
+    in.base_T_object.translation().x() = nan;
+    EXPECT_EQ(c.step(in, out), StepResult::kStopped);
+    // The command decays to rest at the acceleration limit.
+    for (int i = 0; i < 2000; ++i) c.step(in, out);
+    EXPECT_EQ(out.qd_command.norm(), 0.0);
+  }
+}
+
+TEST(ControlSettings, ErrorsNameTheKey) {
+  auto load = [](const std::string& yaml) {
+    config::Reader r = config::Reader::from_string(yaml);
+    config::Reader sec = r.section("control");
+    return read_control_settings(sec);
+  };
+  EXPECT_NO_THROW(load("control:\n  approach:\n    k_gain: 2.0\n"));
+  auto expect_error = [&](const std::string& yaml, const std::string& needle) {
+    try {
+      load(yaml);
+      ADD_FAILURE() << "no error for: " << yaml;
+    } catch (const config::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error("control:\n  aproach:\n    k_gain: 2.0\n", "control.aproach");
+  expect_error("control:\n  approach:\n    k_gain: -1\n", "control.approach.k_gain");
+  expect_error("control:\n  coupling:\n    shared_pv:\n      k_lambda: [1, 2, 3]\n", "control.coupling.shared_pv.k_lambda");
+  expect_error("control:\n  coupling:\n    teleop_vv:\n      b_damping: [1, 2, -3, 1, 1, 1]\n", "b_damping[2]");
+  expect_error("control:\n  shared_axes:\n    axis: [0, 0, 1, 2]\n", "control.shared_axes.axis");
+  expect_error("control:\n  velocity_scale: abc\n", "control.velocity_scale");
+  expect_error("control:\n  shared_task: magic\n", "control.shared_task");
+  const ControlSettings roll = load("control:\n  shared_task: approach_axis_roll\n");
+  const model::Model m = model::viper850(tool_transform());
+  Controller c = make_controller(m, roll, parse_condition("S+VV"));
+  EXPECT_EQ(c.task().operator_dof(), 3);
+}

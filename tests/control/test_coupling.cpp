@@ -1,0 +1,135 @@
+#include <gtest/gtest.h>
+
+#include "nudge/control/command_guard.hpp"
+#include "nudge/control/condition.hpp"
+#include "nudge/control/coupling.hpp"
+#include "nudge/control/master_dynamics.hpp"
+
+using namespace nudge;
+using namespace nudge::control;
+
+TEST(Coupling, PositionVelocityMapsHandleDisplacement) {
+  const ControlSettings s = default_control_settings();
+  const AxisMap map = AxisMap::shared_default();
+  MasterState m;
+  m.x << 0.05, 0.01, -0.02, 0.3, 0.0, 0.0;
+  DirVec lambda;
+  operator_commands(s.shared_pv, map, m, lambda);
+  ASSERT_EQ(lambda.size(), 4);
+  EXPECT_DOUBLE_EQ(lambda[0], s.shared_pv.k_lambda[0] * 0.05);  // n1 <- x
+  EXPECT_DOUBLE_EQ(lambda[1], s.shared_pv.k_lambda[1] * 0.3);   // n2 <- rx
+  EXPECT_DOUBLE_EQ(lambda[2], s.shared_pv.k_lambda[2] * 0.01);  // n3 <- y
+  EXPECT_DOUBLE_EQ(lambda[3], s.shared_pv.k_lambda[3] * -0.02); // n4 <- z
+}
+
+TEST(Coupling, VelocityVelocityClutchDecouples) {
+  const ControlSettings s = default_control_settings();
+  const AxisMap map = AxisMap::identity(6);
+  MasterState m;
+  m.xd << 0.1, -0.2, 0.05, 0.4, 0.1, -0.3;
+  DirVec lambda;
+  operator_commands(s.teleop_vv, map, m, lambda);
+  EXPECT_GT(lambda.norm(), 0.1);
+  m.clutch = true;
+  operator_commands(s.teleop_vv, map, m, lambda);
+  EXPECT_EQ(lambda.norm(), 0.0);
+  // While clutched the handle is free: no cue is rendered, only damping.
+  DirVec cues = DirVec::Constant(6, 5.0);
+  Wrench tau;
+  bool sat = false;
+  master_feedback(s.teleop_vv, map, m, cues, tau, sat);
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(tau[j], -s.teleop_vv.b_damping[j] * m.xd[j], 1e-12);
+}
+
+TEST(Coupling, BlockedAxesAreStiffAndCuesSaturate) {
+  const ControlSettings s = default_control_settings();
+  const AxisMap map = AxisMap::shared_default();
+  MasterState m;
+  m.x[4] = 0.05;  // ry: blocked in shared control
+  DirVec cues = DirVec::Zero(4);
+  Wrench tau;
+  bool sat = false;
+  master_feedback(s.shared_pv, map, m, cues, tau, sat);
+  EXPECT_NEAR(tau[4], -s.shared_pv.k_block_Nm_per_rad * 0.05, 1e-12);
+  cues << 100, 0, 100, 0;  // far beyond 30 N
+  master_feedback(s.shared_pv, map, MasterState{}, cues, tau, sat);
+  EXPECT_TRUE(sat);
+  EXPECT_NEAR(tau.head<3>().norm(), 30.0, 1e-9);
+  EXPECT_GT(tau[0], 0.0);  // direction kept
+}
+
+TEST(MasterDynamics, PositionVelocitySpringReturnsHandleToZero) {
+  const ControlSettings s = default_control_settings();
+  const AxisMap map = AxisMap::shared_default();
+  MasterDynamics dev;
+  MasterState start;
+  start.x << 0.08, -0.05, 0.04, 0.3, 0.02, -0.02;
+  dev.reset(start);
+  DirVec cues = DirVec::Zero(4), lambda;
+  for (int i = 0; i < 5000; ++i) {
+    Wrench tau;
+    bool sat;
+    master_feedback(s.shared_pv, map, dev.state(), cues, tau, sat);
+    dev.step(tau, Wrench::Zero(), 1e-3);
+  }
+  EXPECT_LT(dev.state().x.norm(), 1e-3);
+  operator_commands(s.shared_pv, map, dev.state(), lambda);
+  EXPECT_LT(lambda.norm(), 2e-3);
+}
+
+TEST(MasterDynamics, WorkspaceWallHoldsTheHandle) {
+  MasterDynamics dev;
+  Wrench push = Wrench::Zero();
+  push[0] = 30.0;
+  for (int i = 0; i < 5000; ++i) dev.step(Wrench::Zero(), push, 1e-3);
+  // 30 N against a 5000 N/m wall: 6 mm beyond the 0.9 m radius.
+  EXPECT_NEAR(dev.state().x[0], 0.9 + 30.0 / 5000.0, 1e-3);
+  EXPECT_TRUE(dev.state().x.allFinite());
+  Wrench nan = Wrench::Constant(std::numeric_limits<double>::quiet_NaN());
+  dev.step(nan, nan, 1e-3);
+  EXPECT_TRUE(dev.state().x.allFinite());
+}
+
+TEST(CommandGuard, KeepsDirectionAndRespectsLimits) {
+  GuardLimits lim;
+  lim.q_min = JointVec::Constant(-2.0);
+  lim.q_max = JointVec::Constant(2.0);
+  lim.qd_max = JointVec::Constant(1.0);
+  lim.qdd_max = JointVec::Constant(10.0);
+  lim.dt_s = 1e-3;
+  CommandGuard g(lim);
+  JointVec q = JointVec::Zero(), cmd;
+  JointVec req;
+  req << 4.0, 2.0, -1.0, 0.0, 0.5, 0.0;
+  for (int i = 0; i < 1000; ++i) g.filter(q, req, cmd);
+  EXPECT_TRUE(cmd.isApprox(req / 4.0, 1e-12));  // scaled as a whole
+  // Acceleration limit per tick.
+  JointVec prev = cmd;
+  g.filter(q, -req, cmd);
+  EXPECT_LE((cmd - prev).cwiseAbs().maxCoeff(), 10.0 * 1e-3 + 1e-12);
+  // Non-finite request: decelerates to rest.
+  JointVec nan = JointVec::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::uint32_t flags = 0;
+  for (int i = 0; i < 200; ++i) flags = g.filter(q, nan, cmd);
+  EXPECT_TRUE(flags & kGuardNonFinite);
+  EXPECT_EQ(cmd.norm(), 0.0);
+}
+
+TEST(CommandGuard, NoJointPassesItsLimit) {
+  GuardLimits lim;
+  lim.q_min = JointVec::Constant(-1.0);
+  lim.q_max = JointVec::Constant(1.0);
+  lim.qd_max = JointVec::Constant(2.0);
+  lim.qdd_max = JointVec::Constant(5.0);
+  lim.dt_s = 1e-3;
+  CommandGuard g(lim);
+  JointVec q = JointVec::Zero(), cmd, req = JointVec::Constant(2.0);
+  double q_peak = -10;
+  for (int i = 0; i < 5000; ++i) {
+    g.filter(q, req, cmd);
+    q += cmd * lim.dt_s;
+    q_peak = std::max(q_peak, q.maxCoeff());
+  }
+  EXPECT_LE(q_peak, 1.0 + 1e-9);
+  EXPECT_GT(q_peak, 0.99);
+}

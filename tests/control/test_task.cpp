@@ -1,0 +1,178 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/QR>
+#include <random>
+
+#include "nudge/control/task.hpp"
+#include "nudge/math/lie.hpp"
+
+using namespace nudge;
+using namespace nudge::control;
+
+namespace {
+
+Vec3 random_unit(std::mt19937& rng) {
+  std::normal_distribution<double> n(0, 1);
+  return Vec3(n(rng), n(rng), n(rng)).normalized();
+}
+
+// Bearing s of a fixed object point from a tool pose.
+Vec3 bearing(const Pose& base_T_tool, const Vec3& base_p_obj) {
+  return (base_T_tool.linear().transpose() * (base_p_obj - base_T_tool.translation())).normalized();
+}
+
+// Moves a pose by a tool-frame twist u for time dt (exact exponential of a constant body twist,
+// integrated finely).
+Pose integrate(const Pose& t, const Twist& u, double dt) {
+  Pose out = t;
+  const int n = 20;
+  for (int i = 0; i < n; ++i) {
+    out.translation() += out.linear() * u.head<3>() * (dt / n);
+    out.linear() = (out.linear() * exp_so3(u.tail<3>() * (dt / n))).eval();
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(BearingTask, NullBasisAnnihilatedAndRankTwo) {
+  std::mt19937 rng(1);
+  for (int k = 0; k < 100; ++k) {
+    const Vec3 s = random_unit(rng);
+    const double d = std::uniform_real_distribution<double>(0.05, 2.0)(rng);
+    const auto l = interaction_matrix(s, d);
+    const auto n = bearing_null_basis(s, d);
+    EXPECT_LT((l * n).cwiseAbs().maxCoeff(), 1e-12);
+    Eigen::JacobiSVD<Eigen::Matrix<double, 3, 6>> svd(l);
+    EXPECT_GT(svd.singularValues()[1], 1e-3);
+    EXPECT_LT(svd.singularValues()[2], 1e-12);
+    // n1..n4 are independent, so with the 2 task directions they span the whole twist space.
+    Eigen::JacobiSVD<Eigen::Matrix<double, 6, 4>> svd_n(n);
+    EXPECT_GT(svd_n.singularValues()[3], 1e-3);
+  }
+}
+
+TEST(BearingTask, ClosedFormPseudoInverseMatchesNumeric) {
+  std::mt19937 rng(2);
+  for (int k = 0; k < 100; ++k) {
+    const Vec3 s = random_unit(rng);
+    const double d = std::uniform_real_distribution<double>(0.02, 3.0)(rng);
+    const Eigen::Matrix<double, 3, 6> l = interaction_matrix(s, d);
+    Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, 3, 6>> cod(l);
+    cod.setThreshold(1e-9);
+    const Eigen::Matrix<double, 6, 3> numeric = cod.pseudoInverse();
+    EXPECT_LT((interaction_pseudo_inverse(s, d) - numeric).cwiseAbs().maxCoeff(), 1e-10);
+  }
+}
+
+TEST(BearingTask, InteractionMatrixMatchesFiniteDifference) {
+  // ṡ = L_s u for a tool-frame twist u, checked by moving the tool.
+  std::mt19937 rng(3);
+  const Vec3 obj(0.6, 0.1, 0.02);
+  for (int k = 0; k < 30; ++k) {
+    const Pose t = make_pose(exp_so3(random_unit(rng) * 0.7), obj + random_unit(rng) * 0.4);
+    const Vec3 s = bearing(t, obj);
+    const double d = (obj - t.translation()).norm();
+    Twist u;
+    u << random_unit(rng) * 0.1, random_unit(rng) * 0.3;
+    const double h = 1e-6;
+    const Vec3 sdot = (bearing(integrate(t, u, h), obj) - bearing(integrate(t, -u, h), obj)) / (2 * h);
+    EXPECT_LT((sdot - interaction_matrix(s, d) * u).norm(), 1e-6);
+  }
+}
+
+TEST(BearingTask, OperatorDirectionsDoNotDisturbTheBearing) {
+  std::mt19937 rng(4);
+  const Vec3 obj(0.5, -0.2, 0.0);
+  for (int k = 0; k < 30; ++k) {
+    const Pose t = make_pose(exp_so3(random_unit(rng)), obj + random_unit(rng) * 0.5);
+    const Vec3 s0 = bearing(t, obj);
+    const auto n = bearing_null_basis(s0, (obj - t.translation()).norm());
+    for (int i = 0; i < 4; ++i) {
+      // First order: moving by ε along n_i changes s by O(ε²).
+      const double eps = 1e-4;
+      const Vec3 ds = bearing(integrate(t, n.col(i), eps), obj) - s0;
+      EXPECT_LT(ds.norm(), 50 * eps * eps) << "direction n" << i + 1;
+    }
+  }
+}
+
+TEST(ApproachAxisTask, DrivesBearingToApproachAxisFromRandomStarts) {
+  std::mt19937 rng(5);
+  ApproachAxisTask task(ApproachParams{1.5, 0.02, 0.1});
+  const Vec3 obj(0.55, 0.05, 0.015);
+  for (int k = 0; k < 50; ++k) {
+    TaskInput in;
+    in.base_T_object = make_pose(Mat3::Identity(), obj);
+    in.base_T_tool = make_pose(exp_so3(random_unit(rng) * 3.0), obj + random_unit(rng) * 0.4);
+    TaskOutput out;
+    const double d0 = (obj - in.base_T_tool.translation()).norm();
+    task.evaluate(in, out);
+    const double theta0 = out.error;
+    if (out.status != TaskStatus::kOk) continue;
+    for (int i = 0; i < 3000; ++i) {  // 3 s at 1 kHz
+      task.evaluate(in, out);
+      in.base_T_tool = integrate(in.base_T_tool, out.primary, 1e-3);
+    }
+    task.evaluate(in, out);
+    // ṡ = k L_s L_s⁺ (s_d − s) = k P_s s_d, so the angle obeys θ̇ = −k sin θ:
+    // tan(θ/2) = tan(θ0/2)·e^(−k t).
+    const double expected = 2.0 * std::atan(std::tan(theta0 / 2) * std::exp(-1.5 * 3.0));
+    // Euler steps of 1 ms add a relative error of about k²·dt·t/2 = 3.4e-3.
+    EXPECT_NEAR(out.error, expected, 5e-3 * expected + 1e-9) << "start " << k;
+    // The primary task only turns the gripper and moves it over the sphere: d is kept.
+    EXPECT_NEAR(out.distance_m, d0, 1e-3);
+  }
+}
+
+TEST(ApproachAxisTask, DegenerateGeometryGivesFiniteOutput) {
+  ApproachAxisTask task;
+  TaskInput in;
+  TaskOutput out;
+  in.base_T_object = in.base_T_tool;  // d = 0
+  task.evaluate(in, out);
+  EXPECT_EQ(out.status, TaskStatus::kNearObject);
+  EXPECT_TRUE(out.primary.allFinite());
+  EXPECT_TRUE(out.basis.allFinite());
+  EXPECT_EQ(out.primary.norm(), 0.0);
+  // Object straight behind the gripper: escapes instead of stalling.
+  in.base_T_object = make_pose(Mat3::Identity(), Vec3(0, 0, -0.3));
+  task.evaluate(in, out);
+  EXPECT_EQ(out.status, TaskStatus::kAntipodal);
+  EXPECT_GT(out.primary.norm(), 0.1);
+  EXPECT_TRUE(out.basis.allFinite());
+}
+
+TEST(ApproachAxisRollTask, AlignsFingersAcrossTheObject) {
+  ApproachAxisRollTask task(ApproachParams{1.5, 0.02, 0.1}, 2.0);
+  TaskInput in;
+  in.base_T_object = make_pose(Eigen::AngleAxisd(0.6, Vec3::UnitZ()).toRotationMatrix(), Vec3(0.5, 0, 0));
+  in.base_T_tool = make_pose(Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix() *
+                                 Eigen::AngleAxisd(0.2, Vec3::UnitY()).toRotationMatrix(),
+                             Vec3(0.45, 0.05, 0.35));
+  TaskOutput out;
+  for (int i = 0; i < 8000; ++i) {
+    task.evaluate(in, out);
+    in.base_T_tool = integrate(in.base_T_tool, out.primary, 1e-3);
+  }
+  task.evaluate(in, out);
+  EXPECT_EQ(out.basis.cols(), 3);
+  EXPECT_LT(out.error, 1e-3);
+  const Vec3 x_g = in.base_T_tool.linear().col(0), y_o = in.base_T_object.linear().col(1);
+  const Vec3 s_b = in.base_T_tool.linear().col(2);
+  const Vec3 y_proj = (y_o - y_o.dot(s_b) * s_b).normalized();
+  EXPECT_GT(std::abs(x_g.dot(y_proj)), 1.0 - 1e-6);
+}
+
+TEST(TeleopTask, BasisIsIdentityOrBaseAxes) {
+  TaskInput in;
+  in.base_T_tool = make_pose(exp_so3(Vec3(0.3, -0.4, 1.0)), Vec3(0.4, 0.1, 0.3));
+  TaskOutput out;
+  TeleopTask(TeleopTask::CommandFrame::kTool).evaluate(in, out);
+  EXPECT_TRUE(out.basis.isApprox(Mat6::Identity()));
+  EXPECT_EQ(out.primary.norm(), 0.0);
+  TeleopTask(TeleopTask::CommandFrame::kBase).evaluate(in, out);
+  // A unit base-x command moves the tool along base x.
+  const Twist u = out.basis.col(0);
+  EXPECT_TRUE((in.base_T_tool.linear() * u.head<3>()).isApprox(Vec3::UnitX()));
+}
