@@ -35,12 +35,14 @@ struct GamepadDevice::Impl {
   void run(std::promise<void> ready) noexcept;
 };
 
-GamepadDevice::GamepadDevice() : impl_(std::make_unique<Impl>()) {
+GamepadDevice::GamepadDevice() : impl_(std::make_unique<Impl>()) { impl_->cfg = default_config(); }
+
+DeviceConfig GamepadDevice::default_config() const {
   DeviceConfig d;
-  d.scale = Vec6::Constant(0.1);  // 0.1 m (rad) at full stick deflection
-  d.scale.tail<3>().setConstant(0.5);
-  d.deadband = Vec6::Constant(0.08);
-  impl_->cfg = d;
+  d.scale = Vec6::Constant(0.1);  // 0.1 m at full stick deflection
+  d.scale.tail<3>().setConstant(0.5);  // 0.5 rad
+  d.deadband = Vec6::Constant(0.08);  // sticks rest within a few % of centre
+  return d;
 }
 
 GamepadDevice::~GamepadDevice() { deactivate(); }

@@ -7,6 +7,8 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
+#include <string>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -25,6 +27,7 @@ struct SpaceMouseDevice::Impl {
   DeviceConfig cfg;
   std::array<int, 6> axis_map{-3, -1, 2, -6, -4, 5};
   int clutch_button = 0, gripper_button = 1;
+  std::string socket_path;  // empty: libspnav's default (/var/run/spnav.sock or $SPNAV_SOCKET)
   bool configured = false;
   AxisShaper shaper;
   DeviceCapabilities caps;
@@ -38,12 +41,14 @@ struct SpaceMouseDevice::Impl {
   void run() noexcept;
 };
 
-SpaceMouseDevice::SpaceMouseDevice() : impl_(std::make_unique<Impl>()) {
+SpaceMouseDevice::SpaceMouseDevice() : impl_(std::make_unique<Impl>()) { impl_->cfg = default_config(); }
+
+DeviceConfig SpaceMouseDevice::default_config() const {
   DeviceConfig d;
-  d.scale = Vec6::Constant(0.1 / kFullDeflection);  // 0.1 m (or rad) at full deflection
-  d.scale.tail<3>().setConstant(0.5 / kFullDeflection);
-  d.deadband = Vec6::Constant(8.0);
-  impl_->cfg = d;
+  d.scale = Vec6::Constant(0.1 / kFullDeflection);  // 0.1 m at full deflection
+  d.scale.tail<3>().setConstant(0.5 / kFullDeflection);  // 0.5 rad at full deflection
+  d.deadband = Vec6::Constant(8.0);  // counts: the puck never rests exactly at 0
+  return d;
 }
 
 SpaceMouseDevice::~SpaceMouseDevice() { deactivate(); }
@@ -65,7 +70,8 @@ DeviceCapabilities SpaceMouseDevice::capabilities() const {
 void SpaceMouseDevice::configure(const DeviceConfig& config) {
   if (impl_->active) throw std::logic_error("SpaceMouseDevice: deactivate before configure");
   detail::check_common(config);
-  detail::check_known(config, "spacemouse", {"axis_map", "clutch_button", "gripper_button"});
+  detail::check_known(config, "spacemouse", {"axis_map", "clutch_button", "gripper_button", "socket"});
+  impl_->socket_path = detail::get_string(config, "socket", "");
   impl_->axis_map = detail::get_axis_map(config, "axis_map", "-3,-1,2,-6,-4,5", 6);
   impl_->clutch_button = detail::get_int(config, "clutch_button", 0, -1, 31);
   impl_->gripper_button = detail::get_int(config, "gripper_button", 1, -1, 31);
@@ -79,10 +85,13 @@ void SpaceMouseDevice::activate() {
   if (!impl_->configured) throw std::logic_error("SpaceMouseDevice: configure() before activate()");
   if (impl_->active) return;
   if (g_spnav_in_use.exchange(true)) throw std::runtime_error("SpaceMouseDevice: libspnav is already in use in this process");
+  // libspnav takes its socket path from $SPNAV_SOCKET (then /etc/spnavrc, then /var/run/spnav.sock).
+  if (!impl_->socket_path.empty()) setenv("SPNAV_SOCKET", impl_->socket_path.c_str(), 1);
   if (spnav_open() == -1) {
     g_spnav_in_use = false;
-    throw std::runtime_error(
-        "SpaceMouseDevice: cannot connect to spacenavd (/var/run/spnav.sock): is spacenavd running?");
+    const char* env = std::getenv("SPNAV_SOCKET");
+    throw std::runtime_error(std::string("SpaceMouseDevice: cannot connect to spacenavd at ") +
+                             (env ? env : "/var/run/spnav.sock") + ": is spacenavd running?");
   }
   spnav_client_name("nudge");
   impl_->shaper.reset();

@@ -63,7 +63,7 @@ TEST(GamepadDevice, VirtualJoystickAxesButtonsAndRumble) {
   if (!pad.js) GTEST_SKIP() << "SDL virtual joystick unavailable: " << SDL_GetError();
 
   devices::GamepadDevice gp;
-  runtime::DeviceConfig cfg;  // defaults: XInput layout map, scale 0.1 m, deadband 0.08
+  runtime::DeviceConfig cfg = gp.default_config();  // XInput layout map, scale 0.1 m, deadband 0.08
   cfg.options["index"] = std::to_string(pad.index);
   gp.configure(cfg);
   gp.activate();

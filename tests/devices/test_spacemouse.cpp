@@ -28,13 +28,12 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const char* kSock = "/var/run/spnav.sock";
 
-bool daemon_listening() {
+bool daemon_listening(const std::string& path) {
   int fd = socket(AF_UNIX, SOCK_STREAM, 0);
   sockaddr_un a{};
   a.sun_family = AF_UNIX;
-  std::snprintf(a.sun_path, sizeof a.sun_path, "%s", kSock);
+  std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
   const bool ok = connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
   close(fd);
   return ok;
@@ -110,18 +109,21 @@ bool wait_for(const std::function<bool()>& cond, std::chrono::milliseconds timeo
 TEST(SpaceMouseEndToEnd, MagellanOnPtyThroughSpacenavd) {
   if (access("/usr/bin/spacenavd", X_OK) != 0 && access("/usr/sbin/spacenavd", X_OK) != 0)
     GTEST_SKIP() << "spacenavd not installed";
-  if (daemon_listening()) GTEST_SKIP() << "another spacenavd owns " << kSock;
-  if (geteuid() != 0 && access("/var/run", W_OK) != 0) GTEST_SKIP() << "spacenavd needs to write /var/run";
 
   EmulatedMagellan dev;
   char dir_tmpl[] = "/tmp/nudge-spnav-XXXXXX";
   ASSERT_NE(mkdtemp(dir_tmpl), nullptr);
+  // Debian's spacenavd 1.1 binds "run/spnav.sock" relative to its working directory (it is
+  // started from / as a service): run it in a private directory so the test owns its socket.
   const std::string dir = dir_tmpl, cfg = dir + "/spnavrc", log = dir + "/spnavd.log";
+  const std::string sock = dir + "/run/spnav.sock";
+  ASSERT_EQ(mkdir((dir + "/run").c_str(), 0755), 0);
   std::ofstream(cfg) << "serial = " << dev.slave_path << "\n";
 
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
+    if (chdir(dir.c_str()) != 0) _exit(126);
     execlp("spacenavd", "spacenavd", "-d", "-v", "-c", cfg.c_str(), "-l", log.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -138,7 +140,7 @@ TEST(SpaceMouseEndToEnd, MagellanOnPtyThroughSpacenavd) {
     ~Reaper() { kill_now(); }
   } reaper{pid};
 
-  ASSERT_TRUE(wait_for([&] { return dev.identified.load() && daemon_listening(); }, 10s))
+  ASSERT_TRUE(wait_for([&] { return dev.identified.load() && daemon_listening(sock); }, 10s))
       << "spacenavd did not detect the emulated Magellan; log:\n"
       << (std::stringstream() << std::ifstream(log).rdbuf()).str();
 
@@ -147,6 +149,7 @@ TEST(SpaceMouseEndToEnd, MagellanOnPtyThroughSpacenavd) {
   cfgd.scale = Vec6::Ones();       // counts in, counts out
   cfgd.deadband = Vec6::Zero();
   cfgd.options["axis_map"] = "1,2,3,4,5,6";  // spacenavd's axes unchanged
+  cfgd.options["socket"] = sock;
   sm.configure(cfgd);
   sm.activate();
   runtime::MasterSample s;
@@ -191,13 +194,17 @@ TEST(SpaceMouseEndToEnd, MagellanOnPtyThroughSpacenavd) {
   sm.deactivate();
   std::remove(cfg.c_str());
   std::remove(log.c_str());
+  std::remove(sock.c_str());
+  std::remove((dir + "/run/spnavd.pid").c_str());
+  rmdir((dir + "/run").c_str());
   rmdir(dir.c_str());
 }
 
 TEST(SpaceMouseDevice, ActivateWithoutDaemonFailsClearly) {
-  if (daemon_listening()) GTEST_SKIP() << "a spacenavd is running";
   devices::SpaceMouseDevice sm;
-  sm.configure({});
+  runtime::DeviceConfig cfg;
+  cfg.options["socket"] = "/tmp/nudge-no-such-spacenavd.sock";
+  sm.configure(cfg);
   EXPECT_THROW(sm.activate(), std::runtime_error);
   runtime::DeviceConfig bad;
   bad.options["axis_map"] = "1,2,3";

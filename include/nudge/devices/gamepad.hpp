@@ -14,6 +14,7 @@ class GamepadDevice final : public MasterDevice {
   ~GamepadDevice() override;
   std::string_view name() const noexcept override { return "gamepad"; }
   DeviceCapabilities capabilities() const override;
+  DeviceConfig default_config() const override;
   void configure(const DeviceConfig& config) override;
   void activate() override;  // SDL_Init(SDL_INIT_JOYSTICK), opens the joystick; throws if none
   void deactivate() noexcept override;

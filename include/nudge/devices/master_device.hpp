@@ -143,7 +143,8 @@ bool have_gamepad() noexcept;
 // counts (about ±350 full deflection); default map: master x = −z, y = −x, z = y,
 // rx = −rz, ry = −rx, rz = ry. Options (docs/devices.md): "axis_map" (6 comma-separated
 // signed 1-based source indices, default "-3,-1,2,-6,-4,5"), "clutch_button" (default 0),
-// "gripper_button" (default 1), "socket" (default: libspnav's /var/run/spnav.sock).
+// "gripper_button" (default 1), "socket" (spacenavd's socket path; default: $SPNAV_SOCKET,
+// else /var/run/spnav.sock).
 // Scale default 0.1 m / 350 counts.
 class SpaceMouseDevice;
 // Game controller via SDL2 joystick API (SDL_INIT_JOYSTICK only). Reader thread polls at

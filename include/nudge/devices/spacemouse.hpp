@@ -13,6 +13,7 @@ class SpaceMouseDevice final : public MasterDevice {
   ~SpaceMouseDevice() override;
   std::string_view name() const noexcept override { return "spacemouse"; }
   DeviceCapabilities capabilities() const override;
+  DeviceConfig default_config() const override;
   void configure(const DeviceConfig& config) override;
   void activate() override;  // connects to spacenavd; throws std::runtime_error if it cannot
   void deactivate() noexcept override;

@@ -67,6 +67,10 @@ class MasterDevice {
   virtual std::string_view name() const noexcept = 0;
   virtual DeviceCapabilities capabilities() const = 0;
 
+  // The backend's recommended settings (scale, deadband for its device units); start from
+  // these and override what you need, then configure().
+  virtual DeviceConfig default_config() const { return {}; }
+
   // --- non-real-time lifecycle (may allocate, may throw std::runtime_error / invalid_argument)
   virtual void configure(const DeviceConfig& config) = 0;
   virtual void activate() = 0;
