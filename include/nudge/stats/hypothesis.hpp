@@ -1,0 +1,66 @@
+#pragma once
+// Statistical tests used by the study analysis, each matching the R function named beside it.
+// Functions throw std::domain_error when a test is undefined for the data (too few values,
+// constant data, zero error variance); analyze() turns that into a warning and null values.
+#include <span>
+
+#include <Eigen/Core>
+
+namespace nudge::stats {
+
+struct Descriptives {
+  double mean = 0, sd = 0, ci95_lower = 0, ci95_upper = 0;  // t-based 95% CI of the mean
+  int n = 0;
+};
+Descriptives describe(std::span<const double> x);  // needs n >= 2
+
+struct ShapiroWilkResult {
+  double W = 0, p = 0;
+};
+// Royston (1995), algorithm AS R94, as stats::shapiro.test: 3 <= n <= 5000.
+ShapiroWilkResult shapiro_wilk(std::span<const double> x);
+
+struct PairedTResult {
+  double t = 0, df = 0, p = 0;  // two-sided, on a - b
+};
+PairedTResult paired_t(std::span<const double> a, std::span<const double> b);
+
+// Univariate repeated-measures test of one within-subject effect (as car::Anova / afex for a
+// fully within design). Y is subjects x cells (complete data); the columns of `contrasts`
+// (cells x q, full column rank) span the effect. Each effect gets its own error term.
+struct RmEffectResult {
+  double F = 0, df1 = 0, df2 = 0, p = 0, pes = 0;
+  double ss_effect = 0, ss_error = 0;
+};
+RmEffectResult rm_effect(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& contrasts);
+
+// Sphericity of the same effect: Mauchly's W and p, the
+// Greenhouse-Geisser epsilon and the Huynh-Feldt epsilon as car computes it (Lecoutre's
+// correction, ((dfe + 1) q eps_GG - 2) / (q (dfe - q eps_GG)), dfe = subjects - 1; may be > 1).
+// Mauchly's p uses the chi-square approximation with Anderson's second-order term, written
+// exactly as R has it (stats::mauchly.test and car agree): its factor (2q^3 + 6q^2 + 3k + 2)
+// takes the number of cells k where the textbook has q; we follow R so numbers match afex.
+struct SphericityResult {
+  double mauchly_W = 0, mauchly_p = 0, gg_epsilon = 1, hf_epsilon = 1;
+};
+SphericityResult sphericity(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& contrasts);
+
+// Upper-tail p of F(df1 * eps, df2 * eps) at F (epsilon-corrected p).
+double f_upper_p(double F, double df1, double df2);
+
+struct FriedmanResult {
+  double chisq = 0, df = 0, p = 0, kendall_W = 0;  // tie-corrected, as stats::friedman.test
+  int n = 0;
+};
+FriedmanResult friedman(const Eigen::MatrixXd& Y);  // rows: blocks (subjects), cols: groups
+
+struct SignedRankResult {
+  double V = 0, z = 0, p = 0;  // wilcox.test(a, b, paired=TRUE, exact=FALSE, correct=TRUE)
+  int n = 0;                   // pairs left after dropping zero differences
+};
+SignedRankResult wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b);
+
+// Midranks (ties get the mean of their ranks), as R's rank(ties.method = "average").
+Eigen::VectorXd midranks(std::span<const double> x);
+
+}  // namespace nudge::stats

@@ -1,0 +1,338 @@
+#include "nudge/stats/hypothesis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/distributions/fisher_f.hpp>
+#include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
+
+namespace nudge::stats {
+
+namespace bm = boost::math;
+
+namespace {
+
+double mean_of(std::span<const double> x) {
+  return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+}
+
+double sd_of(std::span<const double> x, double mean) {
+  double ss = 0;
+  for (double v : x) ss += (v - mean) * (v - mean);
+  return std::sqrt(ss / static_cast<double>(x.size() - 1));
+}
+
+// Two-sided p of a t statistic, from the upper tail so that tiny p keep their precision.
+double t_two_sided_p(double t, double df) {
+  return 2.0 * bm::cdf(bm::complement(bm::students_t(df), std::fabs(t)));
+}
+
+double normal_two_sided_p(double z) {
+  return 2.0 * bm::cdf(bm::complement(bm::normal(), std::fabs(z)));
+}
+
+double polynomial(const double* c, int n, double x) {  // c[0] + c[1] x + ... + c[n-1] x^(n-1)
+  double r = 0;
+  for (int i = n - 1; i >= 0; --i) r = r * x + c[i];
+  return r;
+}
+
+// Orthonormal basis of the column space of C.
+Eigen::MatrixXd orthonormal_columns(const Eigen::MatrixXd& C) {
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(C);
+  Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(C.rows(), C.cols());
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(C);
+  if (lu.rank() != C.cols()) throw std::invalid_argument("rm_effect: contrasts are not full rank");
+  return Q;
+}
+
+// Subject scores on the orthonormal contrasts, centred; returns the centred scores and means.
+struct Scores {
+  Eigen::MatrixXd centred;  // n x q
+  Eigen::VectorXd mean;     // q
+};
+Scores contrast_scores(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C) {
+  if (Y.cols() != C.rows()) throw std::invalid_argument("rm_effect: Y and contrasts disagree");
+  if (Y.rows() < 2) throw std::domain_error("needs at least 2 subjects");
+  if (!Y.allFinite()) throw std::domain_error("data are not finite");
+  Eigen::MatrixXd D = Y * orthonormal_columns(C);
+  Scores s;
+  s.mean = D.colwise().mean().transpose();
+  s.centred = D.rowwise() - s.mean.transpose();
+  return s;
+}
+
+}  // namespace
+
+Descriptives describe(std::span<const double> x) {
+  if (x.size() < 2) throw std::domain_error("descriptives need at least 2 values");
+  Descriptives d;
+  d.n = static_cast<int>(x.size());
+  d.mean = mean_of(x);
+  d.sd = sd_of(x, d.mean);
+  const double q = bm::quantile(bm::students_t(d.n - 1), 0.975);
+  const double half = q * d.sd / std::sqrt(static_cast<double>(d.n));
+  d.ci95_lower = d.mean - half;
+  d.ci95_upper = d.mean + half;
+  return d;
+}
+
+ShapiroWilkResult shapiro_wilk(std::span<const double> data) {
+  const int n = static_cast<int>(data.size());
+  if (n < 3 || n > 5000) throw std::domain_error("Shapiro-Wilk needs 3 to 5000 values");
+  std::vector<double> x(data.begin(), data.end());
+  std::sort(x.begin(), x.end());
+  const double range = x.back() - x.front();
+  if (range < 1e-10) throw std::domain_error("Shapiro-Wilk: all values are identical");
+
+  // Coefficients a_1..a_m (m = n/2) of the upper half, Royston's approximation.
+  const int m = n / 2;
+  std::vector<double> a(m + 1, 0.0);  // 1-based
+  if (n == 3) {
+    a[1] = std::sqrt(0.5);
+  } else {
+    static const double c1[6] = {0.0, 0.221157, -0.147981, -2.07119, 4.434685, -2.706056};
+    static const double c2[6] = {0.0, 0.042981, -0.293762, -1.752461, 5.682633, -3.582633};
+    const double an25 = n + 0.25;
+    std::vector<double> q(m + 1);  // normal scores of the lower half (negative)
+    double summ2 = 0;
+    for (int i = 1; i <= m; ++i) {
+      q[i] = bm::quantile(bm::normal(), (i - 0.375) / an25);
+      summ2 += q[i] * q[i];
+    }
+    summ2 *= 2.0;
+    const double ssumm2 = std::sqrt(summ2);
+    const double rsn = 1.0 / std::sqrt(static_cast<double>(n));
+    const double a1 = polynomial(c1, 6, rsn) - q[1] / ssumm2;
+    int first = 2;
+    double fac;
+    if (n > 5) {
+      first = 3;
+      const double a2 = -q[2] / ssumm2 + polynomial(c2, 6, rsn);
+      fac = std::sqrt((summ2 - 2.0 * q[1] * q[1] - 2.0 * q[2] * q[2]) /
+                      (1.0 - 2.0 * a1 * a1 - 2.0 * a2 * a2));
+      a[2] = a2;
+    } else {
+      fac = std::sqrt((summ2 - 2.0 * q[1] * q[1]) / (1.0 - 2.0 * a1 * a1));
+    }
+    a[1] = a1;
+    for (int i = first; i <= m; ++i) a[i] = -q[i] / fac;
+  }
+
+  // W is the squared correlation of the sorted data with the antisymmetric coefficients;
+  // computing 1 - W directly keeps precision when W is close to 1.
+  std::vector<double> coef(n, 0.0), xs(n);
+  for (int i = 0; i < n; ++i) {
+    const int j = n - 1 - i;
+    if (i < j) coef[i] = -a[i + 1];
+    else if (i > j) coef[i] = a[j + 1];
+    xs[i] = x[i] / range;
+  }
+  const double ca = mean_of(coef), cx = mean_of(xs);
+  double ssa = 0, ssx = 0, sax = 0;
+  for (int i = 0; i < n; ++i) {
+    const double da = coef[i] - ca, dx = xs[i] - cx;
+    ssa += da * da;
+    ssx += dx * dx;
+    sax += da * dx;
+  }
+  const double root = std::sqrt(ssa * ssx);
+  const double w1 = (root - sax) * (root + sax) / (ssa * ssx);  // 1 - W
+  ShapiroWilkResult r;
+  r.W = 1.0 - w1;
+
+  if (n == 3) {  // exact
+    constexpr double pi = 3.14159265358979323846;
+    r.p = std::max(0.0, 6.0 / pi * (std::asin(std::sqrt(r.W)) - pi / 3.0));
+    return r;
+  }
+  const double y = std::log(w1);
+  const double ln_n = std::log(static_cast<double>(n));
+  double mu, sigma, z;
+  if (n <= 11) {
+    static const double g[2] = {-2.273, 0.459};
+    static const double c3[4] = {0.544, -0.39978, 0.025054, -6.714e-4};
+    static const double c4[4] = {1.3822, -0.77857, 0.062767, -0.0020322};
+    const double gamma = polynomial(g, 2, n);
+    if (y >= gamma) {  // beyond the approximation: an "obviously" tiny p, as R returns
+      r.p = 1e-99;
+      return r;
+    }
+    z = -std::log(gamma - y);
+    mu = polynomial(c3, 4, n);
+    sigma = std::exp(polynomial(c4, 4, n));
+  } else {
+    static const double c5[4] = {-1.5861, -0.31082, -0.083751, 0.0038915};
+    static const double c6[3] = {-0.4803, -0.082676, 0.0030302};
+    z = y;
+    mu = polynomial(c5, 4, ln_n);
+    sigma = std::exp(polynomial(c6, 3, ln_n));
+  }
+  r.p = bm::cdf(bm::complement(bm::normal(mu, sigma), z));
+  return r;
+}
+
+PairedTResult paired_t(std::span<const double> a, std::span<const double> b) {
+  if (a.size() != b.size()) throw std::invalid_argument("paired_t: samples differ in size");
+  if (a.size() < 2) throw std::domain_error("paired t-test needs at least 2 pairs");
+  std::vector<double> d(a.size());
+  for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
+  const double m = mean_of(d), s = sd_of(d, m);
+  const double se = s / std::sqrt(static_cast<double>(d.size()));
+  if (!(se > 10 * std::numeric_limits<double>::epsilon() * std::fabs(m)))
+    throw std::domain_error("paired t-test: differences are constant");
+  PairedTResult r;
+  r.t = m / se;
+  r.df = static_cast<double>(d.size() - 1);
+  r.p = t_two_sided_p(r.t, r.df);
+  return r;
+}
+
+double f_upper_p(double F, double df1, double df2) {
+  return bm::cdf(bm::complement(bm::fisher_f(df1, df2), F));
+}
+
+RmEffectResult rm_effect(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C) {
+  const Scores s = contrast_scores(Y, C);
+  const double n = static_cast<double>(Y.rows()), q = static_cast<double>(C.cols());
+  RmEffectResult r;
+  r.ss_effect = n * s.mean.squaredNorm();
+  r.ss_error = s.centred.squaredNorm();
+  r.df1 = q;
+  r.df2 = q * (n - 1);
+  if (!(r.ss_error > 1e-14 * (r.ss_effect + Y.squaredNorm())))
+    throw std::domain_error("repeated-measures ANOVA: zero error variance");
+  r.F = (r.ss_effect / r.df1) / (r.ss_error / r.df2);
+  r.p = f_upper_p(r.F, r.df1, r.df2);
+  r.pes = r.ss_effect / (r.ss_effect + r.ss_error);
+  return r;
+}
+
+SphericityResult sphericity(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C) {
+  const Scores s = contrast_scores(Y, C);
+  const Eigen::MatrixXd E = s.centred.transpose() * s.centred;  // error SSP, q x q
+  const double p = static_cast<double>(C.cols());
+  const double dfe = static_cast<double>(Y.rows() - 1);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(E, Eigen::EigenvaluesOnly);
+  const Eigen::VectorXd lambda = eig.eigenvalues();
+  const double tr = lambda.sum();
+  if (!(tr > 0)) throw std::domain_error("sphericity: zero error variance");
+  SphericityResult r;
+  // Mauchly: log W = log det(E) - p log(tr(E) / p); chi-square approximation with the
+  // second-order term, as stats:::mauchly.test.SSD.
+  double log_det = 0;
+  for (int i = 0; i < lambda.size(); ++i) log_det += std::log(std::max(lambda[i], 0.0));
+  const double logW = log_det - p * std::log(tr / p);
+  r.mauchly_W = std::exp(logW);
+  const double rho = 1.0 - (2 * p * p + p + 2) / (6 * p * dfe);
+  const double k = static_cast<double>(C.rows());  // R's "3 * p" term (see the header)
+  const double w2 = (p + 2) * (p - 1) * (p - 2) * (2 * p * p * p + 6 * p * p + 3 * k + 2) /
+                    (288 * std::pow(dfe * p * rho, 2));
+  const double z = -dfe * rho * logW;
+  const double f = p * (p + 1) / 2 - 1;
+  if (std::isfinite(z) && f > 0) {
+    const double pr1 = bm::cdf(bm::complement(bm::chi_squared(f), z));
+    const double pr2 = bm::cdf(bm::complement(bm::chi_squared(f + 4), z));
+    r.mauchly_p = pr1 + w2 * (pr2 - pr1);
+  } else {  // q = 1 (nothing to test) or a singular error matrix
+    r.mauchly_p = std::numeric_limits<double>::quiet_NaN();
+  }
+  double sum2 = 0;
+  for (int i = 0; i < lambda.size(); ++i)
+    if (lambda[i] > 0) sum2 += lambda[i] * lambda[i];
+  r.gg_epsilon = (tr / p) * (tr / p) / (sum2 / p);
+  r.hf_epsilon = ((dfe + 1) * p * r.gg_epsilon - 2) / (p * (dfe - p * r.gg_epsilon));
+  return r;
+}
+
+Eigen::VectorXd midranks(std::span<const double> x) {
+  const size_t n = x.size();
+  std::vector<size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), size_t{0});
+  std::stable_sort(idx.begin(), idx.end(), [&](size_t i, size_t j) { return x[i] < x[j]; });
+  Eigen::VectorXd r(static_cast<Eigen::Index>(n));
+  for (size_t i = 0; i < n;) {
+    size_t j = i;
+    while (j + 1 < n && x[idx[j + 1]] == x[idx[i]]) ++j;
+    const double rank = 0.5 * static_cast<double>(i + j) + 1.0;
+    for (size_t k = i; k <= j; ++k) r[static_cast<Eigen::Index>(idx[k])] = rank;
+    i = j + 1;
+  }
+  return r;
+}
+
+namespace {
+// sum over tie groups of (t^3 - t), for sorted-able ranks
+double tie_term(const Eigen::VectorXd& ranks) {
+  std::vector<double> r(ranks.data(), ranks.data() + ranks.size());
+  std::sort(r.begin(), r.end());
+  double s = 0;
+  for (size_t i = 0; i < r.size();) {
+    size_t j = i;
+    while (j < r.size() && r[j] == r[i]) ++j;
+    const double t = static_cast<double>(j - i);
+    s += t * t * t - t;
+    i = j;
+  }
+  return s;
+}
+}  // namespace
+
+FriedmanResult friedman(const Eigen::MatrixXd& Y) {
+  const Eigen::Index n = Y.rows(), k = Y.cols();
+  if (n < 2 || k < 2) throw std::domain_error("Friedman test needs at least 2 subjects and groups");
+  if (!Y.allFinite()) throw std::domain_error("data are not finite");
+  Eigen::VectorXd rank_sums = Eigen::VectorXd::Zero(k);
+  double ties = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::VectorXd row = Y.row(i).transpose();
+    Eigen::VectorXd r = midranks(std::span<const double>(row.data(), static_cast<size_t>(k)));
+    rank_sums += r;
+    ties += tie_term(r);
+  }
+  const double dn = static_cast<double>(n), dk = static_cast<double>(k);
+  const double denom = dn * dk * (dk + 1) - ties / (dk - 1);
+  if (!(denom > 0)) throw std::domain_error("Friedman test: every subject rated all groups equal");
+  const double centre = dn * (dk + 1) / 2;
+  FriedmanResult r;
+  r.chisq = 12.0 * (rank_sums.array() - centre).square().sum() / denom;
+  r.df = dk - 1;
+  r.p = bm::cdf(bm::complement(bm::chi_squared(r.df), r.chisq));
+  r.kendall_W = r.chisq / (dn * (dk - 1));
+  r.n = static_cast<int>(n);
+  return r;
+}
+
+SignedRankResult wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b) {
+  if (a.size() != b.size()) throw std::invalid_argument("wilcoxon: samples differ in size");
+  std::vector<double> d, absd;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double v = a[i] - b[i];
+    if (!std::isfinite(v)) throw std::domain_error("data are not finite");
+    if (v != 0) {
+      d.push_back(v);
+      absd.push_back(std::fabs(v));
+    }
+  }
+  if (d.empty()) throw std::domain_error("Wilcoxon signed-rank test: all differences are zero");
+  const Eigen::VectorXd r = midranks(absd);
+  SignedRankResult out;
+  out.n = static_cast<int>(d.size());
+  for (size_t i = 0; i < d.size(); ++i)
+    if (d[i] > 0) out.V += r[static_cast<Eigen::Index>(i)];
+  const double n = static_cast<double>(d.size());
+  const double centred = out.V - n * (n + 1) / 4;
+  const double sigma = std::sqrt(n * (n + 1) * (2 * n + 1) / 24 - tie_term(r) / 48);
+  const double correction = centred > 0 ? 0.5 : (centred < 0 ? -0.5 : 0.0);
+  out.z = (centred - correction) / sigma;
+  out.p = std::min(1.0, normal_two_sided_p(out.z));
+  return out;
+}
+
+}  // namespace nudge::stats

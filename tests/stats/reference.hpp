@@ -1,0 +1,66 @@
+#pragma once
+// Helpers shared by the stats tests: fixture paths and R-vs-nudge JSON comparison.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace nudge::stats::testing {
+
+inline std::filesystem::path fixtures() {
+  return std::filesystem::path(NUDGE_SOURCE_DIR) / "tests" / "fixtures" / "stats";
+}
+
+inline nlohmann::json load_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot open " + p.string());
+  return nlohmann::json::parse(in);
+}
+
+// 1e-6 relative; values that are ~0 (|x| < 1e-9) compare with an absolute 1e-9.
+inline bool close(double expected, double actual) {
+  const double diff = std::fabs(expected - actual);
+  if (std::fabs(expected) < 1e-9) return diff <= 1e-9;
+  return diff <= 1e-6 * std::fabs(expected);
+}
+
+// Every leaf of `expected` (R) must be present in `actual` (nudge) and agree. Returns the
+// number of numbers compared; failures are reported with their JSON path.
+inline int compare_json(const nlohmann::json& expected, const nlohmann::json& actual,
+                        const std::string& path) {
+  int count = 0;
+  if (expected.is_object()) {
+    for (auto it = expected.begin(); it != expected.end(); ++it) {
+      if (!actual.is_object() || !actual.contains(it.key())) {
+        ADD_FAILURE() << path << "/" << it.key() << " missing in nudge's output";
+        continue;
+      }
+      count += compare_json(it.value(), actual.at(it.key()), path + "/" + it.key());
+    }
+  } else if (expected.is_array()) {
+    if (!actual.is_array() || actual.size() != expected.size()) {
+      ADD_FAILURE() << path << ": array size differs";
+      return count;
+    }
+    for (size_t i = 0; i < expected.size(); ++i)
+      count += compare_json(expected[i], actual[i], path + "/" + std::to_string(i));
+  } else if (expected.is_number()) {
+    if (!actual.is_number()) {
+      ADD_FAILURE() << path << ": R has " << expected << ", nudge has " << actual;
+      return count;
+    }
+    const double e = expected.get<double>(), a = actual.get<double>();
+    EXPECT_TRUE(close(e, a)) << path << ": R " << std::setprecision(15) << e << " vs nudge " << a
+                             << " (rel " << std::fabs(a - e) / std::fabs(e) << ")";
+    ++count;
+  } else {
+    EXPECT_EQ(expected, actual) << path;
+  }
+  return count;
+}
+
+}  // namespace nudge::stats::testing

@@ -1,0 +1,248 @@
+// Every kind of bad input gives an InputError naming file and line (or a reported handling).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "nudge/stats/study.hpp"
+#include "reference.hpp"
+
+namespace nudge::stats {
+namespace {
+
+using ::testing::HasSubstr;
+
+const char* kHeader = "subject,condition,repetition,time,length,angle\n";
+
+// A complete, valid trials file for 3 subjects x 4 conditions x 2 repetitions.
+std::string valid_trials(const std::string& header = kHeader, const std::string& extra = "") {
+  std::string s = header;
+  int k = 0;
+  for (const char* subj : {"A", "B", "C"})
+    for (auto cond : kConditions)
+      for (int rep = 1; rep <= 2; ++rep, ++k)
+        s += std::string(subj) + "," + std::string(cond) + "," + std::to_string(rep) + "," +
+             std::to_string(10 + (k * 7) % 5) + "," + std::to_string(1 + (k * 3) % 4) + "," +
+             std::to_string(2 + (k * 5) % 3) + extra + "\n";
+  return s;
+}
+
+std::string trials_error(const std::string& text) {
+  std::istringstream in(text);
+  try {
+    read_trials(in, "trials.csv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+std::string likert_error(const std::string& text) {
+  std::istringstream in(text);
+  try {
+    Likert l = read_likert(in, "likert.csv");
+    std::istringstream tin(valid_trials());
+    analyze(read_trials(tin, "trials.csv"), l);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Replaces the n-th data line (1-based, after the header) of a file.
+std::string with_line(std::string text, int data_line, const std::string& replacement) {
+  size_t pos = text.find('\n') + 1;
+  for (int i = 1; i < data_line; ++i) pos = text.find('\n', pos) + 1;
+  const size_t end = text.find('\n', pos);
+  return text.replace(pos, end - pos, replacement);
+}
+
+TEST(TrialsInput, ValidFileAndExtraColumnsAreAccepted) {
+  std::istringstream a(valid_trials());
+  EXPECT_EQ(read_trials(a, "t").rows.size(), 24u);
+  std::istringstream b(valid_trials("subject,condition,repetition,time,length,angle,success,clutches\n",
+                                    ",1,3"));
+  const Trials t = read_trials(b, "t");
+  ASSERT_EQ(t.rows.size(), 24u);
+  EXPECT_EQ(t.rows[0].line, 2);
+  EXPECT_EQ(t.rows[0].subject, "A");
+}
+
+TEST(TrialsInput, CrLfQuotesBlankLinesAndBom) {
+  std::string s = "\xEF\xBB\xBF" + valid_trials();
+  std::string crlf;
+  for (char c : s) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  crlf += "\r\n\r\n";
+  std::istringstream in(crlf);
+  EXPECT_EQ(read_trials(in, "t").rows.size(), 24u);
+  std::istringstream q(with_line(valid_trials(), 1, "\"A\",\"S+PV\",1,10,1,2"));
+  EXPECT_EQ(read_trials(q, "t").rows.size(), 24u);
+}
+
+TEST(TrialsInput, BadCellsNameFileLineAndColumn) {
+  const std::string v = valid_trials();
+  EXPECT_THAT(trials_error(with_line(v, 3, "A,S+PV,3,abc,1,2")),
+              AllOf(HasSubstr("trials.csv:4:"), HasSubstr("'time'"), HasSubstr("not a number")));
+  EXPECT_THAT(trials_error(with_line(v, 3, "A,S+PV,3,10,,2")),
+              AllOf(HasSubstr("trials.csv:4:"), HasSubstr("missing value for 'length'")));
+  EXPECT_THAT(trials_error(with_line(v, 5, "A,S+XX,1,10,1,2")),
+              AllOf(HasSubstr("trials.csv:6:"), HasSubstr("not a known condition")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,nan,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("finite")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,10,inf,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("finite")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,10,1,1e999")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("'angle'")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,-1,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr(">= 0")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,1.5,10,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("'repetition'"), HasSubstr("integer")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,0,10,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("'repetition'")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,10,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("expected 6 fields")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,10,1,2,7")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("expected 6 fields")));
+  EXPECT_THAT(trials_error(with_line(v, 2, ",S+PV,3,10,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("'subject'")));
+}
+
+TEST(TrialsInput, MalformedCsvAndHeader) {
+  const std::string v = valid_trials();
+  EXPECT_THAT(trials_error(with_line(v, 4, "A,\"S+PV,3,10,1,2")),
+              AllOf(HasSubstr("trials.csv:"), HasSubstr("malformed CSV")));
+  EXPECT_THAT(trials_error(with_line(v, 4, "A,S+\"PV\",3,10,1,2")),
+              AllOf(HasSubstr("trials.csv:5:"), HasSubstr("malformed CSV")));
+  EXPECT_THAT(trials_error(""), HasSubstr("trials.csv:1: empty file"));
+  EXPECT_THAT(trials_error(kHeader), HasSubstr("trials.csv:2: no data rows"));
+  EXPECT_THAT(trials_error("subject,condition,repetition,time,length\nA,S+PV,1,2,3\n"),
+              AllOf(HasSubstr("trials.csv:1:"), HasSubstr("missing column 'angle'")));
+  EXPECT_THAT(trials_error("subject,condition,repetition,time,time,length,angle\n"),
+              AllOf(HasSubstr("trials.csv:1:"), HasSubstr("duplicate column 'time'")));
+}
+
+TEST(TrialsInput, DuplicateRowsNameBothLines) {
+  const std::string v = valid_trials();
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,1,10,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("duplicate trial"), HasSubstr("line 2")));
+}
+
+TEST(TrialsInput, MissingFileNamesThePath) {
+  try {
+    read_trials("/nonexistent/trials.csv");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/trials.csv: cannot open"));
+  }
+}
+
+TEST(TrialsAnalysis, SubjectLackingAConditionIsExcludedWithWarning) {
+  std::string v = valid_trials();
+  v += "D,S+PV,1,10,1,2\nD,S+VV,1,11,2,3\n";
+  std::istringstream in(v);
+  const StudyStats s = analyze(read_trials(in, "trials.csv"));
+  EXPECT_EQ(s.subjects.size(), 3u);
+  ASSERT_EQ(s.excluded.size(), 1u);
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("subject D"), HasSubstr("T+PV, T+VV"),
+                                                    HasSubstr("excluded"))));
+  EXPECT_EQ(to_json(s)["warnings"].size(), s.warnings.size());
+}
+
+TEST(TrialsAnalysis, TooFewCompleteSubjectsIsAnError) {
+  std::istringstream in(std::string(kHeader) + "A,S+PV,1,10,1,2\nA,S+VV,1,10,1,2\n"
+                        "A,T+PV,1,10,1,2\nA,T+VV,1,10,1,2\nB,S+PV,1,10,1,2\n");
+  const Trials t = read_trials(in, "trials.csv");
+  EXPECT_THROW(
+      {
+        try {
+          analyze(t);
+        } catch (const InputError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("trials.csv: fewer than 3 subjects"));
+          throw;
+        }
+      },
+      InputError);
+}
+
+TEST(TrialsAnalysis, UndefinedTestsGiveNullAndWarning) {
+  // All subjects identical in every cell: no error variance; the tests report null, not junk.
+  std::string v = kHeader;
+  for (const char* subj : {"A", "B", "C"})
+    for (auto cond : kConditions) v += std::string(subj) + "," + std::string(cond) + ",1,5,1,1\n";
+  std::istringstream in(v);
+  const StudyStats s = analyze(read_trials(in, "trials.csv"));
+  const nlohmann::json j = to_json(s);
+  EXPECT_TRUE(j["metrics"]["time"]["anova_1way"]["F"].is_null());
+  EXPECT_TRUE(j["metrics"]["time"]["shapiro"]["S+PV"]["W"].is_null());
+  EXPECT_TRUE(j["metrics"]["time"]["posthoc"][0]["p_bonf"].is_null());
+  EXPECT_FALSE(s.warnings.empty());
+  EXPECT_THAT(s.warnings[0], HasSubstr("not computed"));
+}
+
+const char* kLikertHeader = "subject,condition,likert\n";
+std::string valid_likert() {
+  std::string s = kLikertHeader;
+  int k = 0;
+  for (const char* subj : {"A", "B", "C"})
+    for (auto cond : kConditions) s += std::string(subj) + "," + std::string(cond) + "," +
+                                       std::to_string(1 + (k++ * 5) % 9) + "\n";
+  return s;
+}
+
+TEST(LikertInput, BadRatings) {
+  const std::string v = valid_likert();
+  EXPECT_EQ(likert_error(v), "no error");
+  EXPECT_THAT(likert_error(with_line(v, 2, "A,S+VV,10")),
+              AllOf(HasSubstr("likert.csv:3:"), HasSubstr("1..9")));
+  EXPECT_THAT(likert_error(with_line(v, 2, "A,S+VV,0")),
+              AllOf(HasSubstr("likert.csv:3:"), HasSubstr("1..9")));
+  EXPECT_THAT(likert_error(with_line(v, 2, "A,S+VV,6.5")),
+              AllOf(HasSubstr("likert.csv:3:"), HasSubstr("integer")));
+  EXPECT_THAT(likert_error(with_line(v, 2, "A,S+VV,")),
+              AllOf(HasSubstr("likert.csv:3:"), HasSubstr("missing value")));
+  EXPECT_THAT(likert_error(with_line(v, 2, "A,S+PV,4")),
+              AllOf(HasSubstr("likert.csv:3:"), HasSubstr("duplicate rating"), HasSubstr("line 2")));
+  EXPECT_THAT(likert_error(with_line(v, 2, "A,X,4")),
+              AllOf(HasSubstr("likert.csv:3:"), HasSubstr("condition")));
+}
+
+TEST(LikertAnalysis, SubjectLackingAConditionIsExcluded) {
+  std::istringstream in(valid_likert() + "D,S+PV,3\n");
+  std::istringstream tin(valid_trials());
+  const StudyStats s = analyze(read_trials(tin, "trials.csv"), read_likert(in, "likert.csv"));
+  ASSERT_TRUE(s.likert);
+  EXPECT_EQ(s.likert->subjects.size(), 3u);
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("likert.csv"), HasSubstr("subject D"),
+                                                    HasSubstr("excluded"))));
+}
+
+TEST(PreferencesInput, CountsAndErrors) {
+  std::istringstream ok("subject,preferred\nA,S+VV\nB,S+VV\nC,T+PV\nZ,S+PV\n");
+  std::istringstream tin(valid_trials());
+  const StudyStats s = analyze(read_trials(tin, "trials.csv"), std::nullopt,
+                               read_preferences(ok, "preferences.csv"));
+  ASSERT_TRUE(s.preferences);
+  EXPECT_EQ(*s.preferences, (std::array<int, 4>{1, 2, 1, 0}));
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("preferences.csv:5:"),
+                                                    HasSubstr("subject Z"))));
+  const nlohmann::json j = to_json(s);
+  EXPECT_EQ(j["preferences"]["S+VV"], 2);
+  auto error = [](const std::string& text) {
+    std::istringstream in(text);
+    try {
+      read_preferences(in, "preferences.csv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error("subject,preferred\nA,S+VV\nA,T+PV\n"),
+              AllOf(HasSubstr("preferences.csv:3:"), HasSubstr("duplicate")));
+  EXPECT_THAT(error("subject,preferred\nA,best\n"),
+              AllOf(HasSubstr("preferences.csv:2:"), HasSubstr("condition")));
+  EXPECT_THAT(error("subject,favourite\nA,S+VV\n"),
+              AllOf(HasSubstr("preferences.csv:1:"), HasSubstr("missing column 'preferred'")));
+}
+
+}  // namespace
+}  // namespace nudge::stats
