@@ -176,6 +176,10 @@ struct ConsoleServer::Impl {
       std::lock_guard l(stats_m);
       ++st.connections;
     }
+    if (hooks.welcome) {
+      std::string w = hooks.welcome();
+      if (!w.empty()) send(id, w);
+    }
     send_roles();
   }
 

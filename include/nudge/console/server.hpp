@@ -33,6 +33,8 @@ struct ServerHooks {
   std::function<void(ClientId, const ClientMessage&)> on_message;
   // Called at the state rate; returns the JSON text broadcast to every client ("" = skip).
   std::function<std::string()> make_state;
+  // Text sent to each client right after it connects ("" = nothing).
+  std::function<std::string()> welcome;
   // The commander released control or disconnected (e.g. stop the robot).
   std::function<void(ClientId)> on_commander_left;
 };

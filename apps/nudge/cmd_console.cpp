@@ -1,0 +1,151 @@
+// `nudge console`: the operator console in the browser (docs/console.md).
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "command.hpp"
+
+#if defined(NUDGE_HAVE_CONSOLE) && defined(NUDGE_CONSOLE_HAS_SESSION)
+#include <nlohmann/json.hpp>
+
+#include "nudge/console/server.hpp"
+#include "nudge/console/session.hpp"
+#include "nudge/sim/kinematic_slave.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void console_on_signal(int) { g_stop = true; }
+
+struct ConsoleOptions {
+  std::string device = "browser", slave = "kinematic", bind = "127.0.0.1", token, condition = "S+VV";
+  int port = 8080;
+  std::string out, web_root;
+  std::uint64_t seed = 2018;
+  int repetitions = 2;
+  double rate_hz = 100.0, duration_s = 0.0;
+};
+
+std::filesystem::path default_web_root() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("NUDGE_CONSOLE_WEB")) return env;
+  const fs::path build = NUDGE_CONSOLE_BUILD_WEB_DIR;
+  if (fs::exists(build / "index.html")) return build;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "nudge" / "console";
+    if (fs::exists(installed / "index.html")) return installed;
+  }
+  return build;
+}
+
+int run_console(const ConsoleOptions& o) {
+  using namespace nudge;
+  console::SessionOptions so;
+  if (o.device == "browser") so.input = console::InputKind::kBrowser;
+  else if (o.device == "sim") so.input = console::InputKind::kSim;
+  else {
+    so.input = console::InputKind::kHardware;
+    so.hardware_device = o.device;
+  }
+  if (!o.out.empty()) so.study_dir = o.out;
+  so.seed = o.seed;
+  so.repetitions = o.repetitions;
+  so.condition = o.condition;
+
+  std::unique_ptr<sim::Slave> slave;
+  if (o.slave == "kinematic") slave = std::make_unique<sim::KinematicSlave>(so.scene);
+  else throw std::runtime_error("console: slave '" + o.slave + "' is not available in this build (use kinematic)");
+
+  console::SessionOptions sopt = so;
+  console::ConsoleSession session(std::move(sopt), std::move(slave));
+
+  console::ServerOptions srv;
+  srv.bind_address = o.bind;
+  srv.port = static_cast<std::uint16_t>(o.port);
+  srv.token = o.token;
+  srv.web_root = o.web_root.empty() ? default_web_root() : std::filesystem::path(o.web_root);
+  srv.state_rate_hz = o.rate_hz;
+  if (!std::filesystem::exists(srv.web_root / "index.html"))
+    std::cerr << "nudge console: warning: no front end in " << srv.web_root << "\n";
+
+  console::ConsoleServer* server_ptr = nullptr;
+  console::ServerHooks hooks;
+  hooks.on_message = [&](console::ClientId id, const console::ClientMessage& m) {
+    std::string err;
+    try {
+      err = session.handle(m);
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+    if (!err.empty() && server_ptr) server_ptr->send_to(id, nlohmann::json{{"type", "error"}, {"message", err}}.dump());
+  };
+  hooks.make_state = [&] { return session.make_state(); };
+  hooks.welcome = [&] { return session.scene_json(); };
+  hooks.on_commander_left = [&](console::ClientId) { session.commander_left(); };
+  console::ConsoleServer server(srv, hooks);
+  server_ptr = &server;
+  server.start();
+
+  std::signal(SIGINT, console_on_signal);
+  std::signal(SIGTERM, console_on_signal);
+  std::cout << "nudge console: serving http://" << (o.bind == "0.0.0.0" ? "127.0.0.1" : o.bind) << ":" << server.port()
+            << "/" << (o.token.empty() ? "" : "?token=" + o.token) << "  (device " << o.device << ", slave " << o.slave
+            << (o.out.empty() ? "" : ", study " + o.out) << ")" << std::endl;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!g_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (o.duration_s > 0 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(o.duration_s)) break;
+  }
+  server.stop();
+  const auto st = server.stats();
+  const auto t = session.timing();
+  std::cout << "nudge console: stopped. connections " << st.connections << ", messages " << st.messages << ", dropped "
+            << st.dropped << ", from watchers " << st.from_watchers << ", states sent " << st.states_sent
+            << "; loop ticks " << t.counters.ticks << ", overruns " << t.counters.overruns << ", watchdog trips "
+            << t.counters.watchdog_trips << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+static nudge::app::Registrar reg{
+    "console", "Operator console in the browser (3D view, keyboard/mouse master, study protocol)",
+    [](CLI::App& sub) -> nudge::app::Runner {
+      auto o = std::make_shared<ConsoleOptions>();
+      sub.add_option("--device", o->device, "Master device")
+          ->check(CLI::IsMember({"browser", "sim", "spacemouse", "gamepad"}))
+          ->capture_default_str();
+      sub.add_option("--slave", o->slave, "Slave arm")->check(CLI::IsMember({"kinematic", "mujoco"}))->capture_default_str();
+      sub.add_option("--port", o->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
+      sub.add_option("--bind", o->bind, "Address to listen on (non-loopback needs --token)")->capture_default_str();
+      sub.add_option("--token", o->token, "Access token required on every request (?token=T)");
+      sub.add_option("--out", o->out, "Study folder (protocol.json, trials.csv, likert.csv, preferences.csv, logs/)");
+      sub.add_option("--seed", o->seed, "Seed of the counterbalanced condition order")->capture_default_str();
+      sub.add_option("--repetitions", o->repetitions, "Recorded trials per condition (paper: 2)")
+          ->check(CLI::Range(1, 20))
+          ->capture_default_str();
+      sub.add_option("--condition", o->condition, "Condition without a study (S+PV, S+VV, T+PV, T+VV)")
+          ->check(CLI::IsMember({"S+PV", "S+VV", "T+PV", "T+VV"}))
+          ->capture_default_str();
+      sub.add_option("--web-root", o->web_root, "Folder of the front end (default: the build's copy)");
+      sub.add_option("--state-rate", o->rate_hz, "State messages per second")->check(CLI::Range(1.0, 1000.0))
+          ->capture_default_str();
+      sub.add_option("--duration", o->duration_s, "Exit after this many seconds (0: until Ctrl-C)");
+      return [o]() -> int { return run_console(*o); };
+    }};
+
+#else
+static nudge::app::Registrar reg{"console", "Operator console in the browser (not built: needs sim, runtime, devices)",
+                                 [](CLI::App&) -> nudge::app::Runner {
+                                   return []() -> int {
+                                     std::cerr << "nudge console: not available in this build\n";
+                                     return 1;
+                                   };
+                                 }};
+#endif

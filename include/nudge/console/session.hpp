@@ -1,0 +1,106 @@
+#pragma once
+// What `nudge console` runs behind the WebSocket server: the slave, the master device, the
+// controller of the current condition and the runtime's 1 kHz ControlLoop on its own
+// thread, plus the study protocol. All methods are called from the server thread only; they
+// never wait on the loop (the loop hands over snapshots and log records lock-free), except
+// when a trial or condition change restarts it.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "nudge/console/protocol.hpp"
+#include "nudge/console/study.hpp"
+#include "nudge/console/trial_meter.hpp"
+#include "nudge/control/condition.hpp"
+#include "nudge/devices/master_device.hpp"
+#include "nudge/model/model.hpp"
+#include "nudge/runtime/loop.hpp"
+#include "nudge/sim/scene.hpp"
+#include "nudge/sim/slave.hpp"
+
+namespace nudge::console {
+
+enum class InputKind {
+  kBrowser,   // the browser's keyboard/mouse axes are the handle (RemoteInputDevice)
+  kSim,       // the browser's axes push on a simulated haptic master (eq. 6) as hand forces
+  kHardware,  // a local device (spacemouse, gamepad); the browser only runs the protocol
+};
+
+struct SessionOptions {
+  InputKind input = InputKind::kBrowser;
+  std::string hardware_device;                     // "spacemouse" | "gamepad" for kHardware
+  std::optional<std::filesystem::path> study_dir;  // no study protocol when empty
+  std::uint64_t seed = 2018;
+  int repetitions = 2;                             // recorded trials per condition (paper: 2)
+  std::string condition = "S+VV";                  // before / without a study
+  // Browser samples arrive at ~100 Hz over a network: a longer watchdog than a local device.
+  double browser_watchdog_s = 0.25;
+  // Browser handle: full key deflection = this handle displacement (PV) or rate (VV).
+  double range_m = 0.06, range_rad = 0.35;
+  double rate_m_s = 0.12, rate_rad_s = 0.5;
+  control::ControlSettings control = control::default_control_settings();
+  sim::Scene scene = sim::default_scene();
+};
+
+class ConsoleSession {
+ public:
+  // Takes the slave (kinematic or physics); builds device, controller and loop and starts
+  // the loop. Throws on a setup error.
+  ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slave> slave);
+  ~ConsoleSession();
+  ConsoleSession(const ConsoleSession&) = delete;
+  ConsoleSession& operator=(const ConsoleSession&) = delete;
+
+  // A validated message from the commander. Returns "" or an error for the operator.
+  std::string handle(const ClientMessage& m);
+  // The commander left: neutral input, stop any running trial (aborted) or training.
+  void commander_left();
+  // Drains the loop's log, advances the trial, and returns the state JSON.
+  std::string make_state();
+  // Static description sent once per connection (table, block, gripper, conditions).
+  std::string scene_json() const;
+
+  std::string condition() const { return control::to_string(cond_); }
+  const StudySession* study() const { return study_.get(); }
+  runtime::LoopSnapshot last_snapshot() const { return snap_; }
+  runtime::LoopTimingReport timing() const;
+
+ private:
+  void rebuild(const control::Condition& c);  // new controller + loop for condition c, robot home
+  void restart_home();                        // same condition, robot home
+  void push_browser_input(const InputMsg& m);
+  void poll_log();
+  void begin_log(const std::string& name);
+  void end_log(bool keep);
+  std::string study_error(const std::string& e);
+
+  SessionOptions opt_;
+  model::Model model_;
+  std::unique_ptr<sim::Slave> slave_;
+  std::unique_ptr<runtime::MasterDevice> device_;
+  devices::RemoteInputDevice* remote_ = nullptr;
+  devices::SimMasterDevice* sim_master_ = nullptr;
+  control::Condition cond_;
+  std::unique_ptr<control::Controller> controller_;
+  std::unique_ptr<control::PrimaryTask> view_task_;  // same task, evaluated for the view's n_i
+  std::unique_ptr<runtime::ControlLoop> loop_;
+  runtime::LoopConfig loop_cfg_;
+  runtime::LoopSnapshot snap_;
+  model::Data fk_;
+
+  // Browser handle integration.
+  Vec6 x_ = Vec6::Zero(), x_prev_ = Vec6::Zero();
+  runtime::TimeNs last_input_ns_ = 0;
+
+  std::unique_ptr<StudySession> study_;
+  TrialMeter meter_;
+  bool recording_ = false, lifted_ = false;
+  std::string log_name_, log_buf_;
+  double lift_z_m_ = 0.0;
+  std::uint64_t seq_ = 0;
+  std::string last_error_;
+};
+
+}  // namespace nudge::console

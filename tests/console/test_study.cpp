@@ -1,0 +1,178 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "nudge/console/study.hpp"
+#include "nudge/console/trial_meter.hpp"
+
+using namespace nudge;
+using namespace nudge::console;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("nudge_console_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+std::vector<std::string> lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+}  // namespace
+
+TEST(StudyOrder, BalancedLatinSquareEveryFourSubjects) {
+  for (std::uint64_t seed : {1ull, 2018ull, 99991ull}) {
+    for (int block = 0; block < 3; ++block) {
+      std::map<std::pair<int, std::string>, int> at_position;
+      std::map<std::pair<std::string, std::string>, int> follows;
+      std::set<std::string> rows;
+      for (int s = 4 * block; s < 4 * block + 4; ++s) {
+        const auto o = counterbalanced_order(seed, s);
+        EXPECT_EQ(std::set<std::string>(o.begin(), o.end()).size(), 4u) << "a permutation";
+        std::string key;
+        for (int p = 0; p < 4; ++p) {
+          ++at_position[{p, o[static_cast<std::size_t>(p)]}];
+          key += o[static_cast<std::size_t>(p)];
+          if (p) ++follows[{o[static_cast<std::size_t>(p - 1)], o[static_cast<std::size_t>(p)]}];
+        }
+        rows.insert(key);
+      }
+      EXPECT_EQ(rows.size(), 4u);
+      EXPECT_EQ(at_position.size(), 16u);  // each condition once in each position
+      for (auto& [k, n] : at_position) EXPECT_EQ(n, 1);
+      EXPECT_EQ(follows.size(), 12u);      // each ordered pair of neighbours exactly once
+      for (auto& [k, n] : follows) EXPECT_EQ(n, 1);
+    }
+  }
+  EXPECT_EQ(counterbalanced_order(7, 1), counterbalanced_order(7, 5));  // row = subject mod 4
+  bool differs = false;  // the seed randomises the design
+  for (int s = 0; s < 4; ++s) differs = differs || counterbalanced_order(1, s) != counterbalanced_order(2, s);
+  EXPECT_TRUE(differs);
+}
+
+TEST(StudySession, FullProtocolWritesTheStudyFolder) {
+  const fs::path dir = fresh_dir("full");
+  StudySession st({dir, 42, 2});
+  EXPECT_EQ(st.phase(), StudyPhase::kNone);
+  EXPECT_NE(st.start_trial(), "");  // nothing before begin
+  EXPECT_NE(st.begin("bad id"), "");
+  ASSERT_EQ(st.begin("P01"), "");
+  EXPECT_EQ(st.order(), counterbalanced_order(42, 0));
+  EXPECT_NE(st.answer_likert(st.current_condition(), 1), "");  // not yet
+  int trial = 0;
+  for (int c = 0; c < 4; ++c) {
+    ASSERT_EQ(st.phase(), StudyPhase::kReady);
+    EXPECT_EQ(st.current_condition(), st.order()[static_cast<std::size_t>(c)]);
+    ASSERT_EQ(st.start_training(), "");
+    EXPECT_NE(st.start_trial(), "");  // not during training
+    ASSERT_EQ(st.stop_training(), "");
+    if (c == 0) {  // an aborted trial is redone, not recorded
+      ASSERT_EQ(st.start_trial(), "");
+      ASSERT_EQ(st.abort_trial("x.csv"), "");
+      EXPECT_EQ(st.repetition(), 1);
+    }
+    for (int r = 1; r <= 2; ++r) {
+      EXPECT_EQ(st.repetition(), r);
+      ASSERT_EQ(st.start_trial(), "");
+      ++trial;
+      ASSERT_EQ(st.finish_trial({10.0 + trial, 0.5 + 0.01 * trial, 1.0 + 0.1 * trial}, "log.csv"), "");
+    }
+    ASSERT_EQ(st.phase(), StudyPhase::kLikert);
+    EXPECT_NE(st.answer_likert(st.current_condition(), 7), "");
+    const std::string other = st.order()[static_cast<std::size_t>((c + 1) % 4)];
+    EXPECT_NE(st.answer_likert(other, 1), "");
+    ASSERT_EQ(st.answer_likert(st.current_condition(), c - 2), "");
+  }
+  ASSERT_EQ(st.phase(), StudyPhase::kPreference);
+  EXPECT_NE(st.answer_preference("Z+ZZ"), "");
+  ASSERT_EQ(st.answer_preference("S+VV"), "");
+  EXPECT_EQ(st.phase(), StudyPhase::kDone);
+
+  const auto trials = lines(dir / "trials.csv");
+  ASSERT_EQ(trials.size(), 9u);
+  EXPECT_EQ(trials[0].rfind("subject,condition,repetition,time,length,angle", 0), 0u);
+  std::map<std::string, int> per_condition;
+  for (std::size_t i = 1; i < trials.size(); ++i) {
+    std::stringstream ss(trials[i]);
+    std::string subj, cond, rep, time;
+    std::getline(ss, subj, ',');
+    std::getline(ss, cond, ',');
+    std::getline(ss, rep, ',');
+    std::getline(ss, time, ',');
+    EXPECT_EQ(subj, "P01");
+    EXPECT_EQ(cond, st.order()[(i - 1) / 2]);
+    EXPECT_EQ(rep, std::to_string((i - 1) % 2 + 1));
+    EXPECT_NEAR(std::stod(time), 10.0 + static_cast<double>(i), 1e-9);
+    ++per_condition[cond];
+  }
+  EXPECT_EQ(per_condition.size(), 4u);
+  const auto likert = lines(dir / "likert.csv");
+  ASSERT_EQ(likert.size(), 5u);
+  EXPECT_EQ(likert[0], "subject,condition,likert");
+  EXPECT_EQ(likert[1], "P01," + st.order()[0] + ",-2");
+  const auto pref = lines(dir / "preferences.csv");
+  ASSERT_EQ(pref.size(), 2u);
+  EXPECT_EQ(pref[0], "subject,preferred");
+  EXPECT_EQ(pref[1], "P01,S+VV");
+  EXPECT_TRUE(fs::is_directory(dir / "logs"));
+
+  // A second session on the same folder continues the design with the next row.
+  StudySession again({dir, 1, 3});
+  EXPECT_EQ(again.seed(), 42u);  // protocol.json wins
+  EXPECT_EQ(again.repetitions(), 2);
+  EXPECT_NE(again.begin("P01"), "");  // duplicate subject
+  ASSERT_EQ(again.begin("P02"), "");
+  EXPECT_EQ(again.order(), counterbalanced_order(42, 1));
+  std::ifstream in(dir / "protocol.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j.at("subjects").size(), 2u);
+  EXPECT_EQ(j.at("subjects")[1].at("id"), "P02");
+  fs::remove_all(dir);
+}
+
+TEST(StudySession, RejectsCorruptProtocol) {
+  const fs::path dir = fresh_dir("corrupt");
+  fs::create_directories(dir);
+  std::ofstream(dir / "protocol.json") << "{ not json";
+  EXPECT_THROW(StudySession({dir, 1, 2}), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST(TrialMeter, ClosedFormPathAndRotation) {
+  // Straight line of 0.3 m while turning 1.2 rad about a fixed axis, 1 kHz for 2 s,
+  // after 0.5 s at rest (not counted).
+  TrialMeter m;
+  const Vec3 axis = Vec3(1, 2, 2).normalized();
+  for (int i = 0; i < 500; ++i) m.add(i * 1e-3, Pose::Identity(), false);
+  EXPECT_FALSE(m.started());
+  for (int i = 0; i <= 2000; ++i) {
+    const double s = i / 2000.0;
+    Pose p = Pose::Identity();
+    p.translation() = Vec3(0.3 * s, 0, 0);
+    p.linear() = Eigen::AngleAxisd(1.2 * s, axis).toRotationMatrix();
+    m.add(0.5 + i * 1e-3, p, true);
+  }
+  m.finish(2.5);
+  const auto r = m.result();
+  EXPECT_NEAR(r.time_s, 2.0, 1e-9);
+  EXPECT_NEAR(r.length_m, 0.3, 1e-9);
+  EXPECT_NEAR(r.angle_rad, 1.2, 1e-9);
+  // Back and forth counts twice (path length, not displacement).
+  TrialMeter b;
+  Pose p = Pose::Identity();
+  b.add(0, p, true);
+  p.translation() = Vec3(0, 0.1, 0);
+  b.add(1, p, true);
+  p.translation() = Vec3::Zero();
+  b.add(2, p, true);
+  EXPECT_NEAR(b.result().length_m, 0.2, 1e-12);
+}

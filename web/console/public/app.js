@@ -1,0 +1,246 @@
+// nudge operator console: WebSocket client, keyboard/mouse master, HUD and study protocol UI.
+import { ConsoleView, dirColorCss } from './view.js';
+
+const $ = (id) => document.getElementById(id);
+const view = new ConsoleView($('view'));
+
+// Exposed for the end-to-end test and for debugging in the browser console.
+const stats = { states: 0, rate: 0, lastState: null, role: null, scene: null, errors: [] };
+window.__nudge = stats;
+
+// ---------------------------------------------------------------- connection
+const token = new URLSearchParams(location.search).get('token');
+let ws = null;
+let commander = false;
+function connect() {
+  const url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws` +
+              (token ? `?token=${encodeURIComponent(token)}` : '');
+  ws = new WebSocket(url);
+  ws.onopen = () => { $('conn').textContent = 'online'; $('conn').className = 'badge ok'; };
+  ws.onclose = () => {
+    $('conn').textContent = 'offline'; $('conn').className = 'badge bad';
+    commander = false; updateRole();
+    setTimeout(connect, 1000);
+  };
+  ws.onmessage = (ev) => {
+    let m;
+    try { m = JSON.parse(ev.data); } catch { return; }
+    if (m.type === 'state') onState(m);
+    else if (m.type === 'scene') { stats.scene = m; view.setScene(m); }
+    else if (m.type === 'role') { stats.role = m; commander = !!m.commander; updateRole(); }
+    else if (m.type === 'error') { stats.errors.push(m.message); $('study-msg').textContent = m.message; }
+    else if (m.type === 'pong') stats.rtt_ms = performance.now() - m.t;
+  };
+}
+function send(obj) { if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(obj)); }
+connect();
+setInterval(() => send({ type: 'ping', t: performance.now() }), 1000);
+
+function updateRole() {
+  $('role').textContent = commander ? 'commander' : 'watcher';
+  $('role').className = 'badge' + (commander ? ' cmd' : '');
+  $('btn-control').textContent = commander ? 'Release control' : 'Take control';
+  renderStudy(stats.lastState && stats.lastState.study);
+}
+$('btn-control').onclick = () => send({ type: commander ? 'release_control' : 'request_control' });
+
+// State rate over a sliding one-second window.
+let rateCount = 0, rateT0 = performance.now();
+setInterval(() => {
+  const t = performance.now();
+  stats.rate = rateCount * 1000 / (t - rateT0);
+  rateCount = 0; rateT0 = t;
+  $('rate').textContent = stats.rate.toFixed(0);
+}, 1000);
+
+// ---------------------------------------------------------------- master input
+// Axes in the master frame: x forward, y left, z up, rx, ry, rz; each in [-1, 1].
+const KEYS = {
+  KeyW: [0, 1], KeyS: [0, -1], KeyA: [1, 1], KeyD: [1, -1], KeyQ: [2, 1], KeyE: [2, -1],
+  KeyZ: [3, 1], KeyC: [3, -1], ArrowUp: [4, 1], ArrowDown: [4, -1], ArrowLeft: [5, 1], ArrowRight: [5, -1],
+};
+const held = new Set();
+const axes = [0, 0, 0, 0, 0, 0];
+const drag = { active: false, x0: 0, y0: 0, ry: 0, rz: 0 };
+let clutch = false, gripperClosed = false, seq = 0;
+const typing = (e) => e.target && (e.target.tagName === 'INPUT' || e.target.tagName === 'TEXTAREA');
+
+window.addEventListener('keydown', (e) => {
+  if (typing(e)) return;
+  if (KEYS[e.code]) { held.add(e.code); e.preventDefault(); }
+  else if (e.code === 'Space') { clutch = true; e.preventDefault(); }
+  else if (e.code === 'KeyG' && !e.repeat) gripperClosed = !gripperClosed;
+});
+window.addEventListener('keyup', (e) => {
+  held.delete(e.code);
+  if (e.code === 'Space') clutch = false;
+});
+window.addEventListener('blur', () => { held.clear(); clutch = false; });
+
+const canvas = view.renderer.domElement;
+canvas.addEventListener('pointerdown', (e) => {
+  if (!e.shiftKey) return;
+  drag.active = true; drag.x0 = e.clientX; drag.y0 = e.clientY;
+  view.controls.enabled = false;
+  canvas.setPointerCapture(e.pointerId);
+});
+canvas.addEventListener('pointermove', (e) => {
+  if (!drag.active) return;
+  const clamp = (v) => Math.max(-1, Math.min(1, v));
+  drag.rz = clamp(-(e.clientX - drag.x0) / 150);
+  drag.ry = clamp((e.clientY - drag.y0) / 150);
+});
+const endDrag = () => { drag.active = false; drag.ry = drag.rz = 0; view.controls.enabled = true; };
+canvas.addEventListener('pointerup', endDrag);
+canvas.addEventListener('pointercancel', endDrag);
+
+const INPUT_PERIOD_MS = 10;  // 100 Hz master samples
+const RAMP_PER_S = 5.0;      // keys ramp to full deflection in 0.2 s (no step in x_M)
+setInterval(() => {
+  const target = [0, 0, 0, 0, 0, 0];
+  for (const code of held) { const [i, s] = KEYS[code]; target[i] += s; }
+  if (drag.active) { target[4] += drag.ry; target[5] += drag.rz; }
+  const step = RAMP_PER_S * INPUT_PERIOD_MS / 1000;
+  for (let i = 0; i < 6; ++i) {
+    const t = Math.max(-1, Math.min(1, target[i]));
+    axes[i] += Math.max(-step, Math.min(step, t - axes[i]));
+    if (Math.abs(axes[i]) < 1e-9) axes[i] = 0;
+  }
+  if (commander) send({ type: 'input', seq: seq++, axes: axes.map((a) => +a.toFixed(4)), clutch, gripper: gripperClosed });
+}, INPUT_PERIOD_MS);
+
+// ---------------------------------------------------------------- HUD
+function bars(el, n, make) {
+  while (el.children.length < n) el.appendChild(make(el.children.length));
+  while (el.children.length > n) el.removeChild(el.lastChild);
+}
+function lambdaRow(i) {
+  const d = document.createElement('div');
+  d.className = 'bar';
+  d.innerHTML = `<span></span><div class="track"><div class="mid"></div><div class="fill"></div></div>` +
+                `<div class="track"><div class="mid"></div><div class="fill"></div></div><span class="num"></span>`;
+  d.children[0].style.color = dirColorCss(i);
+  d.children[1].children[1].style.background = dirColorCss(i);
+  d.children[2].children[1].style.background = '#ff5722';
+  return d;
+}
+function setCentred(fill, rel) {  // rel in [-1, 1]
+  rel = Math.max(-1, Math.min(1, rel));
+  fill.style.left = rel >= 0 ? '50%' : `${50 + 50 * rel}%`;
+  fill.style.width = `${50 * Math.abs(rel)}%`;
+}
+function limitRow(i) {
+  const d = document.createElement('div');
+  d.className = 'lim';
+  d.innerHTML = `<span>q${i + 1}</span><div class="track" style="position:relative;height:10px;background:#2a2e38">` +
+                `<div class="fill" style="position:absolute;top:0;bottom:0;left:0"></div></div><span class="num"></span>`;
+  return d;
+}
+
+function onState(s) {
+  stats.states++; rateCount++;
+  stats.lastState = s;
+  view.update(s);
+  $('condition').textContent = s.cond || '—';
+  $('phase').textContent = s.trial ? s.trial.phase : '';
+  $('mode').textContent = s.mode;
+  $('dist').textContent = s.d.toFixed(3);
+  $('cost').textContent = s.H.toFixed(3);
+  if (s.trial) {
+    $('trial-time').textContent = s.trial.time.toFixed(1);
+    $('trial-length').textContent = s.trial.length.toFixed(2);
+    $('trial-angle').textContent = s.trial.angle.toFixed(2);
+  }
+  const k = s.lambda.length, lam = $('lambda');
+  bars(lam, k, lambdaRow);
+  for (let i = 0; i < k; ++i) {
+    const row = lam.children[i];
+    row.children[0].textContent = s.labels[i];
+    setCentred(row.children[1].children[1], s.lambda[i] / (s.lambda_max[i] || 1));
+    setCentred(row.children[2].children[1], s.cues[i] / 10);
+    row.children[3].textContent = s.cues[i].toFixed(2);
+  }
+  const lim = $('limits');
+  bars(lim, 6, limitRow);
+  s.limits.forEach((p, i) => {
+    const row = lim.children[i];
+    const fill = row.children[1].children[0];
+    fill.style.width = `${Math.min(100, 100 * p)}%`;
+    fill.style.background = p > 0 ? '#ff7043' : '#4caf50';
+    row.children[2].textContent = s.q[i].toFixed(2);
+    if (p === 0) fill.style.width = '2%';
+  });
+  $('gripper').textContent = `gripper ${s.grip.grasped ? 'holding the block' : s.grip.close ? 'closing' : 'open'}` +
+                             ` (${(100 * s.grip.opening).toFixed(1)} cm)` + (s.clutch ? ' · CLUTCH' : '');
+  renderStudy(s.study);
+}
+
+// ---------------------------------------------------------------- study protocol
+let likertValue = null, prefValue = null, builtLikert = false;
+function buildLikert() {
+  const box = $('likert');
+  for (let v = -4; v <= 4; ++v) {
+    const l = document.createElement('label');
+    l.innerHTML = `<input type="radio" name="likert" value="${v}" id="likert-${v}">${v > 0 ? '+' + v : v}`;
+    l.querySelector('input').onchange = () => { likertValue = v; $('btn-likert').disabled = false; };
+    box.appendChild(l);
+  }
+  builtLikert = true;
+}
+function renderStudy(st) {
+  if (!builtLikert) buildLikert();
+  const can = commander && st;
+  const phase = st ? st.phase : 'none';
+  $('btn-begin').disabled = !commander || !(phase === 'none' || phase === 'done');
+  $('subject').disabled = !commander || !(phase === 'none' || phase === 'done');
+  $('btn-train').disabled = !can || !(phase === 'ready' || phase === 'training');
+  $('btn-train').textContent = phase === 'training' ? 'Stop training' : 'Start training';
+  $('btn-trial').disabled = !can || phase !== 'ready';
+  $('btn-stop').disabled = !can || phase !== 'trial';
+  $('btn-reset').disabled = !commander || phase === 'trial';
+  $('likert-box').hidden = phase !== 'likert';
+  $('pref-box').hidden = phase !== 'preference';
+  if (!st) return;
+  const ol = $('order');
+  if (ol.dataset.key !== st.order.join(',') + st.index + phase) {
+    ol.dataset.key = st.order.join(',') + st.index + phase;
+    ol.innerHTML = '';
+    st.order.forEach((c, i) => {
+      const li = document.createElement('li');
+      li.textContent = c;
+      li.className = i < st.index || phase === 'done' || phase === 'preference' ? 'done' : i === st.index ? 'current' : '';
+      ol.appendChild(li);
+    });
+  }
+  $('study-step').textContent = st.message || '';
+  if (phase === 'likert') $('likert-q').textContent =
+      `How effective was condition ${st.condition} in completing the task? (−4 very ineffective … +4 very effective)`;
+  if (phase === 'preference' && $('pref').children.length === 0) {
+    st.order.slice().sort().forEach((c) => {
+      const l = document.createElement('label');
+      l.innerHTML = `<input type="radio" name="pref" value="${c}" id="pref-${c.replace('+', '')}"> ${c}`;
+      l.querySelector('input').onchange = () => { prefValue = c; $('btn-pref').disabled = false; };
+      $('pref').appendChild(l);
+    });
+  }
+  if (phase !== 'preference') $('pref').innerHTML = '';
+}
+$('btn-begin').onclick = () => send({ type: 'study_begin', subject: $('subject').value.trim() });
+$('btn-train').onclick = () => send({ type: 'training', start: stats.lastState.study.phase !== 'training' });
+$('btn-trial').onclick = () => send({ type: 'trial_start' });
+$('btn-stop').onclick = () => send({ type: 'trial_stop' });
+$('btn-reset').onclick = () => send({ type: 'reset_robot' });
+$('btn-likert').onclick = () => {
+  if (likertValue === null) return;
+  send({ type: 'likert', condition: stats.lastState.study.condition, value: likertValue });
+  likertValue = null; $('btn-likert').disabled = true;
+  document.querySelectorAll('input[name=likert]').forEach((r) => { r.checked = false; });
+};
+$('btn-pref').onclick = () => { if (prefValue) send({ type: 'preference', condition: prefValue }); };
+
+// ---------------------------------------------------------------- render loop
+function frame() {
+  view.render();
+  requestAnimationFrame(frame);
+}
+requestAnimationFrame(frame);
