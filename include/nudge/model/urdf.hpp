@@ -1,0 +1,47 @@
+#pragma once
+// URDF loader (urdfdom): one serial chain from `base_link` down to `tip_link`, brought to
+// nudge's canonical form (every joint moves about/along its local z axis).
+//
+// - Fixed joints are folded into the neighbouring constant transforms.
+// - An arbitrary joint axis a is handled by rotating the joint frame so that its z is a,
+//   and compensating in the next parent_T_joint (or in last_T_flange).
+// - revolute, continuous and prismatic joints are actuated; floating, planar and mimic
+//   joints in the chain are rejected.
+// - The tip link's frame is the flange F_e; flange_T_tool places the gripper frame F_G.
+// - Exactly kArmDof (6) actuated joints are required: nudge's control laws are for
+//   non-redundant 6-DoF arms. Any other count throws std::invalid_argument naming the
+//   count and the chain.
+//
+// Limits: position limits and velocity limits come from <limit lower upper velocity>.
+// URDF has no acceleration limits, so every joint gets UrdfOptions::qdd_max. Continuous
+// joints get ±UrdfOptions::continuous_limit_rad. A missing (or zero) velocity limit is an
+// error unless UrdfOptions::default_qd_max > 0.
+//
+// Errors (std::invalid_argument, or std::runtime_error for an unreadable file): malformed
+// XML/URDF, unknown base or tip link, tip not below base, unsupported joint type, bad
+// limits, wrong number of actuated joints.
+#include <string>
+
+#include "nudge/model/model.hpp"
+
+namespace nudge::model {
+
+struct UrdfOptions {
+  // Acceleration limit given to every joint (rad/s² or m/s²); URDF does not carry one.
+  double qdd_max = 10.0;
+  // Position bounds of continuous joints: ±continuous_limit_rad (= ±1000π, i.e. unlimited
+  // in practice but finite, as finalize() requires).
+  double continuous_limit_rad = 1000.0 * 3.14159265358979323846;
+  // Velocity limit for joints whose URDF gives none (or 0). 0 = such a joint is an error.
+  double default_qd_max = 0.0;
+};
+
+// Loads the chain base_link -> tip_link from URDF text.
+Model from_urdf_string(const std::string& urdf_xml, const std::string& base_link, const std::string& tip_link,
+                       const Pose& flange_T_tool = Pose::Identity(), const UrdfOptions& options = {});
+
+// Same, from a file.
+Model from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link,
+                     const Pose& flange_T_tool = Pose::Identity(), const UrdfOptions& options = {});
+
+}  // namespace nudge::model

@@ -1,0 +1,179 @@
+#include "nudge/model/urdf.hpp"
+
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace nudge::model {
+namespace {
+
+Pose to_pose(const urdf::Pose& p) {
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  Pose t = Pose::Identity();
+  t.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  t.translation() = Vec3(p.position.x, p.position.y, p.position.z);
+  return t;
+}
+
+// A rotation whose z column is the unit vector a (the joint axis in the joint's frame).
+// Axes along ±x, ±y, ±z get exact permutation matrices, so common URDFs add no rounding.
+Mat3 rotation_z_to(const Vec3& a) {
+  Mat3 r;
+  if (a.isApprox(Vec3::UnitZ(), 1e-15)) return Mat3::Identity();
+  if (a.isApprox(-Vec3::UnitZ(), 1e-15)) return Eigen::Vector3d(1, -1, -1).asDiagonal();
+  if (a.isApprox(Vec3::UnitX(), 1e-15)) {
+    r << 0, 0, 1, 0, 1, 0, -1, 0, 0;  // Ry(+90°)
+    return r;
+  }
+  if (a.isApprox(-Vec3::UnitX(), 1e-15)) {
+    r << 0, 0, -1, 0, 1, 0, 1, 0, 0;  // Ry(-90°)
+    return r;
+  }
+  if (a.isApprox(Vec3::UnitY(), 1e-15)) {
+    r << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // Rx(-90°)
+    return r;
+  }
+  if (a.isApprox(-Vec3::UnitY(), 1e-15)) {
+    r << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // Rx(+90°)
+    return r;
+  }
+  return Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), a).toRotationMatrix();
+}
+
+std::string joint_type_name(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE: return "revolute";
+    case urdf::Joint::CONTINUOUS: return "continuous";
+    case urdf::Joint::PRISMATIC: return "prismatic";
+    case urdf::Joint::FLOATING: return "floating";
+    case urdf::Joint::PLANAR: return "planar";
+    case urdf::Joint::FIXED: return "fixed";
+    default: return "unknown";
+  }
+}
+
+Model build(const urdf::ModelInterface& robot, const std::string& source, const std::string& base_link,
+            const std::string& tip_link, const Pose& flange_T_tool, const UrdfOptions& opt) {
+  const std::string chain = "'" + base_link + "' -> '" + tip_link + "' in " + source;
+  auto fail = [&](const std::string& what) { throw std::invalid_argument("URDF chain " + chain + ": " + what); };
+  if (!robot.getLink(base_link)) fail("unknown base link '" + base_link + "'");
+  urdf::LinkConstSharedPtr link = robot.getLink(tip_link);
+  if (!link) fail("unknown tip link '" + tip_link + "'");
+  if (!(opt.qdd_max > 0.0) || !std::isfinite(opt.qdd_max)) fail("UrdfOptions::qdd_max must be positive");
+  if (!(opt.continuous_limit_rad > 0.0) || !std::isfinite(opt.continuous_limit_rad))
+    fail("UrdfOptions::continuous_limit_rad must be positive and finite");
+
+  // Walk up from the tip to the base, then reverse: joints in base -> tip order.
+  std::vector<urdf::JointConstSharedPtr> joints;
+  while (link->name != base_link) {
+    if (!link->parent_joint) fail("tip link '" + tip_link + "' is not below base link '" + base_link + "'");
+    joints.push_back(link->parent_joint);
+    link = link->getParent();
+    if (!link) fail("tip link '" + tip_link + "' is not below base link '" + base_link + "'");
+  }
+  std::vector<urdf::JointConstSharedPtr> chain_joints(joints.rbegin(), joints.rend());
+
+  int n_actuated = 0;
+  std::string actuated_names;
+  for (const auto& j : chain_joints) {
+    const int t = j->type;
+    if (t == urdf::Joint::REVOLUTE || t == urdf::Joint::CONTINUOUS || t == urdf::Joint::PRISMATIC) {
+      actuated_names += (n_actuated ? ", " : "") + j->name;
+      ++n_actuated;
+    } else if (t != urdf::Joint::FIXED) {
+      fail("joint '" + j->name + "' is " + joint_type_name(t) + "; only revolute, continuous, prismatic and fixed "
+           "joints are supported");
+    }
+    if (j->mimic && t != urdf::Joint::FIXED) fail("joint '" + j->name + "' is a mimic joint (not supported)");
+  }
+  if (n_actuated != kArmDof)
+    fail("has " + std::to_string(n_actuated) + " actuated joints (" + (n_actuated ? actuated_names : "none") +
+         "); nudge needs exactly " + std::to_string(kArmDof) + " (a non-redundant 6-DoF arm)");
+
+  Model m;
+  m.name = robot.getName();
+  // `pending`: constant transform from the last canonical joint frame (after its motion;
+  // the base link for the first joint) to the current link frame.
+  Pose pending = Pose::Identity();
+  int i = 0;
+  for (const auto& uj : chain_joints) {
+    const Pose origin = to_pose(uj->parent_to_joint_origin_transform);
+    if (uj->type == urdf::Joint::FIXED) {
+      pending = pending * origin;
+      continue;
+    }
+    const std::string id = "joint '" + uj->name + "'";
+    const Vec3 axis(uj->axis.x, uj->axis.y, uj->axis.z);
+    const double axis_norm = axis.norm();
+    if (!std::isfinite(axis_norm) || axis_norm < 1e-12) fail(id + " has a zero or non-finite axis");
+    // child_T = origin · Motion_a(q) = (origin · R_a) · Motion_z(q) · R_aᵀ
+    const Mat3 r_a = rotation_z_to(axis / axis_norm);
+    Joint& j = m.joints[i++];
+    j.name = uj->name;
+    j.type = uj->type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
+    Pose origin_r = origin;
+    origin_r.linear() = origin.linear() * r_a;
+    j.parent_T_joint = pending * origin_r;
+    pending = Pose::Identity();
+    pending.linear() = r_a.transpose();
+    j.q_offset = 0.0;
+
+    if (uj->type == urdf::Joint::CONTINUOUS) {
+      j.q_min = -opt.continuous_limit_rad;
+      j.q_max = opt.continuous_limit_rad;
+    } else {
+      if (!uj->limits) fail(id + " (" + joint_type_name(uj->type) + ") has no <limit>");
+      j.q_min = uj->limits->lower;
+      j.q_max = uj->limits->upper;
+      if (!std::isfinite(j.q_min) || !std::isfinite(j.q_max) || !(j.q_min < j.q_max)) {
+        std::ostringstream s;
+        s << id << " needs finite position limits lower < upper (got lower=" << j.q_min << ", upper=" << j.q_max
+          << ")";
+        fail(s.str());
+      }
+    }
+    const double qd = uj->limits ? uj->limits->velocity : 0.0;
+    if (std::isfinite(qd) && qd > 0.0)
+      j.qd_max = qd;
+    else if (opt.default_qd_max > 0.0 && std::isfinite(opt.default_qd_max))
+      j.qd_max = opt.default_qd_max;
+    else
+      fail(id + " has no positive velocity limit (<limit velocity=...>) and UrdfOptions::default_qd_max is not "
+           "set");
+    j.qdd_max = opt.qdd_max;
+  }
+  m.last_T_flange = pending;
+  m.flange_T_tool = flange_T_tool;
+  finalize(m);
+  return m;
+}
+
+}  // namespace
+
+Model from_urdf_string(const std::string& urdf_xml, const std::string& base_link, const std::string& tip_link,
+                       const Pose& flange_T_tool, const UrdfOptions& options) {
+  const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(urdf_xml);
+  if (!robot)
+    throw std::invalid_argument("URDF text could not be parsed (malformed XML or URDF; urdfdom's messages above)");
+  return build(*robot, "URDF text", base_link, tip_link, flange_T_tool, options);
+}
+
+Model from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link,
+                     const Pose& flange_T_tool, const UrdfOptions& options) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open URDF file '" + path + "'");
+  std::stringstream s;
+  s << f.rdbuf();
+  const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(s.str());
+  if (!robot)
+    throw std::invalid_argument("URDF file '" + path +
+                                "' could not be parsed (malformed XML or URDF; urdfdom's messages above)");
+  return build(*robot, "'" + path + "'", base_link, tip_link, flange_T_tool, options);
+}
+
+}  // namespace nudge::model
