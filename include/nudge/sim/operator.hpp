@@ -1,0 +1,186 @@
+#pragma once
+// A simulated operator ("virtual subject") for closed-loop trials. The model and the sources
+// of its parameter values are described in docs/operator_model.md. In short:
+//   - perception of the gripper/object relation with a visuomotor delay and noise that grows
+//     with distance (Weber-like) and is larger in depth;
+//   - intermittent control: discrete minimum-jerk submovements (Flash & Hogan 1985) whose
+//     duration follows Fitts' law and whose amplitude carries signal-dependent noise (Harris &
+//     Wolpert 1998); each is planned from the latest percept after the previous one has been
+//     seen to end (move-and-wait) and no sooner than a refractory period;
+//   - limited concurrent control: each submovement works mainly on translation or on
+//     rotation, whichever is further from its tolerance (Masliah & Milgram 2000);
+//   - the hand is an impedance around the intended handle position plus a learned
+//     feed-forward of the device's dynamics, so cue forces deflect the handle;
+//   - PV: a submovement is a hold-and-release pulse of the handle (with timing noise);
+//     VV: a displacement of the handle, clutching to re-centre when the comfortable hand
+//     workspace would be left;
+//   - the mapping from the desired gripper motion to the operator directions is known from
+//     training, but the tool-frame orientation is mentally estimated with an error that grows
+//     with the misalignment of the tool frame from the operator's frame;
+//   - closes the gripper when the perceived pose is within its acceptance, checks the result,
+//     reopens and retries after a failed grasp, and lifts.
+// Per-subject parameters are drawn from a population (seeded).
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "nudge/config/reader.hpp"
+#include "nudge/control/condition.hpp"
+#include "nudge/control/master_dynamics.hpp"
+#include "nudge/math/types.hpp"
+#include "nudge/sim/scene.hpp"
+
+namespace nudge::sim {
+
+// X(name, mean, sd, min, max): every per-subject parameter, its population distribution
+// (normal, truncated to [min, max]) and its default. Units are in the names.
+#define NUDGE_SUBJECT_PARAMS(X)                                                                  \
+  X(visuomotor_delay_s, 0.20, 0.025, 0.15, 0.25)   /* percept age */                          \
+  X(reaction_time_s, 0.35, 0.08, 0.20, 0.60)        /* first move after the start */          \
+  X(fitts_a_s, 0.20, 0.04, 0.10, 0.30)              /* MT = a + b log2(1 + A/W) */            \
+  X(fitts_b_s, 0.15, 0.03, 0.08, 0.25)                                                        \
+  X(refractory_s, 0.20, 0.03, 0.15, 0.30)           /* min. interval between submovements */ \
+  X(motor_noise, 0.08, 0.02, 0.03, 0.15)            /* SD of amplitude / amplitude */         \
+  X(timing_cv, 0.10, 0.03, 0.04, 0.20)              /* SD of held duration / duration */      \
+  X(percept_position_m, 0.003, 0.001, 0.001, 0.006) /* position noise floor (SD) */           \
+  X(percept_weber, 0.03, 0.01, 0.01, 0.06)          /* extra SD per m of gripper-object dist. */ \
+  X(percept_depth_factor, 2.0, 0.3, 1.2, 3.0)       /* depth SD / lateral SD */               \
+  X(percept_angle_rad, 0.035, 0.01, 0.015, 0.07)    /* orientation noise (SD) */              \
+  X(mental_rotation_noise_rad, 0.12, 0.04, 0.03, 0.25) /* SD per π of frame misalignment */   \
+  X(mental_rotation_time_s, 0.25, 0.08, 0.05, 0.50)    /* planning time per π misalignment */ \
+  X(concurrency, 0.15, 0.10, 0.0, 0.5)              /* fraction of the other DoF group moved */ \
+  X(hand_stiffness_N_per_m, 300.0, 80.0, 150.0, 600.0)                                        \
+  X(hand_stiffness_Nm_per_rad, 3.0, 0.8, 1.5, 6.0)                                            \
+  X(hand_damping_ratio, 0.6, 0.1, 0.3, 0.9)                                                   \
+  X(comfort_radius_m, 0.16, 0.03, 0.10, 0.25)       /* VV: handle travel before clutching */  \
+  X(comfort_rotation_rad, 0.8, 0.15, 0.5, 1.1)                                                \
+  X(clutch_press_s, 0.15, 0.04, 0.08, 0.30)         /* press or release the clutch button */  \
+  X(pv_max_displacement_m, 0.06, 0.015, 0.03, 0.10) /* PV: largest comfortable deflection */  \
+  X(pv_max_rotation_rad, 0.45, 0.1, 0.25, 0.8)                                                \
+  X(pv_rise_s, 0.20, 0.05, 0.10, 0.35)              /* PV: deflect / release time */          \
+  X(accept_position_m, 0.008, 0.002, 0.004, 0.014)  /* closes when perceived error below */   \
+  X(accept_angle_rad, 0.10, 0.025, 0.05, 0.17)                                                \
+  X(pregrasp_height_m, 0.06, 0.015, 0.03, 0.10)     /* first aim this far above the block */
+
+struct SubjectParams {
+#define NUDGE_X(name, m_, s_, l_, h_) double name = m_;
+  NUDGE_SUBJECT_PARAMS(NUDGE_X)
+#undef NUDGE_X
+};
+
+struct ParamDist {
+  double mean = 0.0, sd = 0.0, min = 0.0, max = 0.0;
+};
+
+struct PopulationParams {
+#define NUDGE_X(name, m_, s_, l_, h_) ParamDist name{m_, s_, l_, h_};
+  NUDGE_SUBJECT_PARAMS(NUDGE_X)
+#undef NUDGE_X
+};
+
+struct Subject {
+  std::uint64_t seed = 0;
+  SubjectParams params;
+};
+
+// The mean subject (every parameter at its population mean).
+Subject default_subject();
+// Draws a subject from the population; same seed -> same subject.
+Subject draw_subject(const PopulationParams& pop, std::uint64_t seed);
+
+// Reads the `operator:` section: each parameter as [mean, sd, min, max] (absent keep the
+// defaults). Throws config::ConfigError naming the key (sd < 0, min > max, mean outside).
+PopulationParams read_population(config::Reader& section);
+
+// What the operator can see and feel this tick (true values: delay and noise are applied
+// inside) and what it does.
+struct OperatorObservation {
+  double t_s = 0.0;
+  Pose base_T_tool = Pose::Identity();
+  Pose base_T_object = Pose::Identity();
+  bool object_grasped = false;
+  control::MasterState master;
+  const DirBasis* basis = nullptr;  // the current operator directions (known from training)
+};
+
+struct OperatorAction {
+  Wrench hand_wrench = Wrench::Zero();  // on the master handle, master frame
+  bool clutch = false;
+  bool close_gripper = false;
+};
+
+enum class OperatorPhase { kReact, kAlign, kDescend, kClosing, kRetreat, kLift };
+const char* to_string(OperatorPhase p);
+
+class VirtualOperator {
+ public:
+  VirtualOperator(const Subject& subject, const Scene& scene, const control::ControlSettings& control,
+                  const control::Condition& condition, const control::MasterDynamicsParams& master,
+                  std::uint64_t trial_seed);
+
+  // Real-time: no allocation, no exceptions.
+  void step(const OperatorObservation& obs, OperatorAction& act) noexcept;
+
+  OperatorPhase phase() const noexcept { return phase_; }
+  int submovements() const noexcept { return submovements_; }
+  int grasp_attempts() const noexcept { return grasp_attempts_; }
+  int clutches() const noexcept { return clutches_; }
+  const Vec6& intended_handle() const noexcept { return x_int_; }
+
+ private:
+  struct Segment {
+    enum Kind { kMinJerk, kPulse } kind = kMinJerk;
+    double t0 = 0.0, t_end = 0.0;
+    double tr = 0.0, th = 0.0;  // pulse: rise/fall and hold times
+    Vec6 x0 = Vec6::Zero(), dx = Vec6::Zero();  // start and displacement (or pulse peak)
+    bool clutch = false;
+  };
+  struct Sample {
+    Vec3 p_tool, p_obj;
+    Eigen::Quaterniond q_tool, q_obj;
+    bool grasped;
+  };
+  struct Percept {
+    Pose base_T_tool, base_T_object;
+    bool grasped;
+  };
+
+  Percept perceive(double t) noexcept;
+  void decide(const OperatorObservation& obs) noexcept;
+  // Plans a submovement towards base pose (p, r) with tolerances; false when already within.
+  bool plan_towards(const OperatorObservation& obs, const Percept& pc, const Vec3& p_goal, const Mat3& r_goal,
+                    double tol_p, double tol_r) noexcept;
+  Mat3 grasp_orientation(const Percept& pc) const noexcept;
+  void eval_segments(double t, Vec6& x, Vec6& xd, Vec6& xdd, bool& clutch) const noexcept;
+  double gauss() noexcept { return normal_(rng_); }
+
+  SubjectParams p_;
+  Scene scene_;
+  control::Condition condition_;
+  control::CouplingParams coupling_;
+  control::AxisMap map_;
+  control::MasterDynamicsParams master_;
+  bool driven_[6] = {false, false, false, false, false, false};
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+
+  static constexpr int kHistory = 512;  // > max delay at 1 kHz
+  std::array<Sample, kHistory> hist_{};
+  std::array<double, kHistory> hist_t_{};
+  int hist_head_ = -1, hist_count_ = 0;
+
+  std::array<Segment, 4> seg_{};
+  int n_seg_ = 0;
+  Vec6 x_hold_ = Vec6::Zero();  // handle intent after the last segment
+  Vec6 x_int_ = Vec6::Zero();
+
+  OperatorPhase phase_ = OperatorPhase::kReact;
+  double next_decision_t_ = 0.0;
+  bool close_ = false;
+  Vec3 fixed_goal_p_ = Vec3::Zero();  // retreat / lift goal
+  Mat3 fixed_goal_r_ = Mat3::Identity();
+  int submovements_ = 0, grasp_attempts_ = 0, clutches_ = 0;
+};
+
+}  // namespace nudge::sim
