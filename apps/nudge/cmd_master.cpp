@@ -1,0 +1,173 @@
+// `nudge master`: the operator side of a distributed setup. Reads the master device at
+// 1 kHz, sends operator commands over DDS and renders the slave's cues with local spring
+// and damping, a stale-state fader and a time-domain passivity controller. With
+// `--device sim` the simulated operator (sim::VirtualOperator) holds the simulated master
+// and performs a trial, seeing the slave through its published state.
+#include <iostream>
+
+#include "command.hpp"
+
+#if NUDGE_HAVE_NET && NUDGE_HAVE_SIM && NUDGE_HAVE_DEVICES
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include "nudge/devices/master_device.hpp"
+#include "nudge/net/app.hpp"
+#include "nudge/sim/operator.hpp"
+
+namespace {
+
+struct MasterOptions {
+  nudge::net::app::CommonOptions common;
+  std::string device = "sim";
+  std::uint64_t subject_seed = 0;  // 0: the mean subject
+  std::uint64_t trial_seed = 1;
+  bool exit_on_success = true;
+};
+
+// The simulated operator's hand on the simulated master, looking at the remote slave.
+class RemoteOperatorHand final : public nudge::devices::HandModel {
+ public:
+  RemoteOperatorHand(nudge::sim::VirtualOperator& op, const nudge::net::StateMsg& state, const bool& have)
+      : op_(op), state_(state), have_(have) {}
+  nudge::Wrench hand_wrench(const nudge::control::MasterState& handle, const nudge::Wrench&,
+                            nudge::runtime::TimeNs now_ns) noexcept override {
+    if (!have_) return nudge::Wrench::Zero();
+    if (t0_ == 0) t0_ = now_ns;
+    basis_ = state_.operator_basis.leftCols(state_.cue_dof);
+    nudge::sim::OperatorObservation obs;
+    obs.t_s = (now_ns - t0_) * 1e-9;
+    obs.base_T_tool = state_.base_T_tool;
+    obs.base_T_object = state_.base_T_object;
+    obs.object_grasped = state_.object_grasped;
+    obs.master = handle;
+    obs.basis = &basis_;
+    op_.step(obs, act_);
+    return act_.hand_wrench;
+  }
+  bool clutch(nudge::runtime::TimeNs) const noexcept override { return act_.clutch; }
+  bool gripper(nudge::runtime::TimeNs) const noexcept override { return act_.close_gripper; }
+
+ private:
+  nudge::sim::VirtualOperator& op_;
+  const nudge::net::StateMsg& state_;
+  const bool& have_;
+  nudge::DirBasis basis_;
+  nudge::sim::OperatorAction act_;
+  nudge::runtime::TimeNs t0_ = 0;
+};
+
+int run_master(MasterOptions& o) {
+  using namespace nudge;
+  net::app::finish_common(o.common);
+  const net::app::Config cfg = net::app::read_config(o.common);
+  const double dt = cfg.control.common.dt_s;
+
+  auto device = devices::make_master_device(o.device);
+  runtime::DeviceConfig dc;
+  dc.period_s = dt;
+  device->configure(dc);
+
+  net::Received<net::StateMsg> rs;
+  bool have = false;
+  std::unique_ptr<sim::VirtualOperator> op;
+  std::unique_ptr<RemoteOperatorHand> hand;
+  if (o.device == "sim") {
+    const sim::Subject subject =
+        o.subject_seed == 0 ? sim::default_subject() : sim::draw_subject(sim::PopulationParams{}, o.subject_seed);
+    op = std::make_unique<sim::VirtualOperator>(subject, cfg.scene, cfg.control, cfg.condition,
+                                                control::MasterDynamicsParams{}, o.trial_seed);
+    hand = std::make_unique<RemoteOperatorHand>(*op, rs.msg, have);
+    static_cast<devices::SimMasterDevice&>(*device).set_hand_model(hand.get());
+  }
+  device->activate();
+
+  net::MasterNodeConfig mc;
+  mc.link = o.common.link;
+  mc.passivity = o.common.passivity;
+  mc.dt_s = dt;
+  mc.coupling = cfg.control.coupling(cfg.condition);
+  mc.map = control::axis_map_for(cfg.control, cfg.condition);
+  net::MasterNode node(*device, mc, net::app::random_session());
+  net::MasterEndpoint ep(o.common.dds, o.common.link);
+  std::fprintf(stderr, "nudge master: device %s, %s, domain %u, partition '%s'; waiting for a slave\n",
+               o.device.c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
+               o.common.dds.partition.c_str());
+  if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
+    std::fprintf(stderr, "nudge master: no slave discovered within %.1f s\n", o.common.wait_peer_s);
+    device->deactivate();
+    return 2;
+  }
+
+  const double rest_z = sim::object_rest_pose(cfg.scene).translation().z();
+  bool success = false;
+  std::int64_t t_start = 0, t_success = 0;
+  double max_wrench = 0.0;
+  net::CommandMsg cmd;
+  const std::uint64_t ticks = net::app::run_periodic(dt, o.common.duration_s, [&](std::int64_t now) {
+    if (t_start == 0) t_start = now;
+    if (ep.latest(rs)) have = true;
+    if (node.step(now, have, rs, cmd)) ep.publish(cmd);
+    max_wrench = std::max(max_wrench, node.wrench().head<3>().norm());
+    if (!success && have && rs.msg.object_grasped &&
+        rs.msg.base_T_object.translation().z() >= rest_z + cfg.scene.lift_height_m) {
+      success = true;
+      t_success = now;
+    }
+    return !(success && o.exit_on_success);
+  });
+  device->deactivate();
+
+  const auto status = ep.status();
+  const auto rtt = node.rtt_transport().summary(), e2e = node.rtt_end_to_end().summary();
+  const auto& e = node.passivity().energy();
+  nlohmann::json j;
+  j["role"] = "master";
+  j["ticks"] = ticks;
+  j["success"] = success;
+  j["time_to_lift_s"] = success ? (t_success - t_start) * 1e-9 : -1.0;
+  j["states"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
+                 {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
+                 {"fresh_ticks", node.counters().fresh_ticks}};
+  j["rtt_transport_us"] = {{"n", rtt.count}, {"median", rtt.median_us}, {"p99", rtt.p99_us}, {"max", rtt.max_us}};
+  j["rtt_end_to_end_us"] = {{"n", e2e.count}, {"median", e2e.median_us}, {"p99", e2e.p99_us}, {"max", e2e.max_us}};
+  j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()},
+                    {"dissipated_J", node.passivity().dissipated_J()},
+                    {"remote_energy_in_J", have ? rs.msg.energy_in_J.sum() : 0.0},
+                    {"channel_energy_J", have ? (e.in + rs.msg.energy_in_J - e.out).sum() : 0.0}};
+  j["max_force_N"] = max_wrench;
+  if (op) j["operator"] = {{"phase", sim::to_string(op->phase())}, {"submovements", op->submovements()},
+                           {"grasp_attempts", op->grasp_attempts()}};
+  const std::string text = j.dump(2);
+  if (!o.common.summary_file.empty()) std::ofstream(o.common.summary_file) << text << "\n";
+  std::cout << text << std::endl;
+  return success || !o.exit_on_success ? 0 : 1;
+}
+
+}  // namespace
+
+static nudge::app::Registrar reg{"master", "operator side over DDS: master device, coupling, cue rendering",
+                                 [](CLI::App& sub) -> nudge::app::Runner {
+                                   auto o = std::make_shared<MasterOptions>();
+                                   nudge::net::app::add_common_options(sub, o->common);
+                                   sub.add_option("--device", o->device, "master device: sim, spacemouse, gamepad");
+                                   sub.add_option("--subject-seed", o->subject_seed,
+                                                  "simulated operator drawn from the population (0: mean subject)");
+                                   sub.add_option("--trial-seed", o->trial_seed, "simulated operator's trial seed");
+                                   sub.add_flag("!--keep-running", o->exit_on_success,
+                                                "do not exit when the block is lifted");
+                                   return [o]() { return run_master(*o); };
+                                 }};
+
+#else
+static nudge::app::Registrar reg{"master", "operator side over DDS (not built: needs Cyclone DDS, sim and devices)",
+                                 [](CLI::App&) -> nudge::app::Runner {
+                                   return []() {
+                                     std::cerr << "nudge master: built without DDS (NUDGE_WITH_DDS / cyclonedds-dev)\n";
+                                     return 1;
+                                   };
+                                 }};
+#endif

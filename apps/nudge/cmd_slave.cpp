@@ -1,0 +1,146 @@
+// `nudge slave`: the robot side of a distributed setup. Runs the shared-control law on the
+// slave (kinematic or MuJoCo) at 1 kHz with the newest operator command from DDS and
+// publishes the slave state, the cues and rt/joint_states. See docs/distributed.md.
+#include <iostream>
+
+#include "command.hpp"
+
+#if NUDGE_HAVE_NET && NUDGE_HAVE_SIM
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include "nudge/net/app.hpp"
+#include "nudge/sim/kinematic_slave.hpp"
+#if NUDGE_HAVE_PHYSICS
+#include "nudge/physics/mujoco_slave.hpp"
+#include "nudge/physics/options.hpp"
+#endif
+
+namespace {
+
+struct SlaveOptions {
+  nudge::net::app::CommonOptions common;
+  std::string slave = "kinematic";
+  double exit_idle_s = 0.0;
+};
+
+int run_slave(SlaveOptions& o) {
+  using namespace nudge;
+  net::app::finish_common(o.common);
+  const net::app::Config cfg = net::app::read_config(o.common);
+  const model::Model robot = sim::scene_robot(cfg.scene);
+  std::unique_ptr<sim::Slave> slave;
+  if (o.slave == "kinematic") {
+    slave = std::make_unique<sim::KinematicSlave>(cfg.scene);
+  } else {
+#if NUDGE_HAVE_PHYSICS
+    slave = physics::make_mujoco_slave(robot, physics::options_from_scene(cfg.scene));
+#else
+    throw std::runtime_error("this nudge was built without the MuJoCo physics slave");
+#endif
+  }
+  slave->reset(cfg.scene.q_home, sim::object_rest_pose(cfg.scene));
+  control::Controller controller = control::make_controller(robot, cfg.control, cfg.condition);
+  controller.reset(cfg.scene.q_home);
+
+  net::SlaveNodeConfig nc;
+  nc.link = o.common.link;
+  nc.passivity = o.common.passivity;
+  net::SlaveNode node(controller, *slave, nc, net::app::random_session());
+  std::array<std::string, kArmDof> names;
+  for (int i = 0; i < kArmDof; ++i) names[i] = robot.joints[i].name;
+  net::SlaveEndpoint ep(o.common.dds, names, o.common.link);
+  std::fprintf(stderr, "nudge slave: %s slave, %s, domain %u, partition '%s'; waiting for a master\n",
+               std::string(slave->name()).c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
+               o.common.dds.partition.c_str());
+  if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
+    std::fprintf(stderr, "nudge slave: no master discovered within %.1f s\n", o.common.wait_peer_s);
+    return 2;
+  }
+
+  // Stop events: how long after the last accepted command the slave stopped following, and
+  // when its commanded joint velocity reached zero (through the CommandGuard).
+  struct StopEvent {
+    double detect_ms = 0, zero_ms = -1, qd_at_stop = 0;
+  };
+  std::vector<StopEvent> stops;
+  stops.reserve(1024);
+  net::Received<net::CommandMsg> rc;
+  net::StateMsg st;
+  bool have = false, was_following = false, ever = false;
+  std::int64_t last_arrival = 0, last_cmd_ns = 0;
+  const std::uint64_t ticks = net::app::run_periodic(controller.config().dt_s, o.common.duration_s, [&](std::int64_t now) {
+    if (ep.latest(rc)) {
+      have = true;
+      last_cmd_ns = now;
+    }
+    node.step(now, have, rc, st);
+    ep.publish(st);
+    const bool f = node.following();
+    ever = ever || f;
+    if (was_following && !f && stops.size() < stops.capacity()) {
+      last_arrival = rc.arrival.arrival_ns;
+      stops.push_back({(now - last_arrival) * 1e-6, -1, st.qd_command.cwiseAbs().maxCoeff()});
+    }
+    if (!f && !stops.empty() && stops.back().zero_ms < 0 && st.qd_command.isZero(0.0))
+      stops.back().zero_ms = (now - last_arrival) * 1e-6;
+    was_following = f;
+    // Scripts: leave once the master has gone quiet for a while.
+    return !(o.exit_idle_s > 0 && ever && (now - last_cmd_ns) * 1e-9 > o.exit_idle_s);
+  });
+
+  const auto& c = node.counters();
+  const auto status = ep.status();
+  nlohmann::json j;
+  j["role"] = "slave";
+  j["ticks"] = ticks;
+  j["following_ticks"] = c.following_ticks;
+  j["stops"] = c.stops;
+  j["resumes"] = c.resumes;
+  j["controller_stops"] = c.controller_stops;
+  j["commands"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
+                   {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
+                   {"foreign", status.incoming.foreign}, {"sessions", status.incoming.sessions}};
+  j["stop_events"] = nlohmann::json::array();
+  for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop}});
+  const auto& e = node.passivity().energy();
+  j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()}};
+  const auto& ss = slave->state();
+  j["final"] = {{"object_grasped", ss.object_grasped}, {"object_z_m", ss.base_T_object.translation().z()}};
+  const std::string text = j.dump(2);
+  if (!o.common.summary_file.empty()) std::ofstream(o.common.summary_file) << text << "\n";
+  std::cout << text << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+static nudge::app::Registrar reg{"slave", "robot side over DDS: shared-control law + slave, cues back to the master",
+                                 [](CLI::App& sub) -> nudge::app::Runner {
+                                   auto o = std::make_shared<SlaveOptions>();
+                                   nudge::net::app::add_common_options(sub, o->common);
+                                   sub.add_option("--slave", o->slave, "kinematic or mujoco")
+                                       ->check(CLI::IsMember({"kinematic", "mujoco"}));
+                                   sub.add_option("--exit-idle", o->exit_idle_s,
+                                                  "exit once commands have stopped for this long (s; 0: never)");
+                                   sub.add_option("--ros-namespace", o->common.dds.ros_namespace,
+                                                  "publish joints on rt/<ns>/joint_states");
+                                   sub.add_option("--joint-states-every", o->common.dds.joint_states_decimation,
+                                                  "publish rt/joint_states every N ticks (0: off)");
+                                   return [o]() { return run_slave(*o); };
+                                 }};
+
+#else
+static nudge::app::Registrar reg{"slave", "robot side over DDS (not built: needs Cyclone DDS and the sim module)",
+                                 [](CLI::App&) -> nudge::app::Runner {
+                                   return []() {
+                                     std::cerr << "nudge slave: built without DDS (NUDGE_WITH_DDS / cyclonedds-dev)\n";
+                                     return 1;
+                                   };
+                                 }};
+#endif

@@ -1,0 +1,11 @@
+# Packet-delay helper for the network-namespace tests (root only at run time).
+find_path(NUDGE_NFQ_INCLUDE libnetfilter_queue/libnetfilter_queue.h)
+find_library(NUDGE_NFQ_LIB netfilter_queue)
+find_library(NUDGE_NFNL_LIB nfnetlink)
+if(NUDGE_NFQ_INCLUDE AND NUDGE_NFQ_LIB AND NUDGE_NFNL_LIB)
+  add_executable(netdelay netdelay.cpp)
+  target_include_directories(netdelay PRIVATE ${NUDGE_NFQ_INCLUDE})
+  target_link_libraries(netdelay PRIVATE ${NUDGE_NFQ_LIB} ${NUDGE_NFNL_LIB})
+else()
+  message(STATUS "nudge: libnetfilter-queue not found, tools/netdelay (delay injection for netns tests) skipped")
+endif()
