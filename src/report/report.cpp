@@ -471,8 +471,9 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
   ReportResult result;
   auto warn = [&](std::string w) { result.warnings.push_back(std::move(w)); };
 
-  // Units: defaults < protocol.json "units" < options.
+  // Units: defaults < stats.json "units" < protocol.json "units" < options.
   std::map<std::string, std::string> units = {{"time", "s"}, {"length", "m"}, {"angle", "rad"}};
+  for (const auto& [k, v] : stats.units) units[k] = v;
   json protocol;
   if (const fs::path pf = study_dir / "protocol.json"; fs::is_regular_file(pf)) {
     try {
@@ -527,6 +528,13 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
         warn("likert.csv not found: no per-subject points on panel (d)");
       }
     }
+    // Only the subjects that the statistics used (stats.json "subjects"), so dots match the bars.
+    auto keep_only = [](std::vector<SubjectPoint>& pts, const std::vector<std::string>& ids) {
+      if (ids.empty()) return;
+      const std::set<std::string> keep(ids.begin(), ids.end());
+      std::erase_if(pts, [&](const SubjectPoint& p) { return !keep.count(p.subject); });
+    };
+    for (auto& [metric, pts] : points) keep_only(pts, metric == "likert" ? stats.likert_subjects : stats.subjects);
     for (const auto& [metric, pts] : points) {
       const auto& desc = metric == "likert" ? stats.likert->descriptives : stats.metrics[metric].descriptives;
       for (const auto& [cond, d] : desc) {

@@ -48,6 +48,20 @@ struct JsonReader {
     return number(obj, key, where);
   }
 
+  // Subject ids may be written as strings or integers; the CSVs compare them as text.
+  std::vector<std::string> ids(const json& obj, const std::string& key, const std::string& where) const {
+    std::vector<std::string> out;
+    if (!obj.is_object() || !obj.contains(key)) return out;
+    const json& v = obj[key];
+    if (!v.is_array()) fail(where + "." + key, "expected an array of subject ids");
+    for (const auto& x : v) {
+      if (x.is_string()) out.push_back(x.get<std::string>());
+      else if (x.is_number_integer()) out.push_back(std::to_string(x.get<long long>()));
+      else fail(where + "." + key, "subject ids must be strings or integers");
+    }
+    return out;
+  }
+
   std::string string(const json& obj, const std::string& key, const std::string& where) const {
     const json& v = member(obj, key, where);
     if (!v.is_string()) fail(where + "." + key, fmt::format("expected a string, got {}", v.type_name()));
@@ -181,6 +195,7 @@ StudyStats load_stats(const fs::path& stats_json) {
                                  r.opt_number(f, "kendall_W", "likert.friedman")};
     }
     if (l.contains("posthoc")) ls.posthoc = r.posthoc(l["posthoc"], "likert.posthoc", "V", "z");
+    s.likert_subjects = r.ids(l, "subjects", "likert");
     s.likert = std::move(ls);
   }
 
@@ -198,6 +213,11 @@ StudyStats load_stats(const fs::path& stats_json) {
     if (!n.is_number_integer()) r.fail("n_subjects", "expected an integer");
     s.n_subjects = n.get<int>();
   }
+  s.subjects = r.ids(root, "subjects", "(root)");
+  s.excluded_subjects = r.ids(root, "excluded_subjects", "(root)");
+  if (root.contains("units") && root["units"].is_object())
+    for (const auto& [k, v] : root["units"].items())
+      if (v.is_string()) s.units[k] = v.get<std::string>();
   if (root.contains("warnings")) {
     const json& w = root["warnings"];
     if (!w.is_array()) r.fail("warnings", "expected an array");

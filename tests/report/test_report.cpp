@@ -7,6 +7,8 @@
 #include <regex>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "nudge/report/format.hpp"
 #include "nudge/report/report.hpp"
 
@@ -28,7 +30,8 @@ class ReportTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("nudge_report_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("nudge_report_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::copy(kFixture, dir_, fs::copy_options::recursive);
   }
@@ -173,4 +176,22 @@ TEST_F(ReportTest, StaleStatsAreFlagged) {
   bool flagged = false;
   for (const auto& w : r.warnings) flagged = flagged || contains(w, "time S+PV: the raw CSV gives n = 9");
   EXPECT_TRUE(flagged);
+}
+
+TEST_F(ReportTest, DotsOnlyForSubjectsTheStatisticsUsedAndUnitsFromStatsJson) {
+  nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "stats.json"));
+  s["subjects"] = {"2", "3", "4", "5", "6", "7", "8", "9", "10"};
+  s["excluded_subjects"] = {"1"};
+  s["units"] = {{"angle", "deg"}};
+  std::ofstream(dir_ / "stats.json") << s.dump();
+  ReportOptions o;
+  o.render_svg = false;
+  const std::string html = slurp(write_report(dir_, o).html);
+  const auto a = html.find("id=\"nudge-figures\">");
+  ASSERT_NE(a, std::string::npos);
+  const auto figs = nlohmann::json::parse(html.substr(a + 19, html.find("</script>", a) - a - 19));
+  EXPECT_EQ(figs[0]["spec"]["layer"][1]["data"]["values"].size(), 36u) << "subject 1 excluded";
+  EXPECT_EQ(figs[3]["spec"]["layer"][1]["data"]["values"].size(), 40u) << "likert subjects not restricted";
+  EXPECT_TRUE(contains(html, "Angular motion [deg]"));
+  EXPECT_TRUE(contains(html, "Completion time [s]"));
 }

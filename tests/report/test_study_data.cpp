@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <string>
+
+#include <unistd.h>
 
 #include "nudge/report/study_data.hpp"
 
@@ -14,7 +17,7 @@ namespace {
 const fs::path kStudy = fs::path(NUDGE_SOURCE_DIR) / "tests/fixtures/report/study";
 
 fs::path temp_file(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "nudge_report_data_test";
+  const fs::path dir = fs::temp_directory_path() / ("nudge_report_data_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / name) << text;
   return dir / name;

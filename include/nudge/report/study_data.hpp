@@ -66,6 +66,10 @@ struct LikertStats {
 struct StudyStats {
   std::map<std::string, MetricStats> metrics;  // by metric name (time, length, angle)
   std::optional<LikertStats> likert;
+  std::vector<std::string> subjects;           // subjects used in the trial analyses (empty: all)
+  std::vector<std::string> likert_subjects;    // subjects used in the rating analysis (empty: all)
+  std::vector<std::string> excluded_subjects;
+  std::map<std::string, std::string> units;    // optional "units" of stats.json
   std::map<std::string, int> preferences;      // condition -> count
   int n_subjects = 0;
   std::vector<std::string> warnings;
