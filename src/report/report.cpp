@@ -681,9 +681,36 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
 
   h += "<h2 id=\"warnings\">Warnings</h2>";
   h += all_warnings_html.empty() ? "<p>None.</p>" : "<ul class=\"warnings\">" + all_warnings_html + "</ul>";
-  if (!protocol.is_null() && !protocol.empty())
-    h += "<h2>Protocol</h2><details><summary>protocol.json</summary><pre>" + html_escape(protocol.dump(2)) +
-         "</pre></details>";
+  if (protocol.is_object() && !protocol.empty()) {
+    h += "<h2 id=\"protocol\">Protocol</h2>";
+    std::vector<std::string> facts;
+    if (protocol.contains("design") && protocol["design"].is_string())
+      facts.push_back("Design: " + protocol["design"].get<std::string>() + ".");
+    const bool has_subjects = protocol.contains("subjects") && protocol["subjects"].is_array();
+    if (has_subjects) facts.push_back(fmt::format("{} subjects planned.", protocol["subjects"].size()));
+    if (protocol.contains("repetitions") && protocol["repetitions"].is_number_integer())
+      facts.push_back(fmt::format("{} repetitions per condition.", protocol["repetitions"].get<int>()));
+    if (protocol.contains("seed") && protocol["seed"].is_number())
+      facts.push_back("Seed " + protocol["seed"].dump() + ".");
+    std::string text;
+    for (const auto& f : facts) text += (text.empty() ? "" : " ") + f;
+    if (!text.empty()) h += "<p>" + html_escape(text) + "</p>";
+    if (has_subjects) {
+      std::string rows;
+      for (const auto& subj : protocol["subjects"]) {
+        if (!subj.is_object() || !subj.contains("block_order") || !subj["block_order"].is_array()) continue;
+        std::string order;
+        for (const auto& c : subj["block_order"]) order += (order.empty() ? "" : " \u2192 ") + (c.is_string() ? c.get<std::string>() : c.dump());
+        const std::string id = subj.contains("id") && subj["id"].is_string() ? subj["id"].get<std::string>()
+                                                                               : subj.value("id", json()).dump();
+        rows += "<tr>" + td(id, false) + td(order, false) + "</tr>";
+      }
+      if (!rows.empty())
+        h += "<details><summary>Block order per subject</summary><table><thead><tr><th>Subject</th><th>Block "
+             "order</th></tr></thead><tbody>" + rows + "</tbody></table></details>";
+    }
+    h += "<details><summary>protocol.json</summary><pre>" + html_escape(protocol.dump(2)) + "</pre></details>";
+  }
   h += fmt::format("<footer>Significance level &alpha; = {}. Numbers rounded to 3 decimals; p values below 0.001 "
                    "shown as p &lt; 0.001. Charts: Vega-Lite, rendered offline from inlined bundles.</footer>",
                    fmt3(options.alpha));

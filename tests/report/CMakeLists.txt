@@ -8,6 +8,14 @@ nudge_add_test(nudge_report_tests
   DEPS nudge::report nlohmann_json::nlohmann_json
   LABELS report)
 
+# Integration with the statistics module (listed before report), when it is in the tree.
+if(TARGET nudge_stats)
+  nudge_add_test(nudge_report_stats_tests
+    SOURCES test_with_stats.cpp
+    DEPS nudge::report nudge::stats
+    LABELS report)
+endif()
+
 # Browser check: writes the report of the fixture study, opens it from file:// in headless
 # Chromium (playwright-core, /usr/bin/chromium), checks console/network/charts, saves a screenshot.
 add_executable(nudge_report_write write_report_main.cpp)
