@@ -210,7 +210,8 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
     double cue_f2 = 0.0;
     for (int i = 0; i < ctl.axis_map().dof; ++i)
       if (ctl.axis_map().axis[i] < 3) cue_f2 += std::pow(cfg.control.coupling(condition).cue_gain * out.cues[i], 2);
-    res.peak_cue_force_N = std::max(res.peak_cue_force_N, std::sqrt(cue_f2));
+    // As rendered: the device cannot exceed its force limit.
+    res.peak_cue_force_N = std::max(res.peak_cue_force_N, std::min(std::sqrt(cue_f2), cfg.control.coupling(condition).max_force_N));
 
     if (act.clutch != prev_clutch) event = act.clutch ? kEvClutchOn : kEvClutchOff;
     if (act.close_gripper != prev_close) event = act.close_gripper ? kEvClose : kEvOpen;

@@ -47,8 +47,8 @@ struct GripperSpec {
 // When closing fingers hold the block (kinematic grasp model; the physics slave lets
 // contacts decide). All evaluated when the fingers reach the object's width.
 struct GraspTolerance {
-  double max_axis_angle_rad = 0.26;     // angle(Z_G, −Z_O) (≈15°)
-  double max_finger_angle_rad = 0.26;   // angle between X_G and ±Y_O in the table plane (≈15°)
+  double max_axis_angle_rad = 0.2617993877991494;    // angle(Z_G, −Z_O): 15°
+  double max_finger_angle_rad = 0.2617993877991494;  // X_G vs ±Y_O in the block's top plane: 15°
   double max_offset_long_m = 0.05;      // |TCP − centre| along X_O (fingers stay on the block)
   double min_finger_overlap_m = 0.008;  // fingertips must reach this far below the block's top
   // Across the fingers (Y_O) the block must fit inside the opening with the fingers either

@@ -1,0 +1,4 @@
+nudge_add_test(nudge_sim_tests
+  SOURCES test_scene.cpp test_trial.cpp
+  DEPS nudge::sim
+  LABELS sim)

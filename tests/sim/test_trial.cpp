@@ -1,0 +1,305 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+#include <algorithm>
+
+#include "nudge/control/master_dynamics.hpp"
+#include "nudge/math/lie.hpp"
+#include "nudge/model/inverse.hpp"
+#include "nudge/sim/kinematic_slave.hpp"
+#include "nudge/sim/trial.hpp"
+
+namespace nudge::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+TrialConfig quick_config() {
+  TrialConfig c = default_trial_config();
+  c.trial.time_limit_s = 60.0;
+  return c;
+}
+
+class EachCondition : public ::testing::TestWithParam<control::Condition> {};
+
+TEST_P(EachCondition, DefaultSubjectLiftsTheBlock) {
+  const TrialConfig cfg = quick_config();
+  KinematicSlave slave(cfg.scene);
+  TrialLog log;
+  const TrialResult r = run_trial(cfg, GetParam(), default_subject(), slave, &log, 1);
+  EXPECT_TRUE(r.success) << result_json(r);
+  EXPECT_GE(r.grasp_attempts, 1);
+  EXPECT_GT(r.completion_time_s, 1.0);
+  EXPECT_GT(r.trajectory_length_m, 0.3);  // at least the 0.35 m to the block and the lift
+  EXPECT_EQ(r.joint_limit_clamps, 0u);
+  EXPECT_EQ(r.stopped_ticks, 0u);
+  ASSERT_FALSE(log.rows.empty());
+  EXPECT_EQ(log.rows.back().event, kEvLift);
+  // Block lifted by at least 5 cm when the trial ends.
+  EXPECT_GE(log.rows.back().obj_p[2], object_rest_pose(cfg.scene).translation().z() + 0.05 - 1e-3);
+  if (GetParam().coupling == control::CouplingMode::kVelocityVelocity) EXPECT_GT(r.clutch_count, 0);
+  else EXPECT_EQ(r.clutch_count, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, EachCondition, ::testing::ValuesIn(control::kPaperConditions),
+                         [](const auto& param_info) {
+                           std::string s = control::to_string(param_info.param);
+                           s[1] = '_';
+                           return s;
+                         });
+
+TEST(Trial, SharedControlKeepsTheApproachAxisOnTheBlock) {
+  const TrialConfig cfg = quick_config();
+  for (auto coupling : {control::CouplingMode::kPositionVelocity, control::CouplingMode::kVelocityVelocity}) {
+    KinematicSlave slave(cfg.scene);
+    TrialLog log;
+    const TrialResult r = run_trial(cfg, {control::Involvement::kShared, coupling}, default_subject(), slave, &log, 2);
+    ASSERT_TRUE(r.success);
+    // Starts 40° off; k_G = 1/s regulates it; afterwards, during the approach (block not held,
+    // farther than 5 cm), the angle between Z_G and the bearing of the block stays small.
+    // The approach: until the gripper first closes, farther than 5 cm from the block centre
+    // (closer, the bearing of eq. 1 is ill-conditioned: see docs/trials.md).
+    // A first-order regulator lags by about (bearing rate)/k_G = v_lateral/(d k_G) while the
+    // operator moves, so the bound is tighter far from the block.
+    double worst_near = 0.0, worst_far = 0.0;
+    int n_far = 0;
+    for (const LogRow& row : log.rows) {
+      if (row.close_cmd) break;
+      if (row.distance_m < 0.05) continue;
+      if (row.t >= 4.0) worst_near = std::max(worst_near, row.task_error_rad);
+      if (row.distance_m > 0.10) {
+        // Exponential convergence of the start's 40° at rate k_G = 1/s, plus the lag.
+        worst_far = std::max(worst_far, row.task_error_rad - 0.70 * std::exp(-row.t));
+        ++n_far;
+      }
+    }
+    EXPECT_LT(worst_near, 0.15) << "coupling " << static_cast<int>(coupling);  // < 8.6° from 5 cm out
+    EXPECT_GT(n_far, 50);
+    EXPECT_LT(worst_far, 0.03) << "coupling " << static_cast<int>(coupling);  // within 1.7° of the envelope beyond 10 cm
+    EXPECT_NEAR(log.rows.front().task_error_rad, 0.69, 0.02);  // the home pose's 40°
+  }
+}
+
+// A slave that ignores commands and plays a closed-form motion: joint 6 (whose axis passes
+// through the TCP) turns at ω for T1, then the block is "lifted" at T2.
+class ScriptedSlave final : public Slave {
+ public:
+  ScriptedSlave(const Scene& s, double omega, double t1, double t2) : scene_(s), w_(omega), t1_(t1), t2_(t2) {}
+  std::string_view name() const override { return "scripted"; }
+  void reset(const JointVec& q0, const Pose& o) override {
+    st_ = SlaveState{};
+    q0_ = q0;
+    st_.q = q0;
+    st_.base_T_object = o;
+  }
+  SlaveStatus step(const SlaveCommand&, double dt) noexcept override {
+    st_.t_s += dt;
+    st_.q = q0_;
+    st_.q[5] += w_ * std::min(st_.t_s, t1_);
+    if (st_.t_s >= t2_) {
+      st_.object_grasped = true;
+      st_.base_T_object.translation().z() = 0.5 * scene_.object.size_m.z() + 0.06;
+    }
+    return SlaveStatus::kOk;
+  }
+  const SlaveState& state() const noexcept override { return st_; }
+
+ private:
+  Scene scene_;
+  double w_, t1_, t2_;
+  JointVec q0_ = JointVec::Zero();
+  SlaveState st_;
+};
+
+TEST(Metrics, ScriptedRotationAboutTheApproachAxis) {
+  const TrialConfig cfg = quick_config();
+  ScriptedSlave slave(cfg.scene, 0.5, 2.0, 3.0);  // 0.5 rad/s for 2 s = 1 rad
+  const TrialResult r = run_trial(cfg, {control::Involvement::kTeleop, control::CouplingMode::kVelocityVelocity},
+                                  default_subject(), slave, nullptr, 0);
+  ASSERT_TRUE(r.success);
+  EXPECT_NEAR(r.angular_motion_rad, 1.0, 1e-9);
+  EXPECT_NEAR(r.trajectory_length_m, 0.0, 1e-9);  // the TCP lies on joint 6's axis
+  EXPECT_NEAR(r.t_first_motion_s, 0.0, 1e-12);
+  // First motion seen at tick 1 (the pose of tick 0 is the home pose); lift seen at 3 s.
+  EXPECT_NEAR(r.completion_time_s, 3.0, 2e-3);
+}
+
+TEST(Metrics, PathMetricsClosedForms) {
+  // Straight line from a to b in 1000 steps, with a constant rotation of 0.8 rad about a
+  // fixed axis over the same steps: length |b − a|, angle 0.8.
+  PathMetrics m;
+  const Vec3 a(0.1, -0.2, 0.3), b(0.4, 0.2, 0.1);
+  const Vec3 axis = Vec3(1, 2, 3).normalized();
+  for (int k = 0; k <= 1000; ++k) {
+    const double u = k / 1000.0;
+    m.add(make_pose(Eigen::AngleAxisd(0.8 * u, axis).toRotationMatrix(), a + u * (b - a)));
+  }
+  EXPECT_NEAR(m.length_m, (b - a).norm(), 1e-12);
+  EXPECT_NEAR(m.angle_rad, 0.8, 1e-9);
+  // Back and forth counts twice (a path length, not a displacement).
+  PathMetrics back;
+  back.add(make_pose(Mat3::Identity(), a));
+  back.add(make_pose(Mat3::Identity(), b));
+  back.add(make_pose(Mat3::Identity(), a));
+  EXPECT_NEAR(back.length_m, 2.0 * (b - a).norm(), 1e-12);
+}
+
+TEST(Trial, PushingIntoAJointLimitFeelsAnOpposingCueAndTheJointHolds) {
+  // Teleoperation T+PV from a pose with the wrist (q5) just below its cue band near +120°.
+  TrialConfig cfg = quick_config();
+  cfg.scene.q_home << -0.20, -1.58, 3.50, 0.0, 1.70, 0.0;  // just outside the band (from 1.744)
+  const control::Condition cond{control::Involvement::kTeleop, control::CouplingMode::kPositionVelocity};
+  const model::Model robot = scene_robot(cfg.scene);
+  control::Controller ctl = control::make_controller(robot, cfg.control, cond);
+  KinematicSlave slave(cfg.scene);
+  slave.reset(cfg.scene.q_home, object_rest_pose(cfg.scene));
+  // Which rotation axis of the handle drives q5 up, from the inverse Jacobian.
+  model::Data d;
+  model::forward_kinematics(robot, cfg.scene.q_home, d);
+  Mat6 j_inv;
+  model::InverseInfo info;
+  model::damped_inverse_local(robot, d, model::Frame::kTool, cfg.control.common.damping, j_inv, info);
+  int axis = 3;
+  for (int j = 3; j < 6; ++j)
+    if (std::abs(j_inv(4, j)) > std::abs(j_inv(4, axis))) axis = j;
+  const double sign = j_inv(4, axis) > 0 ? 1.0 : -1.0;
+  // The subject holds the handle turned 0.3 rad that way: stiffness around that intent plus
+  // the learned centring-spring feed-forward.
+  control::MasterDynamics master(cfg.master);
+  const auto& cp = cfg.control.coupling(cond);
+  const double intent = 0.3 * sign, k_hand = 3.0;
+  control::ControlInput in;
+  control::ControlOutput out;
+  double max_q5 = -1e9, cue_push_product_min = 1e9;
+  int cue_ticks = 0;
+  for (int k = 0; k < 8000; ++k) {
+    in.q = slave.state().q;
+    in.base_T_object = object_rest_pose(cfg.scene);
+    in.master = master.state();
+    ctl.step(in, out);
+    Wrench hand = Wrench::Zero();
+    hand[axis] = cp.k_spring[axis] * intent + k_hand * (intent - master.state().x[axis]) - 0.1 * master.state().xd[axis];
+    master.step(out.master_wrench, hand, 1e-3);
+    SlaveCommand cmd;
+    cmd.qd = out.qd_command;
+    slave.step(cmd, 1e-3);
+    max_q5 = std::max(max_q5, slave.state().q[4]);
+    if (std::abs(out.cues[axis]) > 1e-6) {
+      ++cue_ticks;
+      cue_push_product_min = std::min(cue_push_product_min, out.cues[axis] * sign);
+    }
+  }
+  EXPECT_GT(cue_ticks, 1000);
+  EXPECT_LT(cue_push_product_min, 0.0);                  // the cue opposes the push ...
+  EXPECT_LE(max_q5, robot.q_max[4]);                     // ... and the joint never passes its limit
+  EXPECT_GT(max_q5, robot.q_max[4] - cfg.control.common.cost.q_threshold_rad);  // it entered the band
+}
+
+TEST(Trial, SameSeedSameTrialDifferentSeedDifferentSubject) {
+  const TrialConfig cfg = quick_config();
+  const control::Condition c{control::Involvement::kShared, control::CouplingMode::kVelocityVelocity};
+  const Subject s3 = draw_subject(cfg.population, 3);
+  KinematicSlave a(cfg.scene), b(cfg.scene);
+  TrialLog la, lb;
+  const TrialResult ra = run_trial(cfg, c, s3, a, &la, 5);
+  const TrialResult rb = run_trial(cfg, c, draw_subject(cfg.population, 3), b, &lb, 5);
+  EXPECT_EQ(summary_csv_row(ra), summary_csv_row(rb));
+  EXPECT_EQ(ra.completion_time_s, rb.completion_time_s);
+  EXPECT_EQ(ra.trajectory_length_m, rb.trajectory_length_m);
+  ASSERT_EQ(la.rows.size(), lb.rows.size());
+  for (std::size_t i = 0; i < la.rows.size(); i += 97) ASSERT_EQ(la.rows[i].q[0], lb.rows[i].q[0]);
+  const Subject s4 = draw_subject(cfg.population, 4);
+  EXPECT_NE(s3.params.visuomotor_delay_s, s4.params.visuomotor_delay_s);
+  EXPECT_NE(s3.params.hand_stiffness_N_per_m, s4.params.hand_stiffness_N_per_m);
+  // Drawn parameters respect the population's bounds.
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    const SubjectParams p = draw_subject(cfg.population, seed).params;
+    EXPECT_GE(p.visuomotor_delay_s, 0.15);
+    EXPECT_LE(p.visuomotor_delay_s, 0.25);
+  }
+}
+
+TEST(Trial, TimeLimitIsAFailure) {
+  TrialConfig cfg = quick_config();
+  cfg.trial.time_limit_s = 2.0;
+  KinematicSlave slave(cfg.scene);
+  const TrialResult r = run_trial(cfg, control::kPaperConditions[3], default_subject(), slave, nullptr, 0);
+  EXPECT_FALSE(r.success);
+  EXPECT_NEAR(r.sim_time_s, 2.0, 1e-9);
+}
+
+std::string config_error(const std::string& yaml) {
+  try {
+    parse_trial_config(yaml);
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, ErrorsNameTheKey) {
+  EXPECT_THAT(config_error("scene: {object: {colour: red}}"), HasSubstr("colour"));
+  EXPECT_THAT(config_error("sceen: {}"), HasSubstr("sceen"));
+  EXPECT_THAT(config_error("control:\n  coupling:\n    shared_pv:\n      k_lambda: [-1, 1, 1, 1]\n"),
+              HasSubstr("control.coupling.shared_pv.k_lambda"));
+  EXPECT_THAT(config_error("operator: {visuomotor_delay_s: [0.2, 0.01, 0.3, 0.1]}"),
+              HasSubstr("operator.visuomotor_delay_s"));
+  EXPECT_THAT(config_error("operator: {fitts_b_s: [0.1, -0.01, 0.05, 0.2]}"), HasSubstr("operator.fitts_b_s"));
+  EXPECT_THAT(config_error("scene: {gripper: {max_opening_m: -0.1}}"), HasSubstr("scene.gripper.max_opening_m"));
+  EXPECT_THAT(config_error("scene: {gripper: {min_opening_m: 0.2, max_opening_m: 0.12}}"), HasSubstr("min_opening_m"));
+  EXPECT_THAT(config_error("trial: {time_limit_s: abc}"), HasSubstr("trial.time_limit_s"));
+  EXPECT_THAT(config_error("scene: {q_home_deg: [0, 0, 0, 0, 500, 0]}"), HasSubstr("q_home_deg"));
+  EXPECT_THAT(config_error("trial: [1, 2"), HasSubstr("line"));  // malformed YAML
+  EXPECT_EQ(config_error("trial: {time_limit_s: 30}\nscene: {object: {yaw_deg: 10}}"), "");
+  const TrialConfig c = parse_trial_config("scene: {object: {yaw_deg: 10, x_m: 0.5}}\noperator: {concurrency: [0.2, 0, 0, 1]}");
+  EXPECT_NEAR(c.scene.object_yaw_rad, 10.0 * std::numbers::pi / 180, 1e-12);
+  EXPECT_DOUBLE_EQ(c.scene.object_x_m, 0.5);
+  EXPECT_DOUBLE_EQ(draw_subject(c.population, 9).params.concurrency, 0.2);  // sd 0: the mean
+}
+
+TEST(Config, ShippedDefaultYamlLoads) {
+  const TrialConfig c = load_trial_config(std::string(NUDGE_SOURCE_DIR) + "/configs/default.yaml");
+  const TrialConfig d = default_trial_config();
+  EXPECT_DOUBLE_EQ(c.scene.object_x_m, d.scene.object_x_m);
+  EXPECT_DOUBLE_EQ(c.trial.time_limit_s, d.trial.time_limit_s);
+  EXPECT_DOUBLE_EQ(c.population.visuomotor_delay_s.mean, d.population.visuomotor_delay_s.mean);
+}
+
+TEST(Log, CsvIsWrittenAtomicallyWithAHeader) {
+  const TrialConfig cfg = quick_config();
+  KinematicSlave slave(cfg.scene);
+  TrialLog log;
+  const TrialResult r = run_trial(cfg, control::kPaperConditions[1], default_subject(), slave, &log, 0);
+  const auto dir = std::filesystem::temp_directory_path() / ("nudge_sim_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "t.csv").string();
+  write_log_csv(path, log);
+  write_summary_csv((dir / "s.csv").string(), r);
+  std::ifstream in(path);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_THAT(header, HasSubstr("t_s,phase,event,master_x"));
+  const auto cols = std::count(header.begin(), header.end(), ',');
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    if (rows == 1) {
+      EXPECT_EQ(std::count(line.begin(), line.end(), ','), cols);
+    }
+  }
+  EXPECT_EQ(rows, log.rows.size());
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  std::ifstream s((dir / "s.csv").string());
+  std::getline(s, header);
+  EXPECT_EQ(header, summary_csv_header());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace nudge::sim
