@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Master and slave in two network namespaces joined by a veth pair, with injected delay
+# (iptables NFQUEUE + tools/netdelay) and loss (iptables statistic DROP on the receiver's
+# INPUT chain). Creates and always tears down its own uniquely named namespaces; only
+# addresses inside them (10.200.x.y/30) are used; no real interface is touched.
+#
+#   netns_pair.sh NUDGE NETDELAY trial   [delay_ms] [loss]   trial succeeds (default 20 ms, 5 %)
+#   netns_pair.sh NUDGE NETDELAY cut                          slave stops when the link is cut
+#   netns_pair.sh NUDGE NETDELAY latency [delay_ms]           round-trip latency between namespaces
+#
+# Exit 0 pass, 1 fail, 77 skipped (not root, no `ip netns`, no iptables/NFQUEUE).
+set -u
+NUDGE=$1 NETDELAY=$2 MODE=$3
+DELAY_MS=${4:-20} LOSS=${5:-0.05}
+[ "$MODE" = latency ] && { DELAY_MS=${4:-0}; LOSS=0; }
+[ "$MODE" = cut ] && { DELAY_MS=0; LOSS=0; }
+
+skip() { echo "SKIP: $*"; exit 77; }
+[ "$(id -u)" = 0 ] || skip "needs root"
+command -v ip >/dev/null && ip netns list >/dev/null 2>&1 || skip "ip netns unavailable"
+command -v iptables >/dev/null || skip "iptables unavailable"
+[ -x "$NUDGE" ] || { echo "no nudge binary at $NUDGE"; exit 1; }
+
+ID=$$
+NSM=nudge_m_$ID NSS=nudge_s_$ID
+VM=nvm$ID VS=nvs$ID
+X=$((ID % 250 + 1))
+AM=10.200.$X.1 AS=10.200.$X.2
+TMP=$(mktemp -d)
+PIDS=()
+cleanup() {
+  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null; done
+  sleep 0.2
+  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  ip netns del "$NSM" 2>/dev/null   # deletes the veth pair with it
+  ip netns del "$NSS" 2>/dev/null
+  rm -rf "$TMP"
+}
+trap cleanup EXIT INT TERM
+
+ip netns add "$NSM" || skip "cannot create a network namespace"
+ip netns add "$NSS" || skip "cannot create a network namespace"
+ip link add "$VM" netns "$NSM" type veth peer name "$VS" netns "$NSS" || skip "cannot create a veth pair"
+ip -n "$NSM" addr add $AM/30 dev "$VM"
+ip -n "$NSS" addr add $AS/30 dev "$VS"
+for n in "$NSM" "$NSS"; do ip -n "$n" link set lo up; done
+ip -n "$NSM" link set "$VM" up
+ip -n "$NSS" link set "$VS" up
+ip netns exec "$NSM" ping -c 1 -W 2 $AS >/dev/null || { echo "FAIL: veth pair not working"; exit 1; }
+
+# Loss first (dropped packets are never queued), then the delay queue, on each receiver.
+for pair in "$NSM:$VM" "$NSS:$VS"; do
+  n=${pair%%:*} dev=${pair##*:}
+  if [ "$LOSS" != 0 ]; then
+    ip netns exec "$n" iptables -A INPUT -i "$dev" -p udp -m statistic --mode random --probability "$LOSS" -j DROP \
+      || skip "iptables statistic match unavailable"
+  fi
+  if [ "$DELAY_MS" != 0 ]; then
+    [ -x "$NETDELAY" ] || skip "netdelay not built (libnetfilter-queue-dev)"
+    ip netns exec "$n" iptables -A INPUT -i "$dev" -p udp -j NFQUEUE --queue-num 1 --queue-bypass \
+      || skip "iptables NFQUEUE unavailable"
+    ip netns exec "$n" "$NETDELAY" --queue 1 --delay-ms "$DELAY_MS" --duration 58 2>"$TMP/netdelay_$n.log" &
+    PIDS+=($!)
+  fi
+done
+sleep 0.3
+
+COMMON="--domain 7 --partition netns_$ID --wait-peer 15"
+ip netns exec "$NSS" "$NUDGE" slave $COMMON --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
+  --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
+SLAVE=$!
+PIDS+=($SLAVE)
+
+json() { python3 -c "import json,sys; d=json.load(open('$1')); print(eval('d$2'))"; }
+
+case "$MODE" in
+  trial|latency)
+    DUR=45; [ "$MODE" = latency ] && DUR=8
+    KEEP=""; [ "$MODE" = latency ] && KEEP=--keep-running
+    ip netns exec "$NSM" "$NUDGE" master $COMMON --iface $AM --peer $AS --duration $DUR $KEEP \
+      --summary "$TMP/master.json" >"$TMP/master.log" 2>&1
+    rc=$?
+    wait $SLAVE
+    [ -f "$TMP/master.json" ] || { echo "FAIL: master did not finish"; cat "$TMP/master.log" "$TMP/slave.log"; exit 1; }
+    echo "delay ${DELAY_MS} ms one way, loss $LOSS"
+    echo "round trip (transport) us: median $(json "$TMP/master.json" "['rtt_transport_us']['median']") p99 $(json "$TMP/master.json" "['rtt_transport_us']['p99']")"
+    echo "round trip (end to end) us: median $(json "$TMP/master.json" "['rtt_end_to_end_us']['median']") p99 $(json "$TMP/master.json" "['rtt_end_to_end_us']['p99']")"
+    echo "master: $(python3 -c "import json; d=json.load(open('$TMP/master.json')); print({k: d[k] for k in ('success','time_to_lift_s','states','passivity')})")"
+    [ -f "$TMP/slave.json" ] && echo "slave: $(python3 -c "import json; d=json.load(open('$TMP/slave.json')); print({k: d[k] for k in ('following_ticks','stops','resumes','commands')})")"
+    if [ "$MODE" = trial ]; then
+      [ $rc = 0 ] && [ "$(json "$TMP/master.json" "['success']")" = True ] || { echo "FAIL: trial did not succeed"; tail -5 "$TMP/master.log"; exit 1; }
+    else
+      [ "$(json "$TMP/master.json" "['rtt_transport_us']['n']")" -gt 1000 ] || { echo "FAIL: too few round trips"; exit 1; }
+    fi
+    echo PASS ;;
+  cut)
+    ip netns exec "$NSM" "$NUDGE" master $COMMON --iface $AM --peer $AS --duration 20 --keep-running \
+      --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
+    MASTER=$!
+    PIDS+=($MASTER)
+    sleep 6  # discovery + the operator moving the robot
+    ip netns exec "$NSS" iptables -I INPUT 1 -i "$VS" -j DROP   # cut: nothing reaches the slave
+    sleep 2.5
+    kill -TERM $MASTER 2>/dev/null
+    wait $SLAVE
+    [ -f "$TMP/slave.json" ] || { echo "FAIL: slave did not finish"; cat "$TMP/slave.log"; exit 1; }
+    python3 - "$TMP/slave.json" <<'PY' || exit 1
+import json, sys
+d = json.load(open(sys.argv[1]))
+ev = d["stop_events"]
+print("slave stop events:", ev, "following ticks:", d["following_ticks"])
+if d["following_ticks"] < 1000: sys.exit("FAIL: the slave never followed the master")
+if not ev: sys.exit("FAIL: no stop after the cut")
+e = ev[-1]
+if e["detect_ms"] > 10.0: sys.exit("FAIL: stop detected %.1f ms after the last command" % e["detect_ms"])
+if e["zero_ms"] < 0: sys.exit("FAIL: commanded velocity never reached zero")
+print("PASS: stopped following %.1f ms after the last command, zero velocity at %.1f ms" % (e["detect_ms"], e["zero_ms"]))
+PY
+    ;;
+esac
