@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "nudge/devices/master_device.hpp"
+#include "nudge/devices/vendor.hpp"
 #include "nudge/runtime/loop.hpp"
 #include "options.hpp"
 #if NUDGE_DEVICES_HAVE_SPNAV
@@ -160,6 +161,19 @@ bool RemoteInputDevice::read(MasterSample& out, TimeNs) noexcept {
 
 // ---------------------------------------------------------------------------- factory
 
+bool have_virtuose() noexcept { return NUDGE_DEVICES_HAVE_VIRTUOSE != 0; }
+bool have_dhd() noexcept { return NUDGE_DEVICES_HAVE_DHD != 0; }
+#if !NUDGE_DEVICES_HAVE_VIRTUOSE
+std::unique_ptr<runtime::MasterDevice> make_virtuose_device() {
+  throw std::runtime_error("device 'virtuose': nudge was built without Haption's VirtuoseAPI (docs/devices.md)");
+}
+#endif
+#if !NUDGE_DEVICES_HAVE_DHD
+std::unique_ptr<runtime::MasterDevice> make_dhd_device() {
+  throw std::runtime_error("device 'dhd': nudge was built without the Force Dimension SDK (docs/devices.md)");
+}
+#endif
+
 bool have_spacemouse() noexcept { return NUDGE_DEVICES_HAVE_SPNAV != 0; }
 bool have_gamepad() noexcept { return NUDGE_DEVICES_HAVE_SDL2 != 0; }
 
@@ -167,6 +181,8 @@ std::vector<std::string> available_backends() {
   std::vector<std::string> v{"sim", "remote"};
   if (have_spacemouse()) v.push_back("spacemouse");
   if (have_gamepad()) v.push_back("gamepad");
+  if (have_virtuose()) v.push_back("virtuose");
+  if (have_dhd()) v.push_back("dhd");
   return v;
 }
 
@@ -187,8 +203,10 @@ std::unique_ptr<MasterDevice> make_master_device(std::string_view kind) {
     throw std::runtime_error("device 'gamepad': nudge was built without SDL2 (install libsdl2-dev)");
 #endif
   }
+  if (kind == "virtuose") return make_virtuose_device();
+  if (kind == "dhd") return make_dhd_device();
   throw std::invalid_argument("unknown master device '" + std::string(kind) +
-                              "' (known: sim, remote, spacemouse, gamepad)");
+                              "' (known: sim, remote, spacemouse, gamepad, virtuose, dhd)");
 }
 
 }  // namespace nudge::devices

@@ -155,7 +155,7 @@ class SpaceMouseDevice;
 // "rumble_full_N" (default 20).
 class GamepadDevice;
 
-// "sim", "remote", "spacemouse", "gamepad". Throws std::invalid_argument for an unknown
+// "sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd". Throws std::invalid_argument for an unknown
 // name and std::runtime_error for a backend not compiled in. Not yet configured.
 std::unique_ptr<MasterDevice> make_master_device(std::string_view kind);
 std::vector<std::string> available_backends();
