@@ -128,11 +128,16 @@ struct Cell {
     const std::string& s = r.fields[t.column[k]];
     if (s.empty())
       throw InputError(fmt::format("{}:{}: missing value for '{}'", t.source, r.line, t.names[k]));
+    for (unsigned char ch : s)
+      if (ch < 0x20 || ch == 0x7f) bad(k, "contains a control character");
     return s;
   }
   [[noreturn]] void bad(size_t k, std::string_view why) const {
-    throw InputError(fmt::format("{}:{}: '{}' {}: '{}'", t.source, r.line, t.names[k], why,
-                                 r.fields[t.column[k]]));
+    std::string shown = r.fields[t.column[k]];
+    for (auto& ch : shown)
+      if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = '?';
+    if (shown.size() > 40) shown = shown.substr(0, 37) + "...";
+    throw InputError(fmt::format("{}:{}: '{}' {}: '{}'", t.source, r.line, t.names[k], why, shown));
   }
   double number(size_t k) const {
     const std::string& s = text(k);
@@ -152,6 +157,7 @@ struct Cell {
     const std::string& s = text(k);
     long v = 0;
     auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec == std::errc::result_out_of_range) bad(k, fmt::format("must be in {}..{}", lo, hi));
     if (ec != std::errc() || end != s.data() + s.size()) bad(k, "is not an integer");
     if (v < lo || v > hi) bad(k, fmt::format("must be in {}..{}", lo, hi));
     return v;

@@ -27,26 +27,29 @@ std::string valid_trials(const std::string& header = kHeader, const std::string&
   return s;
 }
 
-std::string trials_error(const std::string& text) {
-  std::istringstream in(text);
+// The InputError message of `run`, or "no error".
+template <typename F>
+std::string error_of(F&& run) {
   try {
-    read_trials(in, "trials.csv");
+    run();
   } catch (const InputError& e) {
     return e.what();
   }
   return "no error";
 }
 
+std::string trials_error(const std::string& text) {
+  return error_of([&] {
+    std::istringstream in(text);
+    read_trials(in, "trials.csv");
+  });
+}
+
 std::string likert_error(const std::string& text) {
-  std::istringstream in(text);
-  try {
-    Likert l = read_likert(in, "likert.csv");
-    std::istringstream tin(valid_trials());
-    analyze(read_trials(tin, "trials.csv"), l);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return error_of([&] {
+    std::istringstream in(text), tin(valid_trials());
+    analyze(read_trials(tin, "trials.csv"), read_likert(in, "likert.csv"));
+  });
 }
 
 // Replaces the n-th data line (1-based, after the header) of a file.
@@ -103,6 +106,12 @@ TEST(TrialsInput, BadCellsNameFileLineAndColumn) {
               AllOf(HasSubstr("trials.csv:3:"), HasSubstr("expected 6 fields")));
   EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,10,1,2,7")),
               AllOf(HasSubstr("trials.csv:3:"), HasSubstr("expected 6 fields")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,99999999999999999999,10,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("'repetition' must be in")));
+  EXPECT_THAT(trials_error(with_line(v, 2, std::string("A\x01,S+PV,3,10,1,2"))),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("control character")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3," + std::string(400, '9') + ",1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("out of range"), HasSubstr("...")));
   EXPECT_THAT(trials_error(with_line(v, 2, ",S+PV,3,10,1,2")),
               AllOf(HasSubstr("trials.csv:3:"), HasSubstr("'subject'")));
 }
@@ -128,12 +137,8 @@ TEST(TrialsInput, DuplicateRowsNameBothLines) {
 }
 
 TEST(TrialsInput, MissingFileNamesThePath) {
-  try {
-    read_trials("/nonexistent/trials.csv");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/trials.csv: cannot open"));
-  }
+  EXPECT_THAT(error_of([] { read_trials("/nonexistent/trials.csv"); }),
+              HasSubstr("/nonexistent/trials.csv: cannot open"));
 }
 
 TEST(TrialsAnalysis, SubjectLackingAConditionIsExcludedWithWarning) {
@@ -152,16 +157,7 @@ TEST(TrialsAnalysis, TooFewCompleteSubjectsIsAnError) {
   std::istringstream in(std::string(kHeader) + "A,S+PV,1,10,1,2\nA,S+VV,1,10,1,2\n"
                         "A,T+PV,1,10,1,2\nA,T+VV,1,10,1,2\nB,S+PV,1,10,1,2\n");
   const Trials t = read_trials(in, "trials.csv");
-  EXPECT_THROW(
-      {
-        try {
-          analyze(t);
-        } catch (const InputError& e) {
-          EXPECT_THAT(e.what(), HasSubstr("trials.csv: fewer than 3 subjects"));
-          throw;
-        }
-      },
-      InputError);
+  EXPECT_THAT(error_of([&] { analyze(t); }), HasSubstr("trials.csv: fewer than 3 subjects"));
 }
 
 TEST(TrialsAnalysis, UndefinedTestsGiveNullAndWarning) {
@@ -228,13 +224,10 @@ TEST(PreferencesInput, CountsAndErrors) {
   const nlohmann::json j = to_json(s);
   EXPECT_EQ(j["preferences"]["S+VV"], 2);
   auto error = [](const std::string& text) {
-    std::istringstream in(text);
-    try {
+    return error_of([&] {
+      std::istringstream in(text);
       read_preferences(in, "preferences.csv");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    });
   };
   EXPECT_THAT(error("subject,preferred\nA,S+VV\nA,T+PV\n"),
               AllOf(HasSubstr("preferences.csv:3:"), HasSubstr("duplicate")));
