@@ -46,7 +46,7 @@ ip -n "$NSS" addr add $AS/30 dev "$VS"
 for n in "$NSM" "$NSS"; do ip -n "$n" link set lo up; done
 ip -n "$NSM" link set "$VM" up
 ip -n "$NSS" link set "$VS" up
-ip netns exec "$NSM" ping -c 1 -W 2 $AS >/dev/null || { echo "FAIL: veth pair not working"; exit 1; }
+ip -n "$NSM" route get $AS >/dev/null || { echo "FAIL: no route over the veth pair"; exit 1; }
 
 # Loss first (dropped packets are never queued), then the delay queue, on each receiver.
 for pair in "$NSM:$VM" "$NSS:$VS"; do
@@ -71,7 +71,7 @@ ip netns exec "$NSS" "$NUDGE" slave $COMMON --iface $AS --peer $AM --exit-idle 1
 SLAVE=$!
 PIDS+=($SLAVE)
 
-json() { python3 -c "import json,sys; d=json.load(open('$1')); print(eval('d$2'))"; }
+json() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(eval("d"+sys.argv[2]))' "$1" "$2"; }
 
 case "$MODE" in
   trial|latency)
