@@ -19,6 +19,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -202,6 +203,18 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
 }
 
 // ---- HTML helpers -------------------------------------------------------------------------
+
+// A sentence as HTML in which "p < 0.001", "F(1, 9) = 25.852" never break across lines.
+std::string sentence_html(const std::string& text) {
+  std::string h = html_escape(text);
+  auto replace_all = [&h](const std::string& from, const std::string& to) {
+    for (std::size_t i = 0; (i = h.find(from, i)) != std::string::npos; i += to.size()) h.replace(i, from.size(), to);
+  };
+  replace_all(" = ", "&nbsp;=&nbsp;");
+  replace_all(" &lt; ", "&nbsp;&lt;&nbsp;");
+  h = std::regex_replace(h, std::regex(R"(F\(([^,()]+), ([^()]+)\))"), "F($1,&nbsp;$2)");
+  return h;
+}
 
 std::string td(const std::string& s, bool num = true) {
   return fmt::format("<td{}>{}</td>", num ? " class=\"num\"" : "", html_escape(s));
@@ -669,12 +682,12 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
     auto it = stats.metrics.find(p.metric);
     if (it == stats.metrics.end()) continue;
     h += fmt::format("<h2 id=\"metric-{}\">{}</h2>", p.metric, html_escape(p.title));
-    h += "<p class=\"sentences\">" + html_escape(metric_sentences(p.metric, it->second, options.alpha)) + "</p>";
+    h += "<p class=\"sentences\">" + sentence_html(metric_sentences(p.metric, it->second, options.alpha)) + "</p>";
     h += metric_tables(it->second, units[p.metric], options.alpha);
   }
   if (stats.likert) {
     h += "<h2 id=\"metric-likert\">(d) Perceived effectiveness</h2>";
-    h += "<p class=\"sentences\">" + html_escape(likert_sentences(*stats.likert, options.alpha)) + "</p>";
+    h += "<p class=\"sentences\">" + sentence_html(likert_sentences(*stats.likert, options.alpha)) + "</p>";
     h += likert_tables(*stats.likert, options.alpha);
   }
   if (!prefs.empty()) h += "<h2 id=\"preferences\">Preferred condition</h2>" + preferences_section(prefs, stats.n_subjects);

@@ -32,7 +32,8 @@ TEST(ReportWithStats, RendersTheStatisticsModuleOutput) {
   std::ifstream in(r.html);
   std::stringstream b;
   b << in.rdbuf();
-  const std::string html = b.str();
+  std::string html = b.str();
+  for (std::size_t i = 0; (i = html.find("&nbsp;", i)) != std::string::npos;) html.replace(i, 6, " ");
   EXPECT_NE(html.find("teleoperation, F(1, 9) = 179.109, p &lt; 0.001)"), std::string::npos);
   EXPECT_NE(html.find("(F(1, 9) = 7.884, p = 0.020)"), std::string::npos);
   EXPECT_NE(html.find("\u03c7\u00b2(3) = 27.516, p &lt; 0.001, Kendall&#39;s W = 0.917"), std::string::npos);
