@@ -66,7 +66,8 @@ done
 sleep 0.3
 
 COMMON="--domain 7 --partition netns_$ID --wait-peer 15"
-ip netns exec "$NSS" "$NUDGE" slave $COMMON --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
+STALE=8; [ "$MODE" = cut ] && STALE=6  # cut: leave margin for late ticks on loaded machines
+ip netns exec "$NSS" "$NUDGE" slave $COMMON --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
   --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
 SLAVE=$!
 PIDS+=($SLAVE)
