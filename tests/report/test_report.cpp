@@ -42,9 +42,8 @@ class ReportTest : public ::testing::Test {
 };
 
 // Sentences keep statistics together with &nbsp;; compare them as text.
-bool contains(std::string haystack, const std::string& needle) {
-  for (std::size_t i = 0; (i = haystack.find("&nbsp;", i)) != std::string::npos;) haystack.replace(i, 6, " ");
-  return haystack.find(needle) != std::string::npos;
+bool contains(const std::string& haystack, const std::string& needle) {
+  return std::regex_replace(haystack, std::regex("&nbsp;"), " ").find(needle) != std::string::npos;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include <unistd.h>
@@ -32,8 +33,7 @@ TEST(ReportWithStats, RendersTheStatisticsModuleOutput) {
   std::ifstream in(r.html);
   std::stringstream b;
   b << in.rdbuf();
-  std::string html = b.str();
-  for (std::size_t i = 0; (i = html.find("&nbsp;", i)) != std::string::npos;) html.replace(i, 6, " ");
+  const std::string html = std::regex_replace(b.str(), std::regex("&nbsp;"), " ");
   EXPECT_NE(html.find("teleoperation, F(1, 9) = 179.109, p &lt; 0.001)"), std::string::npos);
   EXPECT_NE(html.find("(F(1, 9) = 7.884, p = 0.020)"), std::string::npos);
   EXPECT_NE(html.find("\u03c7\u00b2(3) = 27.516, p &lt; 0.001, Kendall&#39;s W = 0.917"), std::string::npos);
