@@ -1,0 +1,51 @@
+// `nudge study`: the paper's whole protocol with simulated subjects (docs/study.md).
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "command.hpp"
+#include "nudge/study/runner.hpp"
+
+namespace {
+
+int run(const nudge::study::StudyOptions& o) {
+  std::printf("nudge study: %d subjects x 4 conditions x %d repetitions, seed %llu, %s slave -> %s\n", o.subjects,
+              o.repetitions, static_cast<unsigned long long>(o.seed), o.slave.c_str(), o.out_dir.c_str());
+  std::fflush(stdout);
+  const nudge::study::StudySummary s = nudge::study::run_study(o);
+  std::printf("%d trials (%d run, %d kept from before), %d not completed; %.1f s simulated in %.2f s of wall time\n",
+              s.trials_total, s.trials_run, s.trials_resumed, s.trials_failed, s.simulated_time_s, s.wall_time_s);
+  if (!s.stats_text.empty()) std::printf("\n%s\n", s.stats_text.c_str());
+  for (const auto& w : s.warnings) std::printf("warning: %s\n", w.c_str());
+  if (!s.report_path.empty()) std::printf("report: %s\n", s.report_path.c_str());
+  return 0;
+}
+
+nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects: trials, ratings, statistics, report",
+                          [](CLI::App& sub) -> nudge::app::Runner {
+                            auto o = std::make_shared<nudge::study::StudyOptions>();
+                            o->progress = isatty(STDERR_FILENO) != 0;
+                            sub.add_option("--subjects", o->subjects, "Number of subjects")->check(CLI::Range(1, 10000));
+                            sub.add_option("--repetitions", o->repetitions, "Repetitions per condition")
+                                ->check(CLI::Range(1, 100));
+                            sub.add_option("--seed", o->seed, "Study seed (protocol, subjects, trials)");
+                            sub.add_option("--out", o->out_dir, "Study folder")->capture_default_str();
+                            sub.add_option("--config", o->config_path, "YAML configuration (docs/configuration.md)")
+                                ->check(CLI::ExistingFile);
+                            sub.add_option("--slave", o->slave, "kinematic or mujoco")
+                                ->check(CLI::IsMember({"kinematic", "mujoco"}));
+                            sub.add_option("--threads", o->threads, "Worker threads (0: all cores)")
+                                ->check(CLI::Range(0, 256));
+                            sub.add_option("--log-decimation", o->log_decimation,
+                                           "Log every n-th 1 kHz tick (1: full rate)")
+                                ->check(CLI::Range(1, 100000));
+                            sub.add_flag("!--no-logs", o->write_logs, "Do not write per-trial time series");
+                            sub.add_flag("--resume", o->resume, "Finish an interrupted study in --out");
+                            sub.add_flag("!--no-report", o->report, "Skip the HTML report");
+                            sub.add_flag("--progress,!--no-progress", o->progress, "Progress bar on stderr");
+                            return [o] { return run(*o); };
+                          }};
+
+}  // namespace

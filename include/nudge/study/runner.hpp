@@ -1,0 +1,58 @@
+#pragma once
+// The virtual study: the whole protocol with simulated subjects, on all cores, streaming
+// every trial to disk as it finishes. A study is a folder:
+//   protocol.json  the plan (subjects, seeds, block orders), written first
+//   config.yaml    the configuration used (copy), if one was given
+//   trials/        one summary JSON per finished trial (atomic: written to a temp, renamed)
+//   logs/          one CSV time series per trial (docs/trials.md)
+//   trials.csv     subject,condition,repetition,time,length,angle,success,... (all trials)
+//   likert.csv     subject,condition,likert          preferences.csv  subject,preferred
+//   stats.json     the analysis (docs/statistics.md)  report/  Fig. 4 HTML + SVG
+// A study killed at any point keeps every finished trial; `resume` skips them and finishes.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "nudge/sim/slave.hpp"
+#include "nudge/sim/trial.hpp"
+#include "nudge/study/protocol.hpp"
+#include "nudge/study/ratings.hpp"
+
+namespace nudge::study {
+
+struct StudyOptions {
+  int subjects = 10;
+  int repetitions = 2;
+  std::uint64_t seed = 1;
+  std::string out_dir = "study";
+  std::string config_path;   // empty: defaults
+  std::string slave = "kinematic";  // or "mujoco" (when built with MuJoCo)
+  int threads = 0;           // 0: all cores
+  int log_decimation = 10;   // trial time series at 1 kHz / this (1 = every tick)
+  bool write_logs = true;
+  bool resume = false;       // continue a study folder: finished trials are kept
+  bool analyze = true;       // stats.json
+  bool report = true;        // report/ (needs the report assets)
+  bool progress = false;     // progress bar on stderr
+  RatingModel ratings;
+};
+
+struct StudySummary {
+  int trials_total = 0, trials_run = 0, trials_resumed = 0, trials_failed = 0;
+  double wall_time_s = 0.0;
+  double simulated_time_s = 0.0;
+  std::string stats_text;    // paper-style summary, when analysed
+  std::string report_path;   // when written
+  std::vector<std::string> warnings;
+};
+
+// Makes a fresh slave for a worker thread. Throws on an unknown name.
+using SlaveFactory = std::function<std::unique_ptr<sim::Slave>(const sim::TrialConfig&)>;
+SlaveFactory slave_factory(const std::string& name);
+
+// Runs (or resumes) the study. Throws std::runtime_error on setup errors (bad folder, a
+// resumed folder made with another protocol, unknown slave).
+StudySummary run_study(const StudyOptions& options);
+
+}  // namespace nudge::study

@@ -1,0 +1,128 @@
+#include "nudge/study/protocol.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+namespace nudge::study {
+namespace {
+
+// SplitMix64: decorrelates the seeds of subjects and trials derived from one study seed.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+std::vector<int> balanced_latin_row(int row, int n) {
+  // Williams design for even n: first row 0, 1, n−1, 2, n−2, ...; row r adds r (mod n).
+  std::vector<int> first(n);
+  for (int i = 0, lo = 1, hi = n - 1; i < n; ++i) {
+    if (i == 0) first[i] = 0;
+    else if (i % 2 == 1) first[i] = lo++;
+    else first[i] = hi--;
+  }
+  std::vector<int> out(n);
+  for (int i = 0; i < n; ++i) out[i] = (first[i] + row) % n;
+  return out;
+}
+
+Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed) {
+  if (subjects < 1 || subjects > 10000) throw std::invalid_argument("number of subjects must be in 1..10000");
+  if (repetitions < 1 || repetitions > 100) throw std::invalid_argument("repetitions must be in 1..100");
+  Protocol p;
+  p.seed = seed;
+  p.repetitions = repetitions;
+  std::mt19937_64 rng(mix(seed));
+  std::vector<int> rows(4);
+  for (int s = 0; s < subjects; ++s) {
+    if (s % 4 == 0) {  // each group of 4 subjects uses all 4 rows, in a random order
+      std::iota(rows.begin(), rows.end(), 0);
+      std::shuffle(rows.begin(), rows.end(), rng);
+    }
+    SubjectPlan sp;
+    char id[16];
+    std::snprintf(id, sizeof id, "S%02d", s + 1);
+    sp.id = id;
+    sp.subject_seed = mix(seed * 1000003ull + static_cast<std::uint64_t>(s) + 1);
+    for (int c : balanced_latin_row(rows[s % 4])) sp.block_order.push_back(control::kPaperConditions[c]);
+    int index = 0;
+    for (const control::Condition& c : sp.block_order)
+      for (int r = 1; r <= repetitions; ++r) {
+        PlannedTrial t;
+        t.index = index;
+        t.condition = c;
+        t.repetition = r;
+        t.trial_seed = mix(sp.subject_seed ^ (0xA5A5A5A5ull + static_cast<std::uint64_t>(index) * 7919ull));
+        sp.trials.push_back(t);
+        ++index;
+      }
+    p.subjects.push_back(std::move(sp));
+  }
+  return p;
+}
+
+std::string trial_stem(const SubjectPlan& s, const PlannedTrial& t) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_t%02d_%s_r%d", s.id.c_str(), t.index + 1, control::to_string(t.condition).c_str(),
+                t.repetition);
+  return buf;
+}
+
+nlohmann::json to_json(const Protocol& p) {
+  nlohmann::json j;
+  j["format"] = "nudge-study-protocol/1";
+  j["seed"] = p.seed;
+  j["repetitions"] = p.repetitions;
+  j["design"] = "condition blocks of R repetitions; block order from a balanced Latin square (Williams)";
+  j["conditions"] = {"S+PV", "S+VV", "T+PV", "T+VV"};
+  j["subjects"] = nlohmann::json::array();
+  for (const SubjectPlan& s : p.subjects) {
+    nlohmann::json js;
+    js["id"] = s.id;
+    js["subject_seed"] = s.subject_seed;
+    js["block_order"] = nlohmann::json::array();
+    for (const auto& c : s.block_order) js["block_order"].push_back(control::to_string(c));
+    js["trials"] = nlohmann::json::array();
+    for (const PlannedTrial& t : s.trials)
+      js["trials"].push_back({{"index", t.index},
+                              {"condition", control::to_string(t.condition)},
+                              {"repetition", t.repetition},
+                              {"trial_seed", t.trial_seed}});
+    j["subjects"].push_back(js);
+  }
+  return j;
+}
+
+Protocol protocol_from_json(const nlohmann::json& j) {
+  try {
+    Protocol p;
+    p.seed = j.at("seed").get<std::uint64_t>();
+    p.repetitions = j.at("repetitions").get<int>();
+    for (const auto& js : j.at("subjects")) {
+      SubjectPlan s;
+      s.id = js.at("id").get<std::string>();
+      s.subject_seed = js.at("subject_seed").get<std::uint64_t>();
+      for (const auto& c : js.at("block_order")) s.block_order.push_back(control::parse_condition(c.get<std::string>()));
+      for (const auto& jt : js.at("trials")) {
+        PlannedTrial t;
+        t.index = jt.at("index").get<int>();
+        t.condition = control::parse_condition(jt.at("condition").get<std::string>());
+        t.repetition = jt.at("repetition").get<int>();
+        t.trial_seed = jt.at("trial_seed").get<std::uint64_t>();
+        s.trials.push_back(t);
+      }
+      p.subjects.push_back(std::move(s));
+    }
+    return p;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("protocol.json: ") + e.what());
+  }
+}
+
+}  // namespace nudge::study

@@ -1,0 +1,270 @@
+#include "nudge/study/runner.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "nudge/report/report.hpp"
+#include "nudge/sim/kinematic_slave.hpp"
+#include "nudge/stats/input.hpp"
+#include "nudge/stats/study.hpp"
+#ifdef NUDGE_STUDY_HAVE_PHYSICS
+#include "nudge/physics/mujoco_slave.hpp"
+#include "nudge/physics/options.hpp"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace nudge::study {
+namespace {
+
+int condition_index(const control::Condition& c) {
+  for (int i = 0; i < 4; ++i)
+    if (control::kPaperConditions[i] == c) return i;
+  return 0;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json trial_record(const SubjectPlan& s, const PlannedTrial& t, const sim::TrialResult& r) {
+  return {{"subject", s.id},
+          {"index", t.index},
+          {"condition", control::to_string(t.condition)},
+          {"repetition", t.repetition},
+          {"trial_seed", t.trial_seed},
+          {"slave", r.slave},
+          {"success", r.success},
+          {"time", r.completion_time_s},
+          {"length", r.trajectory_length_m},
+          {"angle", r.angular_motion_rad},
+          {"clutches", r.clutch_count},
+          {"clamps", r.joint_limit_clamps},
+          {"grasp_attempts", r.grasp_attempts},
+          {"submovements", r.submovements},
+          {"cue_time", r.cue_active_time_s},
+          {"peak_cue", r.peak_cue_force_N},
+          {"table_contact_ticks", r.table_contact_ticks},
+          {"limited_ticks", r.limited_ticks},
+          {"stopped_ticks", r.stopped_ticks},
+          {"slave_fault", r.slave_fault},
+          {"sim_time", r.sim_time_s}};
+}
+
+// A finished trial's record, or null if absent or unreadable (then the trial is rerun).
+nlohmann::json load_record(const fs::path& p, const SubjectPlan& s, const PlannedTrial& t) {
+  if (!fs::exists(p)) return nullptr;
+  try {
+    nlohmann::json j = nlohmann::json::parse(read_text(p));
+    if (j.at("subject") != s.id || j.at("index") != t.index || j.at("trial_seed").get<std::uint64_t>() != t.trial_seed)
+      return nullptr;
+    return j;
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+void print_progress(int done, int total, double elapsed_s) {
+  const int width = 40;
+  const int filled = total > 0 ? done * width / total : width;
+  std::fprintf(stderr, "\r  [%.*s%*s] %d/%d trials  %.1f s", filled, "########################################",
+               width - filled, "", done, total, elapsed_s);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+SlaveFactory slave_factory(const std::string& name) {
+  if (name == "kinematic")
+    return [](const sim::TrialConfig& c) -> std::unique_ptr<sim::Slave> {
+      return std::make_unique<sim::KinematicSlave>(c.scene);
+    };
+  if (name == "mujoco") {
+#ifdef NUDGE_STUDY_HAVE_PHYSICS
+    return [](const sim::TrialConfig& c) -> std::unique_ptr<sim::Slave> {
+      return physics::make_mujoco_slave(sim::scene_robot(c.scene), physics::options_from_scene(c.scene));
+    };
+#else
+    throw std::runtime_error("this nudge was built without MuJoCo (NUDGE_WITH_MUJOCO=OFF or MuJoCo not found)");
+#endif
+  }
+  throw std::runtime_error("unknown slave '" + name + "' (expected kinematic or mujoco)");
+}
+
+StudySummary run_study(const StudyOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  StudySummary summary;
+  const fs::path out(o.out_dir);
+  const SlaveFactory factory = slave_factory(o.slave);
+
+  sim::TrialConfig config = o.config_path.empty() ? sim::default_trial_config() : sim::load_trial_config(o.config_path);
+  config.trial.log_enabled = o.write_logs;
+  if (o.log_decimation < 1) throw std::runtime_error("log decimation must be >= 1");
+  config.trial.log_decimation = o.log_decimation;
+
+  const Protocol protocol = make_protocol(o.subjects, o.repetitions, o.seed);
+  const fs::path protocol_path = out / "protocol.json";
+  nlohmann::json pj = to_json(protocol);
+  pj["slave"] = o.slave;
+  pj["config"] = o.config_path.empty() ? "defaults" : fs::path(o.config_path).filename().string();
+  if (fs::exists(protocol_path)) {
+    if (!o.resume)
+      throw std::runtime_error(out.string() + " already holds a study (protocol.json): use --resume or another --out");
+    nlohmann::json old;
+    try {
+      old = nlohmann::json::parse(read_text(protocol_path));
+    } catch (const std::exception& e) {
+      throw std::runtime_error(protocol_path.string() + ": unreadable: " + e.what());
+    }
+    if (old.value("subjects", nlohmann::json::array()) != pj["subjects"] || old.value("slave", "") != o.slave)
+      throw std::runtime_error(protocol_path.string() +
+                               ": the folder was made with another protocol (subjects, repetitions, seed or slave)");
+  }
+  fs::create_directories(out / "trials");
+  if (o.write_logs) fs::create_directories(out / "logs");
+  sim::write_file_atomic(protocol_path.string(), pj.dump(2) + "\n");
+  if (!o.config_path.empty()) sim::write_file_atomic((out / "config.yaml").string(), read_text(o.config_path));
+
+  // The work list: every planned trial without a valid record.
+  struct Job {
+    const SubjectPlan* subject;
+    const PlannedTrial* trial;
+  };
+  std::vector<Job> jobs;
+  for (const SubjectPlan& s : protocol.subjects)
+    for (const PlannedTrial& t : s.trials) {
+      ++summary.trials_total;
+      if (load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t).is_null()) jobs.push_back({&s, &t});
+      else ++summary.trials_resumed;
+    }
+
+  const int threads = std::max(1, o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex error_mutex;
+  std::string first_error;
+  auto worker = [&] {
+    try {
+      std::unique_ptr<sim::Slave> slave = factory(config);
+      sim::TrialLog log;
+      for (std::size_t i = next++; i < jobs.size(); i = next++) {
+        const SubjectPlan& s = *jobs[i].subject;
+        const PlannedTrial& t = *jobs[i].trial;
+        const sim::Subject subject = sim::draw_subject(config.population, s.subject_seed);
+        const sim::TrialResult r =
+            sim::run_trial(config, t.condition, subject, *slave, o.write_logs ? &log : nullptr, t.trial_seed);
+        const std::string stem = trial_stem(s, t);
+        if (o.write_logs) sim::write_log_csv((out / "logs" / (stem + ".csv")).string(), log);
+        // The record is written last: its presence means the trial is complete.
+        sim::write_file_atomic((out / "trials" / (stem + ".json")).string(), trial_record(s, t, r).dump() + "\n");
+        ++done;
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (first_error.empty()) first_error = e.what();
+      next = jobs.size();  // stop the others
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+  if (o.progress) {
+    while (done.load() < static_cast<int>(jobs.size()) && first_error.empty()) {
+      print_progress(done.load() + summary.trials_resumed, summary.trials_total,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  for (auto& th : pool) th.join();
+  if (o.progress) {
+    print_progress(done.load() + summary.trials_resumed, summary.trials_total,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+    std::fprintf(stderr, "\n");
+  }
+  if (!first_error.empty()) throw std::runtime_error("study stopped: " + first_error);
+  summary.trials_run = done.load();
+
+  // Assemble the tables in protocol order from the records.
+  std::ostringstream trials_csv, likert_csv, prefs_csv;
+  trials_csv << "subject,condition,repetition,time,length,angle,success,clutches,clamps,grasp_attempts,submovements,"
+                "cue_time,peak_cue,table_contact_ticks\n";
+  trials_csv.precision(10);
+  likert_csv << "subject,condition,likert\n";
+  prefs_csv << "subject,preferred\n";
+  for (const SubjectPlan& s : protocol.subjects) {
+    std::array<ConditionExperience, 4> exp{};
+    for (const PlannedTrial& t : s.trials) {
+      const nlohmann::json r = load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t);
+      if (r.is_null()) throw std::runtime_error("record of " + trial_stem(s, t) + " missing after the run");
+      const bool ok = r.at("success").get<bool>();
+      if (!ok) ++summary.trials_failed;
+      trials_csv << s.id << ',' << r.at("condition").get<std::string>() << ',' << t.repetition << ','
+                 << r.at("time").get<double>() << ',' << r.at("length").get<double>() << ','
+                 << r.at("angle").get<double>() << ',' << (ok ? 1 : 0) << ',' << r.at("clutches").get<int>() << ','
+                 << r.at("clamps").get<std::uint64_t>() << ',' << r.at("grasp_attempts").get<int>() << ','
+                 << r.at("submovements").get<int>() << ',' << r.at("cue_time").get<double>() << ','
+                 << r.at("peak_cue").get<double>() << ',' << r.at("table_contact_ticks").get<std::uint64_t>() << '\n';
+      summary.simulated_time_s += r.at("sim_time").get<double>();
+      sim::TrialResult tr;
+      tr.submovements = r.at("submovements").get<int>();
+      tr.clutch_count = r.at("clutches").get<int>();
+      tr.grasp_attempts = r.at("grasp_attempts").get<int>();
+      tr.cue_active_time_s = r.at("cue_time").get<double>();
+      ConditionExperience& e = exp[condition_index(t.condition)];
+      e.mean_log_time += std::log(std::max(1e-3, r.at("time").get<double>()));
+      e.mean_effort += trial_effort(o.ratings, tr);
+      ++e.trials;
+    }
+    for (auto& e : exp)
+      if (e.trials > 0) {
+        e.mean_log_time /= e.trials;
+        e.mean_effort /= e.trials;
+      }
+    const Answers a = answer_questionnaire(o.ratings, exp, s.subject_seed);
+    for (int c = 0; c < 4; ++c)
+      likert_csv << s.id << ',' << control::to_string(control::kPaperConditions[c]) << ',' << a.ratings[c] << '\n';
+    prefs_csv << s.id << ',' << control::to_string(control::kPaperConditions[a.preferred]) << '\n';
+  }
+  if (summary.trials_failed > 0)
+    summary.warnings.push_back(std::to_string(summary.trials_failed) +
+                               " trial(s) were not completed within the time limit; their time, length and angle "
+                               "run to the limit (success = 0 in trials.csv)");
+  sim::write_file_atomic((out / "trials.csv").string(), trials_csv.str());
+  sim::write_file_atomic((out / "likert.csv").string(), likert_csv.str());
+  sim::write_file_atomic((out / "preferences.csv").string(), prefs_csv.str());
+
+  if (o.analyze) {
+    const stats::Trials trials = stats::read_trials(out / "trials.csv");
+    const stats::Likert likert = stats::read_likert(out / "likert.csv");
+    const stats::Preferences prefs = stats::read_preferences(out / "preferences.csv");
+    const stats::StudyStats st = stats::analyze(trials, likert, prefs);
+    sim::write_file_atomic((out / "stats.json").string(), stats::to_json(st).dump(2) + "\n");
+    summary.stats_text = stats::summary_text(st);
+    for (const auto& w : st.warnings) summary.warnings.push_back(w);
+    if (o.report) {
+      try {
+        const report::ReportResult rr = report::write_report(out);
+        summary.report_path = rr.html.string();
+        for (const auto& w : rr.warnings) summary.warnings.push_back("report: " + w);
+      } catch (const std::exception& e) {
+        summary.warnings.push_back(std::string("report not written: ") + e.what());
+      }
+    }
+  }
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return summary;
+}
+
+}  // namespace nudge::study
