@@ -9,32 +9,27 @@ const stats = { states: 0, rate: 0, lastState: null, role: null, scene: null, er
 window.__nudge = stats;
 
 // ---------------------------------------------------------------- connection
+// The socket lives in a worker (link.worker.js): master samples keep their rate however slow
+// the page renders.
 const token = new URLSearchParams(location.search).get('token');
-let ws = null;
 let commander = false;
-function connect() {
-  const url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws` +
-              (token ? `?token=${encodeURIComponent(token)}` : '');
-  ws = new WebSocket(url);
-  ws.onopen = () => { $('conn').textContent = 'online'; $('conn').className = 'badge ok'; };
-  ws.onclose = () => {
-    $('conn').textContent = 'offline'; $('conn').className = 'badge bad';
-    commander = false; updateRole();
-    setTimeout(connect, 1000);
-  };
-  ws.onmessage = (ev) => {
-    let m;
-    try { m = JSON.parse(ev.data); } catch { return; }
-    if (m.type === 'state') onState(m);
-    else if (m.type === 'scene') { stats.scene = m; view.setScene(m); }
-    else if (m.type === 'role') { stats.role = m; commander = !!m.commander; updateRole(); }
-    else if (m.type === 'error') { stats.errors.push(m.message); $('study-msg').textContent = m.message; }
-    else if (m.type === 'pong') stats.rtt_ms = performance.now() - m.t;
-  };
-}
-function send(obj) { if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(obj)); }
-connect();
-setInterval(() => send({ type: 'ping', t: performance.now() }), 1000);
+const link = new Worker('link.worker.js');
+link.postMessage({ type: 'connect', url: `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws` +
+                                          (token ? `?token=${encodeURIComponent(token)}` : '') });
+link.onmessage = (ev) => {
+  const m = ev.data;
+  if (m.type === 'state') { stats.states++; rateCount++; stats.lastState = m; pending = m; }
+  else if (m.type === 'scene') { stats.scene = m; view.setScene(m); }
+  else if (m.type === 'role') { stats.role = m; commander = !!m.commander; updateRole(); }
+  else if (m.type === 'error') { stats.errors.push(m.message); $('study-msg').textContent = m.message; }
+  else if (m.type === 'pong') stats.rtt_ms = performance.now() - m.t;
+  else if (m.type === 'link') {
+    $('conn').textContent = m.up ? 'online' : 'offline'; $('conn').className = 'badge ' + (m.up ? 'ok' : 'bad');
+    if (!m.up) { commander = false; updateRole(); }
+  }
+};
+let pending = null;  // newest state not yet drawn
+function send(obj) { link.postMessage({ type: 'send', msg: obj }); }
 
 function updateRole() {
   $('role').textContent = commander ? 'commander' : 'watcher';
@@ -60,9 +55,8 @@ const KEYS = {
   KeyZ: [3, 1], KeyC: [3, -1], ArrowUp: [4, 1], ArrowDown: [4, -1], ArrowLeft: [5, 1], ArrowRight: [5, -1],
 };
 const held = new Set();
-const axes = [0, 0, 0, 0, 0, 0];
 const drag = { active: false, x0: 0, y0: 0, ry: 0, rz: 0 };
-let clutch = false, gripperClosed = false, seq = 0;
+let clutch = false, gripperClosed = false;
 const typing = (e) => e.target && (e.target.tagName === 'INPUT' || e.target.tagName === 'TEXTAREA');
 
 window.addEventListener('keydown', (e) => {
@@ -94,20 +88,14 @@ const endDrag = () => { drag.active = false; drag.ry = drag.rz = 0; view.control
 canvas.addEventListener('pointerup', endDrag);
 canvas.addEventListener('pointercancel', endDrag);
 
-const INPUT_PERIOD_MS = 10;  // 100 Hz master samples
-const RAMP_PER_S = 5.0;      // keys ramp to full deflection in 0.2 s (no step in x_M)
-setInterval(() => {
+function postTarget() {
   const target = [0, 0, 0, 0, 0, 0];
-  for (const code of held) { const [i, s] = KEYS[code]; target[i] += s; }
+  for (const code of held) { const [i, sgn] = KEYS[code]; target[i] += sgn; }
   if (drag.active) { target[4] += drag.ry; target[5] += drag.rz; }
-  const step = RAMP_PER_S * INPUT_PERIOD_MS / 1000;
-  for (let i = 0; i < 6; ++i) {
-    const t = Math.max(-1, Math.min(1, target[i]));
-    axes[i] += Math.max(-step, Math.min(step, t - axes[i]));
-    if (Math.abs(axes[i]) < 1e-9) axes[i] = 0;
-  }
-  if (commander) send({ type: 'input', seq: seq++, axes: axes.map((a) => +a.toFixed(4)), clutch, gripper: gripperClosed });
-}, INPUT_PERIOD_MS);
+  link.postMessage({ type: 'target', axes: target, clutch, gripper: gripperClosed });
+}
+for (const ev of ['keydown', 'keyup', 'blur', 'pointermove', 'pointerup']) window.addEventListener(ev, postTarget);
+setInterval(postTarget, 100);
 
 // ---------------------------------------------------------------- HUD
 function bars(el, n, make) {
@@ -138,8 +126,6 @@ function limitRow(i) {
 }
 
 function onState(s) {
-  stats.states++; rateCount++;
-  stats.lastState = s;
   view.update(s);
   $('condition').textContent = s.cond || '—';
   $('phase').textContent = s.trial ? s.trial.phase : '';
@@ -240,6 +226,7 @@ $('btn-pref').onclick = () => { if (prefValue) send({ type: 'preference', condit
 
 // ---------------------------------------------------------------- render loop
 function frame() {
+  if (pending) { onState(pending); pending = null; }
   view.render();
   requestAnimationFrame(frame);
 }

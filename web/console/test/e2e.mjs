@@ -1,0 +1,323 @@
+// End-to-end test of `nudge console` in headless Chromium (Debian's /usr/bin/chromium via
+// playwright-core; no browser download). Usage:
+//   node e2e.mjs <path/to/nudge> <artifact dir>
+// It starts the console on a free port with a fresh study folder, loads the page, takes
+// control, measures the page's state rate, checks that a second page is only a watcher and
+// that malformed messages are dropped and counted, runs a subject through the whole protocol
+// (training, one trial per condition driven by simulated key presses, the Likert question
+// after each condition, the preferred condition), keeps screenshots, and checks the study
+// folder (the format `nudge analyze` reads).
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const [nudgeBin, artifactDir] = process.argv.slice(2);
+if (!nudgeBin || !artifactDir) { console.error('usage: node e2e.mjs NUDGE_BIN ARTIFACT_DIR'); process.exit(2); }
+fs.mkdirSync(artifactDir, { recursive: true });
+const studyDir = fs.mkdtempSync(path.join(os.tmpdir(), 'nudge-console-study-'));
+const profileDir = fs.mkdtempSync(path.join(os.tmpdir(), 'nudge-console-chromium-'));
+const results = { passed: 0, failed: 0 };
+const report = {};
+function check(ok, what) {
+  if (ok) { results.passed++; console.log(`ok   ${what}`); } else { results.failed++; console.log(`FAIL ${what}`); }
+  return ok;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// ------------------------------------------------------------------ server
+const REPS = 1;  // one recorded trial per condition keeps the test short; the C++ tests cover 2
+const server = spawn(nudgeBin, ['console', '--port', '0', '--out', studyDir, '--seed', '11', '--repetitions', String(REPS),
+                                '--duration', '240'], { stdio: ['ignore', 'pipe', 'pipe'] });
+let serverOut = '';
+server.stdout.on('data', (d) => { serverOut += d; });
+server.stderr.on('data', (d) => { serverOut += d; });
+const url = await new Promise((resolve, reject) => {
+  const t = setTimeout(() => reject(new Error('console did not start: ' + serverOut)), 20000);
+  const poll = setInterval(() => {
+    const m = serverOut.match(/serving (http:\/\/127\.0\.0\.1:\d+\/)/);
+    if (m) { clearTimeout(t); clearInterval(poll); resolve(m[1]); }
+  }, 50);
+  server.on('exit', (c) => reject(new Error(`console exited (${c}): ${serverOut}`)));
+});
+console.log('console at', url);
+
+const browser = await chromium.launchPersistentContext(profileDir, {
+  executablePath: '/usr/bin/chromium',
+  headless: true,
+  viewport: { width: 1280, height: 800 },
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+         '--disable-component-update', '--disable-sync', '--no-first-run'],
+});
+
+let exitCode = 1;
+try {
+  const page = await browser.newPage();
+  page.on('pageerror', (e) => { console.log('page error:', e.message); results.failed++; });
+  await page.goto(url);
+  await page.waitForFunction(() => window.__nudge && window.__nudge.lastState && window.__nudge.scene, null,
+                             { timeout: 15000 });
+  check(true, 'page loaded and receives state');
+  await page.click('#btn-control');
+  await page.waitForFunction(() => window.__nudge.role && window.__nudge.role.commander, null, { timeout: 5000 });
+  check(true, 'first page is the commander');
+
+  // State rate seen by the page (goal >= 60 Hz).
+  const n0 = await page.evaluate(() => window.__nudge.states);
+  const t0 = Date.now();
+  await sleep(3000);
+  const n1 = await page.evaluate(() => window.__nudge.states);
+  const rate = (n1 - n0) * 1000 / (Date.now() - t0);
+  report.state_rate_hz = +rate.toFixed(1);
+  check(rate >= 60, `state rate ${rate.toFixed(1)} Hz >= 60 Hz`);
+
+  // A second page is a watcher: it cannot take control and its input is ignored.
+  const watcher = await browser.newPage();
+  await watcher.goto(url);
+  await watcher.waitForFunction(() => window.__nudge && window.__nudge.role, null, { timeout: 10000 });
+  await watcher.click('#btn-control');
+  await sleep(300);
+  check(!(await watcher.evaluate(() => window.__nudge.role.commander)), 'second page stays a watcher');
+  // While the commander's keys are idle, nothing the watcher sends may reach the handle.
+  await page.evaluate(() => {
+    window.__probe = { lam: 0, master: 0, n: 0 };
+    window.__probeTimer = setInterval(() => {
+      const s = window.__nudge.lastState;
+      window.__probe.lam = Math.max(window.__probe.lam, ...s.lambda.map(Math.abs));
+      window.__probe.master = Math.max(window.__probe.master, ...s.master.map(Math.abs));
+      window.__probe.n++;
+    }, 5);
+  });
+  // Malformed, oversized, unknown and out-of-range messages from a raw socket.
+  const sent = await watcher.evaluate(async () => {
+    const ws = new WebSocket(`ws://${location.host}/ws`);
+    await new Promise((r) => { ws.onopen = r; });
+    const bad = ['{bad json', JSON.stringify({ type: 'input', seq: 1, axes: [1e999, 0, 0, 0, 0, 0] }).replace('null', '1e999'),
+                 JSON.stringify({ type: 'launch' }), JSON.stringify({ type: 'input', seq: 1, axes: [5, 0, 0, 0, 0, 0] }),
+                 JSON.stringify({ type: 'ping', t: 1, pad: 'x'.repeat(10000) }), '[]'];
+    ws.send(JSON.stringify({ type: 'request_control' }));
+    for (const b of bad) ws.send(b);
+    ws.send(JSON.stringify({ type: 'input', seq: 2, axes: [1, 0, 0, 0, 0, 0], clutch: false, gripper: false }));
+    await new Promise((r) => setTimeout(r, 500));
+    ws.close();
+    return bad.length;
+  });
+  await sleep(300);
+  const probe = await page.evaluate(() => { clearInterval(window.__probeTimer); return window.__probe; });
+  check(probe.n > 20 && probe.lam < 1e-9 && probe.master < 1e-9,
+        `watcher / malformed input never reached the handle (max |λ| ${probe.lam}, max |x_M| ${probe.master})`);
+  await watcher.close();
+
+  // ---------------------------------------------------------------- the study
+  await page.fill('#subject', 'E2E01');
+  await page.click('#btn-begin');
+  await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'ready', null, { timeout: 5000 });
+  const order = await page.evaluate(() => window.__nudge.lastState.study.order);
+  check(order.length === 4 && new Set(order).size === 4, `condition order ${order.join(' ')}`);
+
+  // Training run (not recorded).
+  await page.click('#btn-train');
+  await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'training', null, { timeout: 5000 });
+  await page.keyboard.down('KeyW'); await sleep(600); await page.keyboard.up('KeyW');
+  await page.click('#btn-train');
+  await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'ready', null, { timeout: 5000 });
+
+  let shot = false;
+  for (let c = 0; c < 4; ++c) {
+    for (let r = 1; r <= REPS; ++r) {
+      await page.click('#btn-trial');
+      await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'trial', null, { timeout: 5000 });
+      const res = await driveTrial(page, !shot ? path.join(artifactDir, 'console-e2e.png') : null);
+      shot = true;
+      check(res.ok, `trial ${order[c]} rep ${r}: block lifted in ${res.seconds.toFixed(1)} s`);
+      if (!res.ok) throw new Error('trial failed');
+    }
+    await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'likert', null, { timeout: 5000 });
+    if (c === 0) await page.screenshot({ path: path.join(artifactDir, 'console-e2e-likert.png') });
+    const answer = [3, 4, -2, -1][c];
+    await page.check(`#likert-${answer}`);
+    await page.click('#btn-likert');
+    await page.waitForFunction((i) => { const s = window.__nudge.lastState.study;
+      return s.phase === 'preference' || (s.phase === 'ready' && s.index === i + 1); }, c, { timeout: 5000 });
+  }
+  await page.check('#pref-SVV');
+  await page.click('#btn-pref');
+  await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'done', null, { timeout: 5000 });
+  check(true, 'protocol complete');
+  await page.screenshot({ path: path.join(artifactDir, 'console-e2e-done.png') });
+
+  // ---------------------------------------------------------------- study folder
+  const read = (f) => fs.readFileSync(path.join(studyDir, f), 'utf8').trim().split('\n');
+  const trials = read('trials.csv');
+  check(trials[0].startsWith('subject,condition,repetition,time,length,angle'), 'trials.csv header');
+  check(trials.length === 1 + 4 * REPS, `trials.csv has ${trials.length - 1} trials`);
+  const rows = trials.slice(1).map((l) => l.split(','));
+  check(rows.every((f, i) => f[0] === 'E2E01' && f[1] === order[Math.floor(i / REPS)]), 'trials in the subject\'s order');
+  check(rows.every((f) => +f[3] > 0.5 && +f[3] < 60 && +f[4] > 0.05 && +f[4] < 3 && +f[5] >= 0 && +f[5] < 20),
+        'time/length/angle plausible');
+  const likert = read('likert.csv');
+  check(likert[0] === 'subject,condition,likert' && likert.length === 5, 'likert.csv');
+  check(likert.slice(1).map((l) => l.split(',')[2]).join() === '3,4,-2,-1', 'likert answers recorded');
+  const prefs = read('preferences.csv');
+  check(prefs[0] === 'subject,preferred' && prefs[1] === 'E2E01,S+VV', 'preferences.csv');
+  const proto = JSON.parse(fs.readFileSync(path.join(studyDir, 'protocol.json'), 'utf8'));
+  check(proto.subjects.length === 1 && proto.subjects[0].order.join() === order.join(), 'protocol.json');
+  const logs = fs.readdirSync(path.join(studyDir, 'logs'));
+  check(logs.length >= 5, `logs/ has ${logs.length} files`);
+  // Access token: a second console bound with --token refuses requests without it.
+  const tokSrv = spawn(nudgeBin, ['console', '--port', '0', '--token', 'e2e-secret', '--duration', '30'],
+                       { stdio: ['ignore', 'pipe', 'pipe'] });
+  let tokOut = '';
+  tokSrv.stdout.on('data', (d) => { tokOut += d; });
+  for (let i = 0; i < 200 && !/serving/.test(tokOut); ++i) await sleep(50);
+  const base = tokOut.match(/(http:\/\/127\.0\.0\.1:\d+\/)/)[1];
+  const tp = await browser.newPage();
+  const denied = await tp.goto(base);
+  check(denied.status() === 403, `no token: HTTP ${denied.status()}`);
+  const wsDenied = await tp.evaluate((u) => new Promise((r) => {
+    const w = new WebSocket(u.replace('http', 'ws') + 'ws');
+    w.onopen = () => r('open'); w.onerror = () => r('refused');
+  }), base);
+  check(wsDenied === 'refused', 'no token: WebSocket upgrade refused');
+  const allowed = await tp.goto(base + '?token=e2e-secret');
+  check(allowed.status() === 200, `with token: HTTP ${allowed.status()}`);
+  await tp.waitForFunction(() => window.__nudge && window.__nudge.lastState, null, { timeout: 15000 });
+  check(true, 'with token: page loads its modules and receives state');
+  await tp.close();
+  tokSrv.kill('SIGTERM');
+  exitCode = 0;
+} catch (e) {
+  console.log('FAIL', e.message);
+  results.failed++;
+} finally {
+  await browser.close();
+  server.kill('SIGTERM');
+  await new Promise((r) => { server.on('exit', r); setTimeout(r, 3000); });
+  const m = serverOut.match(/dropped (\d+), from watchers (\d+)/);
+  check(m && +m[1] >= 6, `server counted ${m ? m[1] : '?'} dropped messages`);
+  check(m && +m[2] >= 1, `server ignored ${m ? m[2] : '?'} watcher messages`);
+  console.log(serverOut.trim().split('\n').slice(-1)[0]);
+  report.study_dir = studyDir;
+  fs.writeFileSync(path.join(artifactDir, 'console-e2e.json'), JSON.stringify(report, null, 2));
+  console.log(JSON.stringify(report));
+  if (results.failed === 0 && exitCode === 0) fs.rmSync(studyDir, { recursive: true, force: true });
+  fs.rmSync(profileDir, { recursive: true, force: true });
+  console.log(`${results.passed} passed, ${results.failed} failed`);
+  process.exit(results.failed === 0 ? exitCode : 1);
+}
+
+// ------------------------------------------------------------------ simulated operator
+// Reads the state, picks a goal for the TCP (above the block, then down to it, then up)
+// and the finger orientation (Z_G down, X_G across the block), solves for the operator
+// commands λ that best produce that motion with the directions the page shows (weighted least
+// squares over the n_i), and holds the keys of the master axes with the wanted signs.
+async function driveTrial(page, screenshotPath) {
+  const KEYS = [['KeyW', 'KeyS'], ['KeyA', 'KeyD'], ['KeyQ', 'KeyE'], ['KeyZ', 'KeyC'], ['ArrowUp', 'ArrowDown'],
+                ['ArrowLeft', 'ArrowRight']];
+  const held = new Set();
+  const setKeys = async (want) => {
+    for (const k of [...held]) if (!want.has(k)) { await page.keyboard.up(k); held.delete(k); }
+    for (const k of want) if (!held.has(k)) { await page.keyboard.down(k); held.add(k); }
+  };
+  const t0 = Date.now();
+  let stage = 'above', closedAt = 0, lastShot = false, liftZ = null;
+  while (Date.now() - t0 < 45000) {
+    const s = await page.evaluate(() => window.__nudge.lastState);
+    if (s.study.phase !== 'trial') { await setKeys(new Set()); return { ok: true, seconds: (Date.now() - t0) / 1000 }; }
+    const p = s.tool.slice(0, 3), R = quatToMat(s.tool.slice(3)), o = s.object.slice(0, 3), Ro = quatToMat(s.object.slice(3));
+    const yO = [Ro[0][1], Ro[1][1], Ro[2][1]];
+    const xG = [R[0][0], R[1][0], R[2][0]];
+    const sgn = dot(xG, yO) >= 0 ? 1 : -1;
+    const xT = norm([yO[0] * sgn, yO[1] * sgn, 0]), zT = [0, 0, -1], yT = cross(zT, xT);
+    const Rt = [[xT[0], yT[0], zT[0]], [xT[1], yT[1], zT[1]], [xT[2], yT[2], zT[2]]];
+    let goal;
+    if (stage === 'above') goal = [o[0], o[1], o[2] + 0.10];
+    else if (stage === 'down' || stage === 'close') goal = [o[0], o[1], o[2] + 0.006];
+    else goal = [p[0], p[1], liftZ];
+    const e = sub(goal, p), ang = rotvec(matmul(Rt, transpose(R)));
+    const eh = Math.hypot(e[0], e[1]);
+    if (stage === 'above' && Math.hypot(...e) < 0.012 && Math.hypot(...ang) < 0.08) stage = 'down';
+    if (stage === 'down' && eh < 0.005 && Math.abs(e[2]) < 0.004 && Math.hypot(...ang) < 0.1) {
+      stage = 'close'; closedAt = Date.now();
+      await setKeys(new Set());
+      await page.keyboard.press('KeyG');
+    }
+    if (stage === 'close') {
+      if (s.grip.grasped) { stage = 'lift'; liftZ = p[2] + 0.12; }
+      else if (Date.now() - closedAt > 1500) { await page.keyboard.press('KeyG'); stage = 'above'; }  // missed: retry
+      await sleep(50);
+      continue;
+    }
+    if (process.env.E2E_DEBUG && Math.floor((Date.now() - t0) / 1000) !== driveTrial.last) {
+      driveTrial.last = Math.floor((Date.now() - t0) / 1000);
+      console.log(stage, s.mode, 'e', e.map((v) => v.toFixed(3)).join(), 'ang', ang.map((v) => v.toFixed(2)).join(),
+                  'lam', s.lambda.map((v) => v.toFixed(3)).join(), 'keys', [...held].join(), 'd', s.d.toFixed(3));
+    }
+    if (screenshotPath && !lastShot && stage === 'down') {
+      await page.screenshot({ path: screenshotPath });
+      lastShot = true;
+    }
+    // Desired twist (base frame) and weighted least squares for λ.
+    const u = [...e.map((v) => 2.0 * v), ...ang.map((v) => 1.5 * v)];
+    // Shared control: the autonomy owns the pointing, so only the TCP position is asked of the
+    // translational n_i; pure rotations (n2, the roll about s) take the rotation error about
+    // their axis. Teleoperation: position and orientation together.
+    const wr = s.shared ? 0 : 0.05;
+    const k = s.dirs.length, W = [1, 1, 1, wr, wr, wr];
+    const A = Array.from({ length: k }, () => new Array(k).fill(0)), b = new Array(k).fill(0);
+    for (let i = 0; i < k; ++i) {
+      for (let j = 0; j < k; ++j) for (let r = 0; r < 6; ++r) A[i][j] += s.dirs[i][r] * W[r] * s.dirs[j][r];
+      for (let r = 0; r < 6; ++r) b[i] += s.dirs[i][r] * W[r] * u[r];
+      A[i][i] += 1e-6;
+    }
+    const lam = solve(A, b);
+    for (let i = 0; i < k; ++i) {
+      const d = s.dirs[i], vn = Math.hypot(d[0], d[1], d[2]), wn2 = d[3] * d[3] + d[4] * d[4] + d[5] * d[5];
+      if (s.shared && vn < 1e-6 && wn2 > 1e-9) lam[i] = (d[3] * u[3] + d[4] * u[4] + d[5] * u[5]) / wn2;
+    }
+    const want = new Set();
+    for (let i = 0; i < k; ++i) {
+      const [axis, sign] = s.axis_map[i];
+      const thr = 0.08 * s.lambda_max[i];
+      if (Math.abs(lam[i]) > thr) want.add(KEYS[axis][(lam[i] * sign > 0) ? 0 : 1]);
+    }
+    await setKeys(want);
+    await sleep(40);
+  }
+  await setKeys(new Set());
+  return { ok: false, seconds: (Date.now() - t0) / 1000 };
+}
+
+function dot(a, b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+function sub(a, b) { return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]; }
+function cross(a, b) { return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]; }
+function norm(a) { const n = Math.hypot(...a) || 1; return a.map((v) => v / n); }
+function transpose(M) { return M[0].map((_, j) => M.map((r) => r[j])); }
+function matmul(A, B) { return A.map((r) => B[0].map((_, j) => r.reduce((s, v, k) => s + v * B[k][j], 0))); }
+function quatToMat([x, y, z, w]) {
+  return [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+          [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+          [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]];
+}
+function rotvec(M) {  // axis * angle of a rotation matrix
+  const c = Math.max(-1, Math.min(1, (M[0][0] + M[1][1] + M[2][2] - 1) / 2)), a = Math.acos(c);
+  const v = [M[2][1] - M[1][2], M[0][2] - M[2][0], M[1][0] - M[0][1]];
+  if (a < 1e-6) return v.map((x) => x / 2);
+  const s = Math.sin(a);
+  if (s < 1e-6) return [0, 0, 0];
+  return v.map((x) => x * a / (2 * s));
+}
+function solve(A, b) {  // Gaussian elimination with partial pivoting
+  const n = b.length, M = A.map((r, i) => [...r, b[i]]);
+  for (let c = 0; c < n; ++c) {
+    let p = c;
+    for (let r = c + 1; r < n; ++r) if (Math.abs(M[r][c]) > Math.abs(M[p][c])) p = r;
+    [M[c], M[p]] = [M[p], M[c]];
+    for (let r = 0; r < n; ++r) if (r !== c) {
+      const f = M[r][c] / M[c][c];
+      for (let j = c; j <= n; ++j) M[r][j] -= f * M[c][j];
+    }
+  }
+  return M.map((r, i) => r[n] / r[i]);
+}
