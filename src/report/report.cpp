@@ -366,6 +366,7 @@ h3 { font: 600 16px Helvetica, Arial, sans-serif; margin: 22px 0 6px; }
 figure { margin: 12px 0 0; }
 .panels { display: grid; grid-template-columns: repeat(4, 1fr); gap: 6px; justify-items: center; }
 .panel { min-height: 250px; }
+.panel.empty { width: 230px; padding-top: 8px; color: var(--muted); font: 13px Helvetica, Arial, sans-serif; }
 figcaption { font-size: 14px; color: #333; margin-top: 6px; }
 figcaption .legend span { white-space: nowrap; margin-right: 10px; font-family: Helvetica, Arial, sans-serif;
                           font-size: 12px; }
@@ -643,17 +644,22 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
   h.reserve(1400000);
   h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">";
-  h += "<title>" + html_escape(options.title) + " - " + html_escape(study_dir.filename().string()) + "</title>";
-  h += "<style>" + std::string(kCss) + "</style></head><body><main>";
   std::string study_name = fs::absolute(study_dir).lexically_normal().filename().string();
   if (study_name.empty()) study_name = fs::absolute(study_dir).lexically_normal().parent_path().filename().string();
+  h += "<title>" + html_escape(options.title) + " - " + html_escape(study_name) + "</title>";
+  h += "<style>" + std::string(kCss) + "</style></head><body><main>";
   h += "<header><h1>" + html_escape(options.title) + "</h1><div class=\"meta\">Study <b>" + html_escape(study_name) +
        "</b>";
   if (stats.n_subjects > 0) h += fmt::format(" &middot; {} subjects", stats.n_subjects);
   h += " &middot; generated " + now_utc() + " by <code>nudge report</code></div></header>";
 
   h += "<h2>Figure 4</h2><figure><div class=\"panels\">";
-  for (const auto& p : panels) h += fmt::format("<div class=\"panel\" id=\"{}\"></div>", p.id);
+  std::set<std::string> drawn;
+  for (const auto& f : figures) drawn.insert(f["id"].get<std::string>());
+  for (const auto& p : panels)
+    h += drawn.count(p.id) ? fmt::format("<div class=\"panel\" id=\"{}\"></div>", p.id)
+                           : fmt::format("<div class=\"panel empty\" id=\"{}\"><b>{}</b><br>no data in stats.json</div>",
+                                         p.id, html_escape(p.title));
   h += "</div><figcaption><p><b>Fig. 4.</b> Experimental evaluation. Mean and 95% confidence interval of "
        "(a) completion time, (b) trajectory length, (c) angular motion, and (d) perceived effectiveness of the "
        "four feedback conditions";
