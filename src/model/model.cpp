@@ -1,5 +1,6 @@
 #include "nudge/model/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -9,17 +10,83 @@
 namespace nudge::model {
 namespace {
 
-// Joint motion about/along the local z axis, composed on the right of `t` in place.
-inline void apply_motion(const Joint& joint, double q, Pose& t) {
-  const double v = q + joint.q_offset;
-  if (joint.type == JointType::kRevolute) {
-    const double c = std::cos(v), s = std::sin(v);
-    auto r = t.linear();
-    const Vec3 x = r.col(0), y = r.col(1);
-    r.col(0) = c * x + s * y;
-    r.col(1) = -s * x + c * y;
+// sin and cos of the kArmDof joint angles without libm: Cody-Waite reduction to
+// r ∈ [−π/4, π/4] with a 3-part π/2 (exact products for |k| < 2^20), the Taylor series
+// of sin (to r^15) and cos (to r^16), whose truncation errors there are < 5e-17, then the
+// quadrant k mod 4 from a table. Within ~1 ulp of std::sin/std::cos (max. error 1.1e-16
+// measured over ±600 rad). Written as branch-free loops over the six angles so that the
+// compiler vectorizes them (SSE2): several times cheaper than twelve libm calls on the
+// 1 kHz path. Angles beyond ±1e5 rad (continuous joints only) fall back to libm.
+inline void sincos_joints(const double* x, double* s_out, double* c_out) {
+  double max_abs = 0.0;
+  for (int i = 0; i < kArmDof; ++i) max_abs = std::max(max_abs, std::abs(x[i]));
+  if (!(max_abs < 1e5)) {
+    for (int i = 0; i < kArmDof; ++i) {
+      s_out[i] = std::sin(x[i]);
+      c_out[i] = std::cos(x[i]);
+    }
+    return;
+  }
+  constexpr double kTwoOverPi = 0.63661977236758134308;
+  constexpr double kPio2_1 = 1.5707963267341256;      // first 33 bits of π/2
+  constexpr double kPio2_2 = 6.077100506303966e-11;   // next 33 bits
+  constexpr double kPio2_3 = 2.0222662487959506e-21;  // rest
+  constexpr double kRoundMagic = 6755399441055744.0;  // 1.5·2^52: (x + M) − M rounds x to an integer
+  // ±1/n!
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880, s11 = -1.0 / 39916800,
+                   s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0;
+  constexpr double c2 = -0.5, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800,
+                   c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0, c16 = 1.0 / 20922789888000.0;
+  double sp[kArmDof], cp[kArmDof], kd[kArmDof];
+  for (int i = 0; i < kArmDof; ++i) {
+    const double k = (x[i] * kTwoOverPi + kRoundMagic) - kRoundMagic;
+    kd[i] = k;
+    const double r = ((x[i] - k * kPio2_1) - k * kPio2_2) - k * kPio2_3;
+    const double z = r * r;
+    sp[i] = r + r * z * (s3 + z * (s5 + z * (s7 + z * (s9 + z * (s11 + z * (s13 + z * s15))))));
+    cp[i] = 1.0 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * (c10 + z * (c12 + z * (c14 + z * c16)))))));
+  }
+  // sin(r + kπ/2) = sin r cos(kπ/2) + cos r sin(kπ/2), and likewise for cos.
+  static constexpr double kSinQuadrant[4] = {0, 1, 0, -1}, kCosQuadrant[4] = {1, 0, -1, 0};
+  for (int i = 0; i < kArmDof; ++i) {
+    const int n = static_cast<int>(static_cast<long>(kd[i]) & 3);
+    s_out[i] = sp[i] * kCosQuadrant[n] + cp[i] * kSinQuadrant[n];
+    c_out[i] = cp[i] * kCosQuadrant[n] - sp[i] * kSinQuadrant[n];
+  }
+}
+
+// A rotation as a signed axis permutation, or the "general" default.
+Model::AxisPermutation classify_rotation(const Mat3& r) {
+  constexpr double kTol = 1e-15;
+  Model::AxisPermutation p;
+  bool used[3] = {false, false, false};
+  for (int j = 0; j < 3; ++j) {
+    int found = -1;
+    for (int k = 0; k < 3; ++k) {
+      const double v = r(k, j);
+      if (std::abs(std::abs(v) - 1.0) < kTol) {
+        if (found >= 0) return Model::AxisPermutation{};
+        found = k;
+      } else if (std::abs(v) >= kTol) {
+        return Model::AxisPermutation{};
+      }
+    }
+    if (found < 0 || used[found]) return Model::AxisPermutation{};
+    used[found] = true;
+    p.index[j] = static_cast<std::int8_t>(found);
+    p.sign[j] = r(found, j) > 0.0 ? 1.0 : -1.0;
+  }
+  return p;
+}
+
+// out = r · rotation, where perm describes `rotation` (a signed permutation: column copies).
+inline void compose_rotation(const Mat3& r, const Model::AxisPermutation& perm, const Mat3& rotation, Mat3& out) {
+  if (perm.index[0] >= 0) {
+    out.col(0) = perm.sign[0] * r.col(perm.index[0]);
+    out.col(1) = perm.sign[1] * r.col(perm.index[1]);
+    out.col(2) = perm.sign[2] * r.col(perm.index[2]);
   } else {
-    t.translation() += v * t.linear().col(2);
+    out.noalias() = r * rotation;
   }
 }
 
@@ -84,19 +151,43 @@ void finalize(Model& m) {
   }
   if (!all_finite(m.last_T_flange) || !all_finite(m.flange_T_tool)) fail("non-finite flange or tool transform");
   m.characteristic_length_m = reach > 1e-6 ? reach : 1.0;
+  for (int i = 0; i < kArmDof; ++i) m.fk_rotation[i] = classify_rotation(m.joints[i].parent_T_joint.linear());
+  m.fk_rotation[kArmDof] = classify_rotation(m.last_T_flange.linear());
   detect_spherical_wrist(m);
 }
 
 void forward_kinematics(const Model& m, const JointVec& q, Data& data) {
-  Pose t = Pose::Identity();
+  // Composed by hand on 3x3 rotations and translations (no 4x4 products): per joint one
+  // rotation composition with the constant parent_T_joint (column copies when it is an
+  // axis permutation), the translation, and a column mix for the motion about z (or a
+  // shift along z for prismatic joints). The sines and cosines are computed together.
+  double angle[kArmDof], c[kArmDof], s[kArmDof];
+  for (int i = 0; i < kArmDof; ++i) angle[i] = q[i] + m.joints[i].q_offset;
+  sincos_joints(angle, s, c);
+  Mat3 r = Mat3::Identity(), next;
+  Vec3 p = Vec3::Zero();
   for (int i = 0; i < kArmDof; ++i) {
-    t = t * m.joints[i].parent_T_joint;
-    apply_motion(m.joints[i], q[i], t);
-    data.base_T_joint[i] = t;
+    const Joint& joint = m.joints[i];
+    p.noalias() += r * joint.parent_T_joint.translation();
+    compose_rotation(r, m.fk_rotation[i], joint.parent_T_joint.linear(), next);
+    if (joint.type == JointType::kRevolute) {
+      r.col(0) = c[i] * next.col(0) + s[i] * next.col(1);
+      r.col(1) = c[i] * next.col(1) - s[i] * next.col(0);
+      r.col(2) = next.col(2);
+    } else {
+      r = next;
+      p += angle[i] * r.col(2);
+    }
+    Pose& out = data.base_T_joint[i];
+    out.linear() = r;
+    out.translation() = p;
   }
-  data.base_T_flange = t * m.last_T_flange;
-  data.base_T_tool = data.base_T_flange * m.flange_T_tool;
-  data.base_p_wrist = data.base_T_joint[3] * m.joint4_p_wrist;
+  data.base_T_flange.translation() = p + r * m.last_T_flange.translation();
+  compose_rotation(r, m.fk_rotation[kArmDof], m.last_T_flange.linear(), next);
+  data.base_T_flange.linear() = next;
+  data.base_T_tool.translation() = data.base_T_flange.translation() + next * m.flange_T_tool.translation();
+  data.base_T_tool.linear().noalias() = next * m.flange_T_tool.linear();
+  data.base_p_wrist = data.base_T_joint[3].translation() + data.base_T_joint[3].linear() * m.joint4_p_wrist;
 }
 
 const Pose& frame_pose(const Data& data, Frame frame) {

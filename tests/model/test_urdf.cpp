@@ -200,6 +200,20 @@ TEST(Urdf, SyntheticChainWithArbitraryAxesMatchesNaiveFk) {
   }
 }
 
+TEST(Urdf, ContinuousJointFarBeyondOneTurn) {
+  // forward_kinematics' own sincos: the reduced range, and the libm fallback beyond 1e5 rad.
+  const auto js = synthetic_chain();
+  const Model m = from_urdf_string(make_urdf(js), "l0", "l9");
+  for (double q3 : {-2.0e5, -9.9e4, -1234.5678, -3.14159265358979, 1e-300, 0.7853981633974483, 2.356194490192345,
+                    1e4 + 0.1, 9.99e4, 3.0e5}) {
+    JointVec q;
+    q << 0.2, -0.4, 0.1, q3, 0.5, -0.6;
+    Data d;
+    forward_kinematics(m, q, d);
+    EXPECT_LT(max_abs(d.base_T_flange.matrix() - naive_fk(js, q).matrix()), 1e-11) << q3;
+  }
+}
+
 TEST(Urdf, Ur5JacobiansMatchFiniteDifferences) {
   Pose tool = Pose::Identity();
   tool.translate(Vec3(0.0, 0.0, 0.14));

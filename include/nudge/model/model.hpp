@@ -8,6 +8,7 @@
 //   base_T_flange = Π_i [ parent_T_joint_i · Motion_z(q_i + q_offset_i) ] · last_T_flange
 // A DH table or a URDF chain with arbitrary axes is brought to this form when loaded.
 #include <array>
+#include <cstdint>
 #include <string>
 
 #include "nudge/math/types.hpp"
@@ -44,6 +45,18 @@ struct Model {
   bool spherical_wrist = false;  // axes 4, 5, 6 revolute and meeting in one point
   Vec3 joint4_p_wrist = Vec3::Zero();  // that point, in joint 4's frame (constant there)
   double characteristic_length_m = 1.0;  // scales linear vs. angular parts (reach of the arm)
+
+  // Filled by finalize() for forward_kinematics: the rotation of each parent_T_joint
+  // (entries 0-5) and of last_T_flange (entry 6) as a signed axis permutation when it is
+  // one within 1e-15 (DH rows with α ∈ {0, ±π/2}, most URDFs), so composing it needs no
+  // multiplication. The default (index[0] = -1) means "general rotation": a Model that
+  // was not finalized still gets correct kinematics. Call finalize() again after editing
+  // joints or last_T_flange.
+  struct AxisPermutation {
+    std::int8_t index[3] = {-1, -1, -1};  // column j of the rotation is sign[j] · e_index[j]
+    double sign[3] = {1.0, 1.0, 1.0};
+  };
+  std::array<AxisPermutation, kArmDof + 1> fk_rotation;
 };
 
 // Checks the joints (finite transforms, q_min < q_max, positive rate limits), fills the
