@@ -5,4 +5,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
 bash scripts/build.sh
-./build/apps/nudge/nudge demo "$@"
+# The virtual study of the paper: 10 simulated subjects x 4 conditions x 2 repetitions,
+# statistics and the Fig. 4 report in ./study (docs/study.md). Extra arguments go to
+# `nudge study` (e.g. --slave mujoco, --subjects 20 --seed 7).
+./build/apps/nudge/nudge study --out study --overwrite "$@"

@@ -43,6 +43,7 @@ nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects:
                                 ->check(CLI::Range(1, 100000));
                             sub.add_flag("!--no-logs", o->write_logs, "Do not write per-trial time series");
                             sub.add_flag("--resume", o->resume, "Finish an interrupted study in --out");
+                            sub.add_flag("--overwrite", o->overwrite, "Replace a previous study in --out");
                             sub.add_flag("!--no-report", o->report, "Skip the HTML report");
                             sub.add_flag("--progress,!--no-progress", o->progress, "Progress bar on stderr");
                             return [o] { return run(*o); };

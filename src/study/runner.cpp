@@ -120,6 +120,12 @@ StudySummary run_study(const StudyOptions& o) {
   nlohmann::json pj = to_json(protocol);
   pj["slave"] = o.slave;
   pj["config"] = o.config_path.empty() ? "defaults" : fs::path(o.config_path).filename().string();
+  if (o.overwrite && !o.resume && fs::exists(protocol_path)) {
+    // Only what a study writes is removed: never an arbitrary folder.
+    for (const char* f : {"trials", "logs", "report"}) fs::remove_all(out / f);
+    for (const char* f : {"protocol.json", "config.yaml", "trials.csv", "likert.csv", "preferences.csv", "stats.json"})
+      fs::remove(out / f);
+  }
   if (fs::exists(protocol_path)) {
     if (!o.resume)
       throw std::runtime_error(out.string() + " already holds a study (protocol.json): use --resume or another --out");

@@ -32,6 +32,7 @@ struct StudyOptions {
   int log_decimation = 10;   // trial time series at 1 kHz / this (1 = every tick)
   bool write_logs = true;
   bool resume = false;       // continue a study folder: finished trials are kept
+  bool overwrite = false;    // replace a previous study in out_dir (only a folder holding protocol.json)
   bool analyze = true;       // stats.json
   bool report = true;        // report/ (needs the report assets)
   bool progress = false;     // progress bar on stderr
