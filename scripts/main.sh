@@ -4,6 +4,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 bash scripts/build.sh
 # The virtual study of the paper: 10 simulated subjects x 4 conditions x 2 repetitions,
 # statistics and the Fig. 4 report in ./study (docs/study.md). Extra arguments go to

@@ -9,6 +9,8 @@ cd "$root"
 bash scripts/setup.sh
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-5G}"
+# Clones in other folders (CI) hit the same cache entries.
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 jobs="${NUDGE_JOBS:-$(nproc)}"
 
 echo "== Release build and tests"
