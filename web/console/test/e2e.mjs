@@ -233,19 +233,23 @@ async function driveTrial(page, screenshotPath) {
     const Rt = [[xT[0], yT[0], zT[0]], [xT[1], yT[1], zT[1]], [xT[2], yT[2], zT[2]]];
     let goal;
     if (stage === 'above') goal = [o[0], o[1], o[2] + 0.10];
-    else if (stage === 'down' || stage === 'close') goal = [o[0], o[1], o[2] + 0.006];
+    else if (stage === 'down' || stage === 'close') goal = [o[0], o[1], o[2] - 0.003];
     else goal = [p[0], p[1], liftZ];
     const e = sub(goal, p), ang = rotvec(matmul(Rt, transpose(R)));
     const eh = Math.hypot(e[0], e[1]);
-    if (stage === 'above' && Math.hypot(...e) < 0.012 && Math.hypot(...ang) < 0.08) stage = 'down';
-    if (stage === 'down' && eh < 0.005 && Math.abs(e[2]) < 0.004 && Math.hypot(...ang) < 0.1) {
+    if (stage === 'above' && Math.hypot(...e) < 0.015 && Math.hypot(...ang) < 0.12) stage = 'down';
+    if (stage === 'down' && eh < 0.003 && Math.abs(e[2]) < 0.007 && Math.hypot(...ang) < 0.12) {
       stage = 'close'; closedAt = Date.now();
       await setKeys(new Set());
-      await page.keyboard.press('KeyG');
+      if (!s.grip.close) await page.keyboard.press('KeyG');
     }
     if (stage === 'close') {
+      if (process.env.E2E_DEBUG) console.log('close', JSON.stringify(s.grip), 'e', e.map((v) => v.toFixed(3)).join(), 'ang', ang.map((v) => v.toFixed(2)).join(), 'obj', s.object.map((v) => v.toFixed(3)).join());
       if (s.grip.grasped) { stage = 'lift'; liftZ = p[2] + 0.12; }
-      else if (Date.now() - closedAt > 1500) { await page.keyboard.press('KeyG'); stage = 'above'; }  // missed: retry
+      else if (Date.now() - closedAt > 1500) {  // missed: open and approach again
+        if (s.grip.close) await page.keyboard.press('KeyG');
+        else if (s.grip.opening > 0.11) stage = 'above';
+      }
       await sleep(50);
       continue;
     }
@@ -259,11 +263,11 @@ async function driveTrial(page, screenshotPath) {
       lastShot = true;
     }
     // Desired twist (base frame) and weighted least squares for λ.
-    const u = [...e.map((v) => 2.0 * v), ...ang.map((v) => 1.5 * v)];
+    const u = [...e.map((v) => 1.0 * v), ...ang.map((v) => 0.8 * v)];
     // Shared control: the autonomy owns the pointing, so only the TCP position is asked of the
     // translational n_i; pure rotations (n2, the roll about s) take the rotation error about
     // their axis. Teleoperation: position and orientation together.
-    const wr = s.shared ? 0 : 0.05;
+    const wr = 0;
     const k = s.dirs.length, W = [1, 1, 1, wr, wr, wr];
     const A = Array.from({ length: k }, () => new Array(k).fill(0)), b = new Array(k).fill(0);
     for (let i = 0; i < k; ++i) {
@@ -274,16 +278,29 @@ async function driveTrial(page, screenshotPath) {
     const lam = solve(A, b);
     for (let i = 0; i < k; ++i) {
       const d = s.dirs[i], vn = Math.hypot(d[0], d[1], d[2]), wn2 = d[3] * d[3] + d[4] * d[4] + d[5] * d[5];
-      if (s.shared && vn < 1e-6 && wn2 > 1e-9) lam[i] = (d[3] * u[3] + d[4] * u[4] + d[5] * u[5]) / wn2;
+      if (vn < 1e-6 && wn2 > 1e-9) lam[i] = (d[3] * u[3] + d[4] * u[4] + d[5] * u[5]) / wn2;
     }
-    const want = new Set();
+    // Keys are on/off and ramp in over 0.2 s: far from the goal hold them, near it pulse them
+    // (press for a fraction of the 60 ms cycle) so the speed scales with the error.
+    const CYCLE = 60, FULL = 1.0;
+    const want = new Set(), pulses = [];
     for (let i = 0; i < k; ++i) {
       const [axis, sign] = s.axis_map[i];
-      const thr = 0.08 * s.lambda_max[i];
-      if (Math.abs(lam[i]) > thr) want.add(KEYS[axis][(lam[i] * sign > 0) ? 0 : 1]);
+      const r = Math.min(1, Math.abs(lam[i]) / s.lambda_max[i]);
+      if (r < 0.04) continue;
+      const key = KEYS[axis][(lam[i] * sign > 0) ? 0 : 1];
+      want.add(key);
+      if (r < FULL) pulses.push([key, CYCLE * r / FULL]);
     }
     await setKeys(want);
-    await sleep(40);
+    pulses.sort((a, b) => a[1] - b[1]);
+    let t = 0;
+    for (const [key, ms] of pulses) {
+      await sleep(Math.max(0, ms - t)); t = ms;
+      want.delete(key);
+      await setKeys(want);
+    }
+    await sleep(Math.max(0, CYCLE - t));
   }
   await setKeys(new Set());
   return { ok: false, seconds: (Date.now() - t0) / 1000 };
