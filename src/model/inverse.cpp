@@ -1,7 +1,8 @@
 #include "nudge/model/inverse.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
@@ -65,18 +66,24 @@ void generic_inverse(const Model& m, const Data& data, Frame frame, const Dampin
   jacobian_local(m, data, frame, j);
   const double inv_l = 1.0 / m.characteristic_length_m;
   j.topRows<3>() *= inv_l;  // scaled so both row blocks are dimensionless
-  Eigen::JacobiSVD<Mat6> svd(j, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec6& s = svd.singularValues();
-  info.sigma_min_arm = s[5];
+  // σ_min from the eigenvalues of JᵀJ (several times cheaper than a 6x6 SVD). The damped
+  // SVD inverse V diag(σ/(σ²+μ²)) Uᵀ equals (JᵀJ + μ²I)⁻¹Jᵀ, and J⁻¹ when μ = 0.
+  // Squaring costs precision only near σ = 0 (absolute error ~√ε·σ_max ≈ 1e-8 there),
+  // where the damping is already at its maximum, so μ is unaffected in practice.
+  const Mat6 jtj = j.transpose() * j;
+  Eigen::SelfAdjointEigenSolver<Mat6> eig(jtj, Eigen::EigenvaluesOnly);
+  const double sigma_min = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+  info.sigma_min_arm = sigma_min;
   const double thr = p.sigma_arm_threshold_m * inv_l, mu_max = p.mu_arm_max_m * inv_l;
-  info.mu_arm = damping(s[5], thr, mu_max);
+  info.mu_arm = damping(sigma_min, thr, mu_max);
   info.damped = info.mu_arm > 0.0;
-  Vec6 s_inv;
-  for (int i = 0; i < 6; ++i) {
-    const double den = s[i] * s[i] + info.mu_arm * info.mu_arm;
-    s_inv[i] = den > 0.0 ? s[i] / den : 0.0;
+  if (!info.damped) {
+    j_inv = j.partialPivLu().inverse();
+  } else {
+    Mat6 reg = jtj;
+    reg.diagonal().array() += info.mu_arm * info.mu_arm;
+    j_inv = reg.llt().solve(j.transpose());
   }
-  j_inv = svd.matrixV() * s_inv.asDiagonal() * svd.matrixU().transpose();
   j_inv.leftCols<3>() *= inv_l;
 }
 

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -268,6 +269,35 @@ TEST(Urdf, Ur5DampedInverseIsTheInverseAwayFromSingularities) {
   EXPECT_TRUE(info.damped);
   EXPECT_TRUE(j_inv.allFinite());
   EXPECT_LT(j_inv.norm(), 1e3);
+}
+
+TEST(Urdf, Ur5DampedInverseNearSingularityEqualsDampedSvd) {
+  // Independent truth: V diag(σ/(σ²+μ²)) Uᵀ from a full SVD of the scaled Jacobian.
+  const Model m = from_urdf_file(kUr5, "base_link", "tool0");
+  const double l = m.characteristic_length_m;
+  for (double q5 : {0.0, 0.01, 0.05, -0.08}) {
+    Data d;
+    forward_kinematics(m, (JointVec() << 0.3, -1.0, 1.2, -0.5, q5, 0.4).finished(), d);
+    Mat6 j_inv;
+    InverseInfo info;
+    const DampingParams params{};
+    damped_inverse_local(m, d, Frame::kFlange, params, j_inv, info);
+    Jacobian j;
+    jacobian_local(m, d, Frame::kFlange, j);
+    j.topRows<3>() /= l;
+    Eigen::JacobiSVD<Mat6> svd(j, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Vec6 sv = svd.singularValues();
+    // σ_min comes from the eigenvalues of JᵀJ: absolute error ~√ε·σ_max (1e-8) near zero.
+    EXPECT_NEAR(info.sigma_min_arm, sv[5], 3e-8);
+    const double thr = params.sigma_arm_threshold_m / l, mu_max = params.mu_arm_max_m / l;
+    const double mu = sv[5] < thr ? mu_max * std::sqrt(1 - (sv[5] / thr) * (sv[5] / thr)) : 0.0;
+    EXPECT_NEAR(info.mu_arm, mu, 1e-9);
+    Vec6 s_inv;
+    for (int i = 0; i < 6; ++i) s_inv[i] = sv[i] / (sv[i] * sv[i] + mu * mu);
+    Mat6 ref = svd.matrixV() * s_inv.asDiagonal() * svd.matrixU().transpose();
+    ref.leftCols<3>() /= l;
+    EXPECT_LT(max_abs(j_inv - ref), 1e-8 * std::max(1.0, max_abs(ref))) << "q5 = " << q5;
+  }
 }
 
 TEST(Urdf, WrongNumberOfActuatedJointsNamesTheCountAndChain) {
