@@ -20,9 +20,22 @@ inline double angle_between_unit(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-// Shared by the bearing tasks: s, d, status, primary twist of eq. 2 and the basis of eq. 5.
-void evaluate_bearing(const TaskInput& in, const ApproachParams& p, bool hold, TaskOutput& out,
-                      Eigen::Matrix<double, 6, 4>& n) {
+// n1..n4 of eq. 5 written straight into the first four columns of `n` (vector algebra
+// instead of building P_s and [s]x: this runs every tick).
+template <typename Basis>
+inline void write_bearing_basis(const Vec3& s, double d, Basis& n) {
+  const double inv_d = 1.0 / d;
+  n.col(0) << s, Vec3::Zero();
+  n.col(1) << Vec3::Zero(), s;
+  // −[s]x e_y = (s_z, 0, −s_x);  −P_s e_y / d = −(e_y − s s_y)/d
+  n.col(2) << s.z(), 0.0, -s.x(), s.x() * s.y() * inv_d, (s.y() * s.y() - 1.0) * inv_d, s.z() * s.y() * inv_d;
+  // [s]x e_x = (0, s_z, −s_y);  P_s e_x / d = (e_x − s s_x)/d
+  n.col(3) << 0.0, s.z(), -s.y(), (1.0 - s.x() * s.x()) * inv_d, -s.y() * s.x() * inv_d, -s.z() * s.x() * inv_d;
+}
+
+// Shared by the bearing tasks: s, d, status, the primary twist of eq. 2 and the basis of
+// eq. 5 (4 columns of out.basis).
+void evaluate_bearing(const TaskInput& in, const ApproachParams& p, bool hold, TaskOutput& out) {
   const Vec3 s_d = Vec3::UnitZ();  // Z_G is the approach axis
   const Vec3 g_p_o = object_in_tool(in);
   const double d = g_p_o.norm();
@@ -31,16 +44,17 @@ void evaluate_bearing(const TaskInput& in, const ApproachParams& p, bool hold, T
   out.primary.setZero();
   out.s = d > 1e-12 ? Vec3(g_p_o / d) : s_d;
   out.error = angle_between_unit(out.s, s_d);
+  out.basis.resize(6, 4);
 
   if (hold) {
     // After a grasp the object sits in the gripper: the bearing is meaningless. Freeze the
     // basis as if the object were hold_distance ahead on the approach axis.
-    n = bearing_null_basis(s_d, p.hold_distance_m);
+    write_bearing_basis(s_d, p.hold_distance_m, out.basis);
     return;
   }
   if (d < p.d_min_m) {
     out.status = TaskStatus::kNearObject;
-    n = bearing_null_basis(out.s, p.d_min_m);
+    write_bearing_basis(out.s, p.d_min_m, out.basis);
     return;
   }
   Vec3 e = s_d - out.s;
@@ -50,8 +64,12 @@ void evaluate_bearing(const TaskInput& in, const ApproachParams& p, bool hold, T
     out.status = TaskStatus::kAntipodal;
     e = Vec3::UnitX();
   }
-  out.primary = p.k_gain * interaction_pseudo_inverse(out.s, d) * e;
-  n = bearing_null_basis(out.s, d);
+  // k_G L_s⁺ e with L_s⁺ = d²/(1+d²) [−P_s/d; −[s]x] (see interaction_pseudo_inverse).
+  const double c = p.k_gain * d * d / (1.0 + d * d);
+  const Vec3 p_s_e = e - out.s * out.s.dot(e);
+  out.primary.head<3>() = -(c / d) * p_s_e;
+  out.primary.tail<3>() = -c * out.s.cross(e);
+  write_bearing_basis(out.s, d, out.basis);
 }
 
 }  // namespace
@@ -75,14 +93,8 @@ Eigen::Matrix<double, 6, 3> interaction_pseudo_inverse(const Vec3& s, double d) 
 }
 
 Eigen::Matrix<double, 6, 4> bearing_null_basis(const Vec3& s, double d) {
-  const Mat3 p_s = Mat3::Identity() - s * s.transpose();
-  const Mat3 s_x = skew(s);
-  const Vec3 ex = Vec3::UnitX(), ey = Vec3::UnitY();
   Eigen::Matrix<double, 6, 4> n;
-  n.col(0) << s, Vec3::Zero();
-  n.col(1) << Vec3::Zero(), s;
-  n.col(2) << -s_x * ey, -p_s * ey / d;
-  n.col(3) << s_x * ex, p_s * ex / d;
+  write_bearing_basis(s, d, n);
   return n;
 }
 
@@ -106,15 +118,12 @@ void TeleopTask::evaluate(const TaskInput& in, TaskOutput& out) const noexcept {
 }
 
 void ApproachAxisTask::evaluate(const TaskInput& in, TaskOutput& out) const noexcept {
-  Eigen::Matrix<double, 6, 4> n;
-  evaluate_bearing(in, p_, hold_, out, n);
-  out.basis.resize(6, 4);
-  out.basis = n;
+  evaluate_bearing(in, p_, hold_, out);
 }
 
 void ApproachAxisRollTask::evaluate(const TaskInput& in, TaskOutput& out) const noexcept {
-  Eigen::Matrix<double, 6, 4> n;
-  evaluate_bearing(in, p_, hold_, out, n);
+  evaluate_bearing(in, p_, hold_, out);
+  const Eigen::Matrix<double, 6, 4> n = out.basis.leftCols<4>();
   if (!hold_ && out.status == TaskStatus::kOk) {
     // Roll about s so the finger axis X_G (projected on the plane normal to s) lies along the
     // object's Y axis (its 9 cm side). The grasp is symmetric: angles are taken modulo π.
