@@ -32,6 +32,23 @@ const char* to_string(LoopMode m) noexcept {
   return "unknown";
 }
 
+LoopConfig read_loop_config(config::Reader& r, const LoopConfig& base) {
+  LoopConfig c = base;
+  c.period_s = r.get_double("period_s", c.period_s, 1e-5, 0.1);
+  c.watchdog_timeout_s = r.get_double("watchdog_timeout_s", c.watchdog_timeout_s, 1e-5, 1.0);
+  c.resume_ramp_s = r.get_double("resume_ramp_s", c.resume_ramp_s, 0.0, 10.0);
+  c.resume_threshold_m = r.get_positive("resume_threshold_m", c.resume_threshold_m);
+  c.resume_threshold_rad = r.get_positive("resume_threshold_rad", c.resume_threshold_rad);
+  c.hold_on_grasp = r.get_bool("hold_on_grasp", c.hold_on_grasp);
+  c.sched_fifo = r.get_bool("sched_fifo", c.sched_fifo);
+  c.fifo_priority = r.get_int("fifo_priority", c.fifo_priority, 1, 99);
+  c.cpu_affinity = r.get_int("cpu_affinity", c.cpu_affinity, -1, 1023);
+  c.lock_memory = r.get_bool("lock_memory", c.lock_memory);
+  c.log_capacity = static_cast<std::size_t>(r.get_int("log_capacity", static_cast<int>(c.log_capacity), 2, 1 << 24));
+  r.finish();
+  return c;
+}
+
 // ---------------------------------------------------------------------------- CommandCheck
 
 CommandCheck::CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, double dt_s, double tolerance)

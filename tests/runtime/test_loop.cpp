@@ -297,3 +297,16 @@ TEST(CommandCheck, PassesLimitedCommandsAndBrakesOnViolations) {
   EXPECT_TRUE(bad.isApprox(JointVec::Constant(0.98)));
   EXPECT_EQ(chk.rejections(), 3u);
 }
+
+TEST(LoopConfig, ReadsTheRuntimeSectionStrictly) {
+  auto r = config::Reader::from_string("watchdog_timeout_s: 0.02\nsched_fifo: true\nfifo_priority: 60\n");
+  const LoopConfig c = read_loop_config(r);
+  EXPECT_DOUBLE_EQ(c.watchdog_timeout_s, 0.02);
+  EXPECT_TRUE(c.sched_fifo);
+  EXPECT_EQ(c.fifo_priority, 60);
+  EXPECT_DOUBLE_EQ(c.period_s, 1e-3);  // default kept
+  auto bad = config::Reader::from_string("watchdog_timout_s: 0.02\n");  // typo
+  EXPECT_THROW(read_loop_config(bad), config::ConfigError);
+  auto range = config::Reader::from_string("fifo_priority: 120\n");
+  EXPECT_THROW(read_loop_config(range), config::ConfigError);
+}

@@ -31,6 +31,7 @@
 #include <string>
 #include <thread>
 
+#include "nudge/config/reader.hpp"
 #include "nudge/control/controller.hpp"
 #include "nudge/runtime/lockfree.hpp"
 #include "nudge/runtime/master_device.hpp"
@@ -59,6 +60,12 @@ struct LoopConfig {
   bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
   std::size_t log_capacity = 1 << 14;  // log records (ticks) buffered between drains
 };
+
+// Reads a `runtime:` section (absent keys keep the defaults): period_s, watchdog_timeout_s,
+// resume_ramp_s, resume_threshold_m, resume_threshold_rad, hold_on_grasp, sched_fifo,
+// fifo_priority, cpu_affinity, lock_memory, log_capacity. Throws config::ConfigError
+// naming the key on unknown keys or invalid values.
+LoopConfig read_loop_config(config::Reader& section, const LoopConfig& base = {});
 
 enum class LoopMode : std::uint8_t {
   kWaitingForInput,    // no valid, fresh master sample yet
