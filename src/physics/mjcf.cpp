@@ -94,6 +94,7 @@ void validate(const PhysicsOptions& o) {
   need(s.object_half_size_m.allFinite() && (s.object_half_size_m.array() > 0).all(),
        "scene.object_half_size_m must be > 0");
   need(std::isfinite(s.table_top_z_m) && s.table_center_m.allFinite(), "scene table position must be finite");
+  need(std::isfinite(s.object_x_m) && std::isfinite(s.object_y_m), "scene object position must be finite");
   need(std::isfinite(s.object_mass_kg) && s.object_mass_kg > 0.0, "scene.object_mass_kg must be > 0");
   need(std::isfinite(s.object_friction) && s.object_friction > 0.0, "scene.object_friction must be > 0");
   need(std::isfinite(s.table_friction) && s.table_friction > 0.0, "scene.table_friction must be > 0");
@@ -274,8 +275,7 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
   }
 
   // The wooden block: a free body (pose set by reset()).
-  x << "    <body name=\"" << n::kObjectBody << "\" pos=\"" << num(s.table_center_m.x()) << " "
-    << num(s.table_center_m.y()) << " " << num(s.table_top_z_m + s.object_half_size_m.z()) << "\">\n";
+  x << "    <body name=\"" << n::kObjectBody << "\" pos=\"" << num(s.object_x_m) << " " << num(s.object_y_m) << " " << num(s.table_top_z_m + s.object_half_size_m.z()) << "\">\n";
   x << "      <freejoint name=\"" << n::kObjectJoint << "\"/>\n";
   {
     const Vec3 d = 2.0 * s.object_half_size_m;

@@ -98,9 +98,9 @@ MujocoSlave::MujocoSlave(const model::Model& model, const PhysicsOptions& option
   }
   acc_ = std::make_unique<double[]>(static_cast<std::size_t>(m_->nv));
   tau_ = std::make_unique<double[]>(static_cast<std::size_t>(m_->nv));
-  // Start at the middle of the joint ranges with the block at the table centre.
+  // Start at the middle of the joint ranges with the block at its default place.
   Pose object = Pose::Identity();
-  object.translation() = Vec3(options_.scene.table_center_m.x(), options_.scene.table_center_m.y(),
+  object.translation() = Vec3(options_.scene.object_x_m, options_.scene.object_y_m,
                               options_.scene.table_top_z_m + options_.scene.object_half_size_m.z());
   reset(0.5 * (model_.q_min + model_.q_max), object);
 }

@@ -10,6 +10,8 @@ PhysicsOptions options_from_scene(const sim::Scene& scene) {
   o.scene.table_top_z_m = 0.0;  // F_B sits on the table (scene.hpp)
   o.scene.object_half_size_m = 0.5 * scene.object.size_m;
   o.scene.object_mass_kg = scene.object.mass_kg;
+  o.scene.object_x_m = scene.object_x_m;
+  o.scene.object_y_m = scene.object_y_m;
   o.scene.object_friction = scene.object.friction;
   const sim::GripperSpec& g = scene.gripper;
   GripperSpec& p = o.gripper;

@@ -14,9 +14,10 @@ namespace nudge::physics {
 // scene_from(...) in the sim module (or the trial runner) copies them in here.
 struct SceneSpec {
   double table_top_z_m = 0.0;                 // table surface height in F_B (robot stands on it)
-  Vec3 table_center_m{0.55, 0.0, 0.0};        // x, y of the table's centre (z ignored)
-  Vec3 table_half_size_m{0.45, 0.6, 0.02};    // half extents of the table top slab
+  Vec3 table_center_m{0.35, 0.0, 0.0};        // x, y of the table's centre (z ignored)
+  Vec3 table_half_size_m{0.7, 0.6, 0.02};     // half extents of the top slab (under the robot too)
   Vec3 object_half_size_m{0.105, 0.045, 0.015};  // 21 × 9 × 3 cm
+  double object_x_m = 0.55, object_y_m = 0.10;   // block centre until reset() moves it
   double object_mass_kg = 0.28;
   double object_friction = 0.5;               // wood on rubber pads / wood table (0.4-0.6)
   double table_friction = 0.4;

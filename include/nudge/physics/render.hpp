@@ -16,10 +16,10 @@ class MujocoSlave;
 // A free camera looking at `lookat` from `distance`, azimuth about +z from +x (deg) and
 // elevation (deg, negative = from above). The default frames arm, table and block.
 struct RenderCamera {
-  Vec3 lookat_m{0.35, 0.0, 0.3};
-  double distance_m = 2.0;
-  double azimuth_deg = 145.0;
-  double elevation_deg = -22.0;
+  Vec3 lookat_m{0.4, 0.0, 0.25};
+  double distance_m = 1.7;
+  double azimuth_deg = 150.0;
+  double elevation_deg = -24.0;
 };
 
 struct Image {
