@@ -224,7 +224,9 @@ std::string StudySession::answer_likert(const std::string& condition, int value)
                                                current_condition();
   if (value < -4 || value > 4) return "answer must be within -4..+4";
   try {
-    append_line("likert.csv", "subject,condition,likert", fmt::format("{},{},{}", subject_, condition, value));
+    // Shown as the bipolar -4..+4; stored 1..9 (5 = neutral) as the virtual study and
+    // `nudge analyze` use.
+    append_line("likert.csv", "subject,condition,likert", fmt::format("{},{},{}", subject_, condition, value + 5));
   } catch (const std::exception& e) {
     return e.what();
   }

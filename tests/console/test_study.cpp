@@ -118,7 +118,8 @@ TEST(StudySession, FullProtocolWritesTheStudyFolder) {
   const auto likert = lines(dir / "likert.csv");
   ASSERT_EQ(likert.size(), 5u);
   EXPECT_EQ(likert[0], "subject,condition,likert");
-  EXPECT_EQ(likert[1], "P01," + st.order()[0] + ",-2");
+  EXPECT_EQ(likert[1], "P01," + st.order()[0] + ",3");  // -2 on the bipolar scale, stored 1..9
+  EXPECT_EQ(likert[4], "P01," + st.order()[3] + ",6");
   const auto pref = lines(dir / "preferences.csv");
   ASSERT_EQ(pref.size(), 2u);
   EXPECT_EQ(pref[0], "subject,preferred");

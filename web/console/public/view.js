@@ -23,9 +23,9 @@ export class ConsoleView {
     this.scene.background = new THREE.Color(0x1d2026);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 20);
     this.camera.up.set(0, 0, 1);
-    this.camera.position.set(-0.55, -1.35, 1.05);
+    this.camera.position.set(-0.15, -1.15, 0.85);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.target.set(0.4, 0.0, 0.25);
+    this.controls.target.set(0.45, 0.02, 0.18);
     this.controls.update();
 
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 1.6));
@@ -61,7 +61,10 @@ export class ConsoleView {
     this.fingerMat = new THREE.MeshStandardMaterial({ color: 0x90a4ae, metalness: 0.5, roughness: 0.4 });
     this.palm = new THREE.Mesh(new THREE.BoxGeometry(1, 1, 1), this.jointMat);
     this.fingers = [0, 1].map(() => new THREE.Mesh(new THREE.BoxGeometry(1, 1, 1), this.fingerMat));
-    this.gripper.add(this.palm, ...this.fingers);
+    // Mount between the flange and the palm, along Z_G.
+    this.mount = new THREE.Mesh(new THREE.CylinderGeometry(0.03, 0.03, 1, 20), this.linkMat);
+    this.mount.rotation.x = Math.PI / 2;
+    this.gripper.add(this.palm, this.mount, ...this.fingers);
     this.scene.add(this.gripper);
     this.tcp = new THREE.AxesHelper(0.05);
     this.gripper.add(this.tcp);
@@ -166,6 +169,9 @@ export class ConsoleView {
     const L = f.finger_length_m, open = s.grip.opening;
     this.palm.scale.set(open + 2 * f.finger_thickness_m + 0.02, f.finger_width_m * 2.2, 0.025);
     this.palm.position.set(0, 0, -L - 0.0125);
+    const mountLen = Math.max(0.005, (f.tcp_offset_m || 0.17) - L - 0.025);
+    this.mount.scale.set(1, mountLen, 1);
+    this.mount.position.set(0, 0, -L - 0.025 - mountLen / 2);
     this.fingers.forEach((m, k) => {
       m.scale.set(f.finger_thickness_m, f.finger_width_m, L);
       m.position.set((k ? 1 : -1) * (open / 2 + f.finger_thickness_m / 2), 0, -L / 2);
@@ -200,7 +206,7 @@ export class ConsoleView {
         const dir = v.clone().normalize().multiplyScalar(sign);
         a.position.copy(tool);
         a.setDirection(dir);
-        a.setLength(0.06 + 0.14 * rel, 0.025, 0.015);
+        a.setLength(0.07 + 0.15 * rel, 0.03, 0.018);
         a.setColor(DIR_COLORS[i]);
         a.visible = true;
       } else if (w.length() > 1e-9) {

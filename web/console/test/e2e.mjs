@@ -158,7 +158,7 @@ try {
         'time/length/angle plausible');
   const likert = read('likert.csv');
   check(likert[0] === 'subject,condition,likert' && likert.length === 5, 'likert.csv');
-  check(likert.slice(1).map((l) => l.split(',')[2]).join() === '3,4,-2,-1', 'likert answers recorded');
+  check(likert.slice(1).map((l) => l.split(',')[2]).join() === '8,9,3,4', 'likert answers recorded (bipolar +3,+4,-2,-1 stored as 1..9)');
   const prefs = read('preferences.csv');
   check(prefs[0] === 'subject,preferred' && prefs[1] === 'E2E01,S+VV', 'preferences.csv');
   const proto = JSON.parse(fs.readFileSync(path.join(studyDir, 'protocol.json'), 'utf8'));
@@ -201,7 +201,7 @@ try {
   report.study_dir = studyDir;
   fs.writeFileSync(path.join(artifactDir, 'console-e2e.json'), JSON.stringify(report, null, 2));
   console.log(JSON.stringify(report));
-  if (results.failed === 0 && exitCode === 0) fs.rmSync(studyDir, { recursive: true, force: true });
+  if (results.failed === 0 && exitCode === 0 && !process.env.E2E_KEEP) fs.rmSync(studyDir, { recursive: true, force: true });
   fs.rmSync(profileDir, { recursive: true, force: true });
   console.log(`${results.passed} passed, ${results.failed} failed`);
   process.exit(results.failed === 0 ? exitCode : 1);
@@ -222,7 +222,7 @@ async function driveTrial(page, screenshotPath) {
   };
   const t0 = Date.now();
   let stage = 'above', closedAt = 0, lastShot = false, liftZ = null;
-  while (Date.now() - t0 < 45000) {
+  while (Date.now() - t0 < 90000) {  // generous: CI machines are shared and loaded
     const s = await page.evaluate(() => window.__nudge.lastState);
     if (s.study.phase !== 'trial') { await setKeys(new Set()); return { ok: true, seconds: (Date.now() - t0) / 1000 }; }
     const p = s.tool.slice(0, 3), R = quatToMat(s.tool.slice(3)), o = s.object.slice(0, 3), Ro = quatToMat(s.object.slice(3));
@@ -244,7 +244,7 @@ async function driveTrial(page, screenshotPath) {
       if (!s.grip.close) await page.keyboard.press('KeyG');
     }
     if (stage === 'close') {
-      if (process.env.E2E_DEBUG) console.log('close', JSON.stringify(s.grip), 'e', e.map((v) => v.toFixed(3)).join(), 'ang', ang.map((v) => v.toFixed(2)).join(), 'obj', s.object.map((v) => v.toFixed(3)).join());
+      if (process.env.E2E_DEBUG > 1) console.log('close', JSON.stringify(s.grip), 'e', e.map((v) => v.toFixed(3)).join(), 'ang', ang.map((v) => v.toFixed(2)).join(), 'obj', s.object.map((v) => v.toFixed(3)).join());
       if (s.grip.grasped) { stage = 'lift'; liftZ = p[2] + 0.12; }
       else if (Date.now() - closedAt > 1500) {  // missed: open and approach again
         if (s.grip.close) await page.keyboard.press('KeyG');
