@@ -123,6 +123,7 @@ ControlSettings read_control_settings(config::Reader& r) {
     s.approach.k_gain = a.get_positive("k_gain", s.approach.k_gain);
     s.approach.d_min_m = a.get_positive("d_min_m", s.approach.d_min_m);
     s.approach.hold_distance_m = a.get_positive("hold_distance_m", s.approach.hold_distance_m);
+    s.approach.aim_offset_m = a.get_double("aim_offset_m", s.approach.aim_offset_m, 0.0, 1.0);
     a.finish();
   }
   const std::string task = r.get_string("shared_task", "approach_axis", {"approach_axis", "approach_axis_roll"});

@@ -35,9 +35,28 @@ inline void write_bearing_basis(const Vec3& s, double d, Basis& n) {
 
 // Shared by the bearing tasks: s, d, status, the primary twist of eq. 2 and the basis of
 // eq. 5 (4 columns of out.basis).
+// Twists computed for F_V (origin r behind the TCP on Z_G) expressed for F_G:
+// v_G = v_V + ω × (r Z_G) = v_V + r (ω_y, −ω_x, 0).
+template <typename T>
+inline void shift_twist_to_tool(double r, T&& u) {
+  const double wx = u[3], wy = u[4];
+  u[0] += r * wy;
+  u[1] -= r * wx;
+}
+
+void evaluate_bearing_at(const TaskInput& in, const ApproachParams& p, bool hold, TaskOutput& out);
+
 void evaluate_bearing(const TaskInput& in, const ApproachParams& p, bool hold, TaskOutput& out) {
+  evaluate_bearing_at(in, p, hold, out);
+  const double r = p.aim_offset_m;
+  if (r == 0.0) return;
+  shift_twist_to_tool(r, out.primary);
+  for (int i = 0; i < out.basis.cols(); ++i) shift_twist_to_tool(r, out.basis.col(i));
+}
+
+void evaluate_bearing_at(const TaskInput& in, const ApproachParams& p, bool hold, TaskOutput& out) {
   const Vec3 s_d = Vec3::UnitZ();  // Z_G is the approach axis
-  const Vec3 g_p_o = object_in_tool(in);
+  const Vec3 g_p_o = object_in_tool(in) + p.aim_offset_m * s_d;  // seen from F_V
   const double d = g_p_o.norm();
   out.distance_m = d;
   out.status = TaskStatus::kOk;

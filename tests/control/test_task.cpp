@@ -99,15 +99,15 @@ TEST(BearingTask, OperatorDirectionsDoNotDisturbTheBearing) {
 
 TEST(ApproachAxisTask, DrivesBearingToApproachAxisFromRandomStarts) {
   std::mt19937 rng(5);
-  ApproachAxisTask task(ApproachParams{1.5, 0.02, 0.1});
+  ApproachAxisTask task(ApproachParams{1.5, 0.02, 0.1, 0.1});
   const Vec3 obj(0.55, 0.05, 0.015);
   for (int k = 0; k < 50; ++k) {
     TaskInput in;
     in.base_T_object = make_pose(Mat3::Identity(), obj);
     in.base_T_tool = make_pose(exp_so3(random_unit(rng) * 3.0), obj + random_unit(rng) * 0.4);
     TaskOutput out;
-    const double d0 = (obj - in.base_T_tool.translation()).norm();
     task.evaluate(in, out);
+    const double d0 = out.distance_m;
     const double theta0 = out.error;
     if (out.status != TaskStatus::kOk) continue;
     for (int i = 0; i < 3000; ++i) {  // 3 s at 1 kHz
@@ -125,8 +125,49 @@ TEST(ApproachAxisTask, DrivesBearingToApproachAxisFromRandomStarts) {
   }
 }
 
+TEST(ApproachAxisTask, OperatorDirectionsKeepTheBearingFromTheAimPoint) {
+  // With the aim point r behind the TCP, the tool-frame basis still leaves s unchanged to
+  // first order, and the primary twist still obeys eq. 2 for the bearing seen from F_V.
+  std::mt19937 rng(8);
+  const double r = 0.1;
+  ApproachAxisTask task(ApproachParams{1.0, 0.02, 0.1, r});
+  const Vec3 obj(0.5, -0.2, 0.0);
+  auto bearing_v = [&](const Pose& t) {
+    return Vec3((t.linear().transpose() * (obj - t.translation()) + r * Vec3::UnitZ()).normalized());
+  };
+  for (int k = 0; k < 30; ++k) {
+    TaskInput in;
+    in.base_T_object = make_pose(Mat3::Identity(), obj);
+    in.base_T_tool = make_pose(exp_so3(random_unit(rng)), obj + random_unit(rng) * 0.3);
+    TaskOutput out;
+    task.evaluate(in, out);
+    EXPECT_LT((out.s - bearing_v(in.base_T_tool)).norm(), 1e-12);
+    for (int i = 0; i < 4; ++i) {
+      const double eps = 1e-4;
+      const Vec3 ds = bearing_v(integrate(in.base_T_tool, out.basis.col(i), eps)) - out.s;
+      EXPECT_LT(ds.norm(), 100 * eps * eps) << "direction n" << i + 1;
+    }
+    const double h = 1e-6;
+    const Vec3 sdot = (bearing_v(integrate(in.base_T_tool, out.primary, h)) -
+                       bearing_v(integrate(in.base_T_tool, -out.primary, h))) / (2 * h);
+    const Vec3 s_d = Vec3::UnitZ();
+    EXPECT_LT((sdot - (s_d - out.s.dot(s_d) * out.s)).norm(), 1e-6);  // ṡ = k P_s s_d
+  }
+}
+
+TEST(ApproachAxisTask, StaysRegularWithTheTcpAtTheObject) {
+  ApproachAxisTask task;  // default aim offset
+  TaskInput in;
+  in.base_T_object = in.base_T_tool;
+  TaskOutput out;
+  task.evaluate(in, out);
+  EXPECT_EQ(out.status, TaskStatus::kOk);
+  EXPECT_NEAR(out.distance_m, task.params().aim_offset_m, 1e-12);
+  EXPECT_LT(out.basis.cwiseAbs().maxCoeff(), 1.0 / task.params().aim_offset_m + 1.0);
+}
+
 TEST(ApproachAxisTask, DegenerateGeometryGivesFiniteOutput) {
-  ApproachAxisTask task;
+  ApproachAxisTask task(ApproachParams{1.0, 0.02, 0.1, 0.0});  // eqs. 1-5 exactly at F_G
   TaskInput in;
   TaskOutput out;
   in.base_T_object = in.base_T_tool;  // d = 0

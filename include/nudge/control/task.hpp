@@ -28,8 +28,8 @@ enum class TaskStatus {
 struct TaskOutput {
   Twist primary = Twist::Zero();  // autonomous twist, tool frame (eq. 2)
   DirBasis basis;                 // operator directions n_i, tool frame (eq. 5), 6 x k
-  Vec3 s = Vec3::UnitZ();         // bearing of the object in the tool frame (eq. 1)
-  double distance_m = 0.0;        // d = ||ᴳP_O||
+  Vec3 s = Vec3::UnitZ();         // bearing of the object (eq. 1), tool axes, seen from F_V
+  double distance_m = 0.0;        // d = ||ⱽP_O||, from F_V (= ||ᴳP_O|| when aim_offset_m = 0)
   double error = 0.0;             // task error norm (angle between s and s_d for bearing tasks, rad)
   TaskStatus status = TaskStatus::kOk;
 };
@@ -69,6 +69,11 @@ struct ApproachParams {
   double k_gain = 1.0;       // k_G (1/s)
   double d_min_m = 0.02;     // below this the bearing is not regulated
   double hold_distance_m = 0.10;  // d used for the frozen basis after a grasp
+  // The bearing s is measured from a point this far behind the TCP on the approach axis
+  // (F_V = F_G shifted by −aim_offset·Z_G). The approach line is the same, but d no longer
+  // goes to 0 as the TCP reaches the object, which keeps L_s, n3, n4 and the cues bounded
+  // (their rotational parts scale with 1/d). 0 gives eqs. 1-5 exactly at F_G.
+  double aim_offset_m = 0.10;
 };
 
 // The paper's task (eqs. 1-5): the autonomy keeps the approach axis Z_G on the object
