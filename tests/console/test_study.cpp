@@ -164,16 +164,24 @@ TEST(TrialMeter, ClosedFormPathAndRotation) {
   }
   m.finish(2.5);
   const auto r = m.result();
-  EXPECT_NEAR(r.time_s, 2.0, 1e-9);
-  EXPECT_NEAR(r.length_m, 0.3, 1e-9);
-  EXPECT_NEAR(r.angle_rad, 1.2, 1e-9);
+  // The clock starts at the first tick the TCP is seen moving (i = 1); the first 1/2000 of
+  // the path is the step that revealed the motion.
+  EXPECT_NEAR(r.time_s, 2.0 - 1e-3, 1e-9);
+  EXPECT_NEAR(r.length_m, 0.3 * 1999.0 / 2000.0, 1e-9);
+  EXPECT_NEAR(r.angle_rad, 1.2 * 1999.0 / 2000.0, 1e-9);
   // Back and forth counts twice (path length, not displacement).
   TrialMeter b;
   Pose p = Pose::Identity();
   b.add(0, p, true);
-  p.translation() = Vec3(0, 0.1, 0);
-  b.add(1, p, true);
-  p.translation() = Vec3::Zero();
+  p.translation() = Vec3(0, 0.01, 0);
+  b.add(1, p, true);  // first motion
+  p.translation() = Vec3(0, 0.11, 0);
   b.add(2, p, true);
+  p.translation() = Vec3(0, 0.01, 0);
+  b.add(3, p, true);
   EXPECT_NEAR(b.result().length_m, 0.2, 1e-12);
+  // Commanded but not moving (e.g. pushing against a limit) does not start the clock.
+  TrialMeter c;
+  for (int i = 0; i < 10; ++i) c.add(i * 1e-3, Pose::Identity(), true);
+  EXPECT_FALSE(c.started());
 }

@@ -1,14 +1,14 @@
 #pragma once
-// ADAPTER, to be replaced by the sim module's trial metrics once they land: the paper's
-// per-trial metrics (Sect. III-D) accumulated from the gripper pose at every control tick.
-//   time   from the first tick the arm is commanded to move to the tick the block is lifted,
-//   length Σ |Δp_TCP| over ticks,
-//   angle  Σ angle(R_k⁻¹ R_{k+1}) over ticks (accumulated rotation, rad).
-// Samples before the first motion are ignored (the paper starts the clock then).
+// The paper's per-trial metrics (Sect. III-D) from the gripper pose at every control tick of
+// the loop's log, with the sim module's sim::PathMetrics (as the virtual study):
+//   time   from the first motion (commanded, and the TCP moving faster than
+//          sim::TrialSettings' thresholds) to the tick the block is lifted,
+//   length Σ |Δp_TCP|, angle Σ angle(R_k⁻¹ R_{k+1}) from the first motion on.
 #include <cstdint>
 
 #include "nudge/console/study.hpp"
 #include "nudge/math/types.hpp"
+#include "nudge/sim/trial.hpp"
 
 namespace nudge::console {
 
@@ -26,10 +26,10 @@ class TrialMeter {
   TrialMetricsResult result() const noexcept;
 
  private:
-  bool started_ = false, finished_ = false;
+  sim::TrialSettings settings_;
+  sim::PathMetrics path_;
+  bool started_ = false, finished_ = false, have_last_ = false;
   double t0_ = 0.0, t_last_ = 0.0, t_end_ = 0.0;
-  double length_ = 0.0, angle_ = 0.0;
-  Pose last_ = Pose::Identity();
 };
 
 }  // namespace nudge::console
