@@ -67,22 +67,33 @@ TEST(Trial, SharedControlKeepsTheApproachAxisOnTheBlock) {
     // (closer, the bearing of eq. 1 is ill-conditioned: see docs/trials.md).
     // A first-order regulator lags by about (bearing rate)/k_G = v_lateral/(d k_G) while the
     // operator moves, so the bound is tighter far from the block.
+    // The bearing is measured from the aim point F_V (approach.aim_offset_m behind the TCP);
+    // distances below are the TCP's, from the logged poses.
     double worst_near = 0.0, worst_far = 0.0;
+    const double first_error = log.rows.front().task_error_rad;
     int n_far = 0;
     for (const LogRow& row : log.rows) {
       if (row.close_cmd) break;
-      if (row.distance_m < 0.05) continue;
+      const double tcp_dist = (Vec3(row.obj_p[0], row.obj_p[1], row.obj_p[2]) -
+                               Vec3(row.tool_p[0], row.tool_p[1], row.tool_p[2])).norm();
+      if (tcp_dist < 0.05) continue;
       if (row.t >= 4.0) worst_near = std::max(worst_near, row.task_error_rad);
-      if (row.distance_m > 0.10) {
+      if (tcp_dist > 0.10) {
         // Exponential convergence of the start's 40° at rate k_G = 1/s, plus the lag.
-        worst_far = std::max(worst_far, row.task_error_rad - 0.70 * std::exp(-row.t));
+        worst_far = std::max(worst_far, row.task_error_rad - (first_error + 0.01) * std::exp(-row.t));
         ++n_far;
       }
     }
     EXPECT_LT(worst_near, 0.15) << "coupling " << static_cast<int>(coupling);  // < 8.6° from 5 cm out
     EXPECT_GT(n_far, 50);
     EXPECT_LT(worst_far, 0.03) << "coupling " << static_cast<int>(coupling);  // within 1.7° of the envelope beyond 10 cm
-    EXPECT_NEAR(log.rows.front().task_error_rad, 0.69, 0.02);  // the home pose's 40°
+    // The logged error at the start is the angle between Z_G and the block seen from F_V.
+    const LogRow& first = log.rows.front();
+    const Eigen::Quaterniond q_tool(first.tool_quat[0], first.tool_quat[1], first.tool_quat[2], first.tool_quat[3]);
+    const Vec3 z_g = q_tool * Vec3::UnitZ();
+    const Vec3 p_v = Vec3(first.tool_p[0], first.tool_p[1], first.tool_p[2]) - cfg.control.approach.aim_offset_m * z_g;
+    const Vec3 to_obj = (Vec3(first.obj_p[0], first.obj_p[1], first.obj_p[2]) - p_v).normalized();
+    EXPECT_NEAR(first.task_error_rad, std::acos(std::clamp(z_g.dot(to_obj), -1.0, 1.0)), 1e-6);
   }
 }
 
