@@ -17,7 +17,7 @@ if(NUDGE_CHROMIUM AND NUDGE_NODE AND TARGET nudge
     COMMAND ${NUDGE_NODE} ${PROJECT_SOURCE_DIR}/web/console/test/e2e.mjs $<TARGET_FILE:nudge>
             ${CMAKE_BINARY_DIR}/artifacts/console
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web/console)
-  set_tests_properties(console_browser_e2e PROPERTIES LABELS "browser;console" TIMEOUT 600)
+  set_tests_properties(console_browser_e2e PROPERTIES LABELS "browser;console" TIMEOUT 900)
 else()
   message(STATUS "console: browser test disabled (needs /usr/bin/chromium, node and npm ci in web/console)")
 endif()

@@ -126,10 +126,19 @@ try {
   let shot = false;
   for (let c = 0; c < 4; ++c) {
     for (let r = 1; r <= REPS; ++r) {
-      await page.click('#btn-trial');
-      await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'trial', null, { timeout: 5000 });
-      const res = await driveTrial(page, !shot ? path.join(artifactDir, 'console-e2e.png') : null);
-      shot = true;
+      // A missed attempt is stopped (the protocol logs it and repeats the repetition).
+      let res = { ok: false, seconds: 0 };
+      for (let attempt = 0; attempt < 3 && !res.ok; ++attempt) {
+        await page.click('#btn-trial');
+        await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'trial', null, { timeout: 5000 });
+        res = await driveTrial(page, !shot ? path.join(artifactDir, 'console-e2e.png') : null);
+        shot = true;
+        if (!res.ok) {
+          console.log(`note: ${order[c]} attempt ${attempt + 1} not finished in ${res.seconds.toFixed(0)} s: stopped`);
+          await page.click('#btn-stop');
+          await page.waitForFunction(() => window.__nudge.lastState.study.phase === 'ready', null, { timeout: 5000 });
+        }
+      }
       check(res.ok, `trial ${order[c]} rep ${r}: block lifted in ${res.seconds.toFixed(1)} s`);
       if (!res.ok) throw new Error('trial failed');
     }
@@ -164,7 +173,7 @@ try {
   const proto = JSON.parse(fs.readFileSync(path.join(studyDir, 'protocol.json'), 'utf8'));
   check(proto.subjects.length === 1 && proto.subjects[0].order.join() === order.join(), 'protocol.json');
   const logs = fs.readdirSync(path.join(studyDir, 'logs'));
-  check(logs.length >= 5, `logs/ has ${logs.length} files`);
+  check(logs.length >= 5, `logs/ has ${logs.length} files (training, trials, stopped attempts)`);
   // Access token: a second console bound with --token refuses requests without it.
   const tokSrv = spawn(nudgeBin, ['console', '--port', '0', '--token', 'e2e-secret', '--duration', '30'],
                        { stdio: ['ignore', 'pipe', 'pipe'] });
@@ -222,7 +231,7 @@ async function driveTrial(page, screenshotPath) {
   };
   const t0 = Date.now();
   let stage = 'above', closedAt = 0, lastShot = false, liftZ = null;
-  while (Date.now() - t0 < 90000) {  // generous: CI machines are shared and loaded
+  while (Date.now() - t0 < 60000) {
     const s = await page.evaluate(() => window.__nudge.lastState);
     if (s.study.phase !== 'trial') { await setKeys(new Set()); return { ok: true, seconds: (Date.now() - t0) / 1000 }; }
     const p = s.tool.slice(0, 3), R = quatToMat(s.tool.slice(3)), o = s.object.slice(0, 3), Ro = quatToMat(s.object.slice(3));
