@@ -247,7 +247,7 @@ async function driveTrial(page, screenshotPath) {
     const e = sub(goal, p), ang = rotvec(matmul(Rt, transpose(R)));
     const eh = Math.hypot(e[0], e[1]);
     if (stage === 'above' && Math.hypot(...e) < 0.015 && Math.hypot(...ang) < 0.12) stage = 'down';
-    if (stage === 'down' && eh < 0.004 && Math.abs(e[2]) < 0.007 && Math.hypot(...ang) < 0.12) {
+    if (stage === 'down' && eh < 0.003 && Math.abs(e[2]) < 0.007 && Math.hypot(...ang) < 0.12) {
       stage = 'close'; closedAt = Date.now();
       await setKeys(new Set());
       if (!s.grip.close) await page.keyboard.press('KeyG');
@@ -296,10 +296,10 @@ async function driveTrial(page, screenshotPath) {
     for (let i = 0; i < k; ++i) {
       const [axis, sign] = s.axis_map[i];
       const r = Math.min(1, Math.abs(lam[i]) / s.lambda_max[i]);
-      if (r < 0.01) continue;
+      if (r < 0.04) continue;
       const key = KEYS[axis][(lam[i] * sign > 0) ? 0 : 1];
       want.add(key);
-      if (r < FULL) pulses.push([key, Math.max(15, CYCLE * r / FULL)]);  // shorter taps do not register
+      if (r < FULL) pulses.push([key, CYCLE * r / FULL]);
     }
     await setKeys(want);
     pulses.sort((a, b) => a[1] - b[1]);
