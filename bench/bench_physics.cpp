@@ -18,15 +18,9 @@ namespace {
 
 using namespace nudge;
 
-model::Model scene_robot(const sim::Scene& s) {
-  Pose flange_T_tool = Pose::Identity();
-  flange_T_tool.translation() = Vec3(0, 0, s.gripper.tcp_offset_m);
-  return model::viper850(flange_T_tool);
-}
-
-Pose object_rest(const sim::Scene& s) {
-  return make_pose(rot_z(s.object_yaw_rad), Vec3(s.object_x_m, s.object_y_m, 0.5 * s.object.size_m.z()));
-}
+// The benchmark executable links every module, so the sim module's scene helpers are here.
+using sim::object_rest_pose;
+using sim::scene_robot;
 
 // Top grasp pose at TCP height z, solved by Newton from q (in place).
 void ik_top_grasp(const model::Model& m, const Pose& obj, double z, JointVec& q) {
@@ -70,7 +64,7 @@ void BM_Mujoco_Step(benchmark::State& state) {
   const sim::Scene s{};
   const model::Model m = scene_robot(s);
   physics::MujocoSlave slave(m, physics::options_from_scene(s));
-  const Pose obj = object_rest(s);
+  const Pose obj = object_rest_pose(s);
   slave.reset(s.q_home, obj);
   JointVec q_pre = s.q_home, q_grasp, q_lift;
   ik_top_grasp(m, obj, 0.108, q_pre);
@@ -100,7 +94,7 @@ BENCHMARK(BM_Mujoco_Step)->Unit(benchmark::kMicrosecond);
 void BM_Mujoco_Step_FreeArm(benchmark::State& state) {
   const sim::Scene s{};
   physics::MujocoSlave slave(scene_robot(s), physics::options_from_scene(s));
-  slave.reset(s.q_home, object_rest(s));
+  slave.reset(s.q_home, object_rest_pose(s));
   sim::SlaveCommand cmd;
   double t = 0.0;
   for (auto _ : state) {
@@ -118,7 +112,7 @@ void BM_TableCost_Gradient(benchmark::State& state) {
   const physics::PhysicsOptions o = physics::options_from_scene(s);
   const physics::TableCost cost(m, o.scene, o.gripper);
   JointVec q = s.q_home;
-  ik_top_grasp(m, object_rest(s), 0.01, q);  // tips 1 cm above the table: cost active
+  ik_top_grasp(m, object_rest_pose(s), 0.01, q);  // tips 1 cm above the table: cost active
   for (auto _ : state) benchmark::DoNotOptimize(cost.gradient(q));
 }
 BENCHMARK(BM_TableCost_Gradient)->Unit(benchmark::kMicrosecond);

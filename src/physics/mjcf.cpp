@@ -171,12 +171,19 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
 
   x << "  <worldbody>\n";
   x << "    <light name=\"key\" pos=\"1.2 -1.0 2.5\" dir=\"-0.4 0.35 -1\" diffuse=\"0.6 0.6 0.6\" castshadow=\"true\"/>\n";
-  // Table top slab; the floor is visual only (far below, nothing reaches it).
+  // Table: the collision geom is the plane of the table top (plane contacts are analytic and
+  // a plane skips the broadphase's bounding spheres, which for a 1.4 m slab would send every
+  // arm geom to the narrow phase); the slab and legs are visual only. Nothing in the task
+  // reaches below the table's edge, so the plane's infinite extent does not matter.
   const double table_z = s.table_top_z_m - s.table_half_size_m.z();
-  x << "    <geom name=\"" << n::kTableGeom << "\" type=\"box\" size=\"" << vec(s.table_half_size_m) << "\" pos=\""
+  x << "    <geom name=\"" << n::kTableGeom << "\" type=\"plane\" size=\"" << num(s.table_half_size_m.x()) << " "
+    << num(s.table_half_size_m.y()) << " 0.05\" pos=\"" << num(s.table_center_m.x()) << " " << num(s.table_center_m.y())
+    << " " << num(s.table_top_z_m) << "\" rgba=\"0 0 0 0\" group=\"3\" friction=\"" << num(s.table_friction)
+    << " 0.005 0.0001\" contype=\"" << kCollideTable << "\" conaffinity=\"" << (kCollideRobot | kCollideObject)
+    << "\"/>\n";
+  x << "    <geom name=\"table_slab\" type=\"box\" size=\"" << vec(s.table_half_size_m) << "\" pos=\""
     << num(s.table_center_m.x()) << " " << num(s.table_center_m.y()) << " " << num(table_z)
-    << "\" material=\"table\" friction=\"" << num(s.table_friction) << " 0.005 0.0001\" contype=\"" << kCollideTable
-    << "\" conaffinity=\"" << (kCollideRobot | kCollideObject) << "\"/>\n";
+    << "\" material=\"table\" " << no_collide << "/>\n";
   const double floor_z = s.table_top_z_m - 0.75;
   x << "    <geom name=\"floor\" type=\"plane\" size=\"3 3 0.1\" pos=\"0 0 " << num(floor_z)
     << "\" material=\"floor\" " << no_collide << "/>\n";
