@@ -25,3 +25,23 @@ if(TARGET nudge_benchmarks AND NUDGE_WITH_REFERENCE_LIBS)
     target_compile_definitions(nudge_benchmarks PRIVATE NUDGE_BENCH_KDL=1)
   endif()
 endif()
+
+# Anchors (owner: hardening): bench_anchors.cpp's KDL and ViSP variants of the shared-control
+# tick. Benchmark-only: ViSP is GPL and never linked into a nudge library. ViSP 3.5's headers
+# need C++17, so its half lives in anchors_visp.cpp (an object library built as C++17).
+if(TARGET nudge_benchmarks AND NUDGE_WITH_REFERENCE_LIBS)
+  find_package(orocos_kdl QUIET)
+  if(orocos_kdl_FOUND)
+    target_include_directories(nudge_benchmarks PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+    target_link_libraries(nudge_benchmarks PRIVATE ${orocos_kdl_LIBRARIES})
+    target_compile_definitions(nudge_benchmarks PRIVATE NUDGE_BENCH_ANCHOR_KDL=1)
+  endif()
+  find_package(VISP QUIET COMPONENTS visp_core visp_robot)
+  if(VISP_FOUND)
+    add_library(nudge_bench_anchors_visp OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/anchors_visp.cpp)
+    set_target_properties(nudge_bench_anchors_visp PROPERTIES CXX_STANDARD 17)
+    target_link_libraries(nudge_bench_anchors_visp PUBLIC visp_core visp_robot)
+    target_link_libraries(nudge_benchmarks PRIVATE nudge_bench_anchors_visp)
+    target_compile_definitions(nudge_benchmarks PRIVATE NUDGE_BENCH_ANCHOR_VISP=1)
+  endif()
+endif()

@@ -33,3 +33,21 @@ TEST(ConsoleFaults, LikertRange) {
   EXPECT_FALSE(parse_client_message(R"({"type":"input","seq":1,"axes":[1e999,0,0,0,0,0]})").message);
 }
 #endif
+
+// YAML configuration: a mapping whose key is not a scalar (`{}: 1`, `[a, b]: 1`) must be
+// rejected with config::ConfigError naming the place, like every other bad key. Found by
+// fuzz_control_settings / fuzz_trial_config (fuzz/regressions/*/nonscalar_key.yaml):
+// src/config/reader.cpp, Reader::finish(), `kv.first.as<std::string>()` throws
+// YAML::TypedBadConversion, which escapes parse_trial_config / read_control_settings (and
+// terminates `nudge trial --config` with an uncaught exception).
+#include "nudge/config/reader.hpp"
+#include "nudge/sim/trial.hpp"
+
+TEST(ConfigFaults, NonScalarKeyIsAConfigError) {
+  for (const char* text : {"{}: 1\n", "[a, b]: 1\n", "control: {{}: 1}\n"}) {
+    SCOPED_TRACE(text);
+    EXPECT_THROW(nudge::sim::parse_trial_config(text), nudge::config::ConfigError);
+  }
+  nudge::config::Reader r = nudge::config::Reader::from_string("{}:\n");
+  EXPECT_THROW(r.finish(), nudge::config::ConfigError);
+}
