@@ -19,12 +19,21 @@ inline double damping(double sigma, double threshold, double mu_max) {
   return mu_max * std::sqrt(1.0 - r * r);
 }
 
-// Damped inverse of a 3x3 block; returns its smallest singular value and damping.
+// Lower bound of the smallest singular value of a 3x3 matrix, exact as it goes to zero:
+// with λ1 ≥ λ2 ≥ λ3 the eigenvalues of AAᵀ, det(A)² = λ1λ2λ3 and e2 = λ1λ2 + λ3(λ1 + λ2), so
+// det²/e2 = λ3 / (1 + λ3(1/λ1 + 1/λ2)) ≤ λ3, → λ3 near a singularity, where damping acts.
+// No eigen-solver (no trigonometry): a few dozen flops per tick.
+inline double sigma_min_estimate(const Mat3& a, const Mat3& aat) {
+  const double det = a.determinant();
+  const double tr = aat.trace();
+  const double e2 = 0.5 * (tr * tr - aat.cwiseProduct(aat.transpose()).sum());
+  return e2 > 0.0 ? std::abs(det) / std::sqrt(e2) : 0.0;
+}
+
+// Damped inverse of a 3x3 block; reports the σ_min estimate and the damping used.
 inline Mat3 damped_inverse3(const Mat3& a, double threshold, double mu_max, double& sigma_min, double& mu) {
   const Mat3 aat = a * a.transpose();
-  Eigen::SelfAdjointEigenSolver<Mat3> eig;
-  eig.computeDirect(aat, Eigen::EigenvaluesOnly);
-  sigma_min = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+  sigma_min = sigma_min_estimate(a, aat);
   mu = damping(sigma_min, threshold, mu_max);
   if (mu == 0.0) return a.inverse();
   return a.transpose() * (aat + mu * mu * Mat3::Identity()).inverse();

@@ -132,3 +132,36 @@ TEST(DampedInverse, FiniteAndBoundedAtSingularities) {
     EXPECT_LT(j_inv.norm(), 1e3);
   }
 }
+
+TEST(DampedInverse, SigmaEstimateBoundsTheSmallestSingularValue) {
+  // The spherical-wrist path's σ_min estimate never exceeds the true σ_min of each block and
+  // equals its closed form in the singular values (so it tends to σ_min at singularities).
+  const Model m = viper850();
+  std::mt19937 rng(21);
+  for (int k = 0; k < 300; ++k) {
+    JointVec q = random_q(m, rng);
+    if (k % 3 == 0) q[4] = 1e-3 * (k % 7);   // near the wrist singularity
+    if (k % 3 == 1) q[2] = 1.78947 + 1e-3 * (k % 5);  // near the elbow singularity
+    Data d;
+    forward_kinematics(m, q, d);
+    Mat3 a, c;
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 z = d.base_T_joint[i].linear().col(2);
+      a.col(i) = z.cross(d.base_p_wrist - d.base_T_joint[i].translation());
+      c.col(i) = d.base_T_joint[i + 3].linear().col(2);
+    }
+    const Vec3 va = Eigen::JacobiSVD<Mat3>(a).singularValues(), vc = Eigen::JacobiSVD<Mat3>(c).singularValues();
+    const double sa = va[2], sc = vc[2];
+    // The estimate is exactly σ3 / sqrt(1 + σ3² (1/σ1² + 1/σ2²)).
+    auto expected = [](const Vec3& v) {
+      return v[2] / std::sqrt(1.0 + v[2] * v[2] * (1.0 / (v[0] * v[0]) + 1.0 / (v[1] * v[1])));
+    };
+    Mat6 j_inv;
+    InverseInfo info;
+    damped_inverse_local(m, d, Frame::kFlange, DampingParams{}, j_inv, info);
+    EXPECT_LE(info.sigma_min_arm, sa + 1e-12);
+    EXPECT_LE(info.sigma_min_wrist, sc + 1e-12);
+    EXPECT_NEAR(info.sigma_min_arm, expected(va), 1e-9 * sa + 1e-13);
+    EXPECT_NEAR(info.sigma_min_wrist, expected(vc), 1e-9 * sc + 1e-13);
+  }
+}

@@ -20,8 +20,10 @@ struct DampingParams {
 };
 
 struct InverseInfo {
-  double sigma_min_arm = 0.0;    // smallest singular value of the positional block (or scaled J)
-  double sigma_min_wrist = 0.0;  // of the wrist block (spherical wrists only)
+  // Smallest singular value of the positional block (spherical wrist: a lower bound, exact
+  // as it goes to 0) or of the scaled 6x6 J (generic arms).
+  double sigma_min_arm = 0.0;
+  double sigma_min_wrist = 0.0;  // of the wrist block (spherical wrists only), same bound
   double mu_arm = 0.0, mu_wrist = 0.0;
   bool damped = false;  // any damping applied this tick
 };
