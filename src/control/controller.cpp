@@ -104,7 +104,16 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
 
   // Force cues (eqs. 9, 14): f_i = −∇Hᵀ J_G⁻¹ n_i = −(J_G⁻ᵀ ∇H)·n_i.
   out.cost = cost_.value(in.q);
-  const Vec6 y = j_inv_.transpose() * cost_.gradient(in.q);
+  JointVec grad = cost_.gradient(in.q);
+  if (in.extra_cost != nullptr) {
+    JointVec g_extra;
+    const double h_extra = in.extra_cost->evaluate(in.q, g_extra);
+    if (std::isfinite(h_extra) && g_extra.allFinite()) {  // a faulty term is ignored, never rendered
+      out.cost += h_extra;
+      grad += g_extra;
+    }
+  }
+  const Vec6 y = j_inv_.transpose() * grad;
   out.cues.noalias() = -(out.task.basis.transpose() * y);
   master_feedback(config_.coupling, map_, in.master, out.cues, out.master_wrench, out.force_saturated);
 

@@ -122,7 +122,7 @@ const char* event_name(std::int32_t ev) {
 }
 
 TrialResult run_trial(const TrialConfig& cfg, const control::Condition& condition, const Subject& subject, Slave& slave,
-                      TrialLog* log, std::uint64_t trial_seed) {
+                      TrialLog* log, std::uint64_t trial_seed, const control::CostTerm* extra_cost) {
   const double dt = cfg.control.common.dt_s;
   if (!(cfg.trial.time_limit_s > 0.0)) throw std::invalid_argument("trial.time_limit_s must be > 0");
   const model::Model robot = scene_robot(cfg.scene);
@@ -181,6 +181,7 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
     in.base_T_object = sensed;
     in.object_valid = true;
     in.master = master.state();
+    in.extra_cost = extra_cost;
     const control::StepResult sr = ctl.step(in, out);
     if (sr == control::StepResult::kLimited) ++res.limited_ticks;
     if (sr == control::StepResult::kStopped) ++res.stopped_ticks;

@@ -20,6 +20,7 @@
 #ifdef NUDGE_STUDY_HAVE_PHYSICS
 #include "nudge/physics/mujoco_slave.hpp"
 #include "nudge/physics/options.hpp"
+#include "nudge/physics/table_cost.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -165,13 +166,23 @@ StudySummary run_study(const StudyOptions& o) {
   auto worker = [&] {
     try {
       std::unique_ptr<sim::Slave> slave = factory(config);
+      // With the physics slave the table is a real obstacle: its proximity joins the cues.
+      std::unique_ptr<control::CostTerm> table_cue;
+#ifdef NUDGE_STUDY_HAVE_PHYSICS
+      if (o.slave == "mujoco") {
+        const physics::PhysicsOptions popt = physics::options_from_scene(config.scene);
+        table_cue = std::make_unique<physics::TableCostTerm>(
+            physics::TableCost(sim::scene_robot(config.scene), popt.scene, popt.gripper));
+      }
+#endif
       sim::TrialLog log;
       for (std::size_t i = next++; i < jobs.size(); i = next++) {
         const SubjectPlan& s = *jobs[i].subject;
         const PlannedTrial& t = *jobs[i].trial;
         const sim::Subject subject = sim::draw_subject(config.population, s.subject_seed);
         const sim::TrialResult r =
-            sim::run_trial(config, t.condition, subject, *slave, o.write_logs ? &log : nullptr, t.trial_seed);
+            sim::run_trial(config, t.condition, subject, *slave, o.write_logs ? &log : nullptr, t.trial_seed,
+                           table_cue.get());
         const std::string stem = trial_stem(s, t);
         if (o.write_logs) sim::write_log_csv((out / "logs" / (stem + ".csv")).string(), log);
         // The record is written last: its presence means the trial is complete.

@@ -246,3 +246,45 @@ TEST(ControlSettings, ErrorsNameTheKey) {
   Controller c = make_controller(m, roll, parse_condition("S+VV"));
   EXPECT_EQ(c.task().operator_dof(), 3);
 }
+
+namespace {
+// A cost rising as joint 2 goes up: its gradient must show in the cues like ∇H's does.
+class LinearCost final : public CostTerm {
+ public:
+  double evaluate(const JointVec& q, JointVec& g) const noexcept override {
+    g.setZero();
+    g[1] = 3.0;
+    return 3.0 * q[1];
+  }
+};
+class BrokenCost final : public CostTerm {
+ public:
+  double evaluate(const JointVec&, JointVec& g) const noexcept override {
+    g.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return 1.0;
+  }
+};
+}  // namespace
+
+TEST(Controller, ExtraCostTermJoinsTheCues) {
+  const model::Model m = model::viper850(tool_transform());
+  Controller c = make_controller(m, default_control_settings(), parse_condition("S+PV"));
+  const JointVec q = ready_q();
+  ControlInput in = input_at(q, object_near(m, q, 0.3, 0.2));
+  LinearCost lin;
+  in.extra_cost = &lin;
+  ControlOutput out;
+  c.step(in, out);
+  EXPECT_NEAR(out.cost, 3.0 * q[1], 1e-12);
+  for (int i = 0; i < out.task.basis.cols(); ++i) {
+    const double h = 1e-5;
+    const Twist n = out.task.basis.col(i);
+    const double dh = 3.0 * (move_tool(m, q, n, h)[1] - move_tool(m, q, n, -h)[1]) / (2 * h);
+    EXPECT_NEAR(out.cues[i], -dh, 1e-5 * std::max(1.0, std::abs(dh)));
+  }
+  BrokenCost broken;
+  in.extra_cost = &broken;
+  c.step(in, out);
+  EXPECT_TRUE(out.cues.allFinite());
+  EXPECT_EQ(out.cost, 0.0);
+}

@@ -40,6 +40,7 @@ struct ControlInput {
   Pose base_T_object = Pose::Identity();  // object pose from the exteroceptive sensor
   bool object_valid = true;               // false: no fresh object pose -> autonomy holds still
   MasterState master;                     // handle x, ẋ, clutch
+  const CostTerm* extra_cost = nullptr;    // optional further constraint cost (e.g. the table)
 };
 
 enum class StepResult {
@@ -55,7 +56,7 @@ struct ControlOutput {
   DirVec lambda;                           // operator commands (k)
   DirVec cues;                             // f (k)
   Wrench master_wrench = Wrench::Zero();   // τ for the master (master frame, saturated)
-  double cost = 0.0;                       // H(q)
+  double cost = 0.0;                       // H(q) (+ the extra cost term, if any)
   TaskOutput task;                         // s, d, basis, status
   model::InverseInfo inverse;
   Pose base_T_tool = Pose::Identity();

@@ -21,4 +21,14 @@ struct JointLimitCost {
   bool active(const JointVec& q) const noexcept;
 };
 
+// Any other constraint cost of the slave's joints (table proximity, obstacles). Its gradient
+// is added to ∇H(q) in the cues, so the operator feels every constraint through one formula
+// (f_i = −∇(H + H_extra)ᵀ J_G⁻¹ n_i). Real-time: no allocation, no exceptions.
+class CostTerm {
+ public:
+  virtual ~CostTerm() = default;
+  // Returns the cost at q and writes its gradient.
+  virtual double evaluate(const JointVec& q, JointVec& gradient) const noexcept = 0;
+};
+
 }  // namespace nudge::control

@@ -15,6 +15,7 @@
 // Purely kinematic (nudge's Model only), so it works with either slave. No allocation.
 #include <array>
 
+#include "nudge/control/cost.hpp"
 #include "nudge/model/model.hpp"
 #include "nudge/physics/options.hpp"
 
@@ -49,6 +50,20 @@ class TableCost {
   TableCostParams params_;
   std::array<Vec3, kMaxPoints> tool_p_points_{};
   int n_points_ = 0;
+};
+
+// The table cost as a cue term of the controller (control::ControlInput::extra_cost).
+class TableCostTerm final : public control::CostTerm {
+ public:
+  explicit TableCostTerm(TableCost cost) : cost_(std::move(cost)) {}
+  double evaluate(const JointVec& q, JointVec& gradient) const noexcept override {
+    gradient = cost_.gradient(q);
+    return cost_.value(q);
+  }
+  const TableCost& cost() const noexcept { return cost_; }
+
+ private:
+  TableCost cost_;
 };
 
 }  // namespace nudge::physics

@@ -101,8 +101,11 @@ struct TrialLog {
 
 // Runs one trial. The slave is reset to the scene's home pose and block pose. log may be
 // null. Throws std::invalid_argument on an invalid configuration (before the loop).
+// extra_cost: an optional constraint cost whose gradient joins the joint-limit cues (the
+// physics slave's table proximity, physics::TableCostTerm).
 TrialResult run_trial(const TrialConfig& config, const control::Condition& condition, const Subject& subject,
-                      Slave& slave, TrialLog* log, std::uint64_t trial_seed = 0);
+                      Slave& slave, TrialLog* log, std::uint64_t trial_seed = 0,
+                      const control::CostTerm* extra_cost = nullptr);
 
 // CSV with a header, one row per logged tick (columns in docs/trials.md). Written to a
 // temporary file, fsync'ed and renamed, so a crash never leaves a partial file.
