@@ -6,8 +6,8 @@ if(NOT (TARGET nudge_sim AND TARGET nudge_runtime))
 endif()
 
 nudge_add_test(nudge_faults_tests
-  SOURCES test_faults.cpp test_console_faults.cpp
-  DEPS nudge::sim nudge::runtime
+  SOURCES test_faults.cpp test_console_faults.cpp test_model_faults.cpp
+  DEPS nudge::sim nudge::runtime nudge::model
   LABELS faults)
 if(TARGET nudge_console)
   target_link_libraries(nudge_faults_tests PRIVATE nudge::console)
