@@ -154,7 +154,11 @@ void Reader::finish() const {
   if (!node_.IsMap()) return;
   std::string unknown;
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) {
+      unknown += (unknown.empty() ? "" : ", ") + key_path("<non-scalar key>") + where(kv.first);
+      continue;
+    }
+    const std::string k = kv.first.Scalar();
     if (!used_.count(k)) unknown += (unknown.empty() ? "" : ", ") + key_path(k) + where(kv.first);
   }
   if (!unknown.empty()) throw ConfigError("unknown configuration key(s): " + unknown);

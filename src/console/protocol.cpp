@@ -138,6 +138,9 @@ ClientMessage decode(const json& j) {
         throw Reject{RejectReason::kNonFinite, "'value' is not finite"};
       throw Reject{RejectReason::kBadField, "'value' must be an integer"};
     }
+    // A huge unsigned value would wrap to a small negative int64: check it as unsigned.
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() > 4)
+      throw Reject{RejectReason::kOutOfRange, "'value' must be in -4..4"};
     const auto x = v.get<std::int64_t>();
     if (x < -4 || x > 4) throw Reject{RejectReason::kOutOfRange, "'value' must be in -4..4"};
     m.value = static_cast<int>(x);

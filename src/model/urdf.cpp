@@ -70,8 +70,11 @@ Model build(const urdf::ModelInterface& robot, const std::string& source, const 
 
   // Walk up from the tip to the base, then reverse: joints in base -> tip order.
   std::vector<urdf::JointConstSharedPtr> joints;
+  const std::size_t n_links = robot.links_.size();
   while (link->name != base_link) {
     if (!link->parent_joint) fail("tip link '" + tip_link + "' is not below base link '" + base_link + "'");
+    // A tree walk visits each link once: more steps than links means a cycle.
+    if (joints.size() > n_links) fail("the link tree has a cycle (a joint whose parent is below its child)");
     joints.push_back(link->parent_joint);
     link = link->getParent();
     if (!link) fail("tip link '" + tip_link + "' is not below base link '" + base_link + "'");

@@ -94,14 +94,25 @@ void PathMetrics::add(const Pose& base_T_tool, bool accumulate, double* dp, doub
 
 TrialConfig default_trial_config() { return TrialConfig{}; }
 
+namespace {
+// yaml-cpp may throw while a value is converted: report it as a configuration error too.
+TrialConfig read_config_checked(config::Reader& r, const std::string& origin) {
+  try {
+    return read_config(r);
+  } catch (const YAML::Exception& e) {
+    throw config::ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+}  // namespace
+
 TrialConfig load_trial_config(const std::string& path) {
   config::Reader r = config::Reader::from_file(path);
-  return read_config(r);
+  return read_config_checked(r, path);
 }
 
 TrialConfig parse_trial_config(const std::string& yaml, const std::string& origin) {
   config::Reader r = config::Reader::from_string(yaml, origin);
-  return read_config(r);
+  return read_config_checked(r, origin);
 }
 
 const char* event_name(std::int32_t ev) {

@@ -249,7 +249,8 @@ TEST(ControlLoop, SharedControlRunsTheAutonomyAndPublishesSnapshotsAndLogs) {
   EXPECT_EQ(s.tick, 999u);
   EXPECT_EQ(s.mode, LoopMode::kRunning);
   EXPECT_EQ(s.operator_dof, 4);
-  EXPECT_NEAR(s.distance_m, 0.35, 0.05);
+  // Distance of the bearing task: from the aim point approach.aim_offset_m behind the TCP.
+  EXPECT_NEAR(s.distance_m, 0.35 + control::default_control_settings().approach.aim_offset_m, 0.05);
   EXPECT_EQ(s.counters.ticks, 1000u);
   std::size_t n = 0;
   std::uint64_t expect_tick = 0;
