@@ -9,5 +9,6 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DNUDGE_SANITIZE=address,undefined -DNUDGE_BUILD_BENCHMARKS=OFF >/dev/null
 ninja -C "$build" -j "$jobs"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 600 -LE "browser|netns|slow"
