@@ -48,10 +48,10 @@ int load_in_child(const std::string& xml, const std::string& base, const std::st
 }  // namespace
 
 // A joint whose parent is its own child makes a cycle in the link tree. Found by fuzz_urdf
-// (fuzz/pending/urdf/self_parent_joint.txt: the UR5 with wrist_3_joint's parent changed to
+// (fuzz/regressions/urdf/self_parent_joint.txt: the UR5 with wrist_3_joint's parent changed to
 // its child). src/model/urdf.cpp, build(): the walk from the tip up to the base
 // (`while (link->name != base_link) { ...; link = link->getParent(); }`) has no visited
-// check, so it loops forever and `joints` grows without bound.
+// check, so it looped forever and `joints` grew without bound (fixed in 50fc4c8).
 TEST(ModelFaults, CyclicUrdfIsRejectedNotAHang) {
   const std::string xml = R"(<robot name="cyc">
   <link name="a"/><link name="b"/>
