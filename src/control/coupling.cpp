@@ -63,7 +63,8 @@ void master_feedback(const CouplingParams& p, const AxisMap& map, const MasterSt
     for (int i = 0; i < map.dof; ++i) tau[map.axis[i]] += p.cue_gain * map.sign[i] * cues[i];
 
   // Saturate to the device's force and torque limits, keeping each direction.
-  const double f = tau.head<3>().norm(), t = tau.tail<3>().norm();
+  // stableNorm: a huge but finite handle deflection must not overflow to inf and zero the wrench.
+  const double f = tau.head<3>().stableNorm(), t = tau.tail<3>().stableNorm();
   if (f > p.max_force_N) {
     tau.head<3>() *= p.max_force_N / f;
     saturated = true;

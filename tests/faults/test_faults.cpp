@@ -129,7 +129,7 @@ TEST(FaultMasterInput, HugeFiniteInputStaysBounded) {
 // A deflected handle that suddenly reports an absurd position must not make the master
 // push with zero force: the wrench saturates to the device limit in the restoring direction.
 // Disabled: documents a minor defect reported to the control owner (harmless: zero force).
-TEST(FaultMasterInput, DISABLED_HugeDeflectionGivesSaturatedRestoringForce) {
+TEST(FaultMasterInput, HugeDeflectionGivesSaturatedRestoringForce) {
   Rig r({control::Involvement::kTeleop, control::CouplingMode::kPositionVelocity});
   r.in.master.x << 1e200, 0, 0, 0, 0, 0;
   r.tick();
