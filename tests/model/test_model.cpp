@@ -5,41 +5,13 @@
 #include "nudge/math/lie.hpp"
 #include "nudge/model/inverse.hpp"
 #include "nudge/model/robots.hpp"
+#include "test_helpers.hpp"
 
 using namespace nudge;
 using namespace nudge::model;
 
-namespace {
-
-JointVec random_q(const Model& m, std::mt19937& rng, double margin = 0.0) {
-  JointVec q;
-  for (int i = 0; i < kArmDof; ++i) {
-    std::uniform_real_distribution<double> u(m.q_min[i] + margin, m.q_max[i] - margin);
-    q[i] = u(rng);
-  }
-  return q;
-}
-
-// Twist of frame between two nearby poses, by central finite difference in q.
-Jacobian fd_jacobian_base(const Model& m, const JointVec& q, Frame f) {
-  const double h = 1e-6;
-  Jacobian j;
-  Data dp, dm;
-  for (int i = 0; i < kArmDof; ++i) {
-    JointVec qp = q, qm = q;
-    qp[i] += h;
-    qm[i] -= h;
-    forward_kinematics(m, qp, dp);
-    forward_kinematics(m, qm, dm);
-    const Pose& tp = frame_pose(dp, f);
-    const Pose& tm = frame_pose(dm, f);
-    j.block<3, 1>(0, i) = (tp.translation() - tm.translation()) / (2 * h);
-    j.block<3, 1>(3, i) = log_so3(tp.linear() * tm.linear().transpose()) / (2 * h);
-  }
-  return j;
-}
-
-}  // namespace
+using test::fd_jacobian_base;
+using test::random_q;
 
 TEST(Viper850, FlangeAtZeroMatchesVispFact) {
   const Model m = viper850();
