@@ -61,12 +61,24 @@ std::vector<Record> tokenize(std::istream& in, const std::string& source) {
     csv_free(&parser);
     throw InputError(fmt::format("{}:{}: malformed CSV ({})", source, line, what));
   };
-  while (std::getline(in, text)) {
+  // Lines end in LF, CRLF or a lone CR (old Mac files): each counts as one line, so every
+  // record carries the line it starts on and no data row can share the header's line.
+  auto feed = [&](std::string_view line) {
     ++tok.line;
-    if (tok.line == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
-    text.push_back('\n');
-    if (csv_parse(&parser, text.data(), text.size(), on_field, on_record, &tok) != text.size())
+    std::string chunk(line);
+    chunk.push_back('\n');
+    if (csv_parse(&parser, chunk.data(), chunk.size(), on_field, on_record, &tok) != chunk.size())
       fail(tok.line);
+  };
+  bool first = true;
+  while (std::getline(in, text)) {
+    if (first && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
+    first = false;
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    std::string_view rest(text);
+    for (size_t cr; (cr = rest.find('\r')) != std::string_view::npos; rest.remove_prefix(cr + 1))
+      feed(rest.substr(0, cr));
+    feed(rest);
   }
   if (in.bad()) {
     csv_free(&parser);

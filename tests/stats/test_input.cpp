@@ -212,6 +212,18 @@ TEST(LikertAnalysis, SubjectLackingAConditionIsExcluded) {
                                                     HasSubstr("excluded"))));
 }
 
+// A lone CR ends a line (old Mac files): rows after it keep their own line numbers.
+TEST(PreferencesInput, LoneCarriageReturnEndsALine) {
+  std::istringstream in("subject,preferred\rA,S+VV\r\nB,T+PV\rC,bad\n");
+  EXPECT_THAT(error_of([&] { read_preferences(in, "preferences.csv"); }),
+              HasSubstr("preferences.csv:4:"));
+  std::istringstream ok("subject,preferred\rA,S+VV\rB,T+PV\r");
+  const Preferences p = read_preferences(ok, "preferences.csv");
+  ASSERT_EQ(p.rows.size(), 2u);
+  EXPECT_EQ(p.rows[0].line, 2);
+  EXPECT_EQ(p.rows[1].line, 3);
+}
+
 TEST(PreferencesInput, CountsAndErrors) {
   std::istringstream ok("subject,preferred\nA,S+VV\nB,S+VV\nC,T+PV\nZ,S+PV\n");
   std::istringstream tin(valid_trials());
