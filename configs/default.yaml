@@ -7,6 +7,7 @@ control:                      # the control core (docs/configuration.md), a few 
   velocity_scale: 0.5
   max_tool_speed_m_s: 0.25
   max_tool_rate_rad_s: 1.0
+  stop_time_s: 0.003          # emergency ramp to rest on a lost link or stale master
   joint_limit_cost: {k_h: 20.0, q_threshold_rad: 0.35}
   approach: {k_gain: 1.0, d_min_m: 0.02, hold_distance_m: 0.10}
   coupling:

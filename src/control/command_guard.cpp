@@ -5,8 +5,28 @@
 
 namespace nudge::control {
 
+std::uint32_t CommandGuard::stop(JointVec& command) noexcept {
+  if (!last_.allFinite()) last_.setZero();
+  if (!stopping_) {
+    // Linear ramp over stop_time_s, proportional per joint so all reach zero on the same tick.
+    const double ticks = std::max(1.0, std::ceil(lim_.stop_time_s / lim_.dt_s - 1e-9));
+    stop_step_ = (last_.cwiseAbs() / ticks).cwiseMax(lim_.qdd_max * lim_.dt_s);
+    stop_ticks_left_ = static_cast<int>(ticks);
+    stopping_ = true;
+  }
+  // The tick count, not the subtraction, ends the ramp: rounding cannot leave a residue.
+  if (--stop_ticks_left_ <= 0) last_.setZero();
+  for (int i = 0; i < kArmDof; ++i) {
+    const double magnitude = std::max(std::abs(last_[i]) - stop_step_[i], 0.0);
+    last_[i] = std::copysign(magnitude, last_[i]);
+  }
+  command = last_;
+  return kGuardStopping;
+}
+
 std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, JointVec& command) noexcept {
   std::uint32_t flags = kGuardNone;
+  stopping_ = false;
   if (!last_.allFinite()) last_.setZero();
   JointVec target = request;
   if (!request.allFinite()) {

@@ -104,6 +104,8 @@ ControlSettings read_control_settings(config::Reader& r) {
   if (c.velocity_scale > 1.0) r.fail("velocity_scale", "must be in (0, 1]");
   c.max_tool_speed_m_s = r.get_double_exclusive_min("max_tool_speed_m_s", c.max_tool_speed_m_s, 0.0);
   c.max_tool_rate_rad_s = r.get_double_exclusive_min("max_tool_rate_rad_s", c.max_tool_rate_rad_s, 0.0);
+  c.stop_time_s = r.get_double_exclusive_min("stop_time_s", c.stop_time_s, 0.0);
+  if (c.stop_time_s > 1.0) r.fail("stop_time_s", "must be in (0, 1] s");
   {
     config::Reader d = r.section("damping");
     c.damping.sigma_arm_threshold_m = d.get_positive("sigma_arm_threshold_m", c.damping.sigma_arm_threshold_m);

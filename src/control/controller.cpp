@@ -24,6 +24,8 @@ void validate(const ControllerConfig& c, const AxisMap& map, const PrimaryTask* 
   require(std::isfinite(c.dt_s) && c.dt_s > 0.0 && c.dt_s <= 0.1, "dt_s must be in (0, 0.1]");
   require(c.velocity_scale > 0.0 && c.velocity_scale <= 1.0, "velocity_scale must be in (0, 1]");
   require(c.max_tool_speed_m_s > 0.0 && c.max_tool_rate_rad_s > 0.0, "tool speed caps must be positive");
+  require(std::isfinite(c.stop_time_s) && c.stop_time_s > 0.0 && c.stop_time_s <= 1.0,
+          "stop_time_s must be in (0, 1]");
   require(c.cost.k_h >= 0.0 && c.cost.q_threshold_rad >= 0.0, "joint-limit cost k_h and q_threshold must be >= 0");
   const auto& p = c.coupling;
   for (int i = 0; i < map.dof; ++i) require(std::isfinite(p.k_lambda[i]) && p.k_lambda[i] >= 0.0, "k_lambda must be >= 0");
@@ -51,6 +53,7 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
   lim.qd_max = model_.qd_max * config_.velocity_scale;
   lim.qdd_max = model_.qdd_max;
   lim.dt_s = config_.dt_s;
+  lim.stop_time_s = config_.stop_time_s;
   guard_ = CommandGuard(lim);
 }
 
@@ -65,6 +68,13 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
   out.cues.setZero(k);
   out.master_wrench.setZero();
   out.force_saturated = false;
+
+  if (in.stop) {
+    out.guard_flags = guard_.stop(out.qd_command);
+    out.tool_twist.setZero();
+    out.primary_twist.setZero();
+    return StepResult::kStopped;
+  }
 
   const bool q_ok = in.q.allFinite();
   const bool master_ok = in.master.x.allFinite() && in.master.xd.allFinite();

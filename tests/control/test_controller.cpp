@@ -219,6 +219,36 @@ TEST(Controller, DegenerateInputsGiveFiniteBoundedOutput) {
   }
 }
 
+// A stop request (lost link) overrides the law: rest within stop_time_s, no cue, and the
+// arm speeds up again only under the acceleration limit once the request ends.
+TEST(Controller, StopRequestReachesRestWithinStopTime) {
+  const model::Model m = model::viper850(tool_transform());
+  ControlSettings s = default_control_settings();
+  s.common.stop_time_s = 0.004;
+  Controller c = make_controller(m, s, kPaperConditions[3]);  // T+VV: master ẋ drives the arm
+  ControlOutput out;
+  JointVec q;
+  q << 0.1, -0.6, 1.9, 0.2, 0.8, 0.3;
+  model::Data d;
+  model::forward_kinematics(m, q, d);
+  ControlInput in = input_at(q, d.base_T_tool * Pose(Eigen::Translation3d(0, 0, 0.3)));
+  in.master.xd << 0.2, -0.1, 0.15, 0.3, 0.0, -0.2;
+  for (int i = 0; i < 500; ++i) c.step(in, out);
+  ASSERT_GT(out.qd_command.cwiseAbs().maxCoeff(), 0.05);
+  in.stop = true;
+  int ticks = 0;
+  while (out.qd_command.cwiseAbs().maxCoeff() > 0.0 && ticks < 100) {
+    EXPECT_EQ(c.step(in, out), StepResult::kStopped);
+    EXPECT_EQ(out.master_wrench.norm(), 0.0);
+    EXPECT_TRUE(out.guard_flags & kGuardStopping);
+    ++ticks;
+  }
+  EXPECT_EQ(ticks, 4);
+  in.stop = false;
+  c.step(in, out);
+  EXPECT_TRUE(((out.qd_command.array().abs()) <= m.qdd_max.array() * 1e-3 + 1e-12).all());
+}
+
 TEST(ControlSettings, ErrorsNameTheKey) {
   auto load = [](const std::string& yaml) {
     config::Reader r = config::Reader::from_string(yaml);

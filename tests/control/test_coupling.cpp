@@ -115,6 +115,49 @@ TEST(CommandGuard, KeepsDirectionAndRespectsLimits) {
   EXPECT_EQ(cmd.norm(), 0.0);
 }
 
+// Stop request: rest after exactly ceil(stop_time/dt) ticks from full speed, the joint
+// velocities staying proportional (path kept), then filter() accelerates from rest again.
+TEST(CommandGuard, StopRampsToRestWithinStopTime) {
+  GuardLimits lim;
+  lim.q_min = JointVec::Constant(-10.0);
+  lim.q_max = JointVec::Constant(10.0);
+  lim.qd_max = JointVec::Constant(2.0);
+  lim.qdd_max = JointVec::Constant(10.0);
+  lim.dt_s = 1e-3;
+  lim.stop_time_s = 0.003;
+  CommandGuard g(lim);
+  JointVec q = JointVec::Zero(), cmd, req;
+  req << 1.5, -0.75, 0.3, 0.0, 0.009, -1.5;
+  for (int i = 0; i < 2000; ++i) g.filter(q, req, cmd);
+  ASSERT_TRUE(cmd.isApprox(req, 1e-12));
+  JointVec v0 = cmd;
+  v0[4] = 0.0;  // 0.009 rad/s is below one tick of qdd_max: stopped on the first tick
+  g.stop(cmd);
+  EXPECT_TRUE(cmd.isApprox(v0 * (2.0 / 3.0), 1e-12));
+  EXPECT_EQ(cmd[4], 0.0);
+  g.stop(cmd);
+  EXPECT_TRUE(cmd.isApprox(v0 / 3.0, 1e-12));
+  EXPECT_EQ(g.stop(cmd), kGuardStopping);
+  EXPECT_EQ(cmd.cwiseAbs().maxCoeff(), 0.0);
+  g.stop(cmd);
+  EXPECT_EQ(cmd.cwiseAbs().maxCoeff(), 0.0);
+  // Leaving the stop: back under the acceleration limit from rest.
+  g.filter(q, req, cmd);
+  EXPECT_NEAR(cmd.cwiseAbs().maxCoeff(), 10.0 * 1e-3, 1e-12);
+  // Slow motion stops at least as fast as qdd_max allows: 0.02 rad/s in 2 ticks.
+  g.filter(q, req, cmd);  // |q̇| ≤ 0.02 rad/s
+  int ticks = 0;
+  while (cmd.cwiseAbs().maxCoeff() > 0.0 && ticks < 100) {
+    g.stop(cmd);
+    ++ticks;
+  }
+  EXPECT_EQ(ticks, 2);
+  // A non-finite memory never leaks into a stop.
+  g.reset(JointVec::Constant(std::numeric_limits<double>::quiet_NaN()));
+  g.stop(cmd);
+  EXPECT_EQ(cmd.norm(), 0.0);
+}
+
 TEST(CommandGuard, NoJointPassesItsLimit) {
   GuardLimits lim;
   lim.q_min = JointVec::Constant(-1.0);

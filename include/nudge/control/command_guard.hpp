@@ -2,7 +2,8 @@
 // The one place every joint-velocity command passes before it reaches the slave
 // (libfranka's idea): finite, within velocity limits (scaled as a whole so the direction
 // is kept), within acceleration limits, and braking so no joint can pass its position
-// limit. A non-finite request brings the arm to rest at the acceleration limit.
+// limit. A non-finite request brings the arm to rest at the acceleration limit; a stop
+// request (lost link, stale master) brings it to rest within stop_time_s.
 #include <cstdint>
 
 #include "nudge/math/types.hpp"
@@ -15,6 +16,7 @@ enum GuardFlag : std::uint32_t {
   kGuardVelocityScaled = 1u << 1,  // scaled down to the velocity limits
   kGuardAccelLimited = 1u << 2,    // change limited by the acceleration limits
   kGuardPositionBrake = 1u << 3,   // slowed so a joint stops at its limit
+  kGuardStopping = 1u << 4,        // stop request: ramping to rest within stop_time_s
 };
 
 struct GuardLimits {
@@ -22,21 +24,34 @@ struct GuardLimits {
   JointVec qd_max;        // rad/s
   JointVec qdd_max;       // rad/s²
   double dt_s = 1e-3;
+  // A stop request ramps the command to zero within this time, all joints together (the
+  // gripper keeps its path), at least as fast as qdd_max. It is an emergency stop: the
+  // deceleration may exceed qdd_max, so set it to what the robot's drives can do.
+  double stop_time_s = 0.003;
 };
 
 class CommandGuard {
  public:
   CommandGuard() = default;
   explicit CommandGuard(const GuardLimits& limits) : lim_(limits) {}
-  void reset(const JointVec& qd = JointVec::Zero()) noexcept { last_ = qd; }
+  void reset(const JointVec& qd = JointVec::Zero()) noexcept {
+    last_ = qd;
+    stopping_ = false;
+  }
   // q: measured joints; request: desired q̇. Writes the command actually allowed.
   std::uint32_t filter(const JointVec& q, const JointVec& request, JointVec& command) noexcept;
+  // Stop request, once per tick while it lasts: writes the next command of the ramp to rest.
+  // The ramp is fixed when the stop begins; filter() afterwards accelerates from where it left.
+  std::uint32_t stop(JointVec& command) noexcept;
   const JointVec& last() const noexcept { return last_; }
   const GuardLimits& limits() const noexcept { return lim_; }
 
  private:
   GuardLimits lim_{};
   JointVec last_ = JointVec::Zero();
+  JointVec stop_step_ = JointVec::Zero();  // per-tick decrement of |q̇| during a stop
+  int stop_ticks_left_ = 0;
+  bool stopping_ = false;
 };
 
 }  // namespace nudge::control

@@ -30,6 +30,7 @@ struct ControllerConfig {
   double velocity_scale = 0.5;  // fraction of the model's joint velocity limits allowed
   double max_tool_speed_m_s = 0.25;    // translational speed cap of the gripper twist
   double max_tool_rate_rad_s = 1.0;    // rotational speed cap of the gripper twist
+  double stop_time_s = 0.003;          // a stop request reaches rest within this (GuardLimits)
   model::DampingParams damping;
   JointLimitCostParams cost;
   CouplingParams coupling;
@@ -41,12 +42,13 @@ struct ControlInput {
   bool object_valid = true;               // false: no fresh object pose -> autonomy holds still
   MasterState master;                     // handle x, ẋ, clutch
   const CostTerm* extra_cost = nullptr;    // optional further constraint cost (e.g. the table)
+  bool stop = false;  // lost link / stale master: ramp to rest within stop_time_s, no law, no cue
 };
 
 enum class StepResult {
   kOk,
   kLimited,  // command altered by a limit (velocity, acceleration, position, damping)
-  kStopped,  // invalid input (non-finite q or master): decelerating to rest, cues zero
+  kStopped,  // stop request or invalid input (non-finite q or master): to rest, cues zero
 };
 
 struct ControlOutput {
