@@ -33,20 +33,11 @@ endfunction()
 nudge_add_fuzzer(trial_config fuzz_trial_config.cpp DEPS nudge::sim)
 nudge_add_fuzzer(control_settings fuzz_control_settings.cpp DEPS nudge::control)
 nudge_add_fuzzer(urdf fuzz_urdf.cpp DEPS nudge::model)
-# The CSV readers (src/stats/input.cpp) on their own: clang 14 cannot compile
-# src/stats/study.cpp (lambdas capturing structured bindings, a C++20 feature clang has only
-# from version 16), so the clang build fuzzes the readers without analyze(); the replay test
-# in tests/faults (GCC) runs analyze() on every accepted input too.
+# The study CSV readers, then analyze() on every accepted trials file.
 if(TARGET nudge_stats)
-  find_path(NUDGE_FUZZ_CSV_INCLUDE csv.h)
-  find_library(NUDGE_FUZZ_CSV_LIB csv)
-  add_library(nudge_fuzz_stats_input STATIC ${PROJECT_SOURCE_DIR}/src/stats/input.cpp)
-  target_include_directories(nudge_fuzz_stats_input PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${NUDGE_FUZZ_CSV_INCLUDE})
-  target_link_libraries(nudge_fuzz_stats_input PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                        PRIVATE fmt::fmt ${NUDGE_FUZZ_CSV_LIB})
   foreach(t trials likert preferences)
-    nudge_add_fuzzer(stats_${t} fuzz_stats_csv.cpp DEPS nudge_fuzz_stats_input
-                     DEFINE NUDGE_FUZZ_STATS_TARGET=nudge_fuzz_stats_${t} NUDGE_FUZZ_NO_ANALYZE=1)
+    nudge_add_fuzzer(stats_${t} fuzz_stats_csv.cpp DEPS nudge::stats
+                     DEFINE NUDGE_FUZZ_STATS_TARGET=nudge_fuzz_stats_${t})
   endforeach()
 endif()
 nudge_add_fuzzer(net_link fuzz_net_link.cpp DEPS nudge::net nudge::sim)

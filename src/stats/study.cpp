@@ -79,7 +79,7 @@ MetricStats analyze_metric(const Eigen::MatrixXd& Y, std::string_view metric,
   a.gg_reported = a.sphericity.mauchly_p < 0.05;
 
   for (size_t k = 0; k < kPairs.size(); ++k) {
-    auto [i, j] = kPairs[k];
+    const int i = kPairs[k][0], j = kPairs[k][1];  // not bindings: lambdas capture them
     PairTest& t = m.posthoc[k];
     t.a = i;
     t.b = j;
@@ -140,7 +140,7 @@ LikertStats analyze_likert(const Likert& likert, const std::set<std::string>& tr
   out.friedman = attempt(w, "likert Friedman test", [&] { return friedman(Y); },
                          FriedmanResult{kNaN, 3, kNaN, kNaN, static_cast<int>(Y.rows())});
   for (size_t k = 0; k < kPairs.size(); ++k) {
-    auto [i, j] = kPairs[k];
+    const int i = kPairs[k][0], j = kPairs[k][1];
     RankPairTest& t = out.posthoc[k];
     t.a = i;
     t.b = j;

@@ -212,6 +212,21 @@ TEST(LikertAnalysis, SubjectLackingAConditionIsExcluded) {
                                                     HasSubstr("excluded"))));
 }
 
+// Cells must be UTF-8: subject names reach stats.json and the report.
+TEST(TrialsInput, InvalidUtf8IsRejectedAndValidIsKept) {
+  const std::string v = valid_trials();
+  for (const std::string bad : {"\xA4", "A\xC3", "\xC0\xAF", "\xED\xA0\x80", "\xF4\x90\x80\x80", "\xE2\x82"}) {
+    const std::string e = trials_error(with_line(v, 2, bad + ",S+PV,3,10,1,2"));
+    EXPECT_THAT(e, AllOf(HasSubstr("trials.csv:3:"), HasSubstr("not valid UTF-8"))) << e;
+    EXPECT_NO_THROW((void)nlohmann::json(e).dump());
+  }
+  // "Zoë" and "李" (2- and 3-byte sequences) and a 4-byte emoji are fine.
+  for (const char* name : {"Zo\xC3\xAB", "\xE6\x9D\x8E", "\xF0\x9F\x98\x80"}) {
+    std::istringstream in(with_line(valid_trials(), 1, std::string(name) + ",S+PV,1,10,1,2"));
+    EXPECT_EQ(read_trials(in, "t").rows.at(0).subject, name);
+  }
+}
+
 // A lone CR ends a line (old Mac files): rows after it keep their own line numbers.
 TEST(PreferencesInput, LoneCarriageReturnEndsALine) {
   std::istringstream in("subject,preferred\rA,S+VV\r\nB,T+PV\rC,bad\n");
