@@ -63,10 +63,11 @@ int run_slave(SlaveOptions& o) {
     return 2;
   }
 
-  // Stop events: how long after the last accepted command the slave stopped following, and
-  // when its commanded joint velocity reached zero (through the CommandGuard).
+  // Stop events, on the slave's clock from the arrival of the last accepted command: when
+  // the slave stopped following, when its commanded joint velocity reached zero (the
+  // CommandGuard's stop ramp) and when the slave's measured joint velocity did (all joints).
   struct StopEvent {
-    double detect_ms = 0, zero_ms = -1, qd_at_stop = 0;
+    double detect_ms = 0, zero_command_ms = -1, zero_ms = -1, qd_at_stop = 0;
   };
   std::vector<StopEvent> stops;
   stops.reserve(1024);
@@ -85,10 +86,14 @@ int run_slave(SlaveOptions& o) {
     ever = ever || f;
     if (was_following && !f && stops.size() < stops.capacity()) {
       last_arrival = rc.arrival.arrival_ns;
-      stops.push_back({(now - last_arrival) * 1e-6, -1, st.qd_command.cwiseAbs().maxCoeff()});
+      stops.push_back({(now - last_arrival) * 1e-6, -1, -1, st.qd_command.cwiseAbs().maxCoeff()});
     }
-    if (!f && !stops.empty() && stops.back().zero_ms < 0 && st.qd_command.isZero(0.0))
-      stops.back().zero_ms = (now - last_arrival) * 1e-6;
+    if (!f && !stops.empty()) {
+      StopEvent& e = stops.back();
+      if (e.zero_command_ms < 0 && st.qd_command.isZero(0.0)) e.zero_command_ms = (now - last_arrival) * 1e-6;
+      // st.qd: the slave's velocity over the tick starting at `now` (published after its step).
+      if (e.zero_ms < 0 && st.qd.isZero(0.0)) e.zero_ms = (now - last_arrival) * 1e-6;
+    }
     was_following = f;
     // Scripts: leave once the master has gone quiet for a while.
     return !(o.exit_idle_s > 0 && ever && (now - last_cmd_ns) * 1e-9 > o.exit_idle_s);
@@ -102,12 +107,14 @@ int run_slave(SlaveOptions& o) {
   j["following_ticks"] = c.following_ticks;
   j["stops"] = c.stops;
   j["resumes"] = c.resumes;
+  j["short_gap_resumes"] = c.short_gap_resumes;
   j["controller_stops"] = c.controller_stops;
   j["commands"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
                    {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
                    {"foreign", status.incoming.foreign}, {"sessions", status.incoming.sessions}};
   j["stop_events"] = nlohmann::json::array();
-  for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop}});
+  for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_command_ms", s.zero_command_ms},
+                                                    {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop}});
   const auto& e = node.passivity().energy();
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()}};
   const auto& ss = slave->state();

@@ -45,12 +45,28 @@ SlaveNode::SlaveNode(control::Controller& controller, sim::Slave& slave, const S
 
 void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>& cmd, StateMsg& st) noexcept {
   ++c_.ticks;
+  const double dt = controller_.config().dt_s;
   const bool follow = gate_.update(have, cmd.arrival, now_ns);
   if (follow && !was_following_) {
-    resume_ns_ = now_ns;
+    // A short gap in the same session (a burst of losses) resumes where it left off: the
+    // operator kept commanding and the CommandGuard accelerates from rest at its limits.
+    // The input ramp is for starts, new sessions and long gaps, where the handle may be
+    // anywhere.
+    const bool short_gap = c_.resumes > 0 && cmd.arrival.session == last_session_ &&
+                           static_cast<double>(now_ns - stop_ns_) * 1e-9 < cfg_.short_gap_s;
+    if (short_gap) {
+      ++c_.short_gap_resumes;
+    } else {
+      resume_ns_ = now_ns;
+      pv_offset_.setZero();  // the input ramps in from zero: no jump
+    }
     ++c_.resumes;
   }
-  if (!follow && was_following_) ++c_.stops;
+  if (!follow && was_following_) {
+    ++c_.stops;
+    stop_ns_ = now_ns;
+  }
+  if (follow) last_session_ = cmd.arrival.session;
   was_following_ = follow;
 
   const sim::SlaveState& s = slave_.state();
@@ -59,6 +75,7 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
   const bool vv = controller_.config().coupling.mode == control::CouplingMode::kVelocityVelocity;
   if (follow) {
     ++c_.following_ticks;
+    in_.stop = false;
     // Ramp the operator's input in after a (re)start so a handle held off-centre (PV) or
     // moving (VV) does not step the robot.
     double g = 1.0;
@@ -66,26 +83,46 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
       g = static_cast<double>(now_ns - resume_ns_) * 1e-9 / cfg_.resume_ramp_s;
       g = g < 0.0 ? 0.0 : (g > 1.0 ? 1.0 : g);
     }
+    Vec6 x = cmd.msg.master.x;
     Vec6 xd = cmd.msg.master.xd;
-    if (vv)
+    if (vv) {
       xd = pc_.filter(xd, f_prev_, cmd.msg.energy_in_J);  // the admittance-type PC acts on ẋ
-    else
-      pc_.observe(xd, f_prev_);  // PV: λ follows x_M, the slave port is only observed
-    in_.master.x = g * cmd.msg.master.x;
+    } else {
+      // PV is a position-type command: λ follows x_M. The channel's slave port delivers
+      // ẋ_M (the velocity the master port observed); the passivity controller corrects that
+      // velocity and the correction is integrated into an offset on x_M (position-based
+      // TDPA). A drift compensator pulls the offset back, through the same controller, so
+      // the return can only use energy the channel has.
+      Vec6 v_drift = Vec6::Zero();
+      if (cfg_.pv_drift_tau_s > 0.0) {
+        v_drift = -pv_offset_ / cfg_.pv_drift_tau_s;
+        v_drift = v_drift.cwiseMax(-cfg_.pv_drift_max_rate).cwiseMin(cfg_.pv_drift_max_rate);
+      }
+      const Vec6 v_in = xd.allFinite() ? Vec6(xd + v_drift) : xd;
+      const Vec6 v = pc_.filter(v_in, f_prev_, cmd.msg.energy_in_J);
+      if (xd.allFinite() && v.allFinite()) pv_offset_ += (v - xd) * dt;
+      x += pv_offset_;
+      xd = v;
+    }
+    v_port_ = xd.allFinite() ? xd : Vec6::Zero();
+    in_.master.x = g * x;
     in_.master.xd = g * xd;
     in_.master.clutch = cmd.msg.master.clutch;
     in_.object_valid = true;
     close_gripper_ = cmd.msg.close_gripper;
   } else {
-    // Stale or not yet continuous: neutral master and no autonomy, so the command goes to
-    // zero through the controller's CommandGuard at the joints' deceleration limits. The
+    // Stale or not yet continuous: emergency stop. The controller ramps the joint command
+    // to rest within stop_time_s (3 ms), all joints together, with zero cues; the stop
+    // budget (last command -> zero velocity <= 10 ms) is in docs/distributed.md. The
     // gripper keeps its state (opening it would drop a lifted object).
+    in_.stop = true;
     in_.master = control::MasterState{};
     in_.object_valid = false;
+    v_port_.setZero();
     pc_.observe(Vec6::Zero(), f_prev_);
   }
   const control::StepResult r = controller_.step(in_, out_);
-  if (r == control::StepResult::kStopped) ++c_.controller_stops;
+  if (r == control::StepResult::kStopped && follow) ++c_.controller_stops;  // invalid input
 
   if (cfg_.hold_on_grasp && s.object_grasped != hold_) {
     hold_ = s.object_grasped;
@@ -94,7 +131,7 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
   sim::SlaveCommand sc;
   sc.qd = out_.qd_command;
   sc.close_gripper = close_gripper_;
-  slave_.step(sc, controller_.config().dt_s);
+  slave_.step(sc, dt);
 
   const control::CouplingParams& cp = controller_.config().coupling;
   const control::AxisMap& map = controller_.axis_map();
@@ -171,6 +208,7 @@ bool MasterNode::step(std::int64_t now_ns, bool have, const Received<StateMsg>& 
   if (have && !m.clutch && st.msg.cue_wrench.allFinite()) f = g * st.msg.cue_wrench;
   const Vec6 remote = have ? st.msg.energy_in_J : Vec6::Zero();
   f = pc_.filter(f, m.xd, remote);
+  f_channel_ = f;
   tau_ = tau + f;
   saturate(cfg_.coupling, tau_);
   device_.write(tau_);

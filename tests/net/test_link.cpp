@@ -1,6 +1,8 @@
 // Sequence filtering, staleness, resume rules and cue fading with a fake clock.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "nudge/net/channel_model.hpp"
 #include "nudge/net/link.hpp"
 #include "nudge/net/mailbox.hpp"
@@ -112,8 +114,9 @@ TEST(CueFader, FadesOutWhenStaleAndBackInWhenContinuous) {
     f.update(true, a, t + k * kMs);
     if (f.gain() == 0.0 && zero_at < 0) zero_at = k;
   }
-  EXPECT_GE(zero_at, 8 + 49);
-  EXPECT_LE(zero_at, 8 + 51);
+  const int stale_ms = static_cast<int>(std::lround(p.stale_after_s * 1e3));
+  EXPECT_GE(zero_at, stale_ms + 49);
+  EXPECT_LE(zero_at, stale_ms + 51);
 }
 
 TEST(Mailbox, ReaderGetsTheNewestValueOnce) {

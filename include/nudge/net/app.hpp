@@ -28,7 +28,7 @@ struct CommonOptions {
   double duration_s = 0.0;       // 0: until SIGINT/SIGTERM
   double wait_peer_s = 30.0;
   std::string summary_file;      // JSON summary at exit
-  double stale_ms = 8.0;
+  double stale_ms = 5.0;
   bool no_passivity = false;
 };
 

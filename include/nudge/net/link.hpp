@@ -18,7 +18,10 @@
 namespace nudge::net {
 
 struct LinkParams {
-  double stale_after_s = 0.008;  // no accepted sample for this long: the stream is stale
+  // No accepted sample for this long: the stream is stale. 5 ms + 1 tick of quantisation +
+  // the 3 ms stop ramp keeps the slave's stop within 10 ms of the last command, and needs
+  // 5 consecutive losses at 1 kHz (p = 3e-7 per tick at 5 % random loss) to trip.
+  double stale_after_s = 0.005;
   int resume_samples = 10;       // N consecutive in-sequence samples needed to (re)start
   double cue_fade_s = 0.05;      // master: cue fade-out / fade-in time
   void validate() const;         // throws std::invalid_argument

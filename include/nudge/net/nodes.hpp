@@ -25,12 +25,20 @@ namespace nudge::net {
 struct SlaveNodeConfig {
   LinkParams link;
   PassivityParams passivity;
-  double resume_ramp_s = 0.2;  // operator input ramps in after each (re)start
+  double resume_ramp_s = 0.2;  // operator input ramps in after each (re)start...
+  // ...except after a short gap of the same session (a burst of losses): the operator has
+  // kept commanding, and the CommandGuard already accelerates from rest at its limits.
+  double short_gap_s = 0.1;
+  // PV: the position offset the slave-side passivity controller has accumulated is pulled
+  // back with this time constant, through the passivity controller (so never actively).
+  double pv_drift_tau_s = 0.5;
+  Vec6 pv_drift_max_rate = (Vec6() << 0.05, 0.05, 0.05, 0.2, 0.2, 0.2).finished();  // m/s, rad/s
   bool hold_on_grasp = true;   // Controller::set_hold(true) while the slave holds the object
 };
 
 struct SlaveNodeCounters {
   std::uint64_t ticks = 0, following_ticks = 0, stops = 0, resumes = 0, controller_stops = 0;
+  std::uint64_t short_gap_resumes = 0;  // resumes without the input ramp (short gap)
 };
 
 class SlaveNode {
@@ -47,6 +55,12 @@ class SlaveNode {
   const SlaveNodeCounters& counters() const noexcept { return c_; }
   const SlavePassivity& passivity() const noexcept { return pc_; }
   const control::ControlOutput& output() const noexcept { return out_; }
+  // PV: offset added to the received x_M by the slave-side passivity controller (master axes).
+  const Vec6& pv_offset() const noexcept { return pv_offset_; }
+  // Cue force (master axes) the slave port applied in the last tick.
+  const Wrench& cue_force() const noexcept { return f_prev_; }
+  // Velocity the slave port delivered in the last tick (after the passivity controller).
+  const Vec6& port_velocity() const noexcept { return v_port_; }
 
  private:
   control::Controller& controller_;
@@ -59,7 +73,10 @@ class SlaveNode {
   control::ControlInput in_;
   control::ControlOutput out_;
   Wrench f_prev_ = Wrench::Zero();  // cue force of the previous tick (master axes)
-  std::int64_t resume_ns_ = 0;
+  Vec6 pv_offset_ = Vec6::Zero();
+  Vec6 v_port_ = Vec6::Zero();
+  std::int64_t resume_ns_ = 0, stop_ns_ = 0;
+  std::uint64_t last_session_ = 0;
   bool was_following_ = false;
   bool close_gripper_ = false;
   bool hold_ = false;
@@ -89,6 +106,8 @@ class MasterNode {
 
   const runtime::MasterSample& sample() const noexcept { return sample_; }
   const Wrench& wrench() const noexcept { return tau_; }
+  // The channel's part of it in the last tick: the cues after fader and passivity controller.
+  const Wrench& channel_force() const noexcept { return f_channel_; }
   double cue_gain() const noexcept { return fader_.gain(); }
   const MasterPassivity& passivity() const noexcept { return pc_; }
   const MasterNodeCounters& counters() const noexcept { return c_; }
@@ -106,6 +125,7 @@ class MasterNode {
   MasterPassivity pc_;
   runtime::MasterSample sample_;
   Wrench tau_ = Wrench::Zero();
+  Wrench f_channel_ = Wrench::Zero();
   DirVec zero_cues_;
   runtime::TimingHistogram rtt_transport_{20000, 10000}, rtt_total_{20000, 10000};  // 10 µs bins to 200 ms
   MasterNodeCounters c_;
