@@ -1,4 +1,4 @@
 find_package(Threads REQUIRED)
 nudge_add_module(runtime
-  SOURCES loop.cpp timing.cpp
+  SOURCES loop.cpp timing.cpp object_sensor.cpp
   PUBLIC_DEPS nudge::control Threads::Threads)

@@ -28,6 +28,17 @@ const char* to_string(LoopMode m) noexcept {
     case LoopMode::kWatchdogStop: return "watchdog_stop";
     case LoopMode::kPaused: return "paused";
     case LoopMode::kFault: return "fault";
+    case LoopMode::kSlaveStall: return "slave_stall";
+  }
+  return "unknown";
+}
+
+const char* to_string(StallReason r) noexcept {
+  switch (r) {
+    case StallReason::kNone: return "none";
+    case StallReason::kHeartbeat: return "heartbeat";
+    case StallReason::kTracking: return "tracking";
+    case StallReason::kSlaveFault: return "slave_fault";
   }
   return "unknown";
 }
@@ -45,6 +56,11 @@ LoopConfig read_loop_config(config::Reader& r, const LoopConfig& base) {
   c.cpu_affinity = r.get_int("cpu_affinity", c.cpu_affinity, -1, 1023);
   c.lock_memory = r.get_bool("lock_memory", c.lock_memory);
   c.log_capacity = static_cast<std::size_t>(r.get_int("log_capacity", static_cast<int>(c.log_capacity), 2, 1 << 24));
+  c.stall_detection = r.get_bool("stall_detection", c.stall_detection);
+  c.slave_heartbeat_timeout_s = r.get_double("slave_heartbeat_timeout_s", c.slave_heartbeat_timeout_s, 1e-5, 1.0);
+  c.stall_timeout_s = r.get_double("stall_timeout_s", c.stall_timeout_s, 1e-5, 1.0);
+  c.stall_qd_min_rad_s = r.get_positive("stall_qd_min_rad_s", c.stall_qd_min_rad_s);
+  c.stall_follow_fraction = r.get_double("stall_follow_fraction", c.stall_follow_fraction, 1e-6, 0.99);
   r.finish();
   return c;
 }
@@ -57,12 +73,16 @@ CommandCheck::CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, doub
     throw std::invalid_argument("CommandCheck: limits, dt and tolerance must be positive");
 }
 
-bool CommandCheck::check(JointVec& cmd) noexcept {
+bool CommandCheck::check(JointVec& cmd, bool stopping) noexcept {
   bool ok = cmd.allFinite();
   for (int i = 0; ok && i < kArmDof; ++i) {
     const double v_lim = qd_max_[i] * (1.0 + tol_) + 1e-12;
     const double a_lim = dqd_max_[i] * (1.0 + tol_) + 1e-12;
-    ok = std::abs(cmd[i]) <= v_lim && std::abs(cmd[i] - last_[i]) <= a_lim;
+    ok = std::abs(cmd[i]) <= v_lim;
+    if (!ok) break;
+    if (std::abs(cmd[i] - last_[i]) <= a_lim) continue;
+    // The guard's stop ramp may decelerate faster than q̈_max, never accelerate or reverse.
+    ok = stopping && cmd[i] * last_[i] >= 0.0 && std::abs(cmd[i]) <= std::abs(last_[i]);
   }
   if (!ok) {
     // Brake: previous command towards zero at the acceleration limit.
@@ -75,6 +95,79 @@ bool CommandCheck::check(JointVec& cmd) noexcept {
   }
   last_ = cmd;
   return ok;
+}
+
+// ---------------------------------------------------------------------------- SlaveMonitor
+
+SlaveMonitor::SlaveMonitor(const SlaveMonitorConfig& c) : cfg_(c) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("SlaveMonitor: ") + what);
+  };
+  require(std::isfinite(c.heartbeat_timeout_s) && c.heartbeat_timeout_s > 0.0 && c.heartbeat_timeout_s <= 1.0,
+          "heartbeat_timeout_s must be in (0, 1]");
+  require(std::isfinite(c.stall_timeout_s) && c.stall_timeout_s > 0.0 && c.stall_timeout_s <= 1.0,
+          "stall_timeout_s must be in (0, 1]");
+  require(std::isfinite(c.qd_min_rad_s) && c.qd_min_rad_s > 0.0, "qd_min_rad_s must be > 0");
+  require(c.follow_fraction > 0.0 && c.follow_fraction < 1.0, "follow_fraction must be in (0, 1)");
+  hb_timeout_ns_ = static_cast<std::int64_t>(std::llround(c.heartbeat_timeout_s * 1e9));
+}
+
+void SlaveMonitor::reset(TimeNs now_ns) noexcept {
+  have_t_ = false;
+  last_t_s_ = 0.0;
+  last_advance_ns_ = now_ns;
+  active_.fill(false);
+  cmd_disp_.fill(0.0);
+  window_s_.fill(0.0);
+  q0_.fill(0.0);
+  joint_ = -1;
+}
+
+bool SlaveMonitor::heartbeat_fresh(TimeNs now_ns) const noexcept { return now_ns - last_advance_ns_ <= hb_timeout_ns_; }
+
+double SlaveMonitor::heartbeat_age_s(TimeNs now_ns) const noexcept {
+  return static_cast<double>(now_ns - last_advance_ns_) * 1e-9;
+}
+
+StallReason SlaveMonitor::update(TimeNs now_ns, const JointVec& qd_cmd, double dt_s, const JointVec& q_before,
+                                 const sim::SlaveState& after) noexcept {
+  // Heartbeat: the slave's own clock must move on (a stuck remote slave repeats its state).
+  if (std::isfinite(after.t_s) && (!have_t_ || after.t_s > last_t_s_)) {
+    if (have_t_) last_advance_ns_ = now_ns;
+    have_t_ = true;
+    last_t_s_ = after.t_s;
+  }
+  if (!after.q.allFinite()) return StallReason::kSlaveFault;
+  if (!heartbeat_fresh(now_ns)) return StallReason::kHeartbeat;
+  // Tracking, per joint: a window opens when the joint is commanded; it restarts whenever the
+  // joint has moved at least follow_fraction of the commanded displacement (in its direction),
+  // so lag and encoder quantisation do not add up; a window older than stall_timeout_s trips.
+  StallReason r = StallReason::kNone;
+  for (int i = 0; i < kArmDof; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (!(std::abs(qd_cmd[i]) > cfg_.qd_min_rad_s) || !std::isfinite(qd_cmd[i])) {
+      active_[k] = false;  // commanded to (near) rest: nothing to follow
+      continue;
+    }
+    if (!active_[k]) {
+      active_[k] = true;
+      q0_[k] = q_before[i];
+      cmd_disp_[k] = 0.0;
+      window_s_[k] = 0.0;
+    }
+    cmd_disp_[k] += qd_cmd[i] * dt_s;
+    window_s_[k] += dt_s;
+    const double progress = (after.q[i] - q0_[k]) * (cmd_disp_[k] >= 0.0 ? 1.0 : -1.0);
+    if (progress >= cfg_.follow_fraction * std::abs(cmd_disp_[k])) {
+      q0_[k] = after.q[i];
+      cmd_disp_[k] = 0.0;
+      window_s_[k] = 0.0;
+    } else if (window_s_[k] >= cfg_.stall_timeout_s - 1e-9 && r == StallReason::kNone) {
+      r = StallReason::kTracking;
+      joint_ = i;
+    }
+  }
+  return r;
 }
 
 // ---------------------------------------------------------------------------- ControlLoop
@@ -112,6 +205,14 @@ ControlLoop::ControlLoop(control::Controller& controller, sim::Slave& slave, Mas
   coupling_ = controller_.config().coupling.mode;
   const auto& m = controller_.model();
   check_ = CommandCheck(m.qd_max * controller_.config().velocity_scale, m.qdd_max, cfg_.period_s, cfg_.check_tolerance);
+  SlaveMonitorConfig mc;
+  mc.heartbeat_timeout_s = cfg_.slave_heartbeat_timeout_s;
+  mc.stall_timeout_s = cfg_.stall_timeout_s;
+  mc.qd_min_rad_s = cfg_.stall_qd_min_rad_s;
+  mc.follow_fraction = cfg_.stall_follow_fraction;
+  require(mc.heartbeat_timeout_s >= cfg_.period_s, "slave_heartbeat_timeout_s must be >= period_s");
+  require(mc.stall_timeout_s >= cfg_.period_s, "stall_timeout_s must be >= period_s");
+  monitor_ = SlaveMonitor(mc);
   out_.lambda.setZero(controller_.axis_map().dof);
   out_.cues.setZero(controller_.axis_map().dof);
 }
@@ -134,6 +235,10 @@ void ControlLoop::reset() {
   last_compute_ns_ = 0;
   check_.reset();
   controller_.reset();
+  stall_reason_ = StallReason::kNone;
+  stall_joint_ = -1;
+  monitor_.reset(0);
+  command_.acknowledge = ack_seen_;  // an acknowledgement already seen is not replayed
   period_hist_.clear();
   period_err_hist_.clear();
   lateness_hist_.clear();
@@ -166,8 +271,25 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
     period_err_hist_.add(std::abs(period - period_ns_));
   }
   last_tick_ns_ = now_ns;
-  if (tick_ == 0) last_good_read_ns_ = now_ns;  // the read timeout counts from the first tick
+  if (tick_ == 0) {  // the read timeout and the slave heartbeat count from the first tick
+    last_good_read_ns_ = now_ns;
+    monitor_.reset(now_ns);
+  }
   commands_.read(command_);
+
+  // 0. Acknowledgement of a latched slave stall / fault (only if the slave is alive again).
+  if (command_.acknowledge != ack_seen_) {
+    ack_seen_ = command_.acknowledge;
+    if (is_latched(mode_)) {
+      if (monitor_.heartbeat_fresh(now_ns) && slave_.state().q.allFinite()) {
+        monitor_.reset(now_ns);
+        mode_ = LoopMode::kWaitingForInput;  // then the normal resume rules (neutral, ramp)
+        ++c_.acks_accepted;
+      } else {
+        ++c_.acks_refused;
+      }
+    }
+  }
 
   // 1. Read the master (RT).
   MasterSample s;
@@ -189,7 +311,7 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   const bool fresh = have_sample_ && sample_.valid && age <= timeout_ns_ && age >= -timeout_ns_ &&
                      now_ns - last_good_read_ns_ <= timeout_ns_;
   if (!fresh) ++c_.stale_ticks;
-  if (mode_ != LoopMode::kFault) {
+  if (!is_latched(mode_)) {
     if (!fresh) {
       if (mode_ == LoopMode::kRunning || mode_ == LoopMode::kResuming || mode_ == LoopMode::kWaitingForNeutral) {
         ++c_.watchdog_trips;
@@ -219,7 +341,8 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
           break;
         }
         case LoopMode::kRunning:
-        case LoopMode::kFault: break;
+        case LoopMode::kFault:
+        case LoopMode::kSlaveStall: break;
       }
     }
   }
@@ -233,37 +356,55 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
     hold_set_ = true;
   }
   in_.q = st.q;
+  in_.stop = false;
   if (engaged) {
     in_.master.x = sample_.x * gain_;
     in_.master.xd = sample_.xd * gain_;
     in_.master.clutch = sample_.clutch;
-    in_.base_T_object = st.base_T_object;
-    in_.object_valid = true;
+    in_.object_valid = object_source_ ? object_source_->sense(st, now_ns, in_.base_T_object) : true;
+    if (!object_source_) in_.base_T_object = st.base_T_object;
     close_gripper_ = sample_.gripper;
   } else {
-    // Neutral master and no object: the command goes to rest through the guard. The
-    // gripper keeps its state (a stop must not drop the object).
+    // Neutral master and no object: nothing drives the arm. The watchdog and the latched
+    // stops also request the guard's stop ramp (to rest within stop_time_s); a pause and the
+    // waiting states decelerate at the acceleration limits. The gripper keeps its state (a
+    // stop must not drop the object).
     in_.master = control::MasterState{};
     in_.object_valid = false;
+    in_.stop = mode_ == LoopMode::kWatchdogStop || is_latched(mode_);
   }
   const control::StepResult res = controller_.step(in_, out_);
   if (res == control::StepResult::kStopped) ++c_.controller_stops;
   if (res == control::StepResult::kLimited) ++c_.limited_ticks;
 
-  // 4. Final check, right before the slave.
+  // 4. Final check, right before the slave (the stop ramp may brake harder than q̈_max).
   slave_cmd_.qd = out_.qd_command;
-  if (!check_.check(slave_cmd_.qd)) ++c_.check_rejections;
+  const bool stopping = res == control::StepResult::kStopped && (out_.guard_flags & control::kGuardStopping) != 0;
+  if (!check_.check(slave_cmd_.qd, stopping)) ++c_.check_rejections;
   slave_cmd_.close_gripper = close_gripper_;
 
-  // 5. Slave.
+  // 5. Slave, and the slave monitor on what it did with the command.
+  const JointVec q_before = st.q;
   const sim::SlaveStatus sst = slave_.step(slave_cmd_, cfg_.period_s);
+  const StallReason why = monitor_.update(now_ns, slave_cmd_.qd, cfg_.period_s, q_before, slave_.state());
   if (sst == sim::SlaveStatus::kFault) {
     ++c_.slave_faults;
+    if (mode_ != LoopMode::kFault) {
+      stall_reason_ = StallReason::kSlaveFault;
+      stall_joint_ = -1;
+    }
     mode_ = LoopMode::kFault;
+  } else if (cfg_.stall_detection && why != StallReason::kNone && !is_latched(mode_)) {
+    ++c_.slave_stalls;
+    stall_reason_ = why;
+    stall_joint_ = why == StallReason::kTracking ? monitor_.stalled_joint() : -1;
+    mode_ = LoopMode::kSlaveStall;
   }
+  if (is_latched(mode_)) ++c_.latched_ticks;
 
-  // 6. Master wrench (zero while disengaged: the input is stale or the slave is stopping).
-  Wrench tau = engaged ? out_.master_wrench : Wrench::Zero();
+  // 6. Master wrench (zero while disengaged: the input is stale or the slave is stopping, so
+  // the operator is not pushed by stale cues).
+  Wrench tau = engaged && !is_latched(mode_) ? out_.master_wrench : Wrench::Zero();
   if (!tau.allFinite()) tau.setZero();
   device_.write(tau);
 
@@ -301,6 +442,9 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   snap.guard_flags = out_.guard_flags;
   snap.step_result = res;
   snap.slave_status = sst;
+  snap.stall_reason = stall_reason_;
+  snap.stall_joint = stall_joint_;
+  snap.slave_heartbeat_age_s = monitor_.heartbeat_age_s(now_ns);
   snap.counters = c_;
   snapshots_.publish();
 
@@ -330,7 +474,9 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
 void ControlLoop::publish_counters() noexcept {
   const std::uint64_t v[] = {c_.ticks,        c_.missed_reads,     c_.stale_ticks,     c_.watchdog_trips,
                              c_.check_rejections, c_.controller_stops, c_.limited_ticks, c_.slave_faults,
-                             c_.overruns,     c_.skipped_periods,  log_.dropped()};
+                             c_.overruns,     c_.skipped_periods,  log_.dropped(),     c_.slave_stalls,
+                             c_.latched_ticks, c_.acks_accepted,   c_.acks_refused};
+  static_assert(sizeof(v) / sizeof(v[0]) == std::tuple_size_v<decltype(counters_pub_)>, "publish every counter");
   for (std::size_t i = 0; i < counters_pub_.size(); ++i) counters_pub_[i].store(v[i], std::memory_order_relaxed);
 }
 
@@ -338,7 +484,9 @@ LoopCounters ControlLoop::counters() const noexcept {
   LoopCounters c;
   std::uint64_t* f[] = {&c.ticks,        &c.missed_reads,     &c.stale_ticks,     &c.watchdog_trips,
                         &c.check_rejections, &c.controller_stops, &c.limited_ticks, &c.slave_faults,
-                        &c.overruns,     &c.skipped_periods,  &c.log_drops};
+                        &c.overruns,     &c.skipped_periods,  &c.log_drops,       &c.slave_stalls,
+                        &c.latched_ticks, &c.acks_accepted,   &c.acks_refused};
+  static_assert(sizeof(f) / sizeof(f[0]) == std::tuple_size_v<decltype(counters_pub_)>, "read every counter");
   for (std::size_t i = 0; i < counters_pub_.size(); ++i) *f[i] = counters_pub_[i].load(std::memory_order_relaxed);
   return c;
 }

@@ -229,6 +229,125 @@ TEST(FaultSlave, StalledSlaveNoWindup) {
   }
 }
 
+// The same stall under the runtime loop: its slave monitor detects it (tracking: the
+// commanded joints do not follow; heartbeat: the slave's state stops advancing altogether),
+// stops the slave with the guard's stop ramp, renders no cue, and stays latched (no
+// automatic resume) until acknowledged; after the acknowledgement the resume rules apply.
+namespace {
+
+// The kinematic slave of the scene, with stall injection: 1 = joints blocked (its clock
+// runs), 2 = the whole state repeats (as a remote slave whose link died).
+class StallingSlave final : public sim::Slave {
+ public:
+  explicit StallingSlave(const sim::Scene& s) : inner_(s) {}
+  std::string_view name() const override { return "stalling"; }
+  void reset(const JointVec& q0, const Pose& o) override { inner_.reset(q0, o), state_ = inner_.state(); }
+  sim::SlaveStatus step(const sim::SlaveCommand& cmd, double dt) noexcept override {
+    if (stall == 2) return sim::SlaveStatus::kOk;
+    if (stall == 1) {
+      state_.t_s += dt;
+      return sim::SlaveStatus::kOk;
+    }
+    const sim::SlaveStatus st = inner_.step(cmd, dt);
+    state_ = inner_.state();
+    return st;
+  }
+  const sim::SlaveState& state() const noexcept override { return state_; }
+  int stall = 0;
+
+ private:
+  sim::KinematicSlave inner_;
+  sim::SlaveState state_;
+};
+
+class LiveDevice final : public runtime::MasterDevice {
+ public:
+  std::string_view name() const noexcept override { return "live"; }
+  runtime::DeviceCapabilities capabilities() const override { return {}; }
+  void configure(const runtime::DeviceConfig&) override {}
+  void activate() override {}
+  void deactivate() noexcept override {}
+  bool active() const noexcept override { return true; }
+  bool read(runtime::MasterSample& out, runtime::TimeNs now) noexcept override {
+    sample.t_ns = now;
+    out = sample;
+    return true;
+  }
+  void write(const Wrench& w) noexcept override { wrench = w; }
+  runtime::MasterSample sample;
+  Wrench wrench = Wrench::Zero();
+};
+
+}  // namespace
+
+TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
+  for (int mode : {1, 2}) {
+    for (const Condition& c : control::kPaperConditions) {
+      SCOPED_TRACE(name(c) + (mode == 1 ? " joints blocked" : " state frozen"));
+      sim::Scene scene = sim::default_scene();
+      const model::Model robot = sim::scene_robot(scene);
+      control::Controller ctrl = control::make_controller(robot, control::default_control_settings(), c);
+      StallingSlave slave(scene);
+      slave.reset(scene.q_home, object_ahead(robot, scene.q_home));
+      LiveDevice dev;
+      dev.sample.valid = true;
+      runtime::LoopConfig lc;
+      runtime::ControlLoop loop(ctrl, slave, dev, lc);
+      runtime::TimeNs t = 1'000'000'000;
+      const runtime::TimeNs dt = 1'000'000;
+      for (int k = 0; k < 100; ++k) loop.step(t += dt);  // neutral handle
+      dev.sample.x = Vec6::Constant(0.03);
+      dev.sample.x.tail<3>().setConstant(0.15);
+      dev.sample.xd = Vec6::Constant(0.05);
+      for (int k = 0; k < 1500; ++k) loop.step(t += dt);
+      runtime::LoopSnapshot snap;
+      loop.snapshot(snap);
+      ASSERT_EQ(snap.mode, runtime::LoopMode::kRunning);
+      ASSERT_GT(snap.qd_command.norm(), 1e-3);
+
+      slave.stall = mode;
+      const runtime::TimeNs stalled_at = t;
+      runtime::TimeNs tripped_at = 0, at_rest_at = 0;
+      for (int k = 0; k < 100; ++k) {
+        const runtime::LoopMode m = loop.step(t += dt);
+        loop.snapshot(snap);
+        if (m == runtime::LoopMode::kSlaveStall && tripped_at == 0) tripped_at = t;
+        if (tripped_at != 0 && at_rest_at == 0 && snap.qd_command.isZero()) at_rest_at = t;
+        if (tripped_at != 0) EXPECT_TRUE(dev.wrench.isZero()) << "cue rendered while stalled";
+      }
+      ASSERT_NE(tripped_at, 0) << "stall never detected";
+      const double bound_s = mode == 1 ? lc.stall_timeout_s : lc.slave_heartbeat_timeout_s + 1e-3;
+      EXPECT_LE((tripped_at - stalled_at) * 1e-9, bound_s + 1e-9);
+      EXPECT_EQ(snap.stall_reason, mode == 1 ? runtime::StallReason::kTracking : runtime::StallReason::kHeartbeat);
+      ASSERT_NE(at_rest_at, 0);
+      EXPECT_LE((at_rest_at - tripped_at) * 1e-9, ctrl.config().stop_time_s + 1e-3 + 1e-9);
+      EXPECT_EQ(snap.counters.check_rejections, 0u);
+      EXPECT_EQ(snap.counters.slave_stalls, 1u);
+      // The slave recovers; the loop does not resume by itself.
+      slave.stall = 0;
+      for (int k = 0; k < 300; ++k) {
+        ASSERT_EQ(loop.step(t += dt), runtime::LoopMode::kSlaveStall);
+        loop.snapshot(snap);
+        ASSERT_EQ(snap.qd_command.norm(), 0.0) << "commanded while latched";
+      }
+      const JointVec q_rest = slave.state().q;  // (the kinematic slave's own deceleration is over)
+      for (int k = 0; k < 100; ++k) loop.step(t += dt);
+      EXPECT_EQ((slave.state().q - q_rest).norm(), 0.0) << "moved while latched";
+      // Acknowledged, handle still deflected: PV waits for neutral; VV ramps in.
+      loop.submit({.pause = false, .acknowledge = 1});
+      for (int k = 0; k < 50; ++k) loop.step(t += dt);
+      loop.snapshot(snap);
+      if (c.coupling == control::CouplingMode::kPositionVelocity) {
+        EXPECT_EQ(snap.mode, runtime::LoopMode::kWaitingForNeutral);
+        EXPECT_EQ(snap.qd_command.norm(), 0.0);
+      } else {
+        EXPECT_TRUE(snap.mode == runtime::LoopMode::kResuming || snap.mode == runtime::LoopMode::kRunning);
+      }
+      EXPECT_EQ(snap.counters.acks_accepted, 1u);
+    }
+  }
+}
+
 // The runtime watchdog: the master freezes (the same sample forever with its old device
 // timestamp) or stops answering: the loop enters kWatchdogStop within the timeout and the
 // slave comes to rest within the deceleration time; a fresh stream resumes only after the

@@ -10,7 +10,9 @@ namespace nudge::test {
 
 inline const JointVec kHome = (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
 
-// q += q̇ dt, records the last command.
+// q += follow·q̇ dt, records the last command. Stall injection: freeze_q (the joints stop
+// moving, the clock runs: a blocked joint or a dropped drive), freeze_clock (nothing changes,
+// t_s included: a remote slave that repeats its last state).
 class IntegratorSlave final : public sim::Slave {
  public:
   std::string_view name() const override { return "integrator"; }
@@ -23,15 +25,22 @@ class IntegratorSlave final : public sim::Slave {
     last_cmd = cmd;
     ++steps;
     if (fault_next) return sim::SlaveStatus::kFault;
-    state_.qd = cmd.qd;
-    state_.q += cmd.qd * dt_s;
+    if (freeze_clock) return sim::SlaveStatus::kOk;
     state_.t_s += dt_s;
+    if (freeze_q) {
+      state_.qd.setZero();
+      return sim::SlaveStatus::kOk;
+    }
+    state_.qd = cmd.qd * follow;
+    state_.q += state_.qd * dt_s;
     return sim::SlaveStatus::kOk;
   }
   const sim::SlaveState& state() const noexcept override { return state_; }
   sim::SlaveCommand last_cmd;
   std::uint64_t steps = 0;
   bool fault_next = false;
+  bool freeze_q = false, freeze_clock = false;
+  double follow = 1.0;
 
  private:
   sim::SlaveState state_;

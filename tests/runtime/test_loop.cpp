@@ -92,45 +92,63 @@ TEST(ControlLoop, WaitsForInputThenForNeutralHandleInPV) {
   EXPECT_EQ(r.loop->counters().watchdog_trips, 0u);
 }
 
-TEST(ControlLoop, WatchdogStopsSlaveWithinAccelerationLimitsAndCountsOnce) {
+TEST(ControlLoop, WatchdogStopRampsToRestWithinStopTimeAndCountsOnce) {
   Rig r("T+PV");
   r.set_handle(Vec6::Zero());
   r.tick();
   r.set_handle(axis(0, 0.03));  // 3 cm forward: the gripper moves
   for (int i = 0; i < 700; ++i) r.tick();
   ASSERT_EQ(r.loop->mode(), LoopMode::kRunning);
-  const JointVec qd_moving = r.slave.last_cmd.qd;
-  ASSERT_GT(qd_moving.norm(), 1e-3);
+  ASSERT_GT(r.slave.last_cmd.qd.norm(), 1e-3);
 
   // The device keeps answering but its timestamp stops advancing.
   const TimeNs last_stamp = r.device.sample.t_ns;
-  int t = 0;
-  while (r.tick(false) == LoopMode::kRunning) ++t;
+  JointVec qd_moving = r.slave.last_cmd.qd;  // the last command before the stop
+  while (r.tick(false) == LoopMode::kRunning) qd_moving = r.slave.last_cmd.qd;
   // Stops at the first tick whose input is older than 10 ms.
   EXPECT_EQ(r.now - last_stamp, 11 * kMs);
   EXPECT_EQ(r.loop->mode(), LoopMode::kWatchdogStop);
   EXPECT_TRUE(r.device.last_wrench.isZero());
+  LoopSnapshot snap;
+  ASSERT_TRUE(r.loop->snapshot(snap));
+  EXPECT_NE(snap.guard_flags & control::kGuardStopping, 0u);
+  EXPECT_EQ(snap.step_result, control::StepResult::kStopped);
 
-  // Deceleration: each joint changes by at most q̈_max·dt per tick and reaches zero within
-  // max_i |q̇_i| / q̈_max,i (+1 tick).
-  const JointVec dqd = r.model.qdd_max * 1e-3;
-  double t_stop = 0.0;
-  for (int i = 0; i < 6; ++i) t_stop = std::max(t_stop, std::abs(qd_moving[i]) / r.model.qdd_max[i]);
-  JointVec prev = r.slave.last_cmd.qd;
-  int n = 0;
-  while (!r.slave.last_cmd.qd.isZero() && n < 10000) {
+  // The stop ramp: every joint's |q̇| shrinks monotonically, without reversing, all joints
+  // in proportion (q̇ / q̇_moving equal across joints), faster than q̈_max allows (it is an
+  // emergency stop), and q̇ = 0 no later than watchdog_timeout + stop_time + 1 tick after
+  // the last fresh sample.
+  const double stop_time = r.controller.config().stop_time_s;
+  const TimeNs deadline = last_stamp + static_cast<TimeNs>(std::llround((0.010 + stop_time + 1e-3) * 1e9));
+  // Joints slower than what q̈_max removes over the ramp stop sooner (the guard never brakes
+  // more gently than q̈_max); the others share one ratio.
+  const double ramp_ticks = std::ceil(stop_time / 1e-3 - 1e-9);
+  int ref = 0;
+  qd_moving.cwiseAbs().maxCoeff(&ref);
+  bool exceeded_qdd = false;
+  JointVec prev = qd_moving;
+  for (int n = 0; n < 100 && !r.slave.last_cmd.qd.isZero(); ++n) {
+    const JointVec& qd = r.slave.last_cmd.qd;
+    const double ratio = qd[ref] / qd_moving[ref];
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_GE(qd[i] * prev[i], 0.0) << "joint " << i << " reversed";
+      EXPECT_LE(std::abs(qd[i]), std::abs(prev[i])) << "joint " << i;
+      if (std::abs(qd_moving[i]) > ramp_ticks * r.model.qdd_max[i] * 1e-3)
+        EXPECT_NEAR(qd[i] / qd_moving[i], ratio, 1e-9) << "joint " << i;
+      if (std::abs(qd[i] - prev[i]) > r.model.qdd_max[i] * 1e-3 * 1.001) exceeded_qdd = true;
+    }
+    prev = qd;
     r.tick(false);
-    const JointVec d = (r.slave.last_cmd.qd - prev).cwiseAbs();
-    for (int i = 0; i < 6; ++i) EXPECT_LE(d[i], dqd[i] * (1 + 1e-9)) << "joint " << i;
-    for (int i = 0; i < 6; ++i) EXPECT_LE(std::abs(r.slave.last_cmd.qd[i]), std::abs(prev[i]) + 1e-15);
-    prev = r.slave.last_cmd.qd;
-    ++n;
   }
-  EXPECT_LE(n, static_cast<int>(std::ceil(t_stop / 1e-3)) + 2);
+  EXPECT_TRUE(r.slave.last_cmd.qd.isZero());
+  EXPECT_LE(r.now, deadline) << "at rest " << (r.now - last_stamp) / kMs << " ms after the last fresh sample";
+  EXPECT_TRUE(exceeded_qdd) << "the test should move fast enough that the stop ramp exceeds q̈_max";
+  for (int i = 0; i < 100; ++i) r.tick(false);
+  EXPECT_TRUE(r.slave.last_cmd.qd.isZero());
   const auto c = r.loop->counters();
   EXPECT_EQ(c.watchdog_trips, 1u);
-  EXPECT_EQ(c.check_rejections, 0u);
-  EXPECT_GE(c.stale_ticks, static_cast<std::uint64_t>(n));
+  EXPECT_EQ(c.check_rejections, 0u) << "the final check must accept the guard's stop ramp";
+  EXPECT_EQ(c.slave_stalls, 0u);
 }
 
 TEST(ControlLoop, PVResumesOnlyAfterHandleReturnsNearZero) {
@@ -310,4 +328,238 @@ TEST(LoopConfig, ReadsTheRuntimeSectionStrictly) {
   EXPECT_THROW(read_loop_config(bad), config::ConfigError);
   auto range = config::Reader::from_string("fifo_priority: 120\n");
   EXPECT_THROW(read_loop_config(range), config::ConfigError);
+  auto stall = config::Reader::from_string("stall_timeout_s: 0.05\nstall_detection: false\nstall_follow_fraction: 0.2\n");
+  const LoopConfig cs = read_loop_config(stall);
+  EXPECT_DOUBLE_EQ(cs.stall_timeout_s, 0.05);
+  EXPECT_FALSE(cs.stall_detection);
+  EXPECT_DOUBLE_EQ(cs.stall_follow_fraction, 0.2);
+  auto bad_frac = config::Reader::from_string("stall_follow_fraction: 1.5\n");
+  EXPECT_THROW(read_loop_config(bad_frac), config::ConfigError);
+}
+
+TEST(CommandCheck, AcceptsTheStopRampOnlyTowardZeroAndOnlyWhileStopping) {
+  const JointVec vmax = JointVec::Constant(1.0), amax = JointVec::Constant(10.0);  // 0.01 per tick
+  CommandCheck chk(vmax, amax, 1e-3, 1e-6);
+  for (int i = 0; i < 50; ++i) {
+    JointVec u = chk.last() + JointVec::Constant(0.01);
+    ASSERT_TRUE(chk.check(u));
+  }
+  ASSERT_TRUE(chk.last().isApprox(JointVec::Constant(0.5)));
+  JointVec c = JointVec::Constant(0.25);  // halves in one tick: 25x the acceleration limit
+  EXPECT_FALSE(CommandCheck(chk).check(c)) << "not allowed unless the guard reports its stop ramp";
+  c = JointVec::Constant(0.25);
+  EXPECT_TRUE(chk.check(c, true));
+  EXPECT_TRUE(c.isApprox(JointVec::Constant(0.25)));
+  JointVec reverse = JointVec::Constant(-0.1);  // past zero: not a stop
+  EXPECT_FALSE(chk.check(reverse, true));
+  EXPECT_TRUE(reverse.isApprox(JointVec::Constant(0.24)));  // braked at q̈_max instead
+  JointVec grow = JointVec::Constant(0.24);
+  grow[3] = 0.3;  // one joint speeds up by more than q̈_max·dt while "stopping"
+  EXPECT_FALSE(chk.check(grow, true));
+  JointVec zero = JointVec::Zero();
+  EXPECT_TRUE(chk.check(zero, true));
+  JointVec over = JointVec::Constant(2.0);  // the velocity limit holds while stopping too
+  EXPECT_FALSE(chk.check(over, true));
+  EXPECT_EQ(chk.rejections(), 3u);
+}
+
+// ---------------------------------------------------------------------------- slave monitor
+
+namespace {
+
+// Running with the handle deflected (the slave moves), then `inject` makes the slave stall.
+void run_moving(Rig& r, int ticks = 700) {
+  r.set_handle(Vec6::Zero());
+  r.tick();
+  r.set_handle(axis(0, 0.03));
+  for (int i = 0; i < ticks; ++i) r.tick();
+  ASSERT_EQ(r.loop->mode(), LoopMode::kRunning);
+  ASSERT_GT(r.slave.last_cmd.qd.norm(), 1e-3);
+}
+
+}  // namespace
+
+TEST(SlaveMonitor, FrozenJointsWhileCommandedTripTrackingStallStopAndLatch) {
+  Rig r("T+PV");
+  run_moving(r);
+  LoopConfig cfg;
+  r.slave.freeze_q = true;  // the clock runs: only the tracking check can see it
+  int n = 0;
+  while (r.tick() == LoopMode::kRunning && n < 1000) ++n;
+  // Tripped on the step that made the 20th frozen tick (stall_timeout_s = 20 ms).
+  EXPECT_EQ(n + 1, static_cast<int>(std::llround(cfg.stall_timeout_s / 1e-3)));
+  ASSERT_EQ(r.loop->mode(), LoopMode::kSlaveStall);
+  LoopSnapshot snap;
+  ASSERT_TRUE(r.loop->snapshot(snap));
+  EXPECT_EQ(snap.stall_reason, StallReason::kTracking);
+  EXPECT_GE(snap.stall_joint, 0);
+  EXPECT_TRUE(r.device.last_wrench.isZero()) << "no cue once the slave is known to be stalled";
+  // Stop ramp: zero within stop_time_s (3 ticks), no rejection by the final check.
+  for (int i = 0; i < 3; ++i) r.tick();
+  EXPECT_TRUE(r.slave.last_cmd.qd.isZero());
+  // Latched: the slave moves again, the master is fresh, nothing resumes by itself.
+  r.slave.freeze_q = false;
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_EQ(r.tick(), LoopMode::kSlaveStall);
+    ASSERT_TRUE(r.slave.last_cmd.qd.isZero());
+    ASSERT_TRUE(r.device.last_wrench.isZero());
+  }
+  auto c = r.loop->counters();
+  EXPECT_EQ(c.slave_stalls, 1u);
+  EXPECT_EQ(c.check_rejections, 0u);
+  EXPECT_EQ(c.latched_ticks, 504u);
+  EXPECT_EQ(c.watchdog_trips, 0u);
+
+  // Acknowledged with the handle still deflected: PV waits for neutral, no motion.
+  r.loop->submit({.pause = false, .acknowledge = 1});
+  EXPECT_EQ(r.tick(), LoopMode::kWaitingForNeutral);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(r.tick(), LoopMode::kWaitingForNeutral);
+  EXPECT_TRUE(r.slave.last_cmd.qd.isZero());
+  // Back to neutral, deflect again: ramps in under the acceleration limits (no jump).
+  r.set_handle(Vec6::Zero());
+  EXPECT_EQ(r.tick(), LoopMode::kResuming);
+  r.set_handle(axis(0, 0.03));
+  JointVec prev = r.slave.last_cmd.qd;
+  for (int i = 0; i < 700; ++i) {
+    r.tick();
+    const JointVec d = (r.slave.last_cmd.qd - prev).cwiseAbs();
+    for (int j = 0; j < 6; ++j) ASSERT_LE(d[j], r.model.qdd_max[j] * 1e-3 * (1 + 1e-9)) << "joint " << j;
+    prev = r.slave.last_cmd.qd;
+  }
+  EXPECT_EQ(r.loop->mode(), LoopMode::kRunning);
+  EXPECT_GT(r.slave.last_cmd.qd.norm(), 1e-3);
+  c = r.loop->counters();
+  EXPECT_EQ(c.acks_accepted, 1u);
+  EXPECT_EQ(c.slave_stalls, 1u);
+  EXPECT_EQ(c.check_rejections, 0u);
+}
+
+TEST(SlaveMonitor, HeartbeatLossTripsEvenAtRestAndAckIsRefusedUntilAlive) {
+  Rig r("T+VV");
+  r.set_handle(Vec6::Zero());
+  for (int i = 0; i < 600; ++i) r.tick();
+  ASSERT_EQ(r.loop->mode(), LoopMode::kRunning);
+  const TimeNs frozen_at = r.now;
+  r.slave.freeze_clock = true;  // state (t_s included) repeats
+  while (r.tick() == LoopMode::kRunning && r.now - frozen_at < 100 * kMs) {
+  }
+  ASSERT_EQ(r.loop->mode(), LoopMode::kSlaveStall);
+  // Last advance at frozen_at; the first tick more than 10 ms later trips.
+  EXPECT_EQ(r.now - frozen_at, 11 * kMs);
+  LoopSnapshot snap;
+  ASSERT_TRUE(r.loop->snapshot(snap));
+  EXPECT_EQ(snap.stall_reason, StallReason::kHeartbeat);
+  EXPECT_NEAR(snap.slave_heartbeat_age_s, 0.011, 1e-12);
+  r.loop->submit({.acknowledge = 7});
+  EXPECT_EQ(r.tick(), LoopMode::kSlaveStall);
+  EXPECT_EQ(r.loop->counters().acks_refused, 1u);
+  r.slave.freeze_clock = false;
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(r.tick(), LoopMode::kSlaveStall);  // alive again, still latched
+  r.loop->submit({.acknowledge = 8});
+  EXPECT_EQ(r.tick(), LoopMode::kResuming);  // VV: no neutral position needed
+  EXPECT_EQ(r.loop->counters().acks_accepted, 1u);
+  for (int i = 0; i < 600; ++i) r.tick();
+  EXPECT_EQ(r.loop->mode(), LoopMode::kRunning);
+  EXPECT_EQ(r.loop->counters().slave_stalls, 1u);
+}
+
+TEST(SlaveMonitor, NoStallAtRestNorForASlowButFollowingSlave) {
+  {  // Joints frozen, nothing commanded: not a stall.
+    Rig r("T+PV");
+    r.slave.freeze_q = true;
+    r.set_handle(Vec6::Zero());
+    for (int i = 0; i < 2000; ++i) EXPECT_NE(r.tick(), LoopMode::kSlaveStall);
+  }
+  {  // 30 % of the commanded speed: sluggish but following.
+    Rig r("T+PV");
+    r.slave.follow = 0.3;
+    run_moving(r, 3000);
+    EXPECT_EQ(r.loop->counters().slave_stalls, 0u);
+  }
+  {  // 5 %: below stall_follow_fraction (10 %): a stall.
+    Rig r("T+PV");
+    r.set_handle(Vec6::Zero());
+    r.tick();
+    r.slave.follow = 0.05;
+    r.set_handle(axis(0, 0.03));
+    for (int i = 0; i < 3000 && r.loop->mode() != LoopMode::kSlaveStall; ++i) r.tick();
+    EXPECT_EQ(r.loop->mode(), LoopMode::kSlaveStall);
+  }
+  {  // Detection off: the same frozen slave runs on (and the test above is not vacuous).
+    LoopConfig cfg;
+    cfg.stall_detection = false;
+    Rig r("T+PV", cfg);
+    run_moving(r);
+    r.slave.freeze_q = true;
+    for (int i = 0; i < 500; ++i) EXPECT_EQ(r.tick(), LoopMode::kRunning);
+  }
+}
+
+TEST(SlaveMonitor, LagAndEncoderQuantisationAreNotStalls) {
+  SlaveMonitorConfig mc;
+  SlaveMonitor mon(mc);
+  const double dt = 1e-3;
+  TimeNs t = 0;
+  mon.reset(t);
+  // Joint 0 follows 0.02 rad/s through an 18-bit encoder (2.4e-5 rad: a count about every
+  // tick), after a first-order lag of 30 ms from rest.
+  const double count = 2.0 * M_PI / (1 << 18);
+  sim::SlaveState s;
+  double q_true = 0.0, qd_true = 0.0;
+  JointVec cmd = JointVec::Zero();
+  cmd[0] = 0.02;
+  for (int k = 0; k < 3000; ++k) {
+    const JointVec q_before = s.q;
+    qd_true += (cmd[0] - qd_true) * dt / 0.03;
+    q_true += qd_true * dt;
+    s.q[0] = std::floor(q_true / count) * count;
+    s.t_s += dt;
+    t += 1'000'000;
+    ASSERT_EQ(mon.update(t, cmd, dt, q_before, s), StallReason::kNone) << "tick " << k;
+  }
+  // The same joint blocked: tripped after stall_timeout_s, naming the joint.
+  int k = 0;
+  StallReason why = StallReason::kNone;
+  while (why == StallReason::kNone && k < 1000) {
+    const JointVec q_before = s.q;
+    s.t_s += dt;
+    t += 1'000'000;
+    why = mon.update(t, cmd, dt, q_before, s);
+    ++k;
+  }
+  EXPECT_EQ(why, StallReason::kTracking);
+  EXPECT_EQ(mon.stalled_joint(), 0);
+  EXPECT_LE(k, 20);
+  EXPECT_GE(k, 18);  // the last window may have opened a tick or two before the block
+  // Moving the wrong way is not following either.
+  mon.reset(t);
+  k = 0;
+  why = StallReason::kNone;
+  while (why == StallReason::kNone && k < 1000) {
+    const JointVec q_before = s.q;
+    s.q[0] -= 0.02 * dt;
+    s.t_s += dt;
+    t += 1'000'000;
+    why = mon.update(t, cmd, dt, q_before, s);
+    ++k;
+  }
+  EXPECT_EQ(why, StallReason::kTracking);
+  EXPECT_EQ(k, 20);
+  EXPECT_THROW(SlaveMonitor(SlaveMonitorConfig{.heartbeat_timeout_s = 0.0}), std::invalid_argument);
+}
+
+TEST(SlaveMonitor, SlaveFaultUsesTheStopRamp) {
+  Rig r("T+PV");
+  run_moving(r);
+  r.slave.fault_next = true;
+  EXPECT_EQ(r.tick(), LoopMode::kFault);
+  r.slave.fault_next = false;
+  for (int i = 0; i < 3; ++i) r.tick();
+  EXPECT_TRUE(r.slave.last_cmd.qd.isZero()) << "stop ramp within stop_time_s";
+  LoopSnapshot snap;
+  ASSERT_TRUE(r.loop->snapshot(snap));
+  EXPECT_EQ(snap.stall_reason, StallReason::kSlaveFault);
+  EXPECT_EQ(r.loop->counters().check_rejections, 0u);
+  r.loop->submit({.acknowledge = 1});
+  EXPECT_EQ(r.tick(), LoopMode::kWaitingForNeutral);
 }

@@ -15,15 +15,33 @@
 //
 // Watchdog: when the newest master sample is older than watchdog_timeout_s (device
 // timestamp), invalid, or no read succeeded for that long, the loop enters kWatchdogStop:
-// the controller is fed a neutral master (x = ẋ = 0) and no object (the autonomy holds
-// still), so the command goes to zero through the controller's CommandGuard, decelerating
-// at the joints' acceleration limits. It leaves the stop only on fresh input, and without
-// a jump: in position-velocity coupling the handle must first be back within
-// resume_threshold of zero on the driven axes (kWaitingForNeutral); then the operator's
-// input ramps in linearly over resume_ramp_s (kResuming). Velocity-velocity coupling uses
-// the current handle velocity only, so nothing accumulated during the stop is replayed.
-// The loop also starts in kWaitingForInput/kWaitingForNeutral, so a handle held off-centre
-// at start-up does not move the robot.
+// the controller gets a stop request (ControlInput::stop), so its CommandGuard ramps the
+// command to rest within ControllerConfig::stop_time_s (default 3 ms), all joints together,
+// and no cue is rendered. It leaves the stop only on fresh input, and without a jump: in
+// position-velocity coupling the handle must first be back within resume_threshold of zero
+// on the driven axes (kWaitingForNeutral); then the operator's input ramps in linearly over
+// resume_ramp_s (kResuming), the guard accelerating from rest at the acceleration limits.
+// Velocity-velocity coupling uses the current handle velocity only, so nothing accumulated
+// during the stop is replayed. The loop also starts in kWaitingForInput/kWaitingForNeutral,
+// so a handle held off-centre at start-up does not move the robot. A pause from the UI
+// (kPaused) brakes gently instead (neutral master, no object: deceleration at the
+// acceleration limits), since nothing is wrong.
+//
+// Slave monitor: after every Slave::step the loop checks that the slave is alive and
+// follows its command (as a drive's following-error monitor does):
+//   - heartbeat: SlaveState::t_s must advance; no advance for slave_heartbeat_timeout_s
+//     (wall time of the loop) -> stall;
+//   - tracking: a joint commanded faster than stall_qd_min_rad_s that moves, in the
+//     commanded direction, less than stall_follow_fraction of its commanded displacement
+//     for stall_timeout_s (accumulated per joint, restarted whenever it follows) -> stall;
+//   - Slave::step returning kFault -> kFault (the slave said so).
+// A stall (kSlaveStall) or fault (kFault) stops like the watchdog (stop ramp, zero master
+// wrench, gripper kept) and LATCHES: a slave that stopped following is broken (link,
+// drive, blocked joint) and with a zero command the loop cannot see whether the cause is
+// gone, so resuming by itself would drive into it again and again. The operator
+// acknowledges (LoopCommand::acknowledge incremented, or reset()); the acknowledgement is
+// refused while the heartbeat is still stale or the measured joints are not finite.
+// After an accepted one the normal resume rules apply (PV: neutral handle; ramp-in).
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -35,6 +53,7 @@
 #include "nudge/control/controller.hpp"
 #include "nudge/runtime/lockfree.hpp"
 #include "nudge/runtime/master_device.hpp"
+#include "nudge/runtime/object_sensor.hpp"
 #include "nudge/runtime/timing.hpp"
 #include "nudge/sim/slave.hpp"
 
@@ -59,11 +78,18 @@ struct LoopConfig {
   int cpu_affinity = -1;   // CPU index, -1: any
   bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
   std::size_t log_capacity = 1 << 14;  // log records (ticks) buffered between drains
+  // Slave monitor (see the header comment).
+  bool stall_detection = true;
+  double slave_heartbeat_timeout_s = 0.010;  // SlaveState::t_s must advance within this
+  double stall_timeout_s = 0.020;            // a commanded joint not following for this long
+  double stall_qd_min_rad_s = 0.01;          // |q̇_cmd,i| above this counts as commanded
+  double stall_follow_fraction = 0.1;        // following: moved >= this fraction of the command
 };
 
 // Reads a `runtime:` section (absent keys keep the defaults): period_s, watchdog_timeout_s,
 // resume_ramp_s, resume_threshold_m, resume_threshold_rad, hold_on_grasp, sched_fifo,
-// fifo_priority, cpu_affinity, lock_memory, log_capacity. Throws config::ConfigError
+// fifo_priority, cpu_affinity, lock_memory, log_capacity, stall_detection,
+// slave_heartbeat_timeout_s, stall_timeout_s, stall_qd_min_rad_s, stall_follow_fraction. Throws config::ConfigError
 // naming the key on unknown keys or invalid values.
 LoopConfig read_loop_config(config::Reader& section, const LoopConfig& base = {});
 
@@ -74,9 +100,53 @@ enum class LoopMode : std::uint8_t {
   kRunning,
   kWatchdogStop,       // stale or missing input: slave commanded to rest
   kPaused,             // paused from the UI: slave commanded to rest (same path)
-  kFault,              // slave reported a fault: commanded to rest until reset()
+  kFault,              // slave reported a fault: stop ramp, latched until acknowledged
+  kSlaveStall,         // slave monitor tripped: stop ramp, latched until acknowledged
 };
 const char* to_string(LoopMode m) noexcept;
+inline bool is_latched(LoopMode m) noexcept { return m == LoopMode::kFault || m == LoopMode::kSlaveStall; }
+
+enum class StallReason : std::uint8_t {
+  kNone,
+  kHeartbeat,   // SlaveState::t_s stopped advancing
+  kTracking,    // a commanded joint did not follow
+  kSlaveFault,  // Slave::step returned kFault, or the slave's joints are not finite
+};
+const char* to_string(StallReason r) noexcept;
+
+// The slave monitor on its own (the loop owns one; real-time safe, fixed size).
+struct SlaveMonitorConfig {
+  double heartbeat_timeout_s = 0.010;
+  double stall_timeout_s = 0.020;
+  double qd_min_rad_s = 0.01;
+  double follow_fraction = 0.1;
+};
+class SlaveMonitor {
+ public:
+  SlaveMonitor() = default;
+  explicit SlaveMonitor(const SlaveMonitorConfig& config);  // throws std::invalid_argument
+  // Forget all evidence; the heartbeat counts from now_ns.
+  void reset(TimeNs now_ns) noexcept;
+  // After Slave::step(qd_cmd, dt_s): q_before = measured joints before the step, `after`
+  // = the state it left. Returns the first reason found (kNone: healthy).
+  StallReason update(TimeNs now_ns, const JointVec& qd_cmd, double dt_s, const JointVec& q_before,
+                     const sim::SlaveState& after) noexcept;
+  // Heartbeat advanced within the timeout as of the last update (for acknowledgements).
+  bool heartbeat_fresh(TimeNs now_ns) const noexcept;
+  int stalled_joint() const noexcept { return joint_; }  // last tracking stall, -1: none
+  double heartbeat_age_s(TimeNs now_ns) const noexcept;
+  const SlaveMonitorConfig& config() const noexcept { return cfg_; }
+
+ private:
+  SlaveMonitorConfig cfg_{};
+  std::int64_t hb_timeout_ns_ = 10'000'000;
+  bool have_t_ = false;
+  double last_t_s_ = 0.0;
+  TimeNs last_advance_ns_ = 0;
+  std::array<bool, kArmDof> active_{};
+  std::array<double, kArmDof> cmd_disp_{}, window_s_{}, q0_{};
+  int joint_ = -1;
+};
 
 struct LoopCounters {
   std::uint64_t ticks = 0;
@@ -90,6 +160,10 @@ struct LoopCounters {
   std::uint64_t overruns = 0;          // ticks that started one period or more late
   std::uint64_t skipped_periods = 0;   // deadlines dropped to get back on the grid
   std::uint64_t log_drops = 0;         // log records lost because the ring was full
+  std::uint64_t slave_stalls = 0;      // transitions into kSlaveStall
+  std::uint64_t latched_ticks = 0;     // ticks spent in kSlaveStall or kFault
+  std::uint64_t acks_accepted = 0;     // acknowledgements that released a latched stop
+  std::uint64_t acks_refused = 0;      // ... refused (slave still not alive)
 };
 
 // What the UI and the console see, published every tick (read the latest with snapshot()).
@@ -116,6 +190,9 @@ struct LoopSnapshot {
   std::uint32_t guard_flags = 0;
   control::StepResult step_result = control::StepResult::kOk;
   sim::SlaveStatus slave_status = sim::SlaveStatus::kOk;
+  StallReason stall_reason = StallReason::kNone;  // why the loop is latched (or was last)
+  int stall_joint = -1;                           // joint of a tracking stall
+  double slave_heartbeat_age_s = 0.0;             // wall time since SlaveState::t_s advanced
   LoopCounters counters;
 };
 
@@ -137,18 +214,24 @@ struct LogRecord {
 
 // Commands from the UI thread (one writer), taken by the tick.
 struct LoopCommand {
-  bool pause = false;  // true: slave to rest (as the watchdog), resume rules apply on release
+  bool pause = false;  // true: slave to rest (gently), resume rules apply on release
+  // Increment to acknowledge a latched kSlaveStall / kFault (only increments seen while
+  // latched count; refused while the slave is still not alive).
+  std::uint32_t acknowledge = 0;
 };
 
 // The final check right before Slave::step: finite, |q̇_i| ≤ q̇_max,i and
 // |q̇_i − q̇_prev,i| ≤ q̈_max,i·dt (with a relative tolerance). A rejected command is
 // replaced by a braking one: the previous command moved towards zero at q̈_max.
+// While the guard reports its stop ramp (`stopping`: control::kGuardStopping), the change
+// may exceed q̈_max·dt, but only toward zero: same sign as the previous command (or zero)
+// and no larger in magnitude, per joint.
 class CommandCheck {
  public:
   CommandCheck() = default;
   CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, double dt_s, double tolerance);
   // Returns true when `cmd` passed; otherwise overwrites it with the braking command.
-  bool check(JointVec& cmd) noexcept;
+  bool check(JointVec& cmd, bool stopping = false) noexcept;
   void reset(const JointVec& qd = JointVec::Zero()) noexcept { last_ = qd; }
   std::uint64_t rejections() const noexcept { return rejections_; }
   const JointVec& last() const noexcept { return last_; }
@@ -212,6 +295,13 @@ class ControlLoop {
   const TimingHistogram& compute_histogram() const noexcept { return compute_hist_; }  // tick work
   LoopCounters counters() const noexcept;  // relaxed copy, any thread
 
+  // Where the controller gets the object pose (a simulated camera, a tracker); null: the
+  // slave's true pose. Non-RT, loop not running; not owned.
+  void set_object_source(ObjectPoseSource* source) noexcept { object_source_ = source; }
+  // This tick's controller output. Loop thread only: from a device's read()/write() inside
+  // the tick (e.g. a simulated operator that sees the gripper), or while not running.
+  const control::ControlOutput& output() const noexcept { return out_; }
+
   const LoopConfig& config() const noexcept { return cfg_; }
   LoopMode mode() const noexcept { return static_cast<LoopMode>(mode_atomic_.load(std::memory_order_relaxed)); }
 
@@ -245,6 +335,11 @@ class ControlLoop {
   LoopCounters c_;
   LoopCommand command_;
   std::uint64_t tick_ = 0;
+  SlaveMonitor monitor_;
+  StallReason stall_reason_ = StallReason::kNone;
+  int stall_joint_ = -1;
+  std::uint32_t ack_seen_ = 0;
+  ObjectPoseSource* object_source_ = nullptr;
 
   SpscRing<LogRecord> log_;
   TripleBuffer<LoopSnapshot> snapshots_;
@@ -252,7 +347,7 @@ class ControlLoop {
   TimingHistogram period_hist_, period_err_hist_, lateness_hist_, compute_hist_;
   bool hold_set_ = false;
   bool close_gripper_ = false;
-  std::array<std::atomic<std::uint64_t>, 11> counters_pub_{};
+  std::array<std::atomic<std::uint64_t>, 15> counters_pub_{};
   std::atomic<std::uint8_t> mode_atomic_{0};
 
   std::thread thread_;
