@@ -26,6 +26,7 @@ class BenchSlave final : public sim::Slave {
   }
   sim::SlaveStatus step(const sim::SlaveCommand& c, double dt) noexcept override {
     s_.q += c.qd * dt;
+    s_.t_s += dt;  // the loop's slave monitor watches this heartbeat
     return sim::SlaveStatus::kOk;
   }
   const sim::SlaveState& state() const noexcept override { return s_; }
