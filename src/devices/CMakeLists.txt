@@ -37,9 +37,16 @@ if(NUDGE_DHD_INCLUDE AND NUDGE_DHD_LIB)
   set(_have_dhd 1)
 endif()
 
+# The simulated operator as the hand on the simulated master (needs the sim module).
+set(_dev_public nudge::runtime nudge::control)
+if(TARGET nudge_sim)
+  list(APPEND _dev_sources sim_operator.cpp)
+  list(APPEND _dev_public nudge::sim)
+endif()
+
 nudge_add_module(devices
   SOURCES ${_dev_sources}
-  PUBLIC_DEPS nudge::runtime nudge::control)
+  PUBLIC_DEPS ${_dev_public})
 target_compile_definitions(nudge_devices PRIVATE
   NUDGE_DEVICES_HAVE_SPNAV=${_have_spnav} NUDGE_DEVICES_HAVE_SDL2=${_have_sdl2}
   NUDGE_DEVICES_HAVE_VIRTUOSE=${_have_virtuose} NUDGE_DEVICES_HAVE_DHD=${_have_dhd})

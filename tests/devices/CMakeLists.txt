@@ -18,3 +18,12 @@ if(TARGET nudge_devices)
       LABELS devices)
   endif()
 endif()
+if(TARGET nudge_devices AND TARGET nudge_sim)
+  get_target_property(_dev_src2 nudge_devices SOURCES)
+  if("sim_operator.cpp" IN_LIST _dev_src2)
+    nudge_add_test(nudge_devices_sim_operator_tests
+      SOURCES test_sim_operator.cpp
+      DEPS nudge::devices nudge::sim nudge::runtime
+      LABELS devices)
+  endif()
+endif()

@@ -1,5 +1,5 @@
 nudge_add_test(nudge_runtime_tests
-  SOURCES test_lockfree.cpp test_loop.cpp
+  SOURCES test_lockfree.cpp test_loop.cpp test_object_sensor.cpp
   DEPS nudge::runtime nudge::control nudge::model
   LABELS runtime)
 if(TARGET nudge_devices)
