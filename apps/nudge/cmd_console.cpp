@@ -15,6 +15,11 @@
 #include "nudge/console/server.hpp"
 #include "nudge/console/session.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
+#ifdef NUDGE_HAVE_PHYSICS
+#include "nudge/physics/mujoco_slave.hpp"
+#include "nudge/physics/options.hpp"
+#include "nudge/physics/table_cost.hpp"
+#endif
 
 namespace {
 
@@ -59,11 +64,24 @@ int run_console(const ConsoleOptions& o) {
   so.condition = o.condition;
 
   std::unique_ptr<sim::Slave> slave;
-  if (o.slave == "kinematic") slave = std::make_unique<sim::KinematicSlave>(so.scene);
-  else throw std::runtime_error("console: slave '" + o.slave + "' is not available in this build (use kinematic)");
+  std::unique_ptr<control::CostTerm> extra_cost;
+  if (o.slave == "kinematic") {
+    slave = std::make_unique<sim::KinematicSlave>(so.scene);
+  } else {
+#ifdef NUDGE_HAVE_PHYSICS
+    // As the study runner: MuJoCo for the scene, and the table (a real obstacle there) joins
+    // the cues through its proximity cost.
+    const physics::PhysicsOptions popt = physics::options_from_scene(so.scene);
+    slave = physics::make_mujoco_slave(sim::scene_robot(so.scene), popt);
+    extra_cost = std::make_unique<physics::TableCostTerm>(
+        physics::TableCost(sim::scene_robot(so.scene), popt.scene, popt.gripper));
+#else
+    throw std::runtime_error("console: slave '" + o.slave + "' is not available in this build (no MuJoCo; use kinematic)");
+#endif
+  }
 
   console::SessionOptions sopt = so;
-  console::ConsoleSession session(std::move(sopt), std::move(slave));
+  console::ConsoleSession session(std::move(sopt), std::move(slave), std::move(extra_cost));
 
   console::ServerOptions srv;
   srv.bind_address = o.bind;

@@ -23,10 +23,23 @@ json pose_json(const Pose& p) {
 json vec3_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 double finite_or_zero(double v) { return std::isfinite(v) ? v : 0.0; }
 
+// Hands the extra cost term to the loop when the runtime's LoopConfig can carry it (so the
+// tick adds it to ControlInput::extra_cost); returns whether it could.
+template <typename Config>
+bool set_loop_extra_cost(Config& cfg, const control::CostTerm* term) {
+  if constexpr (requires { cfg.extra_cost = term; }) {
+    cfg.extra_cost = term;
+    return true;
+  } else {
+    return false;
+  }
+}
+
 }  // namespace
 
-ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slave> slave)
-    : opt_(std::move(options)), slave_(std::move(slave)) {
+ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slave> slave,
+                               std::unique_ptr<control::CostTerm> extra_cost)
+    : opt_(std::move(options)), slave_(std::move(slave)), extra_cost_(std::move(extra_cost)) {
   if (!slave_) throw std::invalid_argument("console: no slave");
   model_ = sim::scene_robot(opt_.scene);
   cond_ = control::parse_condition(opt_.condition);
@@ -55,6 +68,12 @@ ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slav
   device_->configure(dc);
   device_->activate();
   loop_cfg_.period_s = opt_.control.common.dt_s;
+  if (extra_cost_) {
+    extra_cost_in_loop_ = set_loop_extra_cost(loop_cfg_, extra_cost_.get());
+    if (!extra_cost_in_loop_)
+      spdlog::warn("console: this runtime's loop cannot carry an extra cost term: the {} cost is shown, "
+                   "not rendered as a cue", slave_->name());
+  }
 
   if (opt_.study_dir) {
     StudyOptions so;
@@ -326,6 +345,12 @@ std::string ConsoleSession::make_state() {
     limits.push_back(std::clamp(std::max(up, lo), 0.0, 1.0));
   }
   const Vec3 d_vec = s.base_T_object.translation() - fk_.base_T_tool.translation();
+  // The extra term (table proximity with the physics slave), evaluated here for the view.
+  double extra = 0.0;
+  if (extra_cost_) {
+    JointVec g;
+    extra = finite_or_zero(extra_cost_->evaluate(q, g));
+  }
 
   json trial;
   const auto m = meter_.result();
@@ -368,6 +393,7 @@ std::string ConsoleSession::make_state() {
          {"axis_map", amap},
          {"cues", cues},
          {"H", finite_or_zero(s.cost)},
+         {"extra_cost", extra},
          {"limits", limits},
          {"clutch", s.master.clutch},
          {"master", std::vector<double>(s.master.x.data(), s.master.x.data() + 6)},
@@ -392,6 +418,9 @@ std::string ConsoleSession::scene_json() const {
                       {"finger_width_m", g.finger_width_m}, {"finger_thickness_m", g.finger_thickness_m},
                       {"max_opening_m", g.max_opening_m}}},
          {"robot", model_.name},
+         {"slave", std::string(slave_->name())},
+         {"extra_cost", extra_cost_ != nullptr},
+         {"extra_cost_in_loop", extra_cost_in_loop_},
          {"repetitions", study_ ? study_->repetitions() : 0},
          {"conditions", conds}};
   return j.dump();

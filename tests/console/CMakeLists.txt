@@ -6,6 +6,26 @@ nudge_add_test(nudge_console_tests
   DEPS nudge::console nlohmann_json::nlohmann_json
   LABELS console)
 
+if(NUDGE_CONSOLE_HAS_SESSION AND TARGET nudge_physics)
+  # `nudge console --slave mujoco`: the session on the physics slave with the table cue.
+  nudge_add_test(nudge_console_mujoco_tests
+    SOURCES test_session_mujoco.cpp
+    DEPS nudge::console nudge::physics nlohmann_json::nlohmann_json
+    LABELS console)
+endif()
+if(TARGET nudge)
+  # CLI smoke: the MuJoCo console starts, serves and stops cleanly (or says why it cannot).
+  add_test(NAME console_cli_mujoco_smoke
+    COMMAND $<TARGET_FILE:nudge> console --slave mujoco --port 0 --duration 1.5)
+  if(TARGET nudge_physics)
+    set_tests_properties(console_cli_mujoco_smoke PROPERTIES LABELS console TIMEOUT 60
+      PASS_REGULAR_EXPRESSION "slave mujoco\\).*stopped\\. .*loop ticks [1-9]")
+  else()
+    set_tests_properties(console_cli_mujoco_smoke PROPERTIES LABELS console TIMEOUT 60
+      PASS_REGULAR_EXPRESSION "not available in this build")
+  endif()
+endif()
+
 # End to end in headless Chromium (Debian's /usr/bin/chromium driven by playwright-core from
 # web/console/node_modules). Screenshots and the measured state rate go to
 # <build>/artifacts/console/.

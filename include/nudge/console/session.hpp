@@ -9,11 +9,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "nudge/console/protocol.hpp"
 #include "nudge/console/study.hpp"
 #include "nudge/console/trial_meter.hpp"
 #include "nudge/control/condition.hpp"
+#include "nudge/control/cost.hpp"
 #include "nudge/devices/master_device.hpp"
 #include "nudge/model/model.hpp"
 #include "nudge/runtime/loop.hpp"
@@ -47,8 +49,11 @@ struct SessionOptions {
 class ConsoleSession {
  public:
   // Takes the slave (kinematic or physics); builds device, controller and loop and starts
-  // the loop. Throws on a setup error.
-  ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slave> slave);
+  // the loop. Throws on a setup error. `extra_cost` (optional, e.g. the physics module's
+  // table-proximity term with the MuJoCo slave) joins the joint-limit cost H(q) and its
+  // cues, as in the study runner; it must be real-time safe (called in the 1 kHz tick).
+  ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slave> slave,
+                 std::unique_ptr<control::CostTerm> extra_cost = nullptr);
   ~ConsoleSession();
   ConsoleSession(const ConsoleSession&) = delete;
   ConsoleSession& operator=(const ConsoleSession&) = delete;
@@ -66,6 +71,11 @@ class ConsoleSession {
   const StudySession* study() const { return study_.get(); }
   runtime::LoopSnapshot last_snapshot() const { return snap_; }
   runtime::LoopTimingReport timing() const;
+  std::string_view slave_name() const { return slave_->name(); }
+  bool has_extra_cost() const { return extra_cost_ != nullptr; }
+  // Whether the 1 kHz loop itself adds the extra cost to H and the cues (needs the runtime's
+  // LoopConfig::extra_cost); otherwise the term is evaluated for the view only.
+  bool extra_cost_in_loop() const { return extra_cost_in_loop_; }
 
  private:
   void rebuild(const control::Condition& c);  // new controller + loop for condition c, robot home
@@ -79,6 +89,8 @@ class ConsoleSession {
   SessionOptions opt_;
   model::Model model_;
   std::unique_ptr<sim::Slave> slave_;
+  std::unique_ptr<control::CostTerm> extra_cost_;
+  bool extra_cost_in_loop_ = false;
   std::unique_ptr<runtime::MasterDevice> device_;
   devices::RemoteInputDevice* remote_ = nullptr;
   devices::SimMasterDevice* sim_master_ = nullptr;
