@@ -131,7 +131,7 @@ int run_master(MasterOptions& o) {
   j["time_to_lift_s"] = success ? (t_success - t_start) * 1e-9 : -1.0;
   j["states"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
                  {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
-                 {"fresh_ticks", node.counters().fresh_ticks}};
+                 {"fresh_ticks", node.counters().fresh_ticks}, {"invalid", status.invalid}};
   j["rtt_transport_us"] = {{"n", rtt.count}, {"median", rtt.median_us}, {"p99", rtt.p99_us}, {"max", rtt.max_us}};
   j["rtt_end_to_end_us"] = {{"n", e2e.count}, {"median", e2e.median_us}, {"p99", e2e.p99_us}, {"max", e2e.max_us}};
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()},

@@ -111,7 +111,8 @@ int run_slave(SlaveOptions& o) {
   j["controller_stops"] = c.controller_stops;
   j["commands"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
                    {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
-                   {"foreign", status.incoming.foreign}, {"sessions", status.incoming.sessions}};
+                   {"foreign", status.incoming.foreign}, {"sessions", status.incoming.sessions},
+                   {"invalid", status.invalid}};
   j["stop_events"] = nlohmann::json::array();
   for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_command_ms", s.zero_command_ms},
                                                     {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop}});

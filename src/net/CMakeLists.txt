@@ -14,7 +14,7 @@ idlc_generate(TARGET nudge_net_idl FILES ${PROJECT_SOURCE_DIR}/idl/nudge_msgs.id
 get_target_property(NUDGE_NET_IDL_SOURCES nudge_net_idl INTERFACE_SOURCES)
 
 nudge_add_module(net
-  SOURCES link.cpp passivity.cpp nodes.cpp dds_endpoints.cpp ${NUDGE_NET_IDL_SOURCES}
+  SOURCES link.cpp passivity.cpp nodes.cpp messages.cpp wire.cpp dds_endpoints.cpp ${NUDGE_NET_IDL_SOURCES}
   PUBLIC_DEPS nudge::runtime nudge::control Eigen3::Eigen
   PRIVATE_DEPS CycloneDDS::ddsc)
 target_include_directories(nudge_net PRIVATE ${CMAKE_CURRENT_BINARY_DIR})

@@ -66,7 +66,7 @@ done
 sleep 0.3
 
 COMMON="--domain 7 --partition netns_$ID --wait-peer 15"
-STALE=8; [ "$MODE" = cut ] && STALE=6  # cut: leave margin for late ticks on loaded machines
+STALE=${NUDGE_STALE_MS:-5}  # the default: 5 ms + 1 tick + 3 ms stop ramp <= 10 ms (docs/distributed.md)
 ip netns exec "$NSS" "$NUDGE" slave $COMMON --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
   --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
 SLAVE=$!
@@ -87,7 +87,7 @@ case "$MODE" in
     echo "round trip (transport) us: median $(json "$TMP/master.json" "['rtt_transport_us']['median']") p99 $(json "$TMP/master.json" "['rtt_transport_us']['p99']")"
     echo "round trip (end to end) us: median $(json "$TMP/master.json" "['rtt_end_to_end_us']['median']") p99 $(json "$TMP/master.json" "['rtt_end_to_end_us']['p99']")"
     echo "master: $(python3 -c "import json; d=json.load(open('$TMP/master.json')); print({k: d[k] for k in ('success','time_to_lift_s','states','passivity')})")"
-    [ -f "$TMP/slave.json" ] && echo "slave: $(python3 -c "import json; d=json.load(open('$TMP/slave.json')); print({k: d[k] for k in ('following_ticks','stops','resumes','commands')})")"
+    [ -f "$TMP/slave.json" ] && echo "slave: $(python3 -c "import json; d=json.load(open('$TMP/slave.json')); print({k: d[k] for k in ('following_ticks','stops','resumes','short_gap_resumes','commands')})")"
     if [ "$MODE" = trial ]; then
       [ $rc = 0 ] && [ "$(json "$TMP/master.json" "['success']")" = True ] || { echo "FAIL: trial did not succeed"; tail -5 "$TMP/master.log"; exit 1; }
     else
@@ -99,7 +99,7 @@ case "$MODE" in
       --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
     MASTER=$!
     PIDS+=($MASTER)
-    sleep 6  # discovery + the operator moving the robot
+    sleep ${NUDGE_CUT_AFTER_S:-4}  # discovery, then the cut while the operator moves the robot
     ip netns exec "$NSS" iptables -I INPUT 1 -i "$VS" -j DROP   # cut: nothing reaches the slave
     sleep 2.5
     kill -TERM $MASTER 2>/dev/null
@@ -109,13 +109,20 @@ case "$MODE" in
 import json, sys
 d = json.load(open(sys.argv[1]))
 ev = d["stop_events"]
-print("slave stop events:", ev, "following ticks:", d["following_ticks"])
+print("slave: %d stop events before the cut (scheduling stalls, see docs/distributed.md), following ticks: %d"
+      % (len(ev) - 1, d["following_ticks"]))
+print("the cut:", ev[-1] if ev else None)
 if d["following_ticks"] < 1000: sys.exit("FAIL: the slave never followed the master")
 if not ev: sys.exit("FAIL: no stop after the cut")
 e = ev[-1]
-if e["detect_ms"] > 10.0: sys.exit("FAIL: stop detected %.1f ms after the last command" % e["detect_ms"])
-if e["zero_ms"] < 0: sys.exit("FAIL: commanded velocity never reached zero")
-print("PASS: stopped following %.1f ms after the last command, zero velocity at %.1f ms" % (e["detect_ms"], e["zero_ms"]))
+if e["qd_max_rad_s"] <= 0: sys.exit("FAIL: the slave was not moving when the link was cut (try NUDGE_CUT_AFTER_S)")
+if e["zero_command_ms"] < 0: sys.exit("FAIL: commanded velocity never reached zero")
+# The guard's command is what the drives get; the kinematic slave's simulated drives then
+# decelerate at the model's qdd_max (see docs/distributed.md), reported as zero_ms.
+if e["zero_command_ms"] > 10.0:
+    sys.exit("FAIL: joint command zero %.1f ms after the last command (> 10 ms)" % e["zero_command_ms"])
+print("PASS: stopped following %.1f ms after the last command, joint command zero at %.1f ms, "
+      "simulated joints at rest at %.1f ms" % (e["detect_ms"], e["zero_command_ms"], e["zero_ms"]))
 PY
     ;;
 esac

@@ -55,6 +55,12 @@ struct StateMsg {
   Vec6 energy_in_J = Vec6::Zero();  // TDPA, per master axis: energy into the channel at the slave port
 };
 
+// Why a received message cannot be used, or nullptr if it can. The receiving endpoint drops
+// such a sample as a whole and counts it (EndpointStatus::invalid): non-finite or absurd
+// values never reach the controller, and a stream of them goes stale, so the slave stops.
+const char* invalid_reason(const CommandMsg& m) noexcept;
+const char* invalid_reason(const StateMsg& m) noexcept;
+
 // Topic names (ROS 2 convention: "rt/" + the ROS topic name).
 inline constexpr const char* kCommandTopic = "rt/nudge/operator_command";
 inline constexpr const char* kStateTopic = "rt/nudge/slave_state";

@@ -42,6 +42,7 @@ struct EndpointStatus {
   int matched_readers = 0;  // of our outgoing topic
   int matched_writers = 0;  // of the incoming topic
   StreamStats incoming;
+  std::uint64_t invalid = 0;  // incoming samples dropped by invalid_reason() (messages.hpp)
   std::uint64_t published = 0, write_errors = 0;
 };
 
