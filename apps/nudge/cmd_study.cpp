@@ -45,6 +45,8 @@ nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects:
                             sub.add_flag("--resume", o->resume, "Finish an interrupted study in --out");
                             sub.add_flag("--overwrite", o->overwrite, "Replace a previous study in --out");
                             sub.add_flag("!--no-report", o->report, "Skip the HTML report");
+                            sub.add_flag("!--no-snapshot", o->snapshot,
+                                         "With --slave mujoco: no rendered grasp in the report");
                             sub.add_flag("--progress,!--no-progress", o->progress, "Progress bar on stderr");
                             return [o] { return run(*o); };
                           }};

@@ -20,6 +20,7 @@
 #ifdef NUDGE_STUDY_HAVE_PHYSICS
 #include "nudge/physics/mujoco_slave.hpp"
 #include "nudge/physics/options.hpp"
+#include "nudge/physics/render.hpp"
 #include "nudge/physics/table_cost.hpp"
 #endif
 
@@ -85,6 +86,38 @@ void print_progress(int done, int total, double elapsed_s) {
                width - filled, "", done, total, elapsed_s);
   std::fflush(stderr);
 }
+
+#ifdef NUDGE_STUDY_HAVE_PHYSICS
+// Reruns the first successful trial in protocol order (the physics slave is deterministic
+// for the same seeds) and renders the block held at lift-off into report/snapshot.png. Returns true when no trial
+// succeeded.
+bool write_grasp_snapshot(const sim::TrialConfig& config, const Protocol& protocol, const fs::path& out) {
+  if (!physics::offscreen_rendering_available()) throw std::runtime_error("no offscreen GL context (EGL or OSMesa)");
+  for (const SubjectPlan& s : protocol.subjects)
+    for (const PlannedTrial& t : s.trials) {
+      const nlohmann::json r = load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t);
+      if (r.is_null() || !r.at("success").get<bool>()) continue;
+      const physics::PhysicsOptions popt = physics::options_from_scene(config.scene);
+      auto slave = physics::make_mujoco_slave(sim::scene_robot(config.scene), popt);
+      physics::TableCostTerm table_cue(physics::TableCost(sim::scene_robot(config.scene), popt.scene, popt.gripper));
+      sim::TrialConfig c = config;
+      c.trial.log_enabled = false;
+      const sim::TrialResult again = sim::run_trial(c, t.condition, sim::draw_subject(c.population, s.subject_seed),
+                                                    *slave, nullptr, t.trial_seed, &table_cue);
+      if (!again.success) throw std::runtime_error("the rerun of " + trial_stem(s, t) + " did not reproduce its lift");
+      const auto& mj = dynamic_cast<const physics::MujocoSlave&>(*slave);
+      physics::RenderCamera cam;
+      cam.lookat_m = mj.state().base_T_object.translation();
+      cam.distance_m = 0.9;
+      cam.azimuth_deg = 135.0;
+      cam.elevation_deg = -20.0;
+      fs::create_directories(out / "report");  // write_report embeds report/snapshot.png
+      physics::render_png(mj, (out / "report" / "snapshot.png").string(), 800, 600, cam);
+      return false;
+    }
+  return true;
+}
+#endif
 
 }  // namespace
 
@@ -261,6 +294,16 @@ StudySummary run_study(const StudyOptions& o) {
   sim::write_file_atomic((out / "trials.csv").string(), trials_csv.str());
   sim::write_file_atomic((out / "likert.csv").string(), likert_csv.str());
   sim::write_file_atomic((out / "preferences.csv").string(), prefs_csv.str());
+
+#ifdef NUDGE_STUDY_HAVE_PHYSICS
+  if (o.slave == "mujoco" && o.snapshot && o.report) {
+    try {
+      if (write_grasp_snapshot(config, protocol, out)) summary.warnings.push_back("snapshot: no successful trial");
+    } catch (const std::exception& e) {
+      summary.warnings.push_back(std::string("snapshot not written: ") + e.what());
+    }
+  }
+#endif
 
   if (o.analyze) {
     const stats::Trials trials = stats::read_trials(out / "trials.csv");

@@ -23,7 +23,9 @@ namespace nudge::physics {
 
 struct TableCostParams {
   double k = 2000.0;      // cue scale per m² of intrusion (cost units as the joint-limit H)
-  double h_min_m = 0.03;  // activation distance above the table surface
+  // Activation height above the table: below the block's mid-height (1.5 cm), where the
+  // fingertips must go to grasp it, so the cue warns of contact without blocking the grasp.
+  double h_min_m = 0.012;
 };
 
 class TableCost {

@@ -35,6 +35,10 @@ struct StudyOptions {
   bool overwrite = false;    // replace a previous study in out_dir (only a folder holding protocol.json)
   bool analyze = true;       // stats.json
   bool report = true;        // report/ (needs the report assets)
+  // With the physics slave: report/snapshot.png of the first successful trial at lift-off (rerun
+  // with its seeds, rendered offscreen), shown in the report. Skipped with a warning when
+  // no offscreen GL context can be made.
+  bool snapshot = true;
   bool progress = false;     // progress bar on stderr
   RatingModel ratings;
 };
