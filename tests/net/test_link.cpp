@@ -6,6 +6,7 @@
 #include "nudge/net/channel_model.hpp"
 #include "nudge/net/link.hpp"
 #include "nudge/net/mailbox.hpp"
+#include "nudge/net/messages.hpp"
 
 using namespace nudge::net;
 
@@ -177,4 +178,33 @@ TEST(ChannelModel, JitterReordersAndReceiverDropsTheOldOnes) {
   }
   EXPECT_GT(r.stats().reordered, 100u) << "a 5 ms jitter at 1 kHz reorders samples";
   EXPECT_TRUE(monotone) << "accepted sequence numbers strictly increase";
+}
+
+TEST(InvalidReason, NonFiniteOrOutOfRangeMessagesAreRejectedWithAReason) {
+  CommandMsg c;
+  c.sequence = 1;
+  EXPECT_EQ(invalid_reason(c), nullptr);
+  CommandMsg bad = c;
+  bad.master.xd[2] = std::nan("");
+  ASSERT_NE(invalid_reason(bad), nullptr);
+  EXPECT_STREQ(invalid_reason(bad), "non-finite handle velocity");
+  bad = c;
+  bad.energy_in_J[0] = -1.0;  // a negative "energy in" would fake a passivity budget
+  EXPECT_NE(invalid_reason(bad), nullptr);
+  bad = c;
+  bad.sequence = 0;
+  EXPECT_NE(invalid_reason(bad), nullptr);
+
+  StateMsg s;
+  s.sequence = 3;
+  EXPECT_EQ(invalid_reason(s), nullptr);
+  StateMsg sb = s;
+  sb.base_T_object.linear()(0, 0) = INFINITY;
+  EXPECT_NE(invalid_reason(sb), nullptr);
+  sb = s;
+  sb.cost = INFINITY;
+  EXPECT_NE(invalid_reason(sb), nullptr);
+  sb = s;
+  sb.cue_dof = 7;
+  EXPECT_NE(invalid_reason(sb), nullptr);
 }
