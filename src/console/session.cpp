@@ -23,12 +23,12 @@ json pose_json(const Pose& p) {
 json vec3_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 double finite_or_zero(double v) { return std::isfinite(v) ? v : 0.0; }
 
-// Hands the extra cost term to the loop when the runtime's LoopConfig can carry it (so the
-// tick adds it to ControlInput::extra_cost); returns whether it could.
-template <typename Config>
-bool set_loop_extra_cost(Config& cfg, const control::CostTerm* term) {
-  if constexpr (requires { cfg.extra_cost = term; }) {
-    cfg.extra_cost = term;
+// Hands the extra cost term to the loop when the runtime's ControlLoop can carry it
+// (set_extra_cost: the tick adds it to ControlInput::extra_cost); returns whether it could.
+template <typename Loop>
+bool set_loop_extra_cost(Loop& loop, const control::CostTerm* term) {
+  if constexpr (requires { loop.set_extra_cost(term); }) {
+    loop.set_extra_cost(term);
     return true;
   } else {
     return false;
@@ -68,12 +68,6 @@ ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slav
   device_->configure(dc);
   device_->activate();
   loop_cfg_.period_s = opt_.control.common.dt_s;
-  if (extra_cost_) {
-    extra_cost_in_loop_ = set_loop_extra_cost(loop_cfg_, extra_cost_.get());
-    if (!extra_cost_in_loop_)
-      spdlog::warn("console: this runtime's loop cannot carry an extra cost term: the {} cost is shown, "
-                   "not rendered as a cue", slave_->name());
-  }
 
   if (opt_.study_dir) {
     StudyOptions so;
@@ -106,6 +100,14 @@ void ConsoleSession::rebuild(const control::Condition& c) {
     device_->activate();
   }
   loop_ = std::make_unique<runtime::ControlLoop>(*controller_, *slave_, *device_, loop_cfg_);
+  if (extra_cost_) {
+    const bool in_loop = set_loop_extra_cost(*loop_, extra_cost_.get());
+    if (!in_loop && !extra_cost_in_loop_warned_)
+      spdlog::warn("console: this runtime's loop cannot carry an extra cost term: the {} cost is shown, "
+                   "not rendered as a cue", slave_->name());
+    extra_cost_in_loop_warned_ = true;
+    extra_cost_in_loop_ = in_loop;
+  }
   restart_home();
 }
 

@@ -5,6 +5,7 @@
 // at 100 Hz).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -71,7 +72,7 @@ TEST(ConsoleMujoco, ScriptedOperatorGraspsAndLiftsTheBlock) {
   const auto t0 = std::chrono::steady_clock::now();
   auto next = t0;
   std::uint64_t last_seq = 0;
-  double last_t = -1.0, max_extra = 0.0, max_tool_travel = 0.0, max_lift = -1.0;
+  double last_t = -1.0, max_extra = 0.0, h_at_max_extra = 0.0, max_tool_travel = 0.0, max_lift = -1.0;
   int states = 0;
   bool grasped_seen = false, lifted = false;
   Vec3 tool0 = Vec3::Zero();
@@ -94,7 +95,10 @@ TEST(ConsoleMujoco, ScriptedOperatorGraspsAndLiftsTheBlock) {
     const double extra = s["extra_cost"].get<double>();
     ASSERT_TRUE(std::isfinite(extra));
     EXPECT_NEAR(extra, table.value(q_of(s)), 1e-9 + 1e-9 * std::abs(extra));
-    max_extra = std::max(max_extra, extra);
+    if (extra > max_extra) {
+      max_extra = extra;
+      h_at_max_extra = s["H"].get<double>();
+    }
 
     const bool grasped = s["grip"]["grasped"].get<bool>();
     grasped_seen |= grasped;
@@ -110,26 +114,49 @@ TEST(ConsoleMujoco, ScriptedOperatorGraspsAndLiftsTheBlock) {
   const auto timing = c.session->timing();
   RecordProperty("wall_s", std::to_string(wall));
   std::printf("mujoco console: %s after %.1f s wall, %d states, %d missed grasps, tool travel %.3f m, "
-              "max lift %.3f m, max table cost %.4g, loop ticks %llu overruns %llu\n",
-              lifted ? "lifted" : "NOT lifted", wall, states, op.misses(), max_tool_travel, max_lift, max_extra,
+              "max lift %.3f m, max table cost %.4g (loop H there %.4g), loop ticks %llu overruns %llu\n",
+              lifted ? "lifted" : "NOT lifted", wall, states, op.misses(), max_tool_travel, max_lift, max_extra, h_at_max_extra,
               static_cast<unsigned long long>(timing.counters.ticks),
               static_cast<unsigned long long>(timing.counters.overruns));
   EXPECT_GT(max_tool_travel, 0.05) << "input did not move the robot";
   EXPECT_TRUE(grasped_seen) << "never grasped";
   EXPECT_TRUE(lifted) << "block not lifted " << lift_h << " m within 45 s (max " << max_lift << " m)";
-  EXPECT_GT(max_extra, 0.0) << "the table term never switched on though the fingers went down to the block";
   EXPECT_GT(states, 50);
   EXPECT_GT(timing.counters.ticks, 500u);
 }
 
-// The table term is zero high above the table and grows as the gripper goes below h_min
-// (what the view and, with the runtime's support, the cues get).
-TEST(ConsoleMujoco, TableCostGrowsNearTheTable) {
+// The table term is zero at home and switches on as teleoperation drives the gripper down
+// towards the table; with the runtime's support the loop's H(q) (and so the cues) carries it.
+TEST(ConsoleMujoco, TableCostSwitchesOnNearTheTable) {
   MujocoConsole c("T+PV");
   const physics::TableCost table = c.table_cost();
-  const JointVec q_home = c.so.scene.q_home;
-  EXPECT_GT(table.min_height(q_home), table.params().h_min_m);
-  EXPECT_EQ(table.value(q_home), 0.0);
-  const json s = json::parse(c.session->make_state());
-  EXPECT_EQ(s["extra_cost"].get<double>(), table.value(q_of(s)));
+  EXPECT_EQ(table.value(c.so.scene.q_home), 0.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto next = t0;
+  double wall = 0.0, extra = 0.0, h = 0.0, t_rest = -1.0;
+  // Down until well inside h_min, then hands off: at rest q is the same for the tick's H and
+  // the view's evaluation, so H = H_joint_limits + H_table >= H_table exactly.
+  while (wall < 15.0 && (t_rest < 0.0 || wall - t_rest < 0.5)) {
+    next += std::chrono::milliseconds(10);
+    std::this_thread::sleep_until(next);
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const json s = json::parse(c.session->make_state());
+    extra = s["extra_cost"].get<double>();
+    h = s["H"].get<double>();
+    EXPECT_NEAR(extra, table.value(q_of(s)), 1e-9 + 1e-9 * std::abs(extra));
+    if (t_rest < 0.0 && extra > 0.2) t_rest = wall;
+    // Gripper straight down in F_B: λ_i along each shown direction's downward component
+    // (after a neutral start, as PV needs).
+    console::InputMsg in;
+    for (std::size_t i = 0; wall > 0.3 && t_rest < 0.0 && i < s["dirs"].size(); ++i) {
+      const int axis = s["axis_map"][i][0].get<int>();
+      const double down = -s["dirs"][i][2].get<double>() * s["axis_map"][i][1].get<double>();
+      if (axis >= 0 && axis < 3) in.axes[static_cast<std::size_t>(axis)] = std::clamp(3.0 * down, -1.0, 1.0);
+    }
+    c.session->handle(in);
+  }
+  std::printf("table cost %.4g after %.1f s down, loop H %.4g\n", extra, wall, h);
+  ASSERT_GT(t_rest, 0.0) << "gripper never came well within h_min of the table";
+  ASSERT_GT(extra, 0.0);
+  if (c.session->extra_cost_in_loop()) EXPECT_GE(h, extra * (1.0 - 1e-6)) << "the loop's H lacks the table cost";
 }

@@ -74,7 +74,7 @@ class ConsoleSession {
   std::string_view slave_name() const { return slave_->name(); }
   bool has_extra_cost() const { return extra_cost_ != nullptr; }
   // Whether the 1 kHz loop itself adds the extra cost to H and the cues (needs the runtime's
-  // LoopConfig::extra_cost); otherwise the term is evaluated for the view only.
+  // ControlLoop::set_extra_cost); otherwise the term is evaluated for the view only.
   bool extra_cost_in_loop() const { return extra_cost_in_loop_; }
 
  private:
@@ -90,7 +90,7 @@ class ConsoleSession {
   model::Model model_;
   std::unique_ptr<sim::Slave> slave_;
   std::unique_ptr<control::CostTerm> extra_cost_;
-  bool extra_cost_in_loop_ = false;
+  bool extra_cost_in_loop_ = false, extra_cost_in_loop_warned_ = false;
   std::unique_ptr<runtime::MasterDevice> device_;
   devices::RemoteInputDevice* remote_ = nullptr;
   devices::SimMasterDevice* sim_master_ = nullptr;
