@@ -90,13 +90,19 @@ TEST(MasterDynamics, WorkspaceWallHoldsTheHandle) {
   EXPECT_TRUE(dev.state().x.allFinite());
 }
 
-TEST(CommandGuard, KeepsDirectionAndRespectsLimits) {
+// The same limits on every joint: |q| ≤ q_abs, |q̇| ≤ qd, |q̈| ≤ qdd, 1 kHz.
+static GuardLimits uniform_limits(double q_abs, double qd, double qdd) {
   GuardLimits lim;
-  lim.q_min = JointVec::Constant(-2.0);
-  lim.q_max = JointVec::Constant(2.0);
-  lim.qd_max = JointVec::Constant(1.0);
-  lim.qdd_max = JointVec::Constant(10.0);
+  lim.q_min = JointVec::Constant(-q_abs);
+  lim.q_max = JointVec::Constant(q_abs);
+  lim.qd_max = JointVec::Constant(qd);
+  lim.qdd_max = JointVec::Constant(qdd);
   lim.dt_s = 1e-3;
+  return lim;
+}
+
+TEST(CommandGuard, KeepsDirectionAndRespectsLimits) {
+  GuardLimits lim = uniform_limits(2.0, 1.0, 10.0);
   CommandGuard g(lim);
   JointVec q = JointVec::Zero(), cmd;
   JointVec req;
@@ -118,12 +124,7 @@ TEST(CommandGuard, KeepsDirectionAndRespectsLimits) {
 // Stop request: rest after exactly ceil(stop_time/dt) ticks from full speed, the joint
 // velocities staying proportional (path kept), then filter() accelerates from rest again.
 TEST(CommandGuard, StopRampsToRestWithinStopTime) {
-  GuardLimits lim;
-  lim.q_min = JointVec::Constant(-10.0);
-  lim.q_max = JointVec::Constant(10.0);
-  lim.qd_max = JointVec::Constant(2.0);
-  lim.qdd_max = JointVec::Constant(10.0);
-  lim.dt_s = 1e-3;
+  GuardLimits lim = uniform_limits(10.0, 2.0, 10.0);
   lim.stop_time_s = 0.003;
   CommandGuard g(lim);
   JointVec q = JointVec::Zero(), cmd, req;
@@ -159,12 +160,7 @@ TEST(CommandGuard, StopRampsToRestWithinStopTime) {
 }
 
 TEST(CommandGuard, NoJointPassesItsLimit) {
-  GuardLimits lim;
-  lim.q_min = JointVec::Constant(-1.0);
-  lim.q_max = JointVec::Constant(1.0);
-  lim.qd_max = JointVec::Constant(2.0);
-  lim.qdd_max = JointVec::Constant(5.0);
-  lim.dt_s = 1e-3;
+  GuardLimits lim = uniform_limits(1.0, 2.0, 5.0);
   CommandGuard g(lim);
   JointVec q = JointVec::Zero(), cmd, req = JointVec::Constant(2.0);
   double q_peak = -10;
