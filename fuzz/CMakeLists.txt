@@ -41,6 +41,14 @@ if(TARGET nudge_stats)
   endforeach()
 endif()
 nudge_add_fuzzer(net_link fuzz_net_link.cpp DEPS nudge::net nudge::sim)
+# Raw CDR through Cyclone's deserializer: needs the internal wire header and the generated
+# nudge_msgs.h of src/net.
+nudge_add_fuzzer(net_cdr fuzz_net_cdr.cpp DEPS nudge::net)
+if(TARGET fuzz_net_cdr)
+  find_package(CycloneDDS REQUIRED)  # imported targets are directory-scoped
+  target_include_directories(fuzz_net_cdr PRIVATE ${PROJECT_SOURCE_DIR}/src/net ${PROJECT_BINARY_DIR}/src/net)
+  target_link_libraries(fuzz_net_cdr PRIVATE CycloneDDS::ddsc)
+endif()
 nudge_add_fuzzer(console_protocol fuzz_console_protocol.cpp DEPS nudge::console)
 
 # Regression replay with the fuzz binaries themselves (the GoogleTest replay in tests/faults
