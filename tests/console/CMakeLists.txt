@@ -6,6 +6,18 @@ nudge_add_test(nudge_console_tests
   DEPS nudge::console nlohmann_json::nlohmann_json
   LABELS console)
 
+if(NUDGE_CONSOLE_HAS_SESSION)
+  # Socket level: a websocketpp client against the real server + session on 127.0.0.1.
+  find_path(NUDGE_TEST_WEBSOCKETPP_INCLUDE websocketpp/client.hpp REQUIRED)
+  nudge_add_test(nudge_console_socket_tests
+    SOURCES test_server_socket.cpp live_console.cpp
+    DEPS nudge::console nlohmann_json::nlohmann_json
+    LABELS console)
+  target_include_directories(nudge_console_socket_tests SYSTEM PRIVATE ${NUDGE_TEST_WEBSOCKETPP_INCLUDE})
+  target_compile_definitions(nudge_console_socket_tests PRIVATE ASIO_STANDALONE)
+  # websocketpp 0.8 is not C++20-clean (see src/console/CMakeLists.txt).
+  set_source_files_properties(test_server_socket.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+endif()
 if(NUDGE_CONSOLE_HAS_SESSION AND TARGET nudge_physics)
   # `nudge console --slave mujoco`: the session on the physics slave with the table cue.
   nudge_add_test(nudge_console_mujoco_tests
