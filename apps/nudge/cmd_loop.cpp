@@ -2,6 +2,13 @@
 // and prints the loop's jitter and counters (docs/runtime.md).
 //
 //   nudge loop --seconds 30 --device sim [--condition S+PV] [--json out.json]
+//   nudge loop --operator [--subject-seed N] [--trial-seed N] [--config trial.yaml]
+//              [--slave kinematic|mujoco] [--true-pose]
+//
+// With --operator the simulated operator (sim::VirtualOperator) holds the simulated master
+// through devices::OperatorHand, the controller sees the block through the offline trials'
+// camera model (runtime::SimulatedCamera; --true-pose: the true pose), and a whole trial runs
+// through the real-time loop at 1 kHz wall clock; the run ends at lift-off.
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -15,8 +22,16 @@
 #include "nudge/devices/master_device.hpp"
 #include "nudge/runtime/loop.hpp"
 #if NUDGE_HAVE_SIM
+#include "nudge/devices/sim_operator.hpp"
+#include "nudge/runtime/object_sensor.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/scene.hpp"
+#include "nudge/sim/trial.hpp"
+#endif
+#if NUDGE_HAVE_PHYSICS
+#include "nudge/physics/mujoco_slave.hpp"
+#include "nudge/physics/options.hpp"
+#include "nudge/physics/table_cost.hpp"
 #endif
 
 namespace {
@@ -31,6 +46,13 @@ struct LoopOptions {
   int priority = 80, cpu = -1;
   double watchdog_ms = 10.0;
   bool quiet = false;
+  // Simulated operator trial (--operator).
+  bool op = false;
+  std::uint64_t subject_seed = 0;  // 0: the mean subject
+  std::uint64_t trial_seed = 1;
+  std::string config;              // trial YAML (control, scene, operator, master, trial)
+  std::string slave = "kinematic";
+  bool true_pose = false;
 };
 
 // Without the sim module: q += q̇ dt, so the loop can still be timed.
@@ -63,14 +85,36 @@ int run_loop(const LoopOptions& o) {
   namespace rt = nudge::runtime;
   if (!(o.seconds > 0.0) || o.seconds > 24 * 3600) throw std::invalid_argument("--seconds must be in (0, 86400]");
   const auto condition = nudge::control::parse_condition(o.condition);
-  const auto settings = nudge::control::default_control_settings();
+  if (o.op && o.device != "sim") throw std::invalid_argument("--operator drives the simulated master: use --device sim");
 
+  std::unique_ptr<nudge::control::CostTerm> table_cue;  // physics slave: table proximity is a cue
 #if NUDGE_HAVE_SIM
-  const auto scene = nudge::sim::default_scene();
+  const nudge::sim::TrialConfig tcfg =
+      o.config.empty() ? nudge::sim::default_trial_config() : nudge::sim::load_trial_config(o.config);
+  const auto& settings = tcfg.control;
+  const auto& scene = tcfg.scene;
   const auto robot = nudge::sim::scene_robot(scene);
-  auto slave = std::make_unique<nudge::sim::KinematicSlave>(scene);
-  slave->reset(scene.q_home, nudge::sim::object_rest_pose(scene));
+  std::unique_ptr<nudge::sim::Slave> slave;
+  if (o.slave == "kinematic") {
+    slave = std::make_unique<nudge::sim::KinematicSlave>(scene);
+  } else if (o.slave == "mujoco") {
+#if NUDGE_HAVE_PHYSICS
+    const auto popt = nudge::physics::options_from_scene(scene);
+    slave = nudge::physics::make_mujoco_slave(robot, popt);
+    table_cue = std::make_unique<nudge::physics::TableCostTerm>(nudge::physics::TableCost(robot, popt.scene, popt.gripper));
 #else
+    throw std::invalid_argument("--slave mujoco: built without MuJoCo (module physics)");
+#endif
+  } else {
+    throw std::invalid_argument("--slave must be kinematic or mujoco");
+  }
+  const nudge::Pose rest = nudge::sim::object_rest_pose(scene);
+  slave->reset(scene.q_home, rest);
+  const double lift_z = rest.translation().z() + scene.lift_height_m;
+#else
+  if (o.op) throw std::invalid_argument("--operator: built without the sim module");
+  if (o.slave != "kinematic") throw std::invalid_argument("--slave: built without the sim module");
+  const auto settings = nudge::control::default_control_settings();
   const auto robot = nudge::model::viper850();
   auto slave = std::make_unique<IntegratorSlave>();
   const nudge::JointVec q_home = (nudge::JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
@@ -82,12 +126,33 @@ int run_loop(const LoopOptions& o) {
 #endif
   auto controller = nudge::control::make_controller(robot, settings, condition);
 
+#if NUDGE_HAVE_SIM
+  auto device = o.device == "sim" ? std::make_unique<nudge::devices::SimMasterDevice>(tcfg.master)
+                                  : nudge::devices::make_master_device(o.device);
+#else
   auto device = nudge::devices::make_master_device(o.device);
+#endif
   rt::DeviceConfig dcfg = device->default_config();
   dcfg.period_s = settings.common.dt_s;
   device->configure(dcfg);
-  device->activate();
   auto* sim_dev = dynamic_cast<nudge::devices::SimMasterDevice*>(device.get());
+
+#if NUDGE_HAVE_SIM
+  // The simulated operator and the camera (only with --operator).
+  nudge::sim::Subject subject = o.subject_seed == 0 ? nudge::sim::default_subject()
+                                                     : nudge::sim::draw_subject(tcfg.population, o.subject_seed);
+  subject.seed = o.subject_seed;
+  std::unique_ptr<nudge::sim::VirtualOperator> op;
+  std::unique_ptr<nudge::devices::OperatorHand> hand;
+  std::unique_ptr<rt::SimulatedCamera> camera;
+  if (o.op) {
+    op = std::make_unique<nudge::sim::VirtualOperator>(subject, scene, settings, condition, tcfg.master, o.trial_seed);
+    hand = std::make_unique<nudge::devices::OperatorHand>(*op, *slave);
+    sim_dev->set_hand_model(hand.get());
+    if (!o.true_pose) camera = std::make_unique<rt::SimulatedCamera>(scene.sensor, o.trial_seed, subject.seed);
+  }
+#endif
+  device->activate();
 
   rt::LoopConfig lcfg;
   lcfg.period_s = settings.common.dt_s;
@@ -97,33 +162,65 @@ int run_loop(const LoopOptions& o) {
   lcfg.cpu_affinity = o.cpu;
   lcfg.lock_memory = o.mlock;
   rt::ControlLoop loop(controller, *slave, *device, lcfg);
+  loop.set_extra_cost(table_cue.get());
+#if NUDGE_HAVE_SIM
+  if (hand) hand->attach(&loop.output());
+  loop.set_object_source(camera.get());
+#endif
 
   if (!o.quiet)
-    std::cout << "nudge loop: " << o.seconds << " s, device " << o.device << ", condition " << o.condition
-              << ", slave " << slave->name() << ", period " << lcfg.period_s * 1e3 << " ms\n";
+    std::cout << "nudge loop: " << o.seconds << " s, device " << o.device << (o.op ? " + simulated operator" : "")
+              << ", condition " << o.condition << ", slave " << slave->name() << ", period " << lcfg.period_s * 1e3
+              << " ms" << (o.op ? (o.true_pose ? ", true object pose" : ", simulated camera") : "") << "\n";
   loop.start();
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t logged = 0;
   rt::LoopSnapshot snap;
   double next_print = 1.0;
+  bool lifted = false, grasped = false;
+  double t_lift_s = -1.0, t_grasp_s = -1.0;
+  std::uint64_t lift_tick = 0;
+  bool latched_seen = false;
   while (true) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (sim_dev && o.hand_force_N != 0.0) {
+    if (sim_dev && !o.op && o.hand_force_N != 0.0) {
       nudge::devices::HandInput h;
       h.tau_h[0] = o.hand_force_N * std::sin(2.0 * M_PI * 0.25 * t);
       sim_dev->push_hand_input(h);
     }
     logged += loop.drain_log([](const rt::LogRecord&) {});  // a recorder would write these
+    const bool fresh_snap = loop.snapshot(snap);
+    if (fresh_snap && rt::is_latched(snap.mode) && !latched_seen) {
+      latched_seen = true;
+      std::cout << "  t=" << t << " s  " << rt::to_string(snap.mode) << ": " << rt::to_string(snap.stall_reason)
+                << (snap.stall_joint >= 0 ? " joint " + std::to_string(snap.stall_joint + 1) : std::string())
+                << (snap.table_contact ? " (table contact)" : "") << (snap.object_grasped ? " (grasped)" : "")
+                << "; latched (no acknowledgement from this command)\n";
+    }
+#if NUDGE_HAVE_SIM
+    if (o.op && fresh_snap) {
+      if (snap.object_grasped && !grasped) {
+        grasped = true;
+        t_grasp_s = t;
+      }
+      if (snap.object_grasped && snap.base_T_object.translation().z() >= lift_z) {
+        lifted = true;
+        t_lift_s = t;
+        lift_tick = snap.tick;
+      }
+    }
+#endif
     if (!o.quiet && t >= next_print) {
-      loop.snapshot(snap);
       const auto p = loop.period_histogram().summary();
       std::cout << "  t=" << static_cast<int>(t) << " s  mode " << rt::to_string(snap.mode) << "  ticks "
                 << snap.counters.ticks << "  period median " << p.median_us << " us  p99 " << p.p99_us
-                << " us  max " << p.max_us << " us\n";
+                << " us  max " << p.max_us << " us";
+      if (o.op) std::cout << "  distance " << snap.distance_m << " m" << (snap.object_grasped ? "  grasped" : "");
+      std::cout << "\n";
       next_print += 1.0;
     }
-    if (t >= o.seconds) break;
+    if (t >= o.seconds || lifted) break;
   }
   loop.stop();
   device->deactivate();
@@ -137,15 +234,38 @@ int run_loop(const LoopOptions& o) {
             << "wake lateness: " << rt::to_string(rep.lateness) << "\n"
             << "tick compute:  " << rt::to_string(rep.compute) << "\n"
             << "ticks " << c.ticks << "  overruns " << c.overruns << "  skipped periods " << c.skipped_periods
-            << "  watchdog trips " << c.watchdog_trips << "  check rejections " << c.check_rejections
-            << "  log drops " << c.log_drops << "\n"
+            << "  watchdog trips " << c.watchdog_trips << "  slave stalls " << c.slave_stalls
+            << "  check rejections " << c.check_rejections << "  log drops " << c.log_drops << "\n"
             << "periods > 2 ms: " << loop.period_histogram().count_above(2'000'000)
             << "  > 5 ms: " << loop.period_histogram().count_above(5'000'000) << "\n";
   if (!rr.messages.empty()) std::cout << "real-time setup: " << rr.messages << "\n";
+  nlohmann::json trial;
+#if NUDGE_HAVE_SIM
+  if (o.op) {
+    // Read after stop(): the operator lives on the loop thread.
+    trial = {{"lifted", lifted},
+             {"grasped", grasped},
+             {"t_grasp_wall_s", t_grasp_s},
+             {"t_lift_wall_s", t_lift_s},
+             {"lift_tick", lift_tick},
+             {"operator_time_s", hand->time_s()},
+             {"grasp_attempts", op->grasp_attempts()},
+             {"submovements", op->submovements()},
+             {"clutches", op->clutches()},
+             {"subject_seed", o.subject_seed},
+             {"trial_seed", o.trial_seed},
+             {"object_pose", o.true_pose ? "true" : "simulated camera"},
+             {"camera_samples", camera ? camera->samples() : 0}};
+    std::cout << "trial: " << (lifted ? "lifted" : "not lifted") << " (grasp at " << t_grasp_s << " s, lift at "
+              << t_lift_s << " s wall clock; operator time " << hand->time_s() << " s), " << op->grasp_attempts()
+              << " grasp attempts, " << op->submovements() << " submovements\n";
+  }
+#endif
   if (!o.json.empty()) {
     nlohmann::json j = {{"seconds", o.seconds},
                         {"device", o.device},
                         {"condition", o.condition},
+                        {"slave", std::string(slave->name())},
                         {"period_s", lcfg.period_s},
                         {"sched_fifo", rr.sched_fifo},
                         {"memory_locked", rr.memory_locked},
@@ -158,12 +278,15 @@ int run_loop(const LoopOptions& o) {
                         {"overruns", c.overruns},
                         {"skipped_periods", c.skipped_periods},
                         {"watchdog_trips", c.watchdog_trips},
+                        {"slave_stalls", c.slave_stalls},
                         {"check_rejections", c.check_rejections},
                         {"log_records", logged},
                         {"log_drops", c.log_drops}};
+    if (o.op) j["trial"] = trial;
     std::ofstream(o.json) << j.dump(2) << "\n";
   }
-  return c.check_rejections == 0 ? 0 : 2;
+  if (c.check_rejections != 0) return 2;
+  return o.op && !lifted ? 3 : 0;
 }
 
 nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print its jitter", [](CLI::App& sub) {
@@ -180,6 +303,13 @@ nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print
                             sub.add_flag("--mlock", o->mlock, "mlockall the process");
                             sub.add_option("--watchdog-ms", o->watchdog_ms, "Master input timeout (ms)");
                             sub.add_flag("--quiet", o->quiet, "Only the final report");
+                            sub.add_flag("--operator", o->op,
+                                         "sim device: the simulated operator performs a trial (ends at lift-off)");
+                            sub.add_option("--subject-seed", o->subject_seed, "--operator: subject (0: the mean subject)");
+                            sub.add_option("--trial-seed", o->trial_seed, "--operator: trial seed (operator and camera noise)");
+                            sub.add_option("--config", o->config, "Trial YAML (control, scene, operator, master, trial)");
+                            sub.add_option("--slave", o->slave, "kinematic or mujoco");
+                            sub.add_flag("--true-pose", o->true_pose, "--operator: the controller sees the true object pose");
                             return [o]() -> int { return run_loop(*o); };
                           }};
 

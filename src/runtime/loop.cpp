@@ -61,6 +61,7 @@ LoopConfig read_loop_config(config::Reader& r, const LoopConfig& base) {
   c.stall_timeout_s = r.get_double("stall_timeout_s", c.stall_timeout_s, 1e-5, 1.0);
   c.stall_qd_min_rad_s = r.get_positive("stall_qd_min_rad_s", c.stall_qd_min_rad_s);
   c.stall_follow_fraction = r.get_double("stall_follow_fraction", c.stall_follow_fraction, 1e-6, 0.99);
+  c.stall_error_rad = r.get_double("stall_error_rad", c.stall_error_rad, 0.0, 1.0);
   r.finish();
   return c;
 }
@@ -109,6 +110,7 @@ SlaveMonitor::SlaveMonitor(const SlaveMonitorConfig& c) : cfg_(c) {
           "stall_timeout_s must be in (0, 1]");
   require(std::isfinite(c.qd_min_rad_s) && c.qd_min_rad_s > 0.0, "qd_min_rad_s must be > 0");
   require(c.follow_fraction > 0.0 && c.follow_fraction < 1.0, "follow_fraction must be in (0, 1)");
+  require(std::isfinite(c.error_rad) && c.error_rad >= 0.0 && c.error_rad <= 1.0, "error_rad must be in [0, 1]");
   hb_timeout_ns_ = static_cast<std::int64_t>(std::llround(c.heartbeat_timeout_s * 1e9));
 }
 
@@ -132,7 +134,8 @@ double SlaveMonitor::heartbeat_age_s(TimeNs now_ns) const noexcept {
 StallReason SlaveMonitor::update(TimeNs now_ns, const JointVec& qd_cmd, double dt_s, const JointVec& q_before,
                                  const sim::SlaveState& after) noexcept {
   // Heartbeat: the slave's own clock must move on (a stuck remote slave repeats its state).
-  if (std::isfinite(after.t_s) && (!have_t_ || after.t_s > last_t_s_)) {
+  // Any change counts, so a slave that restarted its clock is not taken for a dead one.
+  if (std::isfinite(after.t_s) && (!have_t_ || after.t_s != last_t_s_)) {
     if (have_t_) last_advance_ns_ = now_ns;
     have_t_ = true;
     last_t_s_ = after.t_s;
@@ -141,7 +144,8 @@ StallReason SlaveMonitor::update(TimeNs now_ns, const JointVec& qd_cmd, double d
   if (!heartbeat_fresh(now_ns)) return StallReason::kHeartbeat;
   // Tracking, per joint: a window opens when the joint is commanded; it restarts whenever the
   // joint has moved at least follow_fraction of the commanded displacement (in its direction),
-  // so lag and encoder quantisation do not add up; a window older than stall_timeout_s trips.
+  // so lag and encoder quantisation do not add up; a window older than stall_timeout_s whose
+  // following error (commanded minus achieved displacement) exceeds error_rad trips.
   StallReason r = StallReason::kNone;
   for (int i = 0; i < kArmDof; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
@@ -162,7 +166,8 @@ StallReason SlaveMonitor::update(TimeNs now_ns, const JointVec& qd_cmd, double d
       q0_[k] = after.q[i];
       cmd_disp_[k] = 0.0;
       window_s_[k] = 0.0;
-    } else if (window_s_[k] >= cfg_.stall_timeout_s - 1e-9 && r == StallReason::kNone) {
+    } else if (window_s_[k] >= cfg_.stall_timeout_s - 1e-9 && std::abs(cmd_disp_[k]) - progress > cfg_.error_rad &&
+               r == StallReason::kNone) {
       r = StallReason::kTracking;
       joint_ = i;
     }
@@ -210,6 +215,7 @@ ControlLoop::ControlLoop(control::Controller& controller, sim::Slave& slave, Mas
   mc.stall_timeout_s = cfg_.stall_timeout_s;
   mc.qd_min_rad_s = cfg_.stall_qd_min_rad_s;
   mc.follow_fraction = cfg_.stall_follow_fraction;
+  mc.error_rad = cfg_.stall_error_rad;
   require(mc.heartbeat_timeout_s >= cfg_.period_s, "slave_heartbeat_timeout_s must be >= period_s");
   require(mc.stall_timeout_s >= cfg_.period_s, "stall_timeout_s must be >= period_s");
   monitor_ = SlaveMonitor(mc);
@@ -357,6 +363,7 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   }
   in_.q = st.q;
   in_.stop = false;
+  in_.extra_cost = extra_cost_;
   if (engaged) {
     in_.master.x = sample_.x * gain_;
     in_.master.xd = sample_.xd * gain_;

@@ -244,12 +244,13 @@ class StallingSlave final : public sim::Slave {
   void reset(const JointVec& q0, const Pose& o) override { inner_.reset(q0, o), state_ = inner_.state(); }
   sim::SlaveStatus step(const sim::SlaveCommand& cmd, double dt) noexcept override {
     if (stall == 2) return sim::SlaveStatus::kOk;
-    if (stall == 1) {
-      state_.t_s += dt;
-      return sim::SlaveStatus::kOk;
+    const double t = state_.t_s + dt;  // its own clock runs unless the whole state is frozen
+    sim::SlaveStatus st = sim::SlaveStatus::kOk;
+    if (stall == 0) {
+      st = inner_.step(cmd, dt);
+      state_ = inner_.state();
     }
-    const sim::SlaveStatus st = inner_.step(cmd, dt);
-    state_ = inner_.state();
+    state_.t_s = t;
     return st;
   }
   const sim::SlaveState& state() const noexcept override { return state_; }
@@ -307,8 +308,11 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
 
       slave.stall = mode;
       const runtime::TimeNs stalled_at = t;
+      // Tracking: the fastest joint must lag by stall_error_rad, after at least stall_timeout_s
+      // (the command stays constant while q is frozen: no windup, see above).
+      const double t_err = lc.stall_error_rad / snap.qd_command.cwiseAbs().maxCoeff();
       runtime::TimeNs tripped_at = 0, at_rest_at = 0;
-      for (int k = 0; k < 100; ++k) {
+      for (int k = 0; k < 400; ++k) {
         const runtime::LoopMode m = loop.step(t += dt);
         loop.snapshot(snap);
         if (m == runtime::LoopMode::kSlaveStall && tripped_at == 0) tripped_at = t;
@@ -316,7 +320,7 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
         if (tripped_at != 0) EXPECT_TRUE(dev.wrench.isZero()) << "cue rendered while stalled";
       }
       ASSERT_NE(tripped_at, 0) << "stall never detected";
-      const double bound_s = mode == 1 ? lc.stall_timeout_s : lc.slave_heartbeat_timeout_s + 1e-3;
+      const double bound_s = mode == 1 ? std::max(lc.stall_timeout_s, t_err) + 1e-3 : lc.slave_heartbeat_timeout_s + 1e-3;
       EXPECT_LE((tripped_at - stalled_at) * 1e-9, bound_s + 1e-9);
       EXPECT_EQ(snap.stall_reason, mode == 1 ? runtime::StallReason::kTracking : runtime::StallReason::kHeartbeat);
       ASSERT_NE(at_rest_at, 0);

@@ -333,6 +333,8 @@ TEST(LoopConfig, ReadsTheRuntimeSectionStrictly) {
   EXPECT_DOUBLE_EQ(cs.stall_timeout_s, 0.05);
   EXPECT_FALSE(cs.stall_detection);
   EXPECT_DOUBLE_EQ(cs.stall_follow_fraction, 0.2);
+  auto err = config::Reader::from_string("stall_error_rad: 0.02\n");
+  EXPECT_DOUBLE_EQ(read_loop_config(err).stall_error_rad, 0.02);
   auto bad_frac = config::Reader::from_string("stall_follow_fraction: 1.5\n");
   EXPECT_THROW(read_loop_config(bad_frac), config::ConfigError);
 }
@@ -384,10 +386,21 @@ TEST(SlaveMonitor, FrozenJointsWhileCommandedTripTrackingStallStopAndLatch) {
   run_moving(r);
   LoopConfig cfg;
   r.slave.freeze_q = true;  // the clock runs: only the tracking check can see it
-  int n = 0;
-  while (r.tick() == LoopMode::kRunning && n < 1000) ++n;
-  // Tripped on the step that made the 20th frozen tick (stall_timeout_s = 20 ms).
-  EXPECT_EQ(n + 1, static_cast<int>(std::llround(cfg.stall_timeout_s / 1e-3)));
+  // Independent bookkeeping of what the monitor should see: per joint, the displacement
+  // commanded since the freeze (the joints are commanded well above stall_qd_min_rad_s).
+  JointVec commanded = JointVec::Zero();
+  int n = 0, expect_n = -1;
+  LoopMode m = LoopMode::kRunning;
+  while (m == LoopMode::kRunning && n < 2000) {
+    m = r.tick();
+    ++n;
+    commanded += r.slave.last_cmd.qd.cwiseAbs() * 1e-3;
+    if (expect_n < 0 && n * 1e-3 >= cfg.stall_timeout_s - 1e-9 && commanded.maxCoeff() > cfg.stall_error_rad) expect_n = n;
+  }
+  // Tripped on the first frozen step with both >= stall_timeout_s (20 ms) and a following
+  // error > stall_error_rad (0.01 rad) on some joint.
+  EXPECT_EQ(n, expect_n);
+  EXPECT_GE(n, 20);
   ASSERT_EQ(r.loop->mode(), LoopMode::kSlaveStall);
   LoopSnapshot snap;
   ASSERT_TRUE(r.loop->snapshot(snap));
@@ -408,6 +421,7 @@ TEST(SlaveMonitor, FrozenJointsWhileCommandedTripTrackingStallStopAndLatch) {
   EXPECT_EQ(c.slave_stalls, 1u);
   EXPECT_EQ(c.check_rejections, 0u);
   EXPECT_EQ(c.latched_ticks, 504u);
+  EXPECT_EQ(r.loop->counters().slave_stalls, 1u);
   EXPECT_EQ(c.watchdog_trips, 0u);
 
   // Acknowledged with the handle still deflected: PV waits for neutral, no motion.
@@ -527,10 +541,12 @@ TEST(SlaveMonitor, LagAndEncoderQuantisationAreNotStalls) {
     why = mon.update(t, cmd, dt, q_before, s);
     ++k;
   }
+  // Blocked: tripped once the following error passes error_rad (0.01 rad at 0.02 rad/s:
+  // 500 ms, well past the 20 ms debounce), naming the joint.
   EXPECT_EQ(why, StallReason::kTracking);
   EXPECT_EQ(mon.stalled_joint(), 0);
-  EXPECT_LE(k, 20);
-  EXPECT_GE(k, 18);  // the last window may have opened a tick or two before the block
+  EXPECT_LE(k, 501);
+  EXPECT_GE(k, 497);  // the last window may have opened a few ticks before the block
   // Moving the wrong way is not following either.
   mon.reset(t);
   k = 0;
@@ -544,6 +560,19 @@ TEST(SlaveMonitor, LagAndEncoderQuantisationAreNotStalls) {
     ++k;
   }
   EXPECT_EQ(why, StallReason::kTracking);
+  EXPECT_NEAR(k, 250, 1);  // error = commanded + the distance moved backwards
+  // Without the error bound, the 20 ms debounce alone.
+  SlaveMonitor fast(SlaveMonitorConfig{.error_rad = 0.0});
+  fast.reset(t);
+  k = 0;
+  why = StallReason::kNone;
+  while (why == StallReason::kNone && k < 1000) {
+    const JointVec q_before = s.q;
+    s.t_s += dt;
+    t += 1'000'000;
+    why = fast.update(t, cmd, dt, q_before, s);
+    ++k;
+  }
   EXPECT_EQ(k, 20);
   EXPECT_THROW(SlaveMonitor(SlaveMonitorConfig{.heartbeat_timeout_s = 0.0}), std::invalid_argument);
 }
@@ -562,4 +591,28 @@ TEST(SlaveMonitor, SlaveFaultUsesTheStopRamp) {
   EXPECT_EQ(r.loop->counters().check_rejections, 0u);
   r.loop->submit({.acknowledge = 1});
   EXPECT_EQ(r.tick(), LoopMode::kWaitingForNeutral);
+}
+
+TEST(SlaveMonitor, HeartbeatIsAnyChangeOfTheSlaveClock) {
+  SlaveMonitor mon(SlaveMonitorConfig{});
+  sim::SlaveState s;
+  const JointVec zero = JointVec::Zero();
+  TimeNs t = 0;
+  mon.reset(t);
+  for (int k = 0; k < 50; ++k) {
+    s.t_s += 1e-3;
+    ASSERT_EQ(mon.update(t += 1'000'000, zero, 1e-3, s.q, s), StallReason::kNone);
+  }
+  s.t_s = 0.0;  // the (remote) slave restarted its clock: alive, not stalled
+  for (int k = 0; k < 50; ++k) {
+    s.t_s += 1e-3;
+    ASSERT_EQ(mon.update(t += 1'000'000, zero, 1e-3, s.q, s), StallReason::kNone);
+  }
+  int k = 0;  // the same state repeated: stale after 10 ms
+  while (mon.update(t += 1'000'000, zero, 1e-3, s.q, s) == StallReason::kNone && k < 100) ++k;
+  EXPECT_EQ(k, 10);
+  EXPECT_FALSE(mon.heartbeat_fresh(t));
+  s.q[2] = NAN;  // a slave reporting non-finite joints is faulty
+  s.t_s += 1e-3;
+  EXPECT_EQ(mon.update(t += 1'000'000, zero, 1e-3, zero, s), StallReason::kSlaveFault);
 }

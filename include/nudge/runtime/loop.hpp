@@ -29,11 +29,14 @@
 //
 // Slave monitor: after every Slave::step the loop checks that the slave is alive and
 // follows its command (as a drive's following-error monitor does):
-//   - heartbeat: SlaveState::t_s must advance; no advance for slave_heartbeat_timeout_s
-//     (wall time of the loop) -> stall;
-//   - tracking: a joint commanded faster than stall_qd_min_rad_s that moves, in the
-//     commanded direction, less than stall_follow_fraction of its commanded displacement
-//     for stall_timeout_s (accumulated per joint, restarted whenever it follows) -> stall;
+//   - heartbeat: SlaveState::t_s must change (advance, or restart); unchanged for
+//     slave_heartbeat_timeout_s (wall time of the loop) -> stall;
+//   - tracking (following error): a joint commanded faster than stall_qd_min_rad_s that
+//     moves, in the commanded direction, less than stall_follow_fraction of its commanded
+//     displacement for at least stall_timeout_s AND lags the commanded displacement by more
+//     than stall_error_rad (per joint, restarted whenever it follows) -> stall. The time
+//     bound debounces; the error bound keeps a joint held back briefly by a contact (a
+//     grasped block on the table) from tripping at low speed;
 //   - Slave::step returning kFault -> kFault (the slave said so).
 // A stall (kSlaveStall) or fault (kFault) stops like the watchdog (stop ramp, zero master
 // wrench, gripper kept) and LATCHES: a slave that stopped following is broken (link,
@@ -84,12 +87,14 @@ struct LoopConfig {
   double stall_timeout_s = 0.020;            // a commanded joint not following for this long
   double stall_qd_min_rad_s = 0.01;          // |q̇_cmd,i| above this counts as commanded
   double stall_follow_fraction = 0.1;        // following: moved >= this fraction of the command
+  double stall_error_rad = 0.01;             // following error needed to trip (with the time)
 };
 
 // Reads a `runtime:` section (absent keys keep the defaults): period_s, watchdog_timeout_s,
 // resume_ramp_s, resume_threshold_m, resume_threshold_rad, hold_on_grasp, sched_fifo,
 // fifo_priority, cpu_affinity, lock_memory, log_capacity, stall_detection,
-// slave_heartbeat_timeout_s, stall_timeout_s, stall_qd_min_rad_s, stall_follow_fraction. Throws config::ConfigError
+// slave_heartbeat_timeout_s, stall_timeout_s, stall_qd_min_rad_s, stall_follow_fraction,
+// stall_error_rad. Throws config::ConfigError
 // naming the key on unknown keys or invalid values.
 LoopConfig read_loop_config(config::Reader& section, const LoopConfig& base = {});
 
@@ -120,6 +125,7 @@ struct SlaveMonitorConfig {
   double stall_timeout_s = 0.020;
   double qd_min_rad_s = 0.01;
   double follow_fraction = 0.1;
+  double error_rad = 0.01;
 };
 class SlaveMonitor {
  public:
@@ -298,6 +304,9 @@ class ControlLoop {
   // Where the controller gets the object pose (a simulated camera, a tracker); null: the
   // slave's true pose. Non-RT, loop not running; not owned.
   void set_object_source(ObjectPoseSource* source) noexcept { object_source_ = source; }
+  // An extra constraint cost for the controller (ControlInput::extra_cost, e.g. the physics
+  // slave's table proximity); null: none. Non-RT, loop not running; not owned.
+  void set_extra_cost(const control::CostTerm* cost) noexcept { extra_cost_ = cost; }
   // This tick's controller output. Loop thread only: from a device's read()/write() inside
   // the tick (e.g. a simulated operator that sees the gripper), or while not running.
   const control::ControlOutput& output() const noexcept { return out_; }
@@ -340,6 +349,7 @@ class ControlLoop {
   int stall_joint_ = -1;
   std::uint32_t ack_seen_ = 0;
   ObjectPoseSource* object_source_ = nullptr;
+  const control::CostTerm* extra_cost_ = nullptr;
 
   SpscRing<LogRecord> log_;
   TripleBuffer<LoopSnapshot> snapshots_;
