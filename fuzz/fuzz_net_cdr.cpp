@@ -145,19 +145,18 @@ Types& types() {
   return t;
 }
 
-// The sample after Cyclone's deserialization, as the listener gets it from dds_take.
+// The sample after Cyclone's deserialization, as the endpoint's listener gets it.
 template <class Wire>
 bool deserialize(const Stream& s, const std::uint8_t* data, std::size_t size, Wire& out) {
   ddsrt_iovec_t iov;
   iov.iov_base = const_cast<std::uint8_t*>(data);
   iov.iov_len = static_cast<ddsrt_iov_len_t>(size);
-  ddsi_serdata* sd = ddsi_serdata_from_ser_iov(s.type, SDK_DATA, 1, &iov, size);
-  if (sd == nullptr) return false;  // rejected by Cyclone's CDR validation
-  std::memset(&out, 0, sizeof out);
-  const bool ok = ddsi_serdata_to_sample(sd, &out, nullptr, nullptr);
-  ddsi_serdata_unref(sd);
-  if (!ok) dds_sample_free(&out, s.desc, DDS_FREE_CONTENTS);
-  return ok;
+  // NULL when Cyclone's CDR validation rejects the bytes; to_sample then says so.
+  ddsi_serdata* sd = size >= 4 ? ddsi_serdata_from_ser_iov(s.type, SDK_DATA, 1, &iov, size) : nullptr;
+  const char* why = net::wire::to_sample(sd, s.desc, &out, sizeof out);
+  if (sd != nullptr) ddsi_serdata_unref(sd);
+  NUDGE_FUZZ_CHECK(why == nullptr || *why != '\0', "a rejection needs a reason");
+  return why == nullptr;
 }
 
 void check_command(const net::CommandMsg& m) {

@@ -1,5 +1,6 @@
 // Cyclone DDS (C API) endpoints. Everything DDS-specific is in this file.
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 #include <atomic>
 #include <chrono>
@@ -118,7 +119,7 @@ class Endpoint {
  public:
   Endpoint(const DdsOptions& opt, const LinkParams& link, const dds_topic_descriptor_t* out_desc,
            const char* out_topic, const dds_topic_descriptor_t* in_desc, const char* in_topic)
-      : opt_(opt), receiver_(link) {
+      : opt_(opt), desc_(in_desc), receiver_(link) {
     opt.validate();
     config_ = opt.cyclone_config();
     DomainRegistry::get().acquire(opt.domain_id, config_);
@@ -226,30 +227,41 @@ class Endpoint {
  private:
   static void on_data(dds_entity_t reader, void* arg) {
     auto* self = static_cast<Endpoint*>(arg);
-    void* samples[4] = {nullptr, nullptr, nullptr, nullptr};
+    // Serialized samples, converted here (not by dds_take) so that the encapsulation can be
+    // checked first (wire::to_sample).
+    ddsi_serdata* samples[4] = {nullptr, nullptr, nullptr, nullptr};
     dds_sample_info_t infos[4];
     for (;;) {
-      const dds_return_t n = dds_take(reader, samples, infos, 4, 4);
+      const dds_return_t n = dds_takecdr(reader, samples, 4, infos, 0);
       if (n <= 0) break;
       const std::int64_t now = steady_now_ns();
       for (int i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        Received<InMsg> r;
-        from_wire(*static_cast<const InWire*>(samples[i]), r.msg);
-        if (invalid_reason(r.msg) != nullptr) {  // corrupt content: dropped before the link gate
-          self->invalid_.fetch_add(1, std::memory_order_relaxed);
-          continue;
-        }
-        SampleVerdict v;
-        {
-          std::lock_guard lock(self->stats_mutex_);  // listener thread vs status(); never the tick
-          v = self->receiver_.on_sample(r.msg.session, r.msg.sequence, now, r.arrival);
-          self->stats_ = self->receiver_.stats();
-        }
-        if (accepted(v)) self->in_box_.write(r);
+        if (infos[i].valid_data) self->on_sample(samples[i], now);
+        ddsi_serdata_unref(samples[i]);
       }
-      dds_return_loan(reader, samples, n);
     }
+  }
+
+  void on_sample(const ddsi_serdata* sd, std::int64_t now) {
+    InWire w;
+    if (wire::to_sample(sd, desc_, &w, sizeof w) != nullptr) {
+      invalid_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    Received<InMsg> r;
+    from_wire(w, r.msg);
+    dds_sample_free(&w, desc_, DDS_FREE_CONTENTS);
+    if (invalid_reason(r.msg) != nullptr) {  // corrupt content: dropped before the link gate
+      invalid_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    SampleVerdict v;
+    {
+      std::lock_guard lock(stats_mutex_);  // listener thread vs status(); never the tick
+      v = receiver_.on_sample(r.msg.session, r.msg.sequence, now, r.arrival);
+      stats_ = receiver_.stats();
+    }
+    if (accepted(v)) in_box_.write(r);
   }
 
   void writer_loop() {
@@ -264,6 +276,7 @@ class Endpoint {
   }
 
   DdsOptions opt_;
+  const dds_topic_descriptor_t* desc_;
   std::string config_;
   dds_entity_t subscriber_ = 0, out_topic_ = 0, in_topic_ = 0, writer_ = 0, reader_ = 0;
   StreamReceiver receiver_;

@@ -2,13 +2,31 @@
 // raw-CDR fuzz target.
 #include "wire.hpp"
 
+#include <dds/ddsi/ddsi_serdata.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace nudge::net::wire {
 
 char kEmptyFrame[] = "";
+
+const char* to_sample(const ddsi_serdata* sd, const dds_topic_descriptor_t* desc, void* sample, std::size_t sample_size) {
+  std::memset(sample, 0, sample_size);
+  if (sd == nullptr) return "malformed CDR (rejected by the deserializer)";
+  if (ddsi_serdata_size(sd) < 4) return "no encapsulation header";
+  unsigned char hdr[4];
+  ddsi_serdata_to_ser(sd, 0, 4, hdr);
+  // RTPS encapsulation identifier, big-endian on the wire: 0x0000 CDR_BE, 0x0001 CDR_LE.
+  if (hdr[0] != 0 || hdr[1] > 1) return "unsupported encapsulation (only XCDR1 CDR_BE/CDR_LE)";
+  if (!ddsi_serdata_to_sample(sd, sample, nullptr, nullptr)) {
+    dds_sample_free(sample, desc, DDS_FREE_CONTENTS);
+    return "CDR does not deserialize into the type";
+  }
+  return nullptr;
+}
 
 void to_ros_time(builtin_interfaces_msg_dds__Time_& t) {
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
