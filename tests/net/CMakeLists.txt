@@ -9,3 +9,5 @@ if(TARGET nudge_sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_nodes.cpp)
   list(APPEND _net_test_deps nudge::sim)
 endif()
 nudge_add_test(nudge_net_tests SOURCES ${_net_test_sources} DEPS ${_net_test_deps} CycloneDDS::ddsc LABELS net)
+# test_dds.cpp writes raw CDR through the internal wire conversion of src/net.
+target_include_directories(nudge_net_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/net ${PROJECT_BINARY_DIR}/src/net)

@@ -1,6 +1,9 @@
 // The DDS endpoints over loopback: field round trip, ROS 2 wire names (as any DDS tool sees
 // them through the built-in discovery topics), partition isolation.
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsi/ddsi_serdata_default.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -8,8 +11,10 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "nudge/net/transport.hpp"
+#include "wire.hpp"  // src/net internal
 
 using namespace nudge;
 using namespace nudge::net;
@@ -170,4 +175,76 @@ TEST(DdsEndpoints, PartitionsSeparatePairs) {
   EXPECT_TRUE(got_mine);
   EXPECT_FALSE(other.latest(r)) << "a slave in another partition must not see these commands";
   EXPECT_EQ(other.status().matched_writers, 0);
+}
+
+// A sample that claims XCDR2 (CDR2_LE) is valid XCDR2 but shorter than the XCDR1 layout the
+// type is read with: Cyclone 0.10.2 would read past its end in dds_take. The endpoint takes
+// serialized samples and refuses that encapsulation (wire::to_sample), counts it as invalid,
+// and keeps working for the next, ordinary sample.
+TEST(DdsEndpoints, RefusesSamplesWithAnXcdr2EncapsulationAndCountsThem) {
+  const DdsOptions o = loopback("xcdr2");
+  SlaveEndpoint slave(o, kNames);
+  const dds_entity_t pp = dds_create_participant(o.domain_id, nullptr, nullptr);
+  ASSERT_GT(pp, 0);
+  dds_qos_t* pq = dds_create_qos();
+  const char* part = o.partition.c_str();
+  dds_qset_partition(pq, 1, &part);
+  const dds_entity_t pub = dds_create_publisher(pp, pq, nullptr);
+  const dds_entity_t sub = dds_create_subscriber(pp, pq, nullptr);
+  dds_delete_qos(pq);
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_entity_t topic = dds_create_topic(pp, &nudge_msgs_msg_dds__OperatorCommand__desc, kCommandTopic, q, nullptr);
+  const dds_entity_t writer = dds_create_writer(pub, topic, q, nullptr);
+  const dds_entity_t probe = dds_create_reader(sub, topic, q, nullptr);  // to get the topic's sertype
+  dds_delete_qos(q);
+  ASSERT_GT(writer, 0);
+  ASSERT_GT(probe, 0);
+  ASSERT_TRUE(eventually([&] { return slave.status().matched_writers > 0; }));
+
+  CommandMsg c;
+  c.session = 3;
+  c.sequence = 1;
+  c.master.x[0] = 0.02;
+  nudge_msgs_msg_dds__OperatorCommand_ w{};
+  wire::to_wire(c, w);
+  const ddsi_sertype* type = nullptr;
+  ASSERT_TRUE(eventually([&] {
+    if (dds_write(writer, &w) < 0) return false;
+    ddsi_serdata* sd = nullptr;
+    dds_sample_info_t info;
+    if (dds_takecdr(probe, &sd, 1, &info, 0) != 1) return false;
+    type = sd->type;
+    ddsi_serdata_unref(sd);
+    return true;
+  }));
+  Received<CommandMsg> r;
+  ASSERT_TRUE(eventually([&] { return slave.latest(r); })) << "the ordinary sample arrives";
+  const std::uint64_t invalid_before = slave.status().invalid;
+
+  // The same command serialized as XCDR2, behind a CDR2_LE header.
+  c.sequence = 2;
+  wire::to_wire(c, w);
+  dds_ostream_t os;
+  dds_ostream_init(&os, 0, 2);
+  ASSERT_TRUE(dds_stream_write_sample(&os, &w, reinterpret_cast<const ddsi_sertype_default*>(type)));
+  std::vector<unsigned char> bytes = {0x00, 0x07, 0x00, 0x00};
+  bytes.insert(bytes.end(), os.m_buffer, os.m_buffer + os.m_index);
+  dds_ostream_fini(&os);
+  ddsrt_iovec_t iov;
+  iov.iov_base = bytes.data();
+  iov.iov_len = static_cast<ddsrt_iov_len_t>(bytes.size());
+  ddsi_serdata* xcdr2 = ddsi_serdata_from_ser_iov(type, SDK_DATA, 1, &iov, bytes.size());
+  ASSERT_NE(xcdr2, nullptr) << "Cyclone accepts it as valid XCDR2";
+  ASSERT_EQ(dds_writecdr(writer, xcdr2), DDS_RETCODE_OK);  // consumes the reference
+  EXPECT_TRUE(eventually([&] { return slave.status().invalid > invalid_before; })) << "refused and counted";
+  EXPECT_FALSE(slave.latest(r)) << "never delivered";
+
+  c.sequence = 3;
+  wire::to_wire(c, w);
+  ASSERT_EQ(dds_write(writer, &w), DDS_RETCODE_OK);
+  ASSERT_TRUE(eventually([&] { return slave.latest(r); }));
+  EXPECT_EQ(r.msg.sequence, 3u);
+  dds_delete(pp);
 }
