@@ -244,7 +244,7 @@ void ControlLoop::reset() {
   stall_reason_ = StallReason::kNone;
   stall_joint_ = -1;
   monitor_.reset(0);
-  command_.acknowledge = ack_seen_;  // an acknowledgement already seen is not replayed
+  ack_seen_ = ack_requests_.load(std::memory_order_acquire);  // earlier requests are void
   period_hist_.clear();
   period_err_hist_.clear();
   lateness_hist_.clear();
@@ -284,8 +284,9 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   commands_.read(command_);
 
   // 0. Acknowledgement of a latched slave stall / fault (only if the slave is alive again).
-  if (command_.acknowledge != ack_seen_) {
-    ack_seen_ = command_.acknowledge;
+  const std::uint32_t ack = ack_requests_.load(std::memory_order_acquire);
+  if (ack != ack_seen_) {
+    ack_seen_ = ack;
     if (is_latched(mode_)) {
       if (monitor_.heartbeat_fresh(now_ns) && slave_.state().q.allFinite()) {
         monitor_.reset(now_ns);

@@ -338,7 +338,7 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
       for (int k = 0; k < 100; ++k) loop.step(t += dt);
       EXPECT_EQ((slave.state().q - q_rest).norm(), 0.0) << "moved while latched";
       // Acknowledged, handle still deflected: PV waits for neutral; VV ramps in.
-      loop.submit({.pause = false, .acknowledge = 1});
+      loop.acknowledge();
       for (int k = 0; k < 50; ++k) loop.step(t += dt);
       loop.snapshot(snap);
       if (c.coupling == control::CouplingMode::kPositionVelocity) {

@@ -425,7 +425,7 @@ TEST(SlaveMonitor, FrozenJointsWhileCommandedTripTrackingStallStopAndLatch) {
   EXPECT_EQ(c.watchdog_trips, 0u);
 
   // Acknowledged with the handle still deflected: PV waits for neutral, no motion.
-  r.loop->submit({.pause = false, .acknowledge = 1});
+  r.loop->acknowledge();
   EXPECT_EQ(r.tick(), LoopMode::kWaitingForNeutral);
   for (int i = 0; i < 100; ++i) EXPECT_EQ(r.tick(), LoopMode::kWaitingForNeutral);
   EXPECT_TRUE(r.slave.last_cmd.qd.isZero());
@@ -464,12 +464,14 @@ TEST(SlaveMonitor, HeartbeatLossTripsEvenAtRestAndAckIsRefusedUntilAlive) {
   ASSERT_TRUE(r.loop->snapshot(snap));
   EXPECT_EQ(snap.stall_reason, StallReason::kHeartbeat);
   EXPECT_NEAR(snap.slave_heartbeat_age_s, 0.011, 1e-12);
-  r.loop->submit({.acknowledge = 7});
+  r.loop->acknowledge();
   EXPECT_EQ(r.tick(), LoopMode::kSlaveStall);
   EXPECT_EQ(r.loop->counters().acks_refused, 1u);
   r.slave.freeze_clock = false;
   for (int i = 0; i < 5; ++i) EXPECT_EQ(r.tick(), LoopMode::kSlaveStall);  // alive again, still latched
-  r.loop->submit({.acknowledge = 8});
+  r.loop->submit({.pause = false});  // a UI command is not an acknowledgement
+  EXPECT_EQ(r.tick(), LoopMode::kSlaveStall);
+  r.loop->acknowledge();
   EXPECT_EQ(r.tick(), LoopMode::kResuming);  // VV: no neutral position needed
   EXPECT_EQ(r.loop->counters().acks_accepted, 1u);
   for (int i = 0; i < 600; ++i) r.tick();
@@ -589,7 +591,7 @@ TEST(SlaveMonitor, SlaveFaultUsesTheStopRamp) {
   ASSERT_TRUE(r.loop->snapshot(snap));
   EXPECT_EQ(snap.stall_reason, StallReason::kSlaveFault);
   EXPECT_EQ(r.loop->counters().check_rejections, 0u);
-  r.loop->submit({.acknowledge = 1});
+  r.loop->acknowledge();
   EXPECT_EQ(r.tick(), LoopMode::kWaitingForNeutral);
 }
 

@@ -42,7 +42,7 @@
 // wrench, gripper kept) and LATCHES: a slave that stopped following is broken (link,
 // drive, blocked joint) and with a zero command the loop cannot see whether the cause is
 // gone, so resuming by itself would drive into it again and again. The operator
-// acknowledges (LoopCommand::acknowledge incremented, or reset()); the acknowledgement is
+// acknowledges (acknowledge(), from any thread, or reset()); the acknowledgement is
 // refused while the heartbeat is still stale or the measured joints are not finite.
 // After an accepted one the normal resume rules apply (PV: neutral handle; ramp-in).
 #include <array>
@@ -221,9 +221,6 @@ struct LogRecord {
 // Commands from the UI thread (one writer), taken by the tick.
 struct LoopCommand {
   bool pause = false;  // true: slave to rest (gently), resume rules apply on release
-  // Increment to acknowledge a latched kSlaveStall / kFault (only increments seen while
-  // latched count; refused while the slave is still not alive).
-  std::uint32_t acknowledge = 0;
 };
 
 // The final check right before Slave::step: finite, |q̇_i| ≤ q̇_max,i and
@@ -280,6 +277,10 @@ class ControlLoop {
 
   // From one UI thread.
   void submit(const LoopCommand& cmd) noexcept { commands_.publish(cmd); }
+  // Any thread: acknowledge a latched kSlaveStall / kFault. Taken by the next tick; counts
+  // only while latched, refused (acks_refused) while the slave is still not alive. A counter
+  // (lock-free), so an acknowledgement is never lost and never replayed.
+  void acknowledge() noexcept { ack_requests_.fetch_add(1, std::memory_order_release); }
   // From one reader thread: the newest snapshot; true if it is newer than the last call's.
   bool snapshot(LoopSnapshot& out) noexcept { return snapshots_.read(out); }
   // From one logger thread: pops up to max records into fn(const LogRecord&). Returns count.
@@ -359,6 +360,7 @@ class ControlLoop {
   bool close_gripper_ = false;
   std::array<std::atomic<std::uint64_t>, 15> counters_pub_{};
   std::atomic<std::uint8_t> mode_atomic_{0};
+  std::atomic<std::uint32_t> ack_requests_{0};
 
   std::thread thread_;
   std::atomic<bool> running_{false}, stop_requested_{false};
