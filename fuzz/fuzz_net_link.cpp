@@ -12,8 +12,9 @@
 //   [5..16] the 12 master values x, ẋ (byte -> value, incl. NaN/Inf/1e300)
 //   [17] energy field value   [18] stamp/lambda field value
 // Invariants: accepted sequence numbers increase within a session; the slave follows only
-// fresh commands; the published command is finite, within the velocity limits and zero once
-// the link has been stale long enough to stop; the joints stay inside their limits.
+// fresh commands; the published command is finite, within the velocity limits and exactly
+// zero from the stop_time_s-th tick after the slave stopped following; the joints stay
+// inside their limits.
 #include <limits>
 
 #include "fuzz_common.hpp"
@@ -51,9 +52,8 @@ int nudge_fuzz_net_link(const std::uint8_t* data, std::size_t size) {
   net::SlaveNode node(ctrl, slave, cfg, 42);
   net::StreamReceiver rx(cfg.link);
   const model::Model& robot = ctrl.model();
-  // Time the guard needs to bring every joint to rest from its velocity limit.
-  double stop_s = 0.0;
-  for (int j = 0; j < kArmDof; ++j) stop_s = std::max(stop_s, robot.qd_max[j] / robot.qdd_max[j]);
+  // Ticks the emergency stop needs to bring the command to rest (control.stop_time_s).
+  const int stop_ticks = static_cast<int>(std::ceil(ctrl.config().stop_time_s / ctrl.config().dt_s - 1e-9));
   const std::int64_t stale_ns = static_cast<std::int64_t>(cfg.link.stale_after_s * 1e9);
 
   const std::uint64_t sessions[4] = {1, 2, 0xdeadbeefULL, 0};
@@ -63,8 +63,7 @@ int nudge_fuzz_net_link(const std::uint8_t* data, std::size_t size) {
   net::Received<net::CommandMsg> latest;
   net::StateMsg st;
   std::int64_t now = 1'000'000'000;
-  std::int64_t waiting_since = now;
-  bool was_following = false;
+  int waiting_ticks = 0;
   constexpr std::size_t kEvent = 19;
   for (std::size_t off = 1; off + kEvent <= size && off < 1 + kEvent * 3000; off += kEvent) {
     const std::uint8_t* e = data + off;
@@ -98,17 +97,15 @@ int nudge_fuzz_net_link(const std::uint8_t* data, std::size_t size) {
     node.step(now, have, latest, st);
     const bool following = node.following();
     if (following) NUDGE_FUZZ_CHECK(have && now - latest.arrival.arrival_ns <= stale_ns, "followed a stale command");
-    if (!following && was_following) waiting_since = now;
-    if (following) waiting_since = now;
-    was_following = following;
+    waiting_ticks = following ? 0 : waiting_ticks + 1;
     NUDGE_FUZZ_CHECK(st.qd_command.allFinite() && st.q.allFinite(), "slave state not finite");
     NUDGE_FUZZ_CHECK(st.cues.allFinite() && st.cue_wrench.allFinite() && st.energy_in_J.allFinite(),
                      "published cues/energy not finite");
     for (int j = 0; j < kArmDof; ++j)
       NUDGE_FUZZ_CHECK(std::abs(st.qd_command[j]) <= robot.qd_max[j] * (1 + 1e-9), "velocity limit");
     NUDGE_FUZZ_CHECK(model::within_limits(robot, st.q), "joint limit");
-    if (!following && (now - waiting_since) * 1e-9 > stop_s + 0.002)
-      NUDGE_FUZZ_CHECK(st.qd_command.cwiseAbs().maxCoeff() < 1e-9, "still moving long after the link went stale");
+    if (waiting_ticks >= stop_ticks)
+      NUDGE_FUZZ_CHECK(st.qd_command.isZero(0.0), "command not zero stop_time_s after the slave stopped following");
     now += 1 + (e[3] | (e[4] << 8)) * 1000 / 64;  // 0..~1 ms steps, a few longer pauses
     if ((e[4] & 0xc0) == 0xc0) now += 20'000'000;  // occasional 20 ms pause
   }
