@@ -225,9 +225,16 @@ $('btn-likert').onclick = () => {
 $('btn-pref').onclick = () => { if (prefValue) send({ type: 'preference', condition: prefValue }); };
 
 // ---------------------------------------------------------------- render loop
-function frame() {
+// `?fps=N` caps the 3D view and HUD at N frames per second: on a software rasteriser (no
+// GPU, e.g. headless Chromium's SwiftShader) full-rate rendering can starve the page's other
+// work. The master samples are unaffected (they are sent from the worker).
+const maxFps = Math.max(0, Number(new URLSearchParams(location.search).get('fps')) || 0);
+let lastFrameMs = -Infinity;
+function frame(tMs) {
+  requestAnimationFrame(frame);
+  if (maxFps > 0 && tMs - lastFrameMs < 1000 / maxFps - 1) return;
+  lastFrameMs = tMs;
   if (pending) { onState(pending); pending = null; }
   view.render();
-  requestAnimationFrame(frame);
 }
 requestAnimationFrame(frame);

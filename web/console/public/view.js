@@ -16,7 +16,9 @@ function poseToMatrix(p) {  // [x y z qx qy qz qw]
 
 export class ConsoleView {
   constructor(container) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    // `?aa=0`: no multisampling (much cheaper on a software rasteriser such as SwiftShader).
+    const antialias = new URLSearchParams(location.search).get('aa') !== '0';
+    this.renderer = new THREE.WebGLRenderer({ antialias, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     container.appendChild(this.renderer.domElement);
     this.scene = new THREE.Scene();
