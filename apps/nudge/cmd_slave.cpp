@@ -67,7 +67,7 @@ int run_slave(SlaveOptions& o) {
   // the slave stopped following, when its commanded joint velocity reached zero (the
   // CommandGuard's stop ramp) and when the slave's measured joint velocity did (all joints).
   struct StopEvent {
-    double detect_ms = 0, zero_command_ms = -1, zero_ms = -1, qd_at_stop = 0;
+    double detect_ms = 0, zero_command_ms = -1, zero_ms = -1, qd_at_stop = 0, resume_ms = -1;
   };
   std::vector<StopEvent> stops;
   stops.reserve(1024);
@@ -88,6 +88,8 @@ int run_slave(SlaveOptions& o) {
       last_arrival = rc.arrival.arrival_ns;
       stops.push_back({(now - last_arrival) * 1e-6, -1, -1, st.qd_command.cwiseAbs().maxCoeff()});
     }
+    if (f && !was_following && !stops.empty() && stops.back().resume_ms < 0)
+      stops.back().resume_ms = (now - last_arrival) * 1e-6;  // following again (gap length)
     if (!f && !stops.empty()) {
       StopEvent& e = stops.back();
       if (e.zero_command_ms < 0 && st.qd_command.isZero(0.0)) e.zero_command_ms = (now - last_arrival) * 1e-6;
@@ -115,7 +117,8 @@ int run_slave(SlaveOptions& o) {
                    {"invalid", status.invalid}};
   j["stop_events"] = nlohmann::json::array();
   for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_command_ms", s.zero_command_ms},
-                                                    {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop}});
+                                                    {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop},
+                                                    {"resume_ms", s.resume_ms}});
   const auto& e = node.passivity().energy();
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()}};
   const auto& ss = slave->state();

@@ -87,6 +87,12 @@ case "$MODE" in
     echo "round trip (transport) us: median $(json "$TMP/master.json" "['rtt_transport_us']['median']") p99 $(json "$TMP/master.json" "['rtt_transport_us']['p99']")"
     echo "round trip (end to end) us: median $(json "$TMP/master.json" "['rtt_end_to_end_us']['median']") p99 $(json "$TMP/master.json" "['rtt_end_to_end_us']['p99']")"
     echo "master: $(python3 -c "import json; d=json.load(open('$TMP/master.json')); print({k: d[k] for k in ('success','time_to_lift_s','states','passivity')})")"
+    [ -f "$TMP/slave.json" ] && python3 - "$TMP/slave.json" <<'PY'
+import json, sys
+ev = json.load(open(sys.argv[1]))["stop_events"]
+gaps = sorted(e["resume_ms"] for e in ev if e["resume_ms"] >= 0)
+if gaps: print("slave stops: %d, gap (last command -> following again) ms: min %.1f median %.1f max %.1f" % (len(ev), gaps[0], gaps[len(gaps) // 2], gaps[-1]))
+PY
     [ -f "$TMP/slave.json" ] && echo "slave: $(python3 -c "import json; d=json.load(open('$TMP/slave.json')); print({k: d[k] for k in ('following_ticks','stops','resumes','short_gap_resumes','commands')})")"
     if [ "$MODE" = trial ]; then
       [ $rc = 0 ] && [ "$(json "$TMP/master.json" "['success']")" = True ] || { echo "FAIL: trial did not succeed"; tail -5 "$TMP/master.log"; exit 1; }
