@@ -347,7 +347,7 @@ async function inPageOperator({ timeoutMs }) {
       const eh = Math.hypot(e[0], e[1]);
       // One stage change per sample: the next stage's test needs the next stage's goal.
       if (drv.stage === 'above' && Math.hypot(...e) < 0.015 && Math.hypot(...ang) < 0.12) drv.stage = 'down';
-      else if (drv.stage === 'down' && eh < 0.004 && Math.abs(e[2]) < 0.008 && Math.hypot(...ang) < 0.12) {
+      else if (drv.stage === 'down' && eh < 0.005 && Math.abs(e[2]) < 0.008 && Math.hypot(...ang) < 0.12) {
         drv.stage = 'close'; closedAt = performance.now();
         setKeys(new Set());
         if (!s.grip.close) pressG();
@@ -364,7 +364,7 @@ async function inPageOperator({ timeoutMs }) {
       // Desired twist (base frame); λ by least squares over the translational part of the
       // n_i; a (nearly) pure rotation such as n2, the roll about s, takes the rotation error
       // about its axis.
-      const u = [...e.map((v) => 2.0 * v), ...ang.map((v) => 1.2 * v)];
+      const u = [...e.map((v) => 1.5 * v), ...ang.map((v) => 1.0 * v)];
       const k = s.dirs.length;
       const rot = s.dirs.map((d) => Math.hypot(d[0], d[1], d[2]) < 0.02 * Math.hypot(d[3], d[4], d[5]));
       const A = Array.from({ length: k }, () => new Array(k).fill(0)), b = new Array(k).fill(0);
@@ -380,7 +380,7 @@ async function inPageOperator({ timeoutMs }) {
       }
       // Keys are on/off and ramp in over 0.2 s: far from the goal hold them, near it pulse
       // them (press for a fraction of the cycle) so the speed scales with the error.
-      const CYCLE = 60;
+      const CYCLE = 120;  // long enough that timer jitter on a loaded page stays a small part
       const want = new Set(), pulses = [];
       for (let i = 0; i < k; ++i) {
         const [axis, sign] = s.axis_map[i];
