@@ -158,5 +158,7 @@ TEST(ConsoleMujoco, TableCostSwitchesOnNearTheTable) {
   std::printf("table cost %.4g after %.1f s down, loop H %.4g\n", extra, wall, h);
   ASSERT_GT(t_rest, 0.0) << "gripper never came well within h_min of the table";
   ASSERT_GT(extra, 0.0);
-  if (c.session->extra_cost_in_loop()) EXPECT_GE(h, extra * (1.0 - 1e-6)) << "the loop's H lacks the table cost";
+  if (c.session->extra_cost_in_loop()) {
+    EXPECT_GE(h, extra * (1.0 - 1e-6)) << "the loop's H lacks the table cost";
+  }
 }
