@@ -341,7 +341,9 @@ TEST_F(ConsoleSocket, OnlyTheCommanderMovesTheRobot) {
   EXPECT_GT(max_abs_diff(c->view().q, q0), 1e-3);
 
   // Release: the watcher may now take control.
+  // (two connections: wait until the release took effect before the watcher asks)
   a.send(json{{"type", "release_control"}});
+  ASSERT_TRUE(wait_for([&] { return !a.is_commander() && b.last("role")["commander_id"] == 0; }, 2.0));
   b.send(json{{"type", "request_control"}});
   EXPECT_TRUE(wait_for([&] { return b.is_commander(); }, 2.0));
 }
