@@ -24,6 +24,7 @@ scene:
   sensor: {rate_hz: 30.0, bias_position_m: 0.0, bias_angle_deg: 0.0, noise_position_m: 0.0, noise_angle_deg: 0.0}
   q_home_deg: [-11.459, -90.527, 200.535, 0.0, 58.442, 0.0]
   lift_height_m: 0.05
+  brake_decel_scale: 10.0     # kinematic slave: braking margin of the drives (emergency stops)
 
 master:                       # simulated Virtuose 6D (eq. 6)
   mass: [1.0, 1.0, 1.0, 0.01, 0.01, 0.01]

@@ -33,7 +33,16 @@ SlaveStatus KinematicSlave::step(const SlaveCommand& cmd, double dt) noexcept {
     // Follow the command within the rate limits (a non-finite command means stop).
     const double target = cmd_ok ? std::clamp(cmd.qd[i], -model_.qd_max[i], model_.qd_max[i]) : 0.0;
     const double dv_max = model_.qdd_max[i] * dt;
-    double qd = state_.qd[i] + std::clamp(target - state_.qd[i], -dv_max, dv_max);
+    const double v = state_.qd[i];
+    double qd;
+    if (std::abs(target - v) > dv_max && (target - v) * v < 0.0) {
+      // Braking: toward the target, or toward rest when the target reverses, at the brake limit.
+      const double dv_brake = dv_max * scene_.brake_decel_scale;
+      const double stop_at = target * v > 0.0 ? target : 0.0;
+      qd = v > 0.0 ? std::max(stop_at, v - dv_brake) : std::min(stop_at, v + dv_brake);
+    } else {
+      qd = v + std::clamp(target - v, -dv_max, dv_max);
+    }
     double q = state_.q[i] + qd * dt;
     if (q > model_.q_max[i]) {
       q = model_.q_max[i];

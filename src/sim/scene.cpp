@@ -87,6 +87,7 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     s.q_home = q;
   }
   s.lift_height_m = r.get_positive("lift_height_m", s.lift_height_m);
+  s.brake_decel_scale = r.get_double("brake_decel_scale", s.brake_decel_scale, 1.0, 1000.0);
   r.finish();
   return s;
 }

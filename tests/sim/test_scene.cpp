@@ -103,6 +103,50 @@ TEST(KinematicSlave, RespectsRateAndPositionLimits) {
   EXPECT_TRUE(slave.state().q.allFinite());
 }
 
+// Speeding up at the rated acceleration, braking (toward a slower command, or to rest before a
+// reversal) at brake_decel_scale times it: a stop ramp of the guard is followed in a few ticks.
+TEST(KinematicSlave, AcceleratesAtTheRatedLimitAndBrakesFaster) {
+  Scene s = default_scene();
+  s.brake_decel_scale = 10.0;
+  KinematicSlave slave(s);
+  const model::Model& m = slave.robot();
+  const double a = m.qdd_max[0], dt = 1e-3;
+  SlaveCommand cmd;
+  cmd.qd[0] = 0.5;
+  slave.step(cmd, dt);
+  EXPECT_NEAR(slave.state().qd[0], a * dt, 1e-12);
+  for (int k = 0; k < 1000; ++k) slave.step(cmd, dt);
+  ASSERT_NEAR(slave.state().qd[0], 0.5, 1e-12);
+  cmd.qd[0] = 0.45;  // slower: one braking tick reaches it (0.05 < 10·a·dt)
+  slave.step(cmd, dt);
+  EXPECT_NEAR(slave.state().qd[0], 0.45, 1e-12);
+  cmd.qd[0] = 0.0;
+  slave.step(cmd, dt);
+  EXPECT_NEAR(slave.state().qd[0], 0.45 - 10.0 * a * dt, 1e-12);
+  int ticks = 1;
+  while (slave.state().qd[0] != 0.0 && ticks < 1000) {
+    slave.step(cmd, dt);
+    ++ticks;
+  }
+  EXPECT_EQ(ticks, static_cast<int>(std::ceil(0.45 / (10.0 * a * dt))));
+  // Reversal: brakes to rest fast, then speeds up the other way at the rated limit only.
+  for (int k = 0; k < 1000; ++k) slave.step(SlaveCommand{JointVec::Unit(0) * 0.2, false}, dt);
+  cmd.qd[0] = -0.2;
+  double prev = slave.state().qd[0];
+  bool crossed = false;
+  for (int k = 0; k < 200; ++k) {
+    slave.step(cmd, dt);
+    const double v = slave.state().qd[0];
+    if (prev <= 0.0) {
+      EXPECT_LE(std::abs(v - prev), a * dt + 1e-12);
+      crossed = true;
+    }
+    prev = v;
+  }
+  EXPECT_TRUE(crossed);
+  EXPECT_NEAR(slave.state().qd[0], -0.2, 1e-12);
+}
+
 TEST(KinematicSlave, GripperStrokeAndGraspOnlyWhenPlaced) {
   Scene s = default_scene();
   KinematicSlave slave(s);

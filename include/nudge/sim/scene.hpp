@@ -78,6 +78,11 @@ struct Scene {
   // 1.789) and shoulder away from singularities; every joint outside its cue band.
   JointVec q_home = (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
   double lift_height_m = 0.05;  // success: block centre this far above its rest height
+  // Kinematic slave: its drives brake toward a slower command up to this × the rated
+  // acceleration (an emergency stop uses the drives' full torque); speeding up stays at the
+  // rated limit. Commands from the CommandGuard never slow faster than the rated limit
+  // except in its stop ramp, so only stops (lost link, stale master) use the margin.
+  double brake_decel_scale = 10.0;
 };
 
 Scene default_scene();
@@ -96,7 +101,7 @@ model::Model scene_robot(const Scene& scene);
 //   grasp: {max_axis_angle_deg, max_finger_angle_deg, max_offset_long_m, min_finger_overlap_m}
 //   sensor: {rate_hz, bias_position_m, bias_angle_deg, noise_position_m, noise_angle_deg}
 //   q_home_deg: [6 numbers]  (must be within the joint limits)
-//   lift_height_m
+//   lift_height_m, brake_decel_scale (>= 1)
 // Throws config::ConfigError naming the key.
 Scene read_scene(config::Reader& section, const Scene& base = default_scene());
 
