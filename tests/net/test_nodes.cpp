@@ -165,17 +165,21 @@ TEST(SlaveNodeStop, ZeroVelocityWithin10msOfTheLastCommand) {
   }
 }
 
-// KinematicSlave models drives limited to the model's qdd_max (600-1200 °/s² on the Viper):
-// the guard's command is zero within 10 ms, the simulated joints then coast down at qdd_max.
-TEST(SlaveNodeStop, KinematicSlaveCommandZeroWithin10msDrivesDecelerateAtTheirLimit) {
+// KinematicSlave models drives that brake at scene.brake_decel_scale × qdd_max (10 × 600-1200
+// °/s² on the Viper): the guard's command is zero within 10 ms; from the guard's velocity
+// limit the simulated joints need their braking time on top (at the trial's speeds, < 1 ms).
+TEST(SlaveNodeStop, KinematicSlaveCommandZeroWithin10msDrivesBrakeAtTheirLimit) {
   const StopTimes r = stop_after_cut<sim::KinematicSlave>(0.5);
   std::printf("[ stop    ] kinematic slave: command 0 after %.3f ms, slave q̇ 0 after %.3f ms\n", r.command_ms,
               r.measured_ms);
   EXPECT_LE(r.command_ms, 10.0);
   ASSERT_GE(r.measured_ms, 0.0);
-  const model::Model robot = sim::scene_robot(sim::default_scene());
-  const double coast_ms = 1e3 * (robot.qd_max.array() / robot.qdd_max.array()).maxCoeff();
-  EXPECT_LE(r.measured_ms, r.command_ms + coast_ms + 1.0);
+  const sim::Scene scene = sim::default_scene();
+  const model::Model robot = sim::scene_robot(scene);
+  const double v_limit = control::default_control_settings().common.velocity_scale;
+  const double brake_ms =
+      1e3 * (v_limit * robot.qd_max.array() / (scene.brake_decel_scale * robot.qdd_max.array())).maxCoeff();
+  EXPECT_LE(r.measured_ms, r.command_ms + brake_ms + 1.0);
 }
 
 // Bursts of losses: 4 missing samples (< 5 ms) are tolerated; 7 stop the slave, and after
