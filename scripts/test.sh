@@ -15,10 +15,9 @@ jobs="${NUDGE_JOBS:-$(nproc)}"
 
 echo "== Release build and tests"
 bash scripts/build.sh
-# The console's end-to-end browser run drives trials with a scripted operator that can miss
-# its time limit on a loaded machine (docs/console.md): run it with NUDGE_CONSOLE_E2E=1.
+# NUDGE_CONSOLE_E2E=0 leaves out the console's end-to-end run in headless Chromium (1-2 min).
 exclude=()
-if [ "${NUDGE_CONSOLE_E2E:-0}" != 1 ]; then exclude=(-E '^console_browser_e2e$'); fi
+if [ "${NUDGE_CONSOLE_E2E:-1}" = 0 ]; then exclude=(-E '^console_browser_e2e$'); fi
 ctest --test-dir build --output-on-failure -j "$jobs" --timeout 900 "${exclude[@]}"
 
 if [ "${NUDGE_SKIP_SANITIZERS:-0}" != 1 ]; then

@@ -317,7 +317,9 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
         loop.snapshot(snap);
         if (m == runtime::LoopMode::kSlaveStall && tripped_at == 0) tripped_at = t;
         if (tripped_at != 0 && at_rest_at == 0 && snap.qd_command.isZero()) at_rest_at = t;
-        if (tripped_at != 0) EXPECT_TRUE(dev.wrench.isZero()) << "cue rendered while stalled";
+        if (tripped_at != 0) {
+          EXPECT_TRUE(dev.wrench.isZero()) << "cue rendered while stalled";
+        }
       }
       ASSERT_NE(tripped_at, 0) << "stall never detected";
       const double bound_s = mode == 1 ? std::max(lc.stall_timeout_s, t_err) + 1e-3 : lc.slave_heartbeat_timeout_s + 1e-3;

@@ -19,6 +19,7 @@ int nudge_fuzz_stats_likert(const std::uint8_t*, std::size_t);
 int nudge_fuzz_stats_preferences(const std::uint8_t*, std::size_t);
 #ifdef NUDGE_FAULTS_HAVE_NET
 int nudge_fuzz_net_link(const std::uint8_t*, std::size_t);
+int nudge_fuzz_net_cdr(const std::uint8_t*, std::size_t);
 #endif
 #ifdef NUDGE_FAULTS_HAVE_CONSOLE
 int nudge_fuzz_console_protocol(const std::uint8_t*, std::size_t);
@@ -60,6 +61,7 @@ TEST(FuzzReplay, StatsLikert) { EXPECT_GT(replay("stats_likert", nudge_fuzz_stat
 TEST(FuzzReplay, StatsPreferences) { EXPECT_GT(replay("stats_preferences", nudge_fuzz_stats_preferences), 0); }
 #ifdef NUDGE_FAULTS_HAVE_NET
 TEST(FuzzReplay, NetLink) { EXPECT_GT(replay("net_link", nudge_fuzz_net_link), 0); }
+TEST(FuzzReplay, NetCdr) { EXPECT_GT(replay("net_cdr", nudge_fuzz_net_cdr), 0); }
 #endif
 #ifdef NUDGE_FAULTS_HAVE_CONSOLE
 TEST(FuzzReplay, ConsoleProtocol) { EXPECT_GT(replay("console_protocol", nudge_fuzz_console_protocol), 0); }
