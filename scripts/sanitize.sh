@@ -14,7 +14,8 @@ targets=(nudge nudge_model_tests nudge_control_tests nudge_sim_tests nudge_study
   nudge_stats_tests nudge_stats_cli_tests nudge_model_cli_tests nudge_faults_tests nudge_faults_adversarial
   nudge_fuzz_replay nudge_runtime_tests nudge_runtime_threaded_tests nudge_devices_tests
   nudge_devices_spacemouse_tests nudge_devices_gamepad_tests nudge_devices_sim_operator_tests
-  nudge_net_tests nudge_console_tests nudge_console_socket_tests nudge_console_mujoco_tests)
+  nudge_net_tests nudge_console_tests nudge_console_socket_tests nudge_console_mujoco_tests
+  nudge_console_ack_tests)
 # Only the targets this configuration defines (optional backends may be absent).
 available="$(ninja -C "$build" -t targets all | cut -d: -f1)"
 build_targets=()

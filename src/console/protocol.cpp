@@ -128,6 +128,7 @@ ClientMessage decode(const json& j) {
   if (type == "trial_start") { only_keys(j, {}); return TrialStartMsg{}; }
   if (type == "trial_stop") { only_keys(j, {}); return TrialStopMsg{}; }
   if (type == "reset_robot") { only_keys(j, {}); return ResetRobotMsg{}; }
+  if (type == "acknowledge") { only_keys(j, {}); return AcknowledgeMsg{}; }
   if (type == "likert") {
     only_keys(j, {"condition", "value"});
     LikertMsg m;

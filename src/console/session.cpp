@@ -213,6 +213,15 @@ std::string ConsoleSession::handle(const ClientMessage& msg) {
     return "";
   }
   last_error_.clear();
+  if (std::holds_alternative<AcknowledgeMsg>(msg)) {
+    // The loop takes it on its next tick and refuses it while the slave's heartbeat is stale;
+    // then the usual resume rules apply (PV: handle back near neutral, then the ramp).
+    // snap_: the newest state this session read (the triple buffer has one reader).
+    if (snap_.mode != runtime::LoopMode::kSlaveStall && snap_.mode != runtime::LoopMode::kFault)
+      return "nothing to acknowledge: the loop is not latched";
+    loop_->acknowledge();
+    return "";
+  }
   if (std::holds_alternative<ResetRobotMsg>(msg)) {
     if (study_ && study_->phase() == StudyPhase::kTrial) return "cannot reset the robot during a trial";
     restart_home();
@@ -378,6 +387,7 @@ std::string ConsoleSession::make_state() {
          {"t", s.t_ns * 1e-9},
          {"tick", s.tick},
          {"mode", runtime::to_string(s.mode)},
+         {"stall", runtime::to_string(s.stall_reason)},
          {"cond", condition()},
          {"shared", shared},
          {"q", std::vector<double>(q.data(), q.data() + kArmDof)},

@@ -18,6 +18,13 @@ if(NUDGE_CONSOLE_HAS_SESSION)
   # websocketpp 0.8 is not C++20-clean (see src/console/CMakeLists.txt).
   set_source_files_properties(test_server_socket.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 endif()
+if(NUDGE_CONSOLE_HAS_SESSION)
+  # A latched slave stall released from the page ("acknowledge").
+  nudge_add_test(nudge_console_ack_tests
+    SOURCES test_session_ack.cpp
+    DEPS nudge::console nudge::sim nlohmann_json::nlohmann_json
+    LABELS console)
+endif()
 if(NUDGE_CONSOLE_HAS_SESSION AND TARGET nudge_physics)
   # `nudge console --slave mujoco`: the session on the physics slave with the table cue.
   nudge_add_test(nudge_console_mujoco_tests

@@ -39,6 +39,10 @@ TEST(Protocol, ParsesStudyMessages) {
   EXPECT_EQ(std::get<PreferenceMsg>(*r.message).condition, "T+PV");
   for (const char* t : {"request_control", "release_control", "trial_start", "trial_stop", "reset_robot"})
     EXPECT_TRUE(parse_client_message(std::string(R"({"type":")") + t + "\"}").message) << t;
+  r = parse_client_message(R"({"type":"acknowledge"})");
+  ASSERT_TRUE(r.message);
+  EXPECT_TRUE(std::holds_alternative<AcknowledgeMsg>(*r.message));
+  EXPECT_FALSE(parse_client_message(R"({"type":"acknowledge","force":true})").message);  // no extra keys
   r = parse_client_message(R"({"type":"training","start":false})");
   ASSERT_TRUE(r.message);
   EXPECT_FALSE(std::get<TrainingMsg>(*r.message).start);

@@ -44,6 +44,7 @@ struct TrainingMsg {  // start/stop an unrecorded practice run in the current co
 struct TrialStartMsg {};
 struct TrialStopMsg {};    // experimenter aborts the running trial (recorded as not completed)
 struct ResetRobotMsg {};   // back to the home pose (not during a trial)
+struct AcknowledgeMsg {};  // the operator releases a latched stop (slave stall or fault) after checking the robot
 struct LikertMsg {
   std::string condition;  // "S+PV" ...
   int value = 0;          // bipolar nine-point scale, -4..+4
@@ -54,7 +55,7 @@ struct PreferenceMsg {
 
 using ClientMessage = std::variant<InputMsg, RequestControlMsg, ReleaseControlMsg, PingMsg, StudyBeginMsg,
                                    TrainingMsg, TrialStartMsg, TrialStopMsg, ResetRobotMsg, LikertMsg,
-                                   PreferenceMsg>;
+                                   PreferenceMsg, AcknowledgeMsg>;
 
 enum class RejectReason {
   kOversized,

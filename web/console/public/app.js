@@ -129,7 +129,10 @@ function onState(s) {
   view.update(s);
   $('condition').textContent = s.cond || '—';
   $('phase').textContent = s.trial ? s.trial.phase : '';
-  $('mode').textContent = s.mode;
+  const latched = s.mode === 'slave_stall' || s.mode === 'fault';
+  $('mode').textContent = latched && s.stall && s.stall !== 'none' ? `${s.mode} (${s.stall})` : s.mode;
+  $('btn-ack').hidden = !latched;
+  $('btn-ack').disabled = !commander;
   $('dist').textContent = s.d.toFixed(3);
   $('cost').textContent = s.H.toFixed(3);
   if (s.trial) {
@@ -216,6 +219,8 @@ $('btn-train').onclick = () => send({ type: 'training', start: stats.lastState.s
 $('btn-trial').onclick = () => send({ type: 'trial_start' });
 $('btn-stop').onclick = () => send({ type: 'trial_stop' });
 $('btn-reset').onclick = () => send({ type: 'reset_robot' });
+// A latched stop (slave stall or fault) is released only by the operator, after checking the robot.
+$('btn-ack').onclick = () => send({ type: 'acknowledge' });
 $('btn-likert').onclick = () => {
   if (likertValue === null) return;
   send({ type: 'likert', condition: stats.lastState.study.condition, value: likertValue });

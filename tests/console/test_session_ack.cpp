@@ -1,0 +1,81 @@
+// A latched slave stall in the console: the loop stops and stays stopped until the operator
+// acknowledges from the page ("acknowledge"), which the loop refuses while the slave is still
+// silent. The session's loop runs on its own thread in real time.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "nudge/console/session.hpp"
+#include "nudge/sim/kinematic_slave.hpp"
+
+using namespace nudge;
+using nlohmann::json;
+
+namespace {
+
+// The kinematic slave, with a switch that freezes it (state no longer advances: its clock
+// stops, as a slave whose controller hangs).
+class FreezableSlave final : public sim::Slave {
+ public:
+  explicit FreezableSlave(const sim::Scene& s) : inner_(s) {}
+  std::string_view name() const override { return "freezable"; }
+  void reset(const JointVec& q0, const Pose& base_T_object) override { inner_.reset(q0, base_T_object); }
+  sim::SlaveStatus step(const sim::SlaveCommand& cmd, double dt) noexcept override {
+    return frozen_->load() ? sim::SlaveStatus::kOk : inner_.step(cmd, dt);
+  }
+  const sim::SlaveState& state() const noexcept override { return inner_.state(); }
+  std::shared_ptr<std::atomic<bool>> frozen_ = std::make_shared<std::atomic<bool>>(false);
+
+ private:
+  sim::KinematicSlave inner_;
+};
+
+// Polls the session's state (as the server does) until `pred` holds or `timeout_s` passes.
+template <typename Pred>
+json wait_for(console::ConsoleSession& s, Pred pred, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  json j;
+  while (std::chrono::steady_clock::now() < end) {
+    j = json::parse(s.make_state());
+    if (pred(j)) return j;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return j;
+}
+
+}  // namespace
+
+TEST(ConsoleAcknowledge, LatchedStallNeedsTheOperatorAndALiveSlave) {
+  console::SessionOptions so;
+  so.input = console::InputKind::kBrowser;
+  so.condition = "T+VV";
+  auto slave = std::make_unique<FreezableSlave>(so.scene);
+  const auto frozen = slave->frozen_;
+  console::ConsoleSession session(so, std::move(slave));
+
+  EXPECT_EQ(session.handle(console::AcknowledgeMsg{}), "nothing to acknowledge: the loop is not latched");
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the loop ticks (no input yet)
+
+  frozen->store(true);
+  json st = wait_for(session, [](const json& j) { return j["mode"] == "slave_stall"; }, 5.0);
+  ASSERT_EQ(st["mode"], "slave_stall") << st.dump();
+  EXPECT_EQ(st["stall"], "heartbeat");
+
+  // Still silent: the acknowledgement is taken but refused; the stop holds.
+  EXPECT_EQ(session.handle(console::AcknowledgeMsg{}), "");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(json::parse(session.make_state())["mode"], "slave_stall");
+  EXPECT_GE(session.last_snapshot().counters.acks_refused, 1u);
+
+  // Alive again: nothing moves by itself until the operator acknowledges.
+  frozen->store(false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(json::parse(session.make_state())["mode"], "slave_stall");
+  EXPECT_EQ(session.handle(console::AcknowledgeMsg{}), "");
+  st = wait_for(session, [](const json& j) { return j["mode"] != "slave_stall"; }, 5.0);
+  EXPECT_NE(st["mode"], "slave_stall") << st.dump();
+  EXPECT_GE(session.last_snapshot().counters.acks_accepted, 1u);
+}
