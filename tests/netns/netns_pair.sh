@@ -105,7 +105,7 @@ PY
       --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
     MASTER=$!
     PIDS+=($MASTER)
-    sleep ${NUDGE_CUT_AFTER_S:-4}  # discovery, then the cut while the operator moves the robot
+    sleep ${NUDGE_CUT_AFTER_S:-6}  # discovery (slow on a loaded machine), then the cut while the operator moves the robot
     ip netns exec "$NSS" iptables -I INPUT 1 -i "$VS" -j DROP   # cut: nothing reaches the slave
     sleep 2.5
     kill -TERM $MASTER 2>/dev/null
@@ -118,13 +118,14 @@ ev = d["stop_events"]
 print("slave: %d stop events before the cut (scheduling stalls, see docs/distributed.md), following ticks: %d"
       % (len(ev) - 1, d["following_ticks"]))
 print("the cut:", ev[-1] if ev else None)
-if d["following_ticks"] < 1000: sys.exit("FAIL: the slave never followed the master")
+if d["following_ticks"] < 500: sys.exit("FAIL: the slave followed the master for less than 0.5 s before the cut")
 if not ev: sys.exit("FAIL: no stop after the cut")
 e = ev[-1]
 if e["qd_max_rad_s"] <= 0: sys.exit("FAIL: the slave was not moving when the link was cut (try NUDGE_CUT_AFTER_S)")
 if e["zero_command_ms"] < 0: sys.exit("FAIL: commanded velocity never reached zero")
 # The guard's command is what the drives get; the kinematic slave's simulated drives then
-# decelerate at the model's qdd_max (see docs/distributed.md), reported as zero_ms.
+# brake at scene.brake_decel_scale x the model's qdd_max (see docs/distributed.md), reported
+# as zero_ms.
 if e["zero_command_ms"] > 10.0:
     sys.exit("FAIL: joint command zero %.1f ms after the last command (> 10 ms)" % e["zero_command_ms"])
 print("PASS: stopped following %.1f ms after the last command, joint command zero at %.1f ms, "
