@@ -6,7 +6,10 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build-asan"
 jobs="${NUDGE_JOBS:-$(nproc)}"
+# -O1 -g1 (line tables for the reports): ASan's recommended level, and a third of the
+# compile time of -O2 -g on the websocketpp/asio and Cyclone sources (measured 46 s vs 139 s).
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DNUDGE_SANITIZE=address,undefined -DNUDGE_BUILD_BENCHMARKS=OFF >/dev/null
 # Every suite but physics (MuJoCo + Mesa under ASan are not checked) and the browser and
 # network-namespace runs (they drive the Release binaries).

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "nudge/util/utf8.hpp"
+
 namespace nudge::model {
 namespace {
 
@@ -158,8 +160,21 @@ Model build(const urdf::ModelInterface& robot, const std::string& source, const 
 
 }  // namespace
 
+// urdfdom parses with TinyXML 2.6, which skips a UTF-8 lead byte's continuation bytes
+// without looking for the end of the text: a truncated sequence near the end reads past it
+// (heap over-read, found by fuzz_urdf). Text that is not well-formed UTF-8, or holds a NUL,
+// never reaches it.
+namespace {
+void check_text(const std::string& xml, const std::string& what) {
+  if (xml.find('\0') != std::string::npos)
+    throw std::invalid_argument(what + " contains a NUL byte: not an XML document");
+  if (!util::valid_utf8(xml)) throw std::invalid_argument(what + " is not valid UTF-8");
+}
+}  // namespace
+
 Model from_urdf_string(const std::string& urdf_xml, const std::string& base_link, const std::string& tip_link,
                        const Pose& flange_T_tool, const UrdfOptions& options) {
+  check_text(urdf_xml, "URDF text");
   const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(urdf_xml);
   if (!robot)
     throw std::invalid_argument("URDF text could not be parsed (malformed XML or URDF; urdfdom's messages above)");
@@ -172,6 +187,7 @@ Model from_urdf_file(const std::string& path, const std::string& base_link, cons
   if (!f) throw std::runtime_error("cannot open URDF file '" + path + "'");
   std::stringstream s;
   s << f.rdbuf();
+  check_text(s.str(), "URDF file '" + path + "'");
   const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(s.str());
   if (!robot)
     throw std::invalid_argument("URDF file '" + path +

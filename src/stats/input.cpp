@@ -13,6 +13,8 @@
 
 #include <fmt/format.h>
 
+#include "nudge/util/utf8.hpp"
+
 namespace nudge::stats {
 
 std::optional<int> condition_index(std::string_view label) {
@@ -22,34 +24,6 @@ std::optional<int> condition_index(std::string_view label) {
 }
 
 namespace {
-
-// Well-formed UTF-8 (RFC 3629: no overlong forms, surrogates or code points past U+10FFFF):
-// subject names end up in stats.json and the report, which must stay valid text.
-bool valid_utf8(std::string_view s) {
-  size_t i = 0;
-  while (i < s.size()) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    int n = 0;
-    unsigned lo = 0x80, hi = 0xBF;  // allowed range of the first continuation byte
-    if (c < 0x80) n = 0;
-    else if (c >= 0xC2 && c <= 0xDF) n = 1;
-    else if (c == 0xE0) n = 2, lo = 0xA0;
-    else if (c >= 0xE1 && c <= 0xEC) n = 2;
-    else if (c == 0xED) n = 2, hi = 0x9F;
-    else if (c >= 0xEE && c <= 0xEF) n = 2;
-    else if (c == 0xF0) n = 3, lo = 0x90;
-    else if (c >= 0xF1 && c <= 0xF3) n = 3;
-    else if (c == 0xF4) n = 3, hi = 0x8F;
-    else return false;
-    if (s.size() - i <= static_cast<size_t>(n)) return false;  // truncated sequence
-    for (int k = 1; k <= n; ++k) {
-      const auto b = static_cast<unsigned char>(s[i + k]);
-      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xBF)) return false;
-    }
-    i += static_cast<size_t>(n) + 1;
-  }
-  return true;
-}
 
 struct Record {
   int line = 0;
@@ -170,7 +144,7 @@ struct Cell {
       throw InputError(fmt::format("{}:{}: missing value for '{}'", t.source, r.line, t.names[k]));
     for (unsigned char ch : s)
       if (ch < 0x20 || ch == 0x7f) bad(k, "contains a control character");
-    if (!valid_utf8(s)) bad(k, "is not valid UTF-8");
+    if (!util::valid_utf8(s)) bad(k, "is not valid UTF-8");  // it ends up in stats.json
     return s;
   }
   [[noreturn]] void bad(size_t k, std::string_view why) const {
@@ -178,7 +152,7 @@ struct Cell {
     for (auto& ch : shown)
       if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = '?';
     if (shown.size() > 40) shown = shown.substr(0, 37) + "...";
-    if (!valid_utf8(shown))  // the message must stay valid text (it may end up in JSON)
+    if (!util::valid_utf8(shown))  // the message must stay valid text (it may end up in JSON)
       for (auto& ch : shown)
         if (static_cast<unsigned char>(ch) >= 0x80) ch = '?';
     throw InputError(fmt::format("{}:{}: '{}' {}: '{}'", t.source, r.line, t.names[k], why, shown));

@@ -338,6 +338,14 @@ TEST(Urdf, ClearErrorsForBadInput) {
               HasSubstr("could not be parsed"));
   EXPECT_THAT(message([] { from_urdf_string("not xml at all", "a", "b"); }), HasSubstr("could not be parsed"));
   EXPECT_THROW(from_urdf_string("", "a", "b"), std::invalid_argument);
+  // Text TinyXML would read past the end of (a truncated UTF-8 sequence at the end), or a NUL.
+  EXPECT_THAT(message([] { from_urdf_string("<robot name=\"w\xF4r", "a", "b"); }), HasSubstr("not valid UTF-8"));
+  EXPECT_THAT(message([] { from_urdf_string(std::string("<robot name='x'>\0</robot>", 25), "a", "b"); }),
+              HasSubstr("NUL byte"));
+  // Well-formed UTF-8 still loads (a comment naming the "Röbot").
+  std::string utf = make_urdf(synthetic_chain());
+  utf.insert(utf.find('\n') + 1, "<!-- R\xC3\xB6" "bot -->\n");
+  EXPECT_NO_THROW(from_urdf_string(utf, "l0", "l9"));
 
   // A continuous joint without <limit> has no velocity limit: an error unless a default is given.
   auto js = synthetic_chain();
