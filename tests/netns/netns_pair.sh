@@ -105,7 +105,9 @@ PY
       --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
     MASTER=$!
     PIDS+=($MASTER)
-    sleep ${NUDGE_CUT_AFTER_S:-6}  # discovery (slow on a loaded machine), then the cut while the operator moves the robot
+    # Discovery, then the cut while the simulated operator moves the robot (by about 6 s on a
+    # quiet machine the trial is over and the arm at rest).
+    sleep ${NUDGE_CUT_AFTER_S:-4}
     ip netns exec "$NSS" iptables -I INPUT 1 -i "$VS" -j DROP   # cut: nothing reaches the slave
     sleep 2.5
     kill -TERM $MASTER 2>/dev/null
