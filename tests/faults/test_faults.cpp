@@ -261,22 +261,27 @@ class StallingSlave final : public sim::Slave {
   sim::SlaveState state_;
 };
 
-class LiveDevice final : public runtime::MasterDevice {
+// A master device the test drives: live (mode 0, stamped with the loop's time), frozen
+// (mode 1, the same sample with its old timestamp) or silent (mode 2, read() fails). The
+// last wrench written is kept.
+class TestMaster final : public runtime::MasterDevice {
  public:
-  std::string_view name() const noexcept override { return "live"; }
+  std::string_view name() const noexcept override { return "test"; }
   runtime::DeviceCapabilities capabilities() const override { return {}; }
   void configure(const runtime::DeviceConfig&) override {}
   void activate() override {}
   void deactivate() noexcept override {}
   bool active() const noexcept override { return true; }
   bool read(runtime::MasterSample& out, runtime::TimeNs now) noexcept override {
-    sample.t_ns = now;
+    if (mode == 2) return false;
+    if (mode == 0) sample.t_ns = now;
     out = sample;
     return true;
   }
   void write(const Wrench& w) noexcept override { wrench = w; }
   runtime::MasterSample sample;
   Wrench wrench = Wrench::Zero();
+  int mode = 0;
 };
 
 }  // namespace
@@ -290,7 +295,7 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
       control::Controller ctrl = control::make_controller(robot, control::default_control_settings(), c);
       StallingSlave slave(scene);
       slave.reset(scene.q_home, object_ahead(robot, scene.q_home));
-      LiveDevice dev;
+      TestMaster dev;
       dev.sample.valid = true;
       runtime::LoopConfig lc;
       runtime::ControlLoop loop(ctrl, slave, dev, lc);
@@ -358,28 +363,6 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
 // timestamp) or stops answering: the loop enters kWatchdogStop within the timeout and the
 // slave comes to rest within the deceleration time; a fresh stream resumes only after the
 // handle is back near neutral (PV), ramping in.
-namespace {
-
-class FrozenDevice final : public runtime::MasterDevice {
- public:
-  std::string_view name() const noexcept override { return "frozen"; }
-  runtime::DeviceCapabilities capabilities() const override { return {}; }
-  void configure(const runtime::DeviceConfig&) override {}
-  void activate() override {}
-  void deactivate() noexcept override {}
-  bool active() const noexcept override { return true; }
-  bool read(runtime::MasterSample& out, runtime::TimeNs now) noexcept override {
-    if (mode == 2) return false;  // no answer
-    if (mode == 0) sample.t_ns = now;  // live; mode 1: frozen (t_ns stays)
-    out = sample;
-    return true;
-  }
-  void write(const Wrench&) noexcept override {}
-  runtime::MasterSample sample;
-  int mode = 0;
-};
-
-}  // namespace
 
 TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
   for (int freeze_mode : {1, 2}) {
@@ -390,7 +373,7 @@ TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
       control::Controller ctrl = control::make_controller(robot, control::default_control_settings(), c);
       sim::KinematicSlave slave(scene);
       slave.reset(scene.q_home, object_ahead(robot, scene.q_home));
-      FrozenDevice dev;
+      TestMaster dev;
       dev.sample.valid = true;
       runtime::LoopConfig lc;
       runtime::ControlLoop loop(ctrl, slave, dev, lc);
