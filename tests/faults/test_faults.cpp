@@ -363,7 +363,6 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
 // timestamp) or stops answering: the loop enters kWatchdogStop within the timeout and the
 // slave comes to rest within the deceleration time; a fresh stream resumes only after the
 // handle is back near neutral (PV), ramping in.
-
 TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
   for (int freeze_mode : {1, 2}) {
     for (const Condition& c : control::kPaperConditions) {
