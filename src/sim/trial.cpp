@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -342,9 +343,12 @@ void write_log_csv(const std::string& path, const TrialLog& log) {
   for (int i = 1; i <= 6; ++i) s += ",qd_cmd" + std::to_string(i);
   s += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz,obj_x,obj_y,obj_z,cost_h,opening_m,task_error_rad,distance_m\n";
   char buf[64];
+  // std::to_chars with a precision formats exactly as printf's %.9g (C locale) at a
+  // fraction of snprintf's cost: the logs are most of a study's wall time otherwise.
   auto num = [&](double v) {
-    const int n = std::snprintf(buf, sizeof buf, ",%.9g", v);
-    s.append(buf, static_cast<std::size_t>(n));
+    buf[0] = ',';
+    const auto res = std::to_chars(buf + 1, buf + sizeof buf, v, std::chars_format::general, 9);
+    s.append(buf, static_cast<std::size_t>(res.ptr - buf));
   };
   for (const LogRow& r : log.rows) {
     int n = std::snprintf(buf, sizeof buf, "%.4f,%s,%s", r.t, to_string(static_cast<OperatorPhase>(r.phase)),
