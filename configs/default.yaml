@@ -1,28 +1,46 @@
-# nudge trial configuration: the built-in defaults, written out (docs/trials.md).
-# Every section and key is optional; unknown sections or keys are errors.
+# nudge trial configuration: every key nudge accepts, set to its built-in default
+# (docs/configuration.md, docs/trials.md; tests/config checks both: every key present, and
+# loading this file gives exactly the built-in defaults).
+# Every section and key is optional; unknown or duplicate keys are errors.
 # Run: nudge trial --condition S+VV --subject-seed 3 --out out/ --config configs/default.yaml
 
-control:                      # the control core (docs/configuration.md), a few of its keys
+control:                      # the control core (docs/configuration.md)
   dt_s: 0.001
   velocity_scale: 0.5
   max_tool_speed_m_s: 0.25
   max_tool_rate_rad_s: 1.0
   stop_time_s: 0.003          # emergency ramp to rest on a lost link or stale master
+  damping: {sigma_arm_threshold_m: 0.05, mu_arm_max_m: 0.04, sigma_wrist_threshold: 0.12, mu_wrist_max: 0.08}
   joint_limit_cost: {k_h: 20.0, q_threshold_rad: 0.35}
-  approach: {k_gain: 1.0, d_min_m: 0.02, hold_distance_m: 0.10}
+  approach: {k_gain: 1.0, d_min_m: 0.02, hold_distance_m: 0.10,
+             aim_offset_m: 0.10}  # s measured 10 cm behind F_G; 0 = eqs. 1-5 exactly at F_G
+  shared_task: approach_axis  # approach_axis_roll: 3 operator DoF (then 3-entry axis/sign/k_lambda)
+  roll_gain: 1.0
+  teleop_frame: tool
+  shared_axes: {axis: [0, 3, 1, 2], sign: [1, 1, 1, 1]}              # master x, rx, y, z -> λ1..λ4
+  teleop_axes: {axis: [0, 1, 2, 3, 4, 5], sign: [1, 1, 1, 1, 1, 1]}
   coupling:
-    shared_pv: {k_lambda: [2.0, 1.5, 2.0, 2.0], k_spring: [100, 100, 100, 1, 1, 1], b_damping: [8, 8, 8, 0.05, 0.05, 0.05]}
-    shared_vv: {k_lambda: [1.0, 1.0, 1.0, 1.0], b_damping: [5, 5, 5, 0.03, 0.03, 0.03]}
-    teleop_pv: {k_lambda: [2.0, 2.0, 2.0, 1.5, 1.5, 1.5], k_spring: [100, 100, 100, 1, 1, 1], b_damping: [8, 8, 8, 0.05, 0.05, 0.05]}
-    teleop_vv: {k_lambda: [1, 1, 1, 1, 1, 1], b_damping: [5, 5, 5, 0.03, 0.03, 0.03]}
+    shared_pv: {k_lambda: [2.0, 1.5, 2.0, 2.0], k_spring: [100, 100, 100, 1, 1, 1], b_damping: [8, 8, 8, 0.05, 0.05, 0.05],
+                k_block_N_per_m: 2000, k_block_Nm_per_rad: 20, b_block_Ns_per_m: 20, b_block_Nms_per_rad: 0.2,
+                cue_gain: 1.0, max_force_N: 30, max_torque_Nm: 3}
+    shared_vv: {k_lambda: [1.0, 1.0, 1.0, 1.0], k_spring: 0, b_damping: [5, 5, 5, 0.03, 0.03, 0.03],
+                k_block_N_per_m: 2000, k_block_Nm_per_rad: 20, b_block_Ns_per_m: 20, b_block_Nms_per_rad: 0.2,
+                cue_gain: 1.0, max_force_N: 30, max_torque_Nm: 3}
+    teleop_pv: {k_lambda: [2.0, 2.0, 2.0, 1.5, 1.5, 1.5], k_spring: [100, 100, 100, 1, 1, 1], b_damping: [8, 8, 8, 0.05, 0.05, 0.05],
+                k_block_N_per_m: 2000, k_block_Nm_per_rad: 20, b_block_Ns_per_m: 20, b_block_Nms_per_rad: 0.2,
+                cue_gain: 1.0, max_force_N: 30, max_torque_Nm: 3}
+    teleop_vv: {k_lambda: [1, 1, 1, 1, 1, 1], k_spring: 0, b_damping: [5, 5, 5, 0.03, 0.03, 0.03],
+                k_block_N_per_m: 2000, k_block_Nm_per_rad: 20, b_block_Ns_per_m: 20, b_block_Nms_per_rad: 0.2,
+                cue_gain: 1.0, max_force_N: 30, max_torque_Nm: 3}
 
 scene:
-  object: {size_m: [0.21, 0.09, 0.03], mass_kg: 0.28, friction: 0.5, x_m: 0.55, y_m: 0.10, yaw_deg: 30.0}
+  object: {size_m: [0.21, 0.09, 0.03], mass_kg: 0.28, friction: 0.5, x_m: 0.55, y_m: 0.10,
+           yaw_deg: 30.0000701530499}   # the built-in 0.5236 rad (30° to 1e-6 rad)
   gripper: {tcp_offset_m: 0.17, max_opening_m: 0.12, min_opening_m: 0.0, close_time_s: 0.25, open_time_s: 0.25,
             finger_length_m: 0.06, finger_width_m: 0.02, finger_thickness_m: 0.01, grip_force_N: 40.0}
   grasp: {max_axis_angle_deg: 15.0, max_finger_angle_deg: 15.0, max_offset_long_m: 0.05, min_finger_overlap_m: 0.008}
   sensor: {rate_hz: 30.0, bias_position_m: 0.0, bias_angle_deg: 0.0, noise_position_m: 0.0, noise_angle_deg: 0.0}
-  q_home_deg: [-11.459, -90.527, 200.535, 0.0, 58.442, 0.0]
+  q_home_deg: [-11.459155902616464, -90.52733163067008, 200.53522829578813, 0.0, 58.44169510334397, 0.0]  # (-0.20, -1.58, 3.50, 0, 1.02, 0) rad
   lift_height_m: 0.05
   brake_decel_scale: 10.0     # kinematic slave: braking margin of the drives (emergency stops)
 
@@ -31,6 +49,8 @@ master:                       # simulated Virtuose 6D (eq. 6)
   viscous: [2.0, 2.0, 2.0, 0.02, 0.02, 0.02]
   workspace_radius_m: 0.9
   rotation_limit_rad: 1.2
+  wall_stiffness_N_per_m: 5000.0     # workspace boundary spring (beyond workspace_radius_m)
+  wall_stiffness_Nm_per_rad: 50.0    # ... and beyond rotation_limit_rad
 
 operator:                     # population of virtual subjects: [mean, sd, min, max] (docs/operator_model.md)
   visuomotor_delay_s: [0.20, 0.025, 0.15, 0.25]

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace nudge::config {
@@ -13,20 +14,67 @@ std::string where(const YAML::Node& n) {
   return " (line " + std::to_string(m.line + 1) + ")";
 }
 
+std::string line_of(const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  return m.line < 0 ? std::string("?") : std::to_string(m.line + 1);
+}
+
+std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+// yaml-cpp (0.7, Debian 12) keeps every entry of a map with a repeated key and node[key]
+// returns the first, so a later, intended value would be silently ignored. The node's
+// iterator still visits every entry: compare the scalar keys of each map.
+void check_duplicates(const YAML::Node& n, const std::string& path) {
+  if (!n.IsMap()) return;
+  std::map<std::string, YAML::Node> seen;
+  for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) continue;  // finish() reports non-scalar keys
+    const std::string k = kv.first.Scalar();
+    const auto [it, fresh] = seen.emplace(k, kv.first);
+    if (!fresh)
+      throw ConfigError(join(path, k) + ": duplicate key (line " + line_of(kv.first) + "; first given on line " +
+                        line_of(it->second) + ")");
+  }
+}
+
+// The whole document, every map at any depth (also maps inside lists).
+void check_duplicates_deep(const YAML::Node& n, const std::string& path) {
+  if (n.IsMap()) {
+    check_duplicates(n, path);
+    for (const auto& kv : n)
+      if (kv.first.IsScalar()) check_duplicates_deep(kv.second, join(path, kv.first.Scalar()));
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) check_duplicates_deep(n[i], path + "[" + std::to_string(i) + "]");
+  }
+}
+
+thread_local AbsentKeyRecorder* t_recorder = nullptr;
+
 }  // namespace
+
+AbsentKeyRecorder::AbsentKeyRecorder() : previous_(t_recorder) { t_recorder = this; }
+AbsentKeyRecorder::~AbsentKeyRecorder() { t_recorder = previous_; }
 
 Reader::Reader(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)) {
   if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
     throw ConfigError((path_.empty() ? std::string("configuration") : path_) + ": expected a map of keys" +
                       where(node_));
+  check_duplicates(node_, path_);
 }
 
 Reader Reader::from_string(const std::string& text, const std::string& origin) {
+  YAML::Node root;
   try {
-    return Reader(YAML::Load(text), "");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+  try {
+    check_duplicates_deep(root, "");
+  } catch (const ConfigError& e) {
+    throw ConfigError(origin + ": " + e.what());
+  }
+  return Reader(root, "");
 }
 
 Reader Reader::from_file(const std::string& file) {
@@ -47,8 +95,9 @@ bool Reader::has(const std::string& key) const { return node_.IsMap() && node_[k
 
 YAML::Node Reader::child(const std::string& key) {
   used_.insert(key);
-  if (!node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-  return node_[key];
+  YAML::Node n = node_.IsMap() ? node_[key] : YAML::Node(YAML::NodeType::Undefined);
+  if (t_recorder != nullptr && !n.IsDefined()) t_recorder->keys_.push_back(key_path(key));
+  return n;
 }
 
 Reader Reader::section(const std::string& key) {
@@ -143,7 +192,8 @@ std::vector<double> Reader::get_list(const std::string& key, const std::vector<d
   if (!n.IsDefined() || n.IsNull()) return def;
   if (!n.IsSequence() || n.size() < min_len || n.size() > max_len)
     fail(key, "expected a list of " + std::to_string(min_len) + (min_len == max_len ? "" : "-" + std::to_string(max_len)) +
-                  " numbers" + where(n));
+                  " numbers" + (n.IsScalar() ? std::string(" (a single number is not broadcast here)") : "") +
+                  where(n));
   std::vector<double> out(n.size());
   used_.erase(key);  // read_list marks it again
   read_list(key, out.data(), out.size(), min, max);

@@ -2,6 +2,9 @@
 // Strict YAML configuration reading: every key is looked up through a Reader, which
 // remembers what was read, so a misspelt or unknown key, a value of the wrong type or one
 // out of range is reported with its full path ("control.coupling.k_lambda[2]: ...").
+// A key given twice in one map is an error naming the key and both lines (yaml-cpp itself
+// silently keeps the first): from_string/from_file check the whole document, the
+// constructor the map it is given.
 #include <yaml-cpp/yaml.h>
 
 #include <array>
@@ -18,9 +21,27 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Test aid: while one is alive, every key looked up on this thread (through any Reader)
+// that is absent from its map is recorded with its full path. The test of
+// configs/default.yaml uses it to check that the file writes every accepted key out.
+class AbsentKeyRecorder {
+ public:
+  AbsentKeyRecorder();
+  ~AbsentKeyRecorder();
+  AbsentKeyRecorder(const AbsentKeyRecorder&) = delete;
+  AbsentKeyRecorder& operator=(const AbsentKeyRecorder&) = delete;
+  const std::vector<std::string>& keys() const { return keys_; }
+
+ private:
+  friend class Reader;
+  std::vector<std::string> keys_;
+  AbsentKeyRecorder* previous_;
+};
+
 class Reader {
  public:
   // node may be a null node (section absent): every get() then returns its default.
+  // Throws ConfigError if node is neither null nor a map, or has a duplicate key.
   Reader(YAML::Node node, std::string path);
 
   static Reader from_file(const std::string& file);   // throws ConfigError (file, line)
@@ -44,7 +65,8 @@ class Reader {
     return out;
   }
 
-  // Variable-length list of numbers with between min_len and max_len entries.
+  // Variable-length list of numbers with between min_len and max_len entries; a single
+  // number is an error (the length carries meaning, e.g. one entry per operator DoF).
   std::vector<double> get_list(const std::string& key, const std::vector<double>& def, std::size_t min_len,
                                std::size_t max_len, double min = -1e300, double max = 1e300);
 

@@ -90,8 +90,11 @@ Subject default_subject();
 Subject draw_subject(const PopulationParams& pop, std::uint64_t seed);
 
 // Reads the `operator:` section: each parameter as [mean, sd, min, max] (absent keep the
-// defaults). Throws config::ConfigError naming the key (sd < 0, min > max, mean outside).
-PopulationParams read_population(config::Reader& section);
+// defaults). Throws config::ConfigError naming the key: sd < 0, min > max, mean outside
+// [min, max], or [min, max] outside the parameter's hard bounds (values no human population
+// reaches, docs/operator_model.md). visuomotor_delay_s may not exceed
+// VirtualOperator::max_visuomotor_delay_s(dt_s), the percept history at control period dt_s.
+PopulationParams read_population(config::Reader& section, double dt_s = control::ControllerConfig{}.dt_s);
 
 // What the operator can see and feel this tick (true values: delay and noise are applied
 // inside) and what it does.
@@ -118,6 +121,10 @@ class VirtualOperator {
   VirtualOperator(const Subject& subject, const Scene& scene, const control::ControlSettings& control,
                   const control::Condition& condition, const control::MasterDynamicsParams& master,
                   std::uint64_t trial_seed);
+
+  // Longest visuomotor delay the percept history holds at control period dt_s (0.511 s at
+  // 1 kHz); read_population rejects longer ones rather than let perceive() cap them.
+  static constexpr double max_visuomotor_delay_s(double dt_s) noexcept { return (kHistory - 1) * dt_s; }
 
   // Real-time: no allocation, no exceptions.
   void step(const OperatorObservation& obs, OperatorAction& act) noexcept;

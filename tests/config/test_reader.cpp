@@ -1,0 +1,83 @@
+// The strict YAML reader: duplicate keys, list forms, the absent-key recorder.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "nudge/config/reader.hpp"
+
+namespace {
+
+using nudge::config::AbsentKeyRecorder;
+using nudge::config::ConfigError;
+using nudge::config::Reader;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+std::string load_error(const std::string& yaml) {
+  try {
+    Reader::from_string(yaml, "cfg.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Reader, DuplicateTopLevelKeyNamesKeyAndBothLines) {
+  // yaml-cpp 0.7 keeps both entries and returns the first: the second must not be lost silently.
+  const std::string e = load_error("trial: {}\nscene: {}\ntrial: {time_limit_s: 5}\n");
+  EXPECT_THAT(e, HasSubstr("cfg.yaml"));
+  EXPECT_THAT(e, HasSubstr("trial: duplicate key"));
+  EXPECT_THAT(e, HasSubstr("line 3"));
+  EXPECT_THAT(e, HasSubstr("first given on line 1"));
+}
+
+TEST(Reader, DuplicateNestedKeysBlockAndFlowStyle) {
+  EXPECT_THAT(load_error("control:\n  approach:\n    k_gain: 1\n    d_min_m: 0.02\n    k_gain: 2\n"),
+              HasSubstr("control.approach.k_gain: duplicate key (line 5; first given on line 3)"));
+  EXPECT_THAT(load_error("scene:\n  object: {x_m: 0.5, x_m: 0.6}\n"),
+              HasSubstr("scene.object.x_m: duplicate key (line 2; first given on line 2)"));
+  // Maps inside lists are checked too.
+  EXPECT_THAT(load_error("list:\n  - {a: 1}\n  - {b: 1, b: 2}\n"), HasSubstr("list[1].b: duplicate key"));
+}
+
+TEST(Reader, SameKeyInDifferentMapsIsFine) {
+  EXPECT_EQ(load_error("a: {k: 1}\nb: {k: 2}\nc: [{k: 1}, {k: 2}]\n"), "");
+  Reader r = Reader::from_string("a: {k: 1}\nb: {k: 2}\n");
+  EXPECT_DOUBLE_EQ(r.section("a").get_double("k", 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(r.section("b").get_double("k", 0.0), 2.0);
+}
+
+TEST(Reader, ConstructorChecksTheMapItIsGiven) {
+  // A Reader built straight from a node (not through from_string) checks its own map.
+  const YAML::Node n = YAML::Load("x: 1\ny: 2\nx: 3\n");
+  try {
+    Reader r(n, "sec");
+    FAIL() << "duplicate not reported";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("sec.x: duplicate key (line 3; first given on line 1)"));
+  }
+}
+
+TEST(Reader, FixedArrayBroadcastsAScalarButAListDoesNot) {
+  Reader r = Reader::from_string("a: 2\nb: 2\nc: [1, 2, 3]\n");
+  const auto a = r.get_array<3>("a", {0, 0, 0});
+  EXPECT_THAT(a, ElementsAre(2.0, 2.0, 2.0));
+  try {
+    r.get_list("b", {1, 1, 1, 1}, 4, 4);
+    FAIL() << "a scalar was accepted as a list";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("b: expected a list of 4 numbers (a single number is not broadcast"));
+  }
+  EXPECT_THAT(r.get_list("c", {}, 3, 3), ElementsAre(1.0, 2.0, 3.0));
+}
+
+TEST(Reader, AbsentKeyRecorderSeesEveryMissingLookupWithItsPath) {
+  Reader r = Reader::from_string("s: {present: 1}\n");
+  AbsentKeyRecorder rec;
+  Reader s = r.section("s");
+  s.get_double("present", 0.0);
+  s.get_double("missing", 0.0);
+  r.section("gone").get_int("inner", 0, 0, 1);
+  EXPECT_THAT(rec.keys(), ElementsAre("s.missing", "gone", "gone.inner"));
+}
+
+}  // namespace
