@@ -11,6 +11,7 @@
 #include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
+#include <fmt/format.h>
 
 namespace nudge::stats {
 
@@ -215,6 +216,14 @@ RmEffectResult rm_effect(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C) {
 }
 
 SphericityResult sphericity(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C) {
+  // With n - 1 < q the q x q error SSP matrix has rank n - 1: its determinant (hence W) is
+  // rounding noise and the epsilons are undefined. R's mauchly.test returns W = NaN, p = NA
+  // and car/afex give NA epsilons; refuse instead of returning noise.
+  if (Y.rows() - 1 < C.cols())
+    throw std::domain_error(fmt::format(
+        "with {} subjects the {}x{} error matrix has rank {} < {}; at least {} subjects are "
+        "needed (R gives NA)", Y.rows(), C.cols(), C.cols(), Y.rows() - 1, C.cols(),
+        C.cols() + 1));
   const Scores s = contrast_scores(Y, C);
   const Eigen::MatrixXd E = s.centred.transpose() * s.centred;  // error SSP, q x q
   const double p = static_cast<double>(C.cols());

@@ -63,19 +63,28 @@ MetricStats analyze_metric(const Eigen::MatrixXd& Y, std::string_view metric,
   const Eigen::MatrixXd C = condition_contrasts();
   a.uncorrected = attempt(w, fmt::format("{} one-way ANOVA", metric),
                           [&] { return rm_effect(Y, C); }, kNaNEffect);
-  a.sphericity = attempt(w, fmt::format("{} one-way ANOVA sphericity", metric),
+  a.sphericity = attempt(w, fmt::format("{} one-way ANOVA: Mauchly's test and the GG/HF "
+                                     "corrections", metric),
                          [&] { return sphericity(Y, C); },
                          SphericityResult{kNaN, kNaN, kNaN, kNaN});
   const double F = a.uncorrected.F, df1 = a.uncorrected.df1, df2 = a.uncorrected.df2;
-  const double gg = a.sphericity.gg_epsilon, hf = std::min(1.0, a.sphericity.hf_epsilon);
+  const double gg = a.sphericity.gg_epsilon;
+  const double hf = std::isnan(a.sphericity.hf_epsilon) ? kNaN  // std::min would give 1
+                                                        : std::min(1.0, a.sphericity.hf_epsilon);
   a.gg_df1 = gg * df1;
   a.gg_df2 = gg * df2;
   a.hf_df1 = hf * df1;
   a.hf_df2 = hf * df2;
-  a.gg_p = attempt(w, fmt::format("{} one-way ANOVA GG p", metric),
-                   [&] { return f_upper_p(F, a.gg_df1, a.gg_df2); }, kNaN);
-  a.hf_p = attempt(w, fmt::format("{} one-way ANOVA HF p", metric),
-                   [&] { return f_upper_p(F, a.hf_df1, a.hf_df2); }, kNaN);
+  a.gg_p = a.hf_p = kNaN;
+  if (std::isfinite(gg)) {  // else the warning above already says why; no second warning
+    a.gg_p = attempt(w, fmt::format("{} one-way ANOVA GG p", metric),
+                     [&] { return f_upper_p(F, a.gg_df1, a.gg_df2); }, kNaN);
+    a.hf_p = attempt(w, fmt::format("{} one-way ANOVA HF p", metric),
+                     [&] { return f_upper_p(F, a.hf_df1, a.hf_df2); }, kNaN);
+  } else if (std::isfinite(a.uncorrected.p)) {
+    w.push_back(fmt::format("{} one-way ANOVA: sphericity could not be tested, so the "
+                            "uncorrected F test is reported (as afex does)", metric));
+  }
   a.gg_reported = a.sphericity.mauchly_p < 0.05;
 
   for (size_t k = 0; k < kPairs.size(); ++k) {
@@ -349,9 +358,13 @@ std::string summary_text(const StudyStats& s) {
     for (int e = 0; e < 3; ++e)
       out += fmt::format(" {} {}{}", kEffects[e], format_F(ms.anova_2way[e]), e < 2 ? ";" : "");
     const OneWayAnova& a = ms.anova_1way;
-    out += fmt::format("\n  one-way ANOVA: {} ({}; Mauchly W = {:.3f}, {})\n", format_F(a),
-                       a.gg_reported ? "Greenhouse-Geisser corrected" : "sphericity assumed",
-                       a.sphericity.mauchly_W, format_p(a.sphericity.mauchly_p));
+    if (std::isnan(a.sphericity.mauchly_W))
+      out += fmt::format("\n  one-way ANOVA: {} (uncorrected; Mauchly's test not computed)\n",
+                         format_F(a));
+    else
+      out += fmt::format("\n  one-way ANOVA: {} ({}; Mauchly W = {:.3f}, {})\n", format_F(a),
+                         a.gg_reported ? "Greenhouse-Geisser corrected" : "sphericity assumed",
+                         a.sphericity.mauchly_W, format_p(a.sphericity.mauchly_p));
     out += "  post hoc (Bonferroni):";
     for (const auto& t : ms.posthoc)
       out += fmt::format(" {} vs. {} {};", kConditions[t.a], kConditions[t.b], format_p(t.p_bonf));

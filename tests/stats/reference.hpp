@@ -21,15 +21,16 @@ inline nlohmann::json load_json(const std::filesystem::path& p) {
   return nlohmann::json::parse(in);
 }
 
-// 1e-6 relative; values that are ~0 (|x| < 1e-9) compare with an absolute 1e-9.
+// 1e-6 relative for every non-zero value, however small (p-values of 1e-60 included); only
+// an exact zero in R compares with an absolute 1e-12.
 inline bool close(double expected, double actual) {
   const double diff = std::fabs(expected - actual);
-  if (std::fabs(expected) < 1e-9) return diff <= 1e-9;
+  if (expected == 0.0) return diff <= 1e-12;
   return diff <= 1e-6 * std::fabs(expected);
 }
 
 // Every leaf of `expected` (R) must be present in `actual` (nudge) and agree. Returns the
-// number of numbers compared; failures are reported with their JSON path.
+// number of numbers (and nulls) compared; failures are reported with their JSON path.
 inline int compare_json(const nlohmann::json& expected, const nlohmann::json& actual,
                         const std::string& path) {
   int count = 0;
@@ -59,6 +60,7 @@ inline int compare_json(const nlohmann::json& expected, const nlohmann::json& ac
     ++count;
   } else {
     EXPECT_EQ(expected, actual) << path;
+    if (expected.is_null()) ++count;  // R's NA: nudge must say null too
   }
   return count;
 }

@@ -34,7 +34,7 @@ TEST_P(AgainstR, EveryNumberMatches) {
 
 INSTANTIATE_TEST_SUITE_P(Datasets, AgainstR,
                          ::testing::Values("paper_like", "sphericity", "ties_odd", "missing",
-                                           "extreme"));
+                                           "extreme", "three_subjects"));
 
 TEST(AgainstR, SphericityViolationReportsGreenhouseGeisser) {
   const nlohmann::json j = run("sphericity");
@@ -78,6 +78,42 @@ TEST(AgainstR, TinyPValuesKeepTheirPrecision) {
   EXPECT_LT(p, 1e-12);
   EXPECT_GT(p, 0.0);
   EXPECT_NEAR(p / r["metrics"]["time"]["anova_1way"]["p"].get<double>(), 1.0, 1e-6);
+}
+
+// 3 subjects, 4 conditions: the one-way ANOVA's 3x3 error matrix has rank 2. R's
+// mauchly.test returns noise (W ~ 1e-16, p ~ 0.002) and afex NA epsilons with the uncorrected
+// F; nudge must report nulls, the uncorrected test, and say why, not a "GG corrected" result.
+TEST(AgainstR, TooFewSubjectsForSphericityReportUncorrected) {
+  StudyStats s;
+  const nlohmann::json j = run("three_subjects", &s);
+  const nlohmann::json r = load_json(fixtures() / "three_subjects" / "expected.json");
+  EXPECT_EQ(j["n_subjects"], 3);
+  for (const char* m : {"time", "length", "angle"}) {
+    const auto& a = j["metrics"][m]["anova_1way"];
+    EXPECT_TRUE(a["mauchly"]["W"].is_null()) << m;
+    EXPECT_TRUE(a["mauchly"]["p"].is_null()) << m;
+    for (const char* c : {"gg", "hf"})
+      for (const char* f : {"epsilon", "df1", "df2", "p"}) EXPECT_TRUE(a[c][f].is_null()) << m;
+    EXPECT_EQ(a["reported"]["correction"], "none") << m;
+    EXPECT_EQ(a["reported"]["df1"].get<double>(), 3.0);
+    EXPECT_EQ(a["reported"]["df2"].get<double>(), 6.0);
+    EXPECT_TRUE(testing::close(r["metrics"][m]["anova_1way"]["p"].get<double>(),
+                               a["reported"]["p"].get<double>()));
+    EXPECT_EQ(a["reported"]["text"].get<std::string>().rfind("F(3, 6) = ", 0), 0u);
+    using ::testing::HasSubstr;
+    EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr(std::string(m) + " one-way"),
+                                                      HasSubstr("Mauchly"),
+                                                      HasSubstr("with 3 subjects"),
+                                                      HasSubstr("rank 2 < 3"))));
+    EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr(std::string(m) + " one-way"),
+                                                      HasSubstr("uncorrected"))));
+    // The two-way effects have 1 df each: defined with 3 subjects and checked against R above.
+    EXPECT_TRUE(j["metrics"][m]["anova_2way"]["involvement"]["p"].is_number());
+  }
+  // No other warnings: nothing else is undefined here (Friedman, Wilcoxon, Shapiro n = 3).
+  EXPECT_EQ(s.warnings.size(), 6u) << ::testing::PrintToString(s.warnings);
+  EXPECT_TRUE(j["likert"]["friedman"]["p"].is_number());
+  EXPECT_THAT(summary_text(s), ::testing::HasSubstr("Mauchly's test not computed"));
 }
 
 }  // namespace

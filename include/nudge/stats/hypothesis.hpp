@@ -40,6 +40,7 @@ RmEffectResult rm_effect(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& contra
 // Mauchly's p uses the chi-square approximation with Anderson's second-order term, written
 // exactly as R has it (stats::mauchly.test and car agree): its factor (2q^3 + 6q^2 + 3k + 2)
 // takes the number of cells k where the textbook has q; we follow R so numbers match afex.
+// Throws std::domain_error when subjects - 1 < q (rank-deficient error matrix; R gives NA).
 struct SphericityResult {
   double mauchly_W = 0, mauchly_p = 0, gg_epsilon = 1, hf_epsilon = 1;
 };
