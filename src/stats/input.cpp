@@ -4,6 +4,7 @@
 
 #include <csv.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -38,9 +39,7 @@ struct Tokenizer {
 };
 
 void on_field(void* s, size_t len, void* data) {
-  auto* t = static_cast<Tokenizer*>(data);
-  if (t->fields.empty()) t->record_line = t->line;
-  t->fields.emplace_back(static_cast<const char*>(s), len);
+  static_cast<Tokenizer*>(data)->fields.emplace_back(static_cast<const char*>(s), len);
 }
 
 void on_record(int, void* data) {
@@ -58,19 +57,31 @@ std::vector<Record> tokenize(std::istream& in, const std::string& source) {
     throw InputError(fmt::format("{}: cannot initialise the CSV parser", source));
   Tokenizer tok;
   std::string text;
-  auto fail = [&](int line) {
+  auto fail = [&](int line, int open_since = 0) {
     std::string what = csv_strerror(csv_error(&parser));
     csv_free(&parser);
+    if (open_since > 0 && open_since < line)
+      what += fmt::format(", in the quoted field opened on line {}", open_since);
     throw InputError(fmt::format("{}:{}: malformed CSV ({})", source, line, what));
   };
   // Lines end in LF, CRLF or a lone CR (old Mac files): each counts as one line, so every
   // record carries the line it starts on and no data row can share the header's line.
+  // Whether a quoted field is open at the end of the lines fed so far, and the line it opened
+  // on: RFC 4180 escapes a quote by doubling it, so each line flips the state once per odd
+  // number of quotes (strict libcsv rejects a quote inside an unquoted field on its own).
+  bool in_quote = false;
+  int quote_line = 0;
   auto feed = [&](std::string_view line) {
     ++tok.line;
+    if (!in_quote) tok.record_line = tok.line;  // a record starts here, even a multi-line one
+    const int open_since = in_quote ? quote_line : 0;
+    const bool odd_quotes = std::count(line.begin(), line.end(), '"') % 2 == 1;
+    if (odd_quotes && !in_quote) quote_line = tok.line;
+    in_quote = in_quote != odd_quotes;
     std::string chunk(line);
     chunk.push_back('\n');
     if (csv_parse(&parser, chunk.data(), chunk.size(), on_field, on_record, &tok) != chunk.size())
-      fail(tok.line);
+      fail(tok.line, open_since);
   };
   bool first = true;
   while (std::getline(in, text)) {
@@ -85,6 +96,11 @@ std::vector<Record> tokenize(std::istream& in, const std::string& source) {
   if (in.bad()) {
     csv_free(&parser);
     throw InputError(fmt::format("{}: read error", source));
+  }
+  if (in_quote) {  // report where the field began, not the end of the file
+    csv_free(&parser);
+    throw InputError(fmt::format("{}:{}: malformed CSV (a quoted field opened on line {} is "
+                                 "never closed)", source, quote_line, quote_line));
   }
   if (csv_fini(&parser, on_field, on_record, &tok) != 0) fail(tok.line);
   csv_free(&parser);

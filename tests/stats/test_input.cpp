@@ -11,6 +11,7 @@ namespace nudge::stats {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const char* kHeader = "subject,condition,repetition,time,length,angle\n";
 
@@ -116,10 +117,30 @@ TEST(TrialsInput, BadCellsNameFileLineAndColumn) {
               AllOf(HasSubstr("trials.csv:3:"), HasSubstr("'subject'")));
 }
 
+// A quote left open reports the line where its field began, not the end of the file, and a
+// record whose quoted field spans lines is reported at the line it starts on.
+TEST(TrialsInput, UnterminatedQuoteNamesTheLineItOpened) {
+  const std::string v = valid_trials();  // 24 data rows: the file ends on line 25
+  EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,2,\"10,1,2")),
+              AllOf(HasSubstr("trials.csv:3:"), HasSubstr("opened on line 3 is never closed")));
+  EXPECT_THAT(trials_error(with_line(v, 2, "\"A,S+PV,2,10,1,2")),
+              Not(HasSubstr("trials.csv:25:")));
+  // Closed again on line 6 by a stray quote: libcsv fails there; the message names both.
+  EXPECT_THAT(trials_error(with_line(with_line(v, 2, "A,S+PV,2,\"10,1,2"), 5, "A,S\"x,1,1,1,1")),
+              AllOf(HasSubstr("trials.csv:6:"), HasSubstr("opened on line 3")));
+  // Properly closed on the next line: one record, starting on line 3.
+  const std::string two_lines = with_line(v, 2, "\"A\nB\",S+PV,2,10,1,2");
+  EXPECT_THAT(trials_error(two_lines), HasSubstr("trials.csv:3:"));
+  // Doubled quotes inside a quoted field do not open or close anything.
+  EXPECT_THAT(trials_error(with_line(v, 2, "\"A\"\"B\",S+PV,2,10,1,x")),
+              AllOf(HasSubstr("trials.csv:3:"), Not(HasSubstr("malformed CSV"))));
+}
+
 TEST(TrialsInput, MalformedCsvAndHeader) {
   const std::string v = valid_trials();
   EXPECT_THAT(trials_error(with_line(v, 4, "A,\"S+PV,3,10,1,2")),
-              AllOf(HasSubstr("trials.csv:"), HasSubstr("malformed CSV")));
+              AllOf(HasSubstr("trials.csv:5:"), HasSubstr("malformed CSV"),
+                    HasSubstr("quoted field opened on line 5 is never closed")));
   EXPECT_THAT(trials_error(with_line(v, 4, "A,S+\"PV\",3,10,1,2")),
               AllOf(HasSubstr("trials.csv:5:"), HasSubstr("malformed CSV")));
   EXPECT_THAT(trials_error(""), HasSubstr("trials.csv:1: empty file"));
