@@ -108,6 +108,7 @@ void validate(const PhysicsOptions& o) {
        "gripper.pressure_time_constant_s must be > 0");
   need(std::isfinite(g.finger_damping_n_s_m) && g.finger_damping_n_s_m > 0.0, "gripper.finger_damping_n_s_m must be > 0");
   need(g.finger_mass_kg > 0.0 && g.palm_mass_kg > 0.0, "gripper masses must be > 0");
+  need(std::isfinite(g.finger_armature_kg) && g.finger_armature_kg >= 0.0, "gripper.finger_armature_kg must be >= 0");
   need(g.pad_half_size_m.allFinite() && (g.pad_half_size_m.array() > 0).all(), "gripper.pad_half_size_m must be > 0");
   need(std::isfinite(g.finger_length_m) && g.finger_length_m > 2.0 * g.pad_half_size_m.z(),
        "gripper.finger_length_m must exceed the pad height");
@@ -266,7 +267,8 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
       << "\" diaginertia=\"4e-5 4e-5 1e-5\"/>\n";
     x << indent << "    <joint name=\"" << jn << "\" type=\"slide\" axis=\"" << -side
       << " 0 0\" limited=\"true\" range=\"0 " << num(finger_travel) << "\" damping=\"" << num(g.finger_damping_n_s_m)
-      << "\" armature=\"0.01\"/>\n";
+      << "\" armature=\"" << num(g.finger_armature_kg) << "\" solreflimit=\"" << num(2.0 * o.timestep_s)
+      << " 1\" solimplimit=\"0.95 0.99 0.001\"/>\n";
     x << indent << "    <geom name=\"" << pad << "\" type=\"box\" size=\"" << vec(ph) << "\" pos=\"0 0 " << num(-ph.z())
       << "\" material=\"pad\" condim=\"4\" friction=\"" << num(g.pad_friction) << " " << num(g.torsional_friction)
       << " 0.0001\" solref=\"0.004 1\" " << pad_collide << "/>\n";

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 
 #include "nudge/physics/options.hpp"
 #include "nudge/sim/scene.hpp"
@@ -23,10 +24,21 @@ PhysicsOptions options_from_scene(const sim::Scene& scene) {
   p.pad_half_size_m.y() = 0.5 * g.finger_width_m;
   p.pad_half_size_m.z() = std::min(p.pad_half_size_m.z(), 0.4 * g.finger_length_m);
   p.palm_half_size_m.x() = std::max(p.palm_half_size_m.x(), 0.5 * g.max_opening_m + 2.0 * p.pad_half_size_m.x() + 0.01);
-  // A free finger crosses its half stroke in the scene's closing time (after the valve lag).
+  // A free finger pair crosses its stroke in the scene's closing time, counted from the valve
+  // command. After the dead time the pressure goes from −1 toward +1 with time constant τ,
+  // p(s) = 1 − 2 e^{−s/τ}: it pushes the finger closed from s0 = τ ln 2 on, and the distance
+  // covered at speed p F / c trails that of a constant speed F / c by τ (1 + ln 2) in the
+  // end. The finger mass m (with armature) adds a lag m / c. So with A = close_time − dead
+  // time − τ (1 + ln 2), the travel time T = half_stroke · c / F solves T + m half_stroke / (F T) = A.
   const double half_stroke = 0.5 * (g.max_opening_m - g.min_opening_m);
-  const double travel_time = std::max(0.02, g.close_time_s - p.valve_dead_time_s - p.pressure_time_constant_s);
-  p.finger_damping_n_s_m = g.grip_force_N > 0.0 ? g.grip_force_N * travel_time / half_stroke : p.finger_damping_n_s_m;
+  if (g.grip_force_N > 0.0 && half_stroke > 0.0) {
+    const double a = g.close_time_s - p.valve_dead_time_s - p.pressure_time_constant_s * (1.0 + std::log(2.0));
+    const double m_lag = (p.finger_mass_kg + p.finger_armature_kg) * half_stroke / g.grip_force_N;
+    const double disc = a * a - 4.0 * m_lag;
+    // Too short a closing time for this force and mass: the fastest the model can be.
+    const double travel_time = std::max(0.02, disc > 0.0 ? 0.5 * (a + std::sqrt(disc)) : 0.5 * a);
+    p.finger_damping_n_s_m = g.grip_force_N * travel_time / half_stroke;
+  }
   return o;
 }
 

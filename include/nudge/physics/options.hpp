@@ -29,15 +29,20 @@ struct SceneSpec {
 // behind the tips. The rubber pads cover the last 2·pad_half_size.z of each finger.
 // The double-acting cylinder is modelled as a pressure p ∈ [-1, 1] that follows the valve
 // with a dead time and a first-order lag; each finger is pushed by p · finger_force_n
-// (p > 0 closes). Joint damping sets the free finger speed (stroke / closing time).
+// (p > 0 closes). Joint damping sets the free finger speed; options_from_scene chooses it so
+// a free finger pair crosses the stroke in the scene's close_time_s counted from the valve
+// command (dead time, pressure build-up from −1 and the finger's mass lag included).
+// The stroke ends are stiff joint limits (time constant 2 timesteps): the open fingers,
+// pushed outward at full pressure, stay within 0.1 mm of max_opening_m.
 struct GripperSpec {
   double max_opening_m = 0.12;    // pad-to-pad distance when fully open (block is 9 cm wide)
   double min_opening_m = 0.0;     // mechanical stop when closed on nothing
   double finger_force_n = 40.0;   // squeeze force per finger at full pressure
   double valve_dead_time_s = 0.015;
   double pressure_time_constant_s = 0.025;
-  double finger_damping_n_s_m = 160.0;  // free closing speed = force / damping (0.25 s stroke)
+  double finger_damping_n_s_m = 160.0;  // free closing speed = force / damping
   double finger_mass_kg = 0.08;
+  double finger_armature_kg = 0.01;     // reflected inertia of rack and piston, per finger
   double palm_mass_kg = 0.7;
   Vec3 pad_half_size_m{0.005, 0.01, 0.015};  // x (thickness, closing axis), y (width), z (height)
   double finger_length_m = 0.06;             // palm face -> fingertip along Z_G
