@@ -42,26 +42,47 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
     flags |= kGuardVelocityScaled;
   }
 
-  // Position limits: no joint faster than it can still stop before its limit.
+  // Position limits, per joint (safety before direction): no joint faster than it can still
+  // stop before its limit. A joint whose wanted or current velocity exceeds that bound is
+  // "braking": it is clipped on its own and changes at its full acceleration, so it is never
+  // held back by the common scaling below.
+  bool braking[kArmDof] = {false, false, false, false, false, false};
   if (q.allFinite()) {
+    const double dt = lim_.dt_s;
     for (int i = 0; i < kArmDof; ++i) {
       const double a = lim_.qdd_max[i];
-      const double room = target[i] > 0.0 ? lim_.q_max[i] - q[i] : q[i] - lim_.q_min[i];
       // Largest v such that after this tick (q += v·dt) the joint can still stop within the
       // room left, decelerating by a·dt per tick: v²/(2a) + 1.5·v·dt ≤ room.
-      const double dt = lim_.dt_s;
-      const double v_max = room <= 0.0 ? 0.0 : a * (-1.5 * dt + std::sqrt(2.25 * dt * dt + 2.0 * room / a));
-      if (std::abs(target[i]) > v_max) {
-        target[i] = std::copysign(v_max, target[i]);
+      auto v_max = [&](double room) {
+        return room <= 0.0 ? 0.0 : a * (-1.5 * dt + std::sqrt(2.25 * dt * dt + 2.0 * room / a));
+      };
+      const double v_up = v_max(lim_.q_max[i] - q[i]), v_down = v_max(q[i] - lim_.q_min[i]);
+      if (target[i] > v_up || -target[i] > v_down) {
+        target[i] = std::clamp(target[i], -v_down, v_up);
         flags |= kGuardPositionBrake;
+        braking[i] = true;
       }
+      if (last_[i] > v_up || -last_[i] > v_down) braking[i] = true;  // must slow at once
     }
   }
 
-  // Acceleration limits, per joint: decelerating joints are never held back by others.
+  // Acceleration limits: the change Δ = target − last is scaled by one factor α for all
+  // non-braking joints, so from rest (or along an unchanged direction) the command stays
+  // parallel to the wanted one; braking joints are limited on their own.
+  double alpha = 1.0;
   for (int i = 0; i < kArmDof; ++i) {
+    const double delta = std::abs(target[i] - last_[i]);
     const double step = lim_.qdd_max[i] * lim_.dt_s;
+    if (!braking[i] && delta > step) alpha = std::min(alpha, step / delta);
+  }
+  if (alpha < 1.0) flags |= kGuardAccelLimited;
+  for (int i = 0; i < kArmDof; ++i) {
     const double delta = target[i] - last_[i];
+    if (!braking[i]) {
+      if (alpha < 1.0) target[i] = last_[i] + alpha * delta;
+      continue;
+    }
+    const double step = lim_.qdd_max[i] * lim_.dt_s;
     if (std::abs(delta) > step) {
       target[i] = last_[i] + std::copysign(step, delta);
       flags |= kGuardAccelLimited;

@@ -98,6 +98,9 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
   task_in.base_T_object = in.base_T_object;
   task_->evaluate(task_in, out.task);
   if (!in.object_valid) out.task.primary.setZero();  // no fresh object pose: autonomy holds still
+  // VV clutch: the slave holds still while the handle is repositioned (Sect. II-C), so the
+  // autonomy pauses too; λ is zeroed below and the guard brings the arm to rest.
+  if (in.master.clutch && config_.coupling.mode == CouplingMode::kVelocityVelocity) out.task.primary.setZero();
 
   operator_commands(config_.coupling, map_, in.master, out.lambda);
   out.primary_twist = out.task.primary;

@@ -146,6 +146,64 @@ TEST(Controller, VelocityVelocityClutchHoldsTheSlave) {
   EXPECT_EQ(out.lambda.norm(), 0.0);
 }
 
+// S+VV: the clutch also pauses the autonomy, so the slave holds still (decelerating within
+// the guard's limits) while the handle is repositioned, and the approach resumes on release.
+TEST(Controller, SharedVelocityVelocityClutchHoldsTheSlave) {
+  const model::Model m = model::viper850(tool_transform());
+  const ControlSettings s = default_control_settings();
+  Controller c = make_controller(m, s, parse_condition("S+VV"));
+  JointVec q = ready_q();
+  const Pose obj = object_near(m, q, 0.4, 0.5);  // well off the approach axis: the autonomy acts
+  ControlInput in = input_at(q, obj);
+  in.master.xd << 0.05, 0.0, 0.03, 0.2, 0.0, 0.0;
+  ControlOutput out;
+  for (int i = 0; i < 300; ++i) {
+    in.q = q;
+    c.step(in, out);
+    q += out.qd_command * 1e-3;
+  }
+  ASSERT_GT(out.primary_twist.norm(), 0.05);
+  ASSERT_GT(out.qd_command.norm(), 0.1);
+  in.master.clutch = true;
+  in.master.xd << -0.2, 0.1, -0.1, -0.5, 0.0, 0.0;  // the handle is being repositioned
+  JointVec prev = out.qd_command;
+  int ticks_to_rest = -1;
+  model::Data d;
+  model::forward_kinematics(m, q, d);
+  const Vec3 tcp_at_clutch = d.base_T_tool.translation();
+  JointVec q_at_rest = q;
+  for (int i = 0; i < 2000; ++i) {
+    in.q = q;
+    c.step(in, out);
+    EXPECT_EQ(out.lambda.norm(), 0.0);
+    EXPECT_EQ(out.primary_twist.norm(), 0.0);
+    for (int j = 0; j < kArmDof; ++j)
+      ASSERT_LE(std::abs(out.qd_command[j] - prev[j]), m.qdd_max[j] * 1e-3 + 1e-12) << "tick " << i;
+    prev = out.qd_command;
+    q += out.qd_command * 1e-3;
+    if (ticks_to_rest < 0 && out.qd_command.norm() == 0.0) {
+      ticks_to_rest = i + 1;
+      q_at_rest = q;
+    }
+  }
+  // At rest within the time the acceleration limit needs (all joints together), and still.
+  ASSERT_GT(ticks_to_rest, 0);
+  EXPECT_LE(ticks_to_rest, 400);
+  EXPECT_EQ(q, q_at_rest);
+  model::forward_kinematics(m, q, d);
+  EXPECT_LT((d.base_T_tool.translation() - tcp_at_clutch).norm(), 0.02);  // only the braking distance
+  // Released with the handle still: the autonomy takes over again.
+  in.master.clutch = false;
+  in.master.xd.setZero();
+  for (int i = 0; i < 200; ++i) {
+    in.q = q;
+    c.step(in, out);
+    q += out.qd_command * 1e-3;
+  }
+  EXPECT_GT(out.primary_twist.norm(), 0.01);
+  EXPECT_GT(out.qd_command.norm(), 0.01);
+}
+
 TEST(Controller, TeleopPushIntoJointLimitFeelsOpposingCueAndNeverPasses) {
   const model::Model m = model::viper850(tool_transform());
   const ControlSettings s = default_control_settings();

@@ -1,9 +1,13 @@
 #pragma once
 // The one place every joint-velocity command passes before it reaches the slave
 // (libfranka's idea): finite, within velocity limits (scaled as a whole so the direction
-// is kept), within acceleration limits, and braking so no joint can pass its position
-// limit. A non-finite request brings the arm to rest at the acceleration limit; a stop
-// request (lost link, stale master) brings it to rest within stop_time_s.
+// is kept), within acceleration limits (the change q̇_wanted − q̇_prev scaled by one common
+// factor α = min(1, min_i q̈max_i·dt/|Δ_i|), so a ramp from rest is exactly parallel to the
+// wanted command), and braking so no joint can pass its position limit. Braking is per
+// joint (safety before direction): a joint too fast for the room before its limit is
+// clipped and decelerates at its own full rate, outside the common α. A non-finite request
+// brings the arm to rest at the acceleration limit (all joints together); a stop request
+// (lost link, stale master) brings it to rest within stop_time_s.
 #include <cstdint>
 
 #include "nudge/math/types.hpp"
@@ -14,7 +18,7 @@ enum GuardFlag : std::uint32_t {
   kGuardNone = 0,
   kGuardNonFinite = 1u << 0,       // request had NaN/Inf: decelerating to rest
   kGuardVelocityScaled = 1u << 1,  // scaled down to the velocity limits
-  kGuardAccelLimited = 1u << 2,    // change limited by the acceleration limits
+  kGuardAccelLimited = 1u << 2,    // change scaled (α < 1) or clipped by the acceleration limits
   kGuardPositionBrake = 1u << 3,   // slowed so a joint stops at its limit
   kGuardStopping = 1u << 4,        // stop request: ramping to rest within stop_time_s
 };
