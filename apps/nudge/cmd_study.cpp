@@ -31,6 +31,7 @@ nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects:
                             sub.add_option("--repetitions", o->repetitions, "Repetitions per condition")
                                 ->check(CLI::Range(1, 100));
                             sub.add_option("--seed", o->seed, "Study seed (protocol, subjects, trials)");
+                            sub.add_option("--order", o->order, "Trial order: blocked (Latin-square condition blocks, default) or randomized (the paper's, docs/study.md)")->transform(CLI::CheckedTransformer(std::map<std::string, nudge::study::TrialOrder>{{"blocked", nudge::study::TrialOrder::kBlocked}, {"randomized", nudge::study::TrialOrder::kRandomized}}));
                             sub.add_option("--out", o->out_dir, "Study folder")->capture_default_str();
                             sub.add_option("--config", o->config_path, "YAML configuration (docs/configuration.md)")
                                 ->check(CLI::ExistingFile);

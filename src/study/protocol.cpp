@@ -1,6 +1,7 @@
 #include "nudge/study/protocol.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <numeric>
 #include <random>
@@ -32,12 +33,23 @@ std::vector<int> balanced_latin_row(int row, int n) {
   return out;
 }
 
-Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed) {
+std::string to_string(TrialOrder order) {
+  return order == TrialOrder::kRandomized ? "randomized" : "blocked";
+}
+
+TrialOrder parse_trial_order(const std::string& s) {
+  if (s == "blocked") return TrialOrder::kBlocked;
+  if (s == "randomized") return TrialOrder::kRandomized;
+  throw std::invalid_argument("unknown trial order '" + s + "' (blocked or randomized)");
+}
+
+Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed, TrialOrder order) {
   if (subjects < 1 || subjects > 10000) throw std::invalid_argument("number of subjects must be in 1..10000");
   if (repetitions < 1 || repetitions > 100) throw std::invalid_argument("repetitions must be in 1..100");
   Protocol p;
   p.seed = seed;
   p.repetitions = repetitions;
+  p.order = order;
   std::mt19937_64 rng(mix(seed));
   std::vector<int> rows(4);
   for (int s = 0; s < subjects; ++s) {
@@ -50,18 +62,28 @@ Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed) {
     std::snprintf(id, sizeof id, "S%02d", s + 1);
     sp.id = id;
     sp.subject_seed = mix(seed * 1000003ull + static_cast<std::uint64_t>(s) + 1);
-    for (int c : balanced_latin_row(rows[s % 4])) sp.block_order.push_back(control::kPaperConditions[c]);
-    int index = 0;
-    for (const control::Condition& c : sp.block_order)
-      for (int r = 1; r <= repetitions; ++r) {
-        PlannedTrial t;
-        t.index = index;
-        t.condition = c;
-        t.repetition = r;
-        t.trial_seed = mix(sp.subject_seed ^ (0xA5A5A5A5ull + static_cast<std::uint64_t>(index) * 7919ull));
-        sp.trials.push_back(t);
-        ++index;
+    // The session as condition indices; the shared rng above keeps drawing the rows either
+    // way, so a blocked protocol is unchanged by the randomized option's existence.
+    std::vector<int> session;
+    if (order == TrialOrder::kBlocked) {
+      for (int c : balanced_latin_row(rows[s % 4])) {
+        sp.block_order.push_back(control::kPaperConditions[c]);
+        session.insert(session.end(), static_cast<size_t>(repetitions), c);
       }
+    } else {
+      for (int c = 0; c < 4; ++c) session.insert(session.end(), static_cast<size_t>(repetitions), c);
+      std::mt19937_64 subject_rng(mix(sp.subject_seed ^ 0x5EEDC0DEull));  // own stream per subject
+      std::shuffle(session.begin(), session.end(), subject_rng);
+    }
+    std::array<int, 4> seen{};
+    for (int index = 0; index < static_cast<int>(session.size()); ++index) {
+      PlannedTrial t;
+      t.index = index;
+      t.condition = control::kPaperConditions[session[static_cast<size_t>(index)]];
+      t.repetition = ++seen[static_cast<size_t>(session[static_cast<size_t>(index)])];  // r-th time
+      t.trial_seed = mix(sp.subject_seed ^ (0xA5A5A5A5ull + static_cast<std::uint64_t>(index) * 7919ull));
+      sp.trials.push_back(t);
+    }
     p.subjects.push_back(std::move(sp));
   }
   return p;
@@ -79,15 +101,21 @@ nlohmann::json to_json(const Protocol& p) {
   j["format"] = "nudge-study-protocol/1";
   j["seed"] = p.seed;
   j["repetitions"] = p.repetitions;
-  j["design"] = "condition blocks of R repetitions; block order from a balanced Latin square (Williams)";
+  j["order"] = to_string(p.order);
+  j["design"] = p.order == TrialOrder::kBlocked
+                    ? "condition blocks of R repetitions; block order from a balanced Latin square "
+                      "(Williams), rows shuffled per group of 4 subjects"
+                    : "each subject's 4 x R trials in a seeded random order, each condition R times";
   j["conditions"] = {"S+PV", "S+VV", "T+PV", "T+VV"};
   j["subjects"] = nlohmann::json::array();
   for (const SubjectPlan& s : p.subjects) {
     nlohmann::json js;
     js["id"] = s.id;
     js["subject_seed"] = s.subject_seed;
-    js["block_order"] = nlohmann::json::array();
-    for (const auto& c : s.block_order) js["block_order"].push_back(control::to_string(c));
+    if (p.order == TrialOrder::kBlocked) {
+      js["block_order"] = nlohmann::json::array();
+      for (const auto& c : s.block_order) js["block_order"].push_back(control::to_string(c));
+    }
     js["trials"] = nlohmann::json::array();
     for (const PlannedTrial& t : s.trials)
       js["trials"].push_back({{"index", t.index},
@@ -104,11 +132,13 @@ Protocol protocol_from_json(const nlohmann::json& j) {
     Protocol p;
     p.seed = j.at("seed").get<std::uint64_t>();
     p.repetitions = j.at("repetitions").get<int>();
+    p.order = parse_trial_order(j.value("order", std::string("blocked")));
     for (const auto& js : j.at("subjects")) {
       SubjectPlan s;
       s.id = js.at("id").get<std::string>();
       s.subject_seed = js.at("subject_seed").get<std::uint64_t>();
-      for (const auto& c : js.at("block_order")) s.block_order.push_back(control::parse_condition(c.get<std::string>()));
+      if (js.contains("block_order"))
+        for (const auto& c : js.at("block_order")) s.block_order.push_back(control::parse_condition(c.get<std::string>()));
       for (const auto& jt : js.at("trials")) {
         PlannedTrial t;
         t.index = jt.at("index").get<int>();

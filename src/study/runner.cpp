@@ -149,7 +149,7 @@ StudySummary run_study(const StudyOptions& o) {
   if (o.log_decimation < 1) throw std::runtime_error("log decimation must be >= 1");
   config.trial.log_decimation = o.log_decimation;
 
-  const Protocol protocol = make_protocol(o.subjects, o.repetitions, o.seed);
+  const Protocol protocol = make_protocol(o.subjects, o.repetitions, o.seed, o.order);
   const fs::path protocol_path = out / "protocol.json";
   nlohmann::json pj = to_json(protocol);
   pj["slave"] = o.slave;
@@ -171,7 +171,7 @@ StudySummary run_study(const StudyOptions& o) {
     }
     if (old.value("subjects", nlohmann::json::array()) != pj["subjects"] || old.value("slave", "") != o.slave)
       throw std::runtime_error(protocol_path.string() +
-                               ": the folder was made with another protocol (subjects, repetitions, seed or slave)");
+                               ": the folder was made with another protocol (subjects, repetitions, seed, order or slave)");
   }
   fs::create_directories(out / "trials");
   if (o.write_logs) fs::create_directories(out / "logs");

@@ -1,9 +1,13 @@
 #pragma once
 // The experimental protocol of Sect. III-C: N subjects, each doing R repetitions of each of
-// the four conditions. Conditions come in blocks (the R repetitions of one condition in a
-// row, then its effectiveness rating); the block order is counterbalanced across subjects
-// with a balanced Latin square (every condition appears in every position, and follows
-// every other condition, equally often), rows assigned to subjects in a seeded random order.
+// the four conditions, in one of two orders (docs/study.md):
+// - blocked (default): the R repetitions of one condition in a row; the block order is
+//   counterbalanced with a balanced Latin square (Williams: every condition in every
+//   position, and after every other condition, once per 4 subjects), each group of 4
+//   subjects taking the 4 rows in a seeded random order (a last group of fewer than 4
+//   subjects uses only as many rows);
+// - randomized (the paper's "8 randomized repetitions, 2 for each condition"): each subject's
+//   4R trials in a seeded random order, each condition exactly R times.
 // Every trial has its own seed, derived from the study seed, so a study is reproducible
 // whatever the number of threads and can be resumed.
 #include <cstdint>
@@ -23,26 +27,34 @@ struct PlannedTrial {
   std::uint64_t trial_seed = 0;
 };
 
+enum class TrialOrder { kBlocked, kRandomized };
+std::string to_string(TrialOrder order);             // "blocked" / "randomized"
+TrialOrder parse_trial_order(const std::string& s);  // throws std::invalid_argument
+
 struct SubjectPlan {
   std::string id;  // "S01"
   std::uint64_t subject_seed = 0;
-  std::vector<control::Condition> block_order;
+  std::vector<control::Condition> block_order;  // blocked order only (empty when randomized)
   std::vector<PlannedTrial> trials;
 };
 
 struct Protocol {
   std::uint64_t seed = 1;
   int repetitions = 2;
+  TrialOrder order = TrialOrder::kBlocked;
   std::vector<SubjectPlan> subjects;
 };
 
-// Throws std::invalid_argument when subjects < 1 or repetitions < 1.
-Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed);
+// Throws std::invalid_argument when subjects < 1 or repetitions < 1. The blocked order of a
+// seed is the same as before the randomized order existed (studies stay resumable).
+Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed,
+                       TrialOrder order = TrialOrder::kBlocked);
 
 // The balanced Latin square row used for a subject's block order (4 conditions).
 std::vector<int> balanced_latin_row(int row, int n = 4);
 
 nlohmann::json to_json(const Protocol& p);
+// A protocol.json without "order" (written before the option existed) is blocked.
 Protocol protocol_from_json(const nlohmann::json& j);  // throws std::invalid_argument
 
 // File-name stem of a trial: "S01_t03_S+PV_r2".

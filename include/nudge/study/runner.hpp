@@ -25,6 +25,7 @@ struct StudyOptions {
   int subjects = 10;
   int repetitions = 2;
   std::uint64_t seed = 1;
+  TrialOrder order = TrialOrder::kBlocked;  // or the paper's randomized order (docs/study.md)
   std::string out_dir = "study";
   std::string config_path;   // empty: defaults
   std::string slave = "kinematic";  // or "mujoco" (when built with MuJoCo)
