@@ -13,7 +13,8 @@
 // the base frame and in F_e). Numbers are written with round-trip precision (up to 17
 // significant digits).
 //
-// A malformed line (not exactly 6 numbers, a non-numeric token, NaN or Inf) stops the
+// A malformed line (not exactly 6 numbers, a non-numeric token, a number a double cannot
+// hold such as 1e400 or 1e-400 ("out of range"), NaN or Inf) stops the
 // command at that line: the lines before it have been written and flushed, the error
 // names the line number on stderr, and the exit code is 2. Model errors (bad URDF, ...)
 // exit with 1.
@@ -59,6 +60,10 @@ std::optional<std::string> parse_joint_line(std::string_view line, nudge::JointV
     const char* first = token.data();
     if (!token.empty() && token.front() == '+') ++first;  // from_chars rejects a leading '+'
     const auto [end, ec] = std::from_chars(first, token.data() + token.size(), v);
+    // from_chars parses the whole token and reports over/underflow separately (1e400,
+    // 1e-400): that is a number, just not one a double holds.
+    if (ec == std::errc::result_out_of_range && end == token.data() + token.size())
+      return "'" + std::string(token) + "' is out of range for a double";
     if (ec != std::errc() || end != token.data() + token.size())
       return "'" + std::string(token) + "' is not a number";
     if (!std::isfinite(v)) return "'" + std::string(token) + "' is not finite";

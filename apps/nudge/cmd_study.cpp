@@ -1,6 +1,8 @@
 // `nudge study`: the paper's whole protocol with simulated subjects (docs/study.md).
 #include <unistd.h>
 
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -9,6 +11,22 @@
 #include "nudge/study/runner.hpp"
 
 namespace {
+
+// Seeds are unsigned 64-bit; CLI11 would wrap "-1" to 2^64 - 1 (and saturate larger
+// numbers) without a word, so the text is checked first: decimal digits only, in range.
+CLI::Validator seed_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || text.front() == '-' || ec == std::errc::invalid_argument || ptr != end)
+          return "a seed is a non-negative integer (0 to 18446744073709551615), got '" + text + "'";
+        if (ec == std::errc::result_out_of_range) return "seed '" + text + "' is out of range (largest 18446744073709551615)";
+        return {};
+      },
+      "UINT64");
+}
 
 int run(const nudge::study::StudyOptions& o) {
   std::printf("nudge study: %d subjects x 4 conditions x %d repetitions, seed %llu, %s slave -> %s\n", o.subjects,
@@ -27,10 +45,25 @@ nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects:
                           [](CLI::App& sub) -> nudge::app::Runner {
                             auto o = std::make_shared<nudge::study::StudyOptions>();
                             o->progress = isatty(STDERR_FILENO) != 0;
-                            sub.add_option("--subjects", o->subjects, "Number of subjects")->check(CLI::Range(1, 10000));
+                            // The analysis (src/stats: trials and ratings) refuses fewer than 3 subjects
+                            // with complete data: refuse them before running any trial.
+                            sub.add_option("--subjects", o->subjects, "Number of subjects (3 to 10000)")
+                                ->check(CLI::Validator(
+                                    [](std::string& text) -> std::string {
+                                      int n = 0;
+                                      const char* end = text.data() + text.size();
+                                      const auto [ptr, ec] = std::from_chars(text.data(), end, n);
+                                      if (ec != std::errc() || ptr != end) return "'" + text + "' is not an integer";
+                                      if (n < 3)
+                                        return "the study's analysis needs at least 3 subjects, got " + text;
+                                      if (n > 10000) return "at most 10000 subjects, got " + text;
+                                      return {};
+                                    },
+                                    "INT in [3, 10000]"));
                             sub.add_option("--repetitions", o->repetitions, "Repetitions per condition")
                                 ->check(CLI::Range(1, 100));
-                            sub.add_option("--seed", o->seed, "Study seed (protocol, subjects, trials)");
+                            sub.add_option("--seed", o->seed, "Study seed (protocol, subjects, trials)")
+                                ->check(seed_validator());
                             sub.add_option("--order", o->order, "Trial order: blocked (Latin-square condition blocks, default) or randomized (the paper's, docs/study.md)")->transform(CLI::CheckedTransformer(std::map<std::string, nudge::study::TrialOrder>{{"blocked", nudge::study::TrialOrder::kBlocked}, {"randomized", nudge::study::TrialOrder::kRandomized}}));
                             sub.add_option("--out", o->out_dir, "Study folder")->capture_default_str();
                             sub.add_option("--config", o->config_path, "YAML configuration (docs/configuration.md)")
