@@ -188,6 +188,25 @@ void write_png(const Image& image, const std::string& path) {
   }
 }
 
+Image read_png(const std::string& path) {
+  png_image png;
+  std::memset(&png, 0, sizeof png);
+  png.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&png, path.c_str()))
+    throw std::runtime_error("read_png: cannot read '" + path + "': " + png.message);
+  png.format = PNG_FORMAT_RGB;
+  Image img;
+  img.width = static_cast<int>(png.width);
+  img.height = static_cast<int>(png.height);
+  img.rgb.resize(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, img.rgb.data(), 0, nullptr)) {
+    const std::string msg = png.message;
+    png_image_free(&png);
+    throw std::runtime_error("read_png: cannot decode '" + path + "': " + msg);
+  }
+  return img;
+}
+
 void render_png(const MujocoSlave& slave, const std::string& path, int width, int height,
                 const RenderCamera& camera) {
   OffscreenRenderer renderer(slave, width, height);

@@ -134,7 +134,8 @@ const char* event_name(std::int32_t ev) {
 }
 
 TrialResult run_trial(const TrialConfig& cfg, const control::Condition& condition, const Subject& subject, Slave& slave,
-                      TrialLog* log, std::uint64_t trial_seed, const control::CostTerm* extra_cost) {
+                      TrialLog* log, std::uint64_t trial_seed, const control::CostTerm* extra_cost,
+                      TrialObserver* observer) {
   const double dt = cfg.control.common.dt_s;
   if (!(cfg.trial.time_limit_s > 0.0)) throw std::invalid_argument("trial.time_limit_s must be > 0");
   const model::Model robot = scene_robot(cfg.scene);
@@ -145,6 +146,7 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   slave.reset(cfg.scene.q_home, rest);
   ctl.reset(cfg.scene.q_home);
   master.reset();
+  if (observer) observer->on_tick(0.0, slave);
 
   // Camera: per-trial bias and per-sample noise, zero-order hold between samples.
   std::mt19937_64 cam_rng(trial_seed * 0x2545F4914F6CDD1DULL + subject.seed + 7);
@@ -270,6 +272,7 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
       ++tick;
       break;
     }
+    if (observer) observer->on_tick(static_cast<double>(tick + 1) * dt, slave);
     const SlaveState& s2 = slave.state();
     if (s2.table_contact) ++res.table_contact_ticks;
     if (s2.object_grasped != prev_grasped && logging && !log->rows.empty())

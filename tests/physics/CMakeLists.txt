@@ -4,6 +4,11 @@ if(NOT TARGET nudge_physics)
 endif()
 find_package(mujoco REQUIRED)
 nudge_add_test(nudge_physics_tests
-  SOURCES test_mjcf.cpp test_slave.cpp test_grasp.cpp test_table_cost.cpp test_render.cpp
-  DEPS nudge::physics nudge::model mujoco::mujoco
+  SOURCES test_mjcf.cpp test_slave.cpp test_grasp.cpp test_table_cost.cpp test_render.cpp test_render_trial.cpp
+  DEPS nudge::physics nudge::model nudge::sim mujoco::mujoco nlohmann_json::nlohmann_json
   LABELS physics)
+# `nudge render --trial` end to end runs the built binary.
+if(TARGET nudge)
+  target_compile_definitions(nudge_physics_tests PRIVATE NUDGE_BINARY="$<TARGET_FILE:nudge>")
+  add_dependencies(nudge_physics_tests nudge)
+endif()

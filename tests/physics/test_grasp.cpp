@@ -215,8 +215,9 @@ TEST(MujocoGripper, FreeFingersCrossTheStrokeInTheScenesCloseTime) {
     EXPECT_NEAR(c.opening_open_m, s.gripper.max_opening_m, 5e-4);
     EXPECT_NEAR(c.t_closed_s, s.gripper.close_time_s, 0.005);
     // Mid-stroke the opening follows the closed form of the valve + lag + damper model.
-    if (s.gripper.grip_force_N >= 10.0)
+    if (s.gripper.grip_force_N >= 10.0) {
       EXPECT_NEAR(c.opening_at_half_time_m, closed_form_opening(s, 0.5 * s.gripper.close_time_s), 0.002);
+    }
   }
 }
 

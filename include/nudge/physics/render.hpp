@@ -47,6 +47,10 @@ class OffscreenRenderer {
 // Writes 8-bit RGB PNG (libpng). Throws std::runtime_error on I/O errors.
 void write_png(const Image& image, const std::string& path);
 
+// Reads a PNG (any bit depth or colour type, converted to 8-bit RGB). Throws
+// std::runtime_error when the file is missing or not a valid PNG.
+Image read_png(const std::string& path);
+
 // One snapshot of the slave's current state. Throws std::runtime_error on failure.
 void render_png(const MujocoSlave& slave, const std::string& path, int width = 800, int height = 600,
                 const RenderCamera& camera = RenderCamera{});

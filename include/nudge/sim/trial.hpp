@@ -99,13 +99,24 @@ struct TrialLog {
   std::vector<LogRow> rows;  // reserved before the trial: the tick does not allocate
 };
 
+// Watches a trial tick by tick (e.g. `nudge render --trial` writes frames). Its work runs
+// inside the loop: keep it off real-time paths. It must not change the slave.
+class TrialObserver {
+ public:
+  virtual ~TrialObserver() = default;
+  // Called with t_s = 0 after the reset, then after every successful slave step with the
+  // simulated time k·dt reached by that step (the last call is the state the trial ended in).
+  virtual void on_tick(double t_s, const Slave& slave) = 0;
+};
+
 // Runs one trial. The slave is reset to the scene's home pose and block pose. log may be
 // null. Throws std::invalid_argument on an invalid configuration (before the loop).
 // extra_cost: an optional constraint cost whose gradient joins the joint-limit cues (the
-// physics slave's table proximity, physics::TableCostTerm).
+// physics slave's table proximity, physics::TableCostTerm). observer: optional, null costs
+// one branch a tick.
 TrialResult run_trial(const TrialConfig& config, const control::Condition& condition, const Subject& subject,
                       Slave& slave, TrialLog* log, std::uint64_t trial_seed = 0,
-                      const control::CostTerm* extra_cost = nullptr);
+                      const control::CostTerm* extra_cost = nullptr, TrialObserver* observer = nullptr);
 
 // CSV with a header, one row per logged tick (columns in docs/trials.md). Written to a
 // temporary file, fsync'ed and renamed, so a crash never leaves a partial file.
