@@ -286,8 +286,12 @@ std::string metric_tables(const MetricStats& s, const std::string& unit, double 
       const auto& o = *s.anova_1way;
       std::string foot = fmt::format("Reported: {} ({}).",
                                      fmt_F(o.reported_F, o.reported_df1, o.reported_df2, o.reported_p),
-                                     o.reported_correction == "none" ? "sphericity assumed" : o.reported_correction + " correction");
-      if (o.mauchly) foot += fmt::format(" Mauchly's test: W = {}, {}.", fmt3(o.mauchly->W), fmt_p(o.mauchly->p));
+                                     o.reported_correction != "none" ? o.reported_correction + " correction"
+                                     : o.mauchly ? "sphericity assumed" : "uncorrected");
+      if (o.mauchly)
+        foot += fmt::format(" Mauchly's test: W = {}, {}.", fmt3(o.mauchly->W), fmt_p(o.mauchly->p));
+      else
+        foot += " Mauchly's test: not available (it needs at least as many subjects as conditions).";
       h += "<tfoot><tr><td colspan=\"6\">" + html_escape(foot) + "</td></tr></tfoot>";
     }
     h += "</table>";

@@ -44,7 +44,8 @@ struct JsonReader {
   }
 
   std::optional<double> opt_number(const json& obj, const std::string& key, const std::string& where) const {
-    if (!obj.is_object() || !obj.contains(key)) return std::nullopt;
+    // null = "not computable" (e.g. GG/HF with fewer subjects than conditions), not NaN.
+    if (!obj.is_object() || !obj.contains(key) || obj[key].is_null()) return std::nullopt;
     return number(obj, key, where);
   }
 
@@ -150,7 +151,8 @@ StudyStats load_stats(const fs::path& stats_json) {
         o.df1 = r.number(a1, "df1", wa);
         o.df2 = r.number(a1, "df2", wa);
         o.p = r.number(a1, "p", wa);
-        if (a1.contains("mauchly") && !a1["mauchly"].is_null())
+        if (a1.contains("mauchly") && a1["mauchly"].is_object() && a1["mauchly"].contains("W") &&
+            !a1["mauchly"]["W"].is_null())
           o.mauchly = NormalityTest{r.number(a1["mauchly"], "W", wa + ".mauchly"),
                                     r.number(a1["mauchly"], "p", wa + ".mauchly")};
         if (a1.contains("gg") && !a1["gg"].is_null()) {
