@@ -120,11 +120,11 @@ double Reader::get_double(const std::string& key, double def, double min, double
   return v;
 }
 
-double Reader::get_double_exclusive_min(const std::string& key, double def, double exclusive_min) {
+double Reader::get_double_exclusive_min(const std::string& key, double def, double exclusive_min, double max) {
   const double v = get_double(key, def);
-  if (!(v > exclusive_min)) {
+  if (!(v > exclusive_min) || v > max) {
     std::ostringstream ss;
-    ss << "value " << v << " must be > " << exclusive_min;
+    ss << "value " << v << " out of range (" << exclusive_min << ", " << max << "]";
     fail(key, ss.str());
   }
   return v;

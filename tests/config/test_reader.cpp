@@ -81,3 +81,20 @@ TEST(Reader, AbsentKeyRecorderSeesEveryMissingLookupWithItsPath) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Reader, PositiveWithAnUpperBound) {
+  nudge::config::Reader r = nudge::config::Reader::from_string("a: 1e300\nb: 0\nc: 0.5\n");
+  try {
+    r.get_positive("a", 1.0, 10.0);
+    FAIL() << "1e300 accepted";
+  } catch (const nudge::config::ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("a: value 1e+300 out of range (0, 10]"));
+  }
+  EXPECT_THROW(r.get_positive("b", 1.0, 10.0), nudge::config::ConfigError);
+  EXPECT_DOUBLE_EQ(r.get_positive("c", 1.0, 10.0), 0.5);
+  EXPECT_DOUBLE_EQ(r.get_positive("absent", 2.0, 10.0), 2.0);
+}
+
+}  // namespace

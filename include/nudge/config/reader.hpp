@@ -51,8 +51,12 @@ class Reader {
   Reader section(const std::string& key);  // absent -> empty reader; not a map -> error
 
   double get_double(const std::string& key, double def, double min = -1e300, double max = 1e300);
-  double get_positive(const std::string& key, double def) { return get_double_exclusive_min(key, def, 0.0); }
-  double get_double_exclusive_min(const std::string& key, double def, double exclusive_min);
+  // > 0 (and <= max): give every key a max that no sane setting exceeds, so a typing error
+  // such as 1e300 is caught.
+  double get_positive(const std::string& key, double def, double max = 1e300) {
+    return get_double_exclusive_min(key, def, 0.0, max);
+  }
+  double get_double_exclusive_min(const std::string& key, double def, double exclusive_min, double max = 1e300);
   int get_int(const std::string& key, int def, int min, int max);
   bool get_bool(const std::string& key, bool def);
   std::string get_string(const std::string& key, const std::string& def, const std::set<std::string>& allowed = {});
