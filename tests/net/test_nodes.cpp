@@ -113,9 +113,9 @@ StopTimes stop_after_cut(double phase_ms) {
   Received<CommandMsg> latest;
   StateMsg st;
   bool have = false;
-  const Vec6 x = (Vec6() << 0.1, -0.1, 0.1, 0.3, -0.3, 0.3).finished();  // beyond the limits
+  const Vec6 x = (Vec6() << -0.1, 0.1, 0.1, -0.3, 0.3, 0.3).finished();  // beyond the limits, with room before q3's upper limit
   const std::int64_t phase = static_cast<std::int64_t>(phase_ms * kMs);
-  const int n_cmd = 400;
+  const int n_cmd = 500;  // the guard's ramp from rest keeps the joints in proportion: ~450 ticks to the limit
   std::int64_t last_arrival = 0;
   StopTimes r;
   int zero_cmd = -1, zero_meas = -1;
