@@ -30,7 +30,7 @@ struct LiftResult {
 // The scripted close lasts the scene's closing time plus 0.35 s: enough for the fingers to
 // reach the block and the pressure to settle at any squeeze force, because the physics
 // options derived from the scene (options_from_scene) keep the closing time whatever the force.
-LiftResult scripted_lift(const sim::Scene& s, double overlap_m = 0.022) {
+LiftResult scripted_lift(const sim::Scene& s, double overlap_m = 0.022, double lift_s = 1.0) {
   const model::Model m = robot(s);
   MujocoSlave slave(m, options_from_scene(s));
   const Pose obj = object_rest(s);
@@ -52,7 +52,7 @@ LiftResult scripted_lift(const sim::Scene& s, double overlap_m = 0.022) {
   r.closed = slave.state().gripper_closed;
   r.pads_on_block_before_lift = slave.contacts().left_pad_on_object && slave.contacts().right_pad_on_object;
   r.opening_before_lift_m = slave.state().gripper_opening_m;
-  test::move_joints(slave, q_lift, 1.0, true);
+  test::move_joints(slave, q_lift, lift_s, true);
   test::hold(slave, 1.0, true, [&] { r.grasped_throughout_hold = r.grasped_throughout_hold && slave.state().object_grasped; });
   r.lift_m = slave.state().base_T_object.translation().z() - obj.translation().z();
   r.grasped_at_end = slave.state().object_grasped;
@@ -141,16 +141,21 @@ TEST(MujocoGrasp, FingertipsAboveTheBlockGraspNothing) {
 TEST(MujocoGrasp, DISABLED_MeasureFrictionThreshold) {
   const double f_star = coulomb_finger_force_n(scene());
   const double lift_height = scene().lift_height_m;
-  double lo = 0.5, hi = 1.5;  // in units of F*
-  for (int it = 0; it < 10; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const LiftResult r = scripted_lift(scene_with_force(mid * f_star));
-    const bool lifted = r.lift_m >= lift_height && r.grasped_at_end;
-    std::printf("F = %.4f F* = %.4f N: lift %.4f m, pads on block %d, grasped %d/%d\n", mid, mid * f_star, r.lift_m,
-                r.pads_on_block_before_lift, r.grasped_at_end, r.grasped_throughout_hold);
-    (lifted ? hi : lo) = mid;
+  // The 10 cm min-jerk lift in 1 s peaks at 0.58 m/s² (m (g + a) / (2 μ) = 1.059 F*); in 3 s
+  // at 0.064 m/s² (1.007 F*).
+  for (double lift_s : {1.0, 3.0}) {
+    double lo = 0.5, hi = 1.5;  // in units of F*
+    for (int it = 0; it < 10; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const LiftResult r = scripted_lift(scene_with_force(mid * f_star), 0.022, lift_s);
+      const bool lifted = r.lift_m >= lift_height && r.grasped_at_end;
+      std::printf("lift in %.0f s, F = %.4f F* = %.4f N: lift %.4f m, pads on block %d, grasped %d/%d\n", lift_s, mid,
+                  mid * f_star, r.lift_m, r.pads_on_block_before_lift, r.grasped_at_end, r.grasped_throughout_hold);
+      (lifted ? hi : lo) = mid;
+    }
+    std::printf("lift in %.0f s: F* (Coulomb) = %.4f N; lift succeeds from %.4f F* = %.4f N\n", lift_s, f_star, hi,
+                hi * f_star);
   }
-  std::printf("F* (Coulomb) = %.4f N; lift succeeds from %.4f F* = %.4f N\n", f_star, hi, hi * f_star);
 }
 
 // Free fingers (nothing between them, the arm at rest high above the table): time from the
