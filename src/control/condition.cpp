@@ -107,11 +107,13 @@ ControlSettings read_control_settings(config::Reader& r) {
   c.stop_time_s = r.get_double_exclusive_min("stop_time_s", c.stop_time_s, 0.0);
   if (c.stop_time_s > 1.0) r.fail("stop_time_s", "must be in (0, 1] s");
   {
+    // Upper bounds: a σ or μ above 1 (m/rad for the arm block, dimensionless for the wrist,
+    // whose σ_min ≤ 1) would damp every pose of a 1 m arm; a typo, never a tuning.
     config::Reader d = r.section("damping");
-    c.damping.sigma_arm_threshold_m = d.get_positive("sigma_arm_threshold_m", c.damping.sigma_arm_threshold_m);
-    c.damping.mu_arm_max_m = d.get_positive("mu_arm_max_m", c.damping.mu_arm_max_m);
-    c.damping.sigma_wrist_threshold = d.get_positive("sigma_wrist_threshold", c.damping.sigma_wrist_threshold);
-    c.damping.mu_wrist_max = d.get_positive("mu_wrist_max", c.damping.mu_wrist_max);
+    c.damping.sigma_arm_threshold_m = d.get_positive("sigma_arm_threshold_m", c.damping.sigma_arm_threshold_m, 1.0);
+    c.damping.mu_arm_max_m = d.get_positive("mu_arm_max_m", c.damping.mu_arm_max_m, 1.0);
+    c.damping.sigma_wrist_threshold = d.get_positive("sigma_wrist_threshold", c.damping.sigma_wrist_threshold, 1.0);
+    c.damping.mu_wrist_max = d.get_positive("mu_wrist_max", c.damping.mu_wrist_max, 1.0);
     d.finish();
   }
   {
@@ -122,15 +124,15 @@ ControlSettings read_control_settings(config::Reader& r) {
   }
   {
     config::Reader a = r.section("approach");
-    s.approach.k_gain = a.get_positive("k_gain", s.approach.k_gain);
-    s.approach.d_min_m = a.get_positive("d_min_m", s.approach.d_min_m);
-    s.approach.hold_distance_m = a.get_positive("hold_distance_m", s.approach.hold_distance_m);
+    s.approach.k_gain = a.get_positive("k_gain", s.approach.k_gain, 100.0);
+    s.approach.d_min_m = a.get_positive("d_min_m", s.approach.d_min_m, 1.0);
+    s.approach.hold_distance_m = a.get_positive("hold_distance_m", s.approach.hold_distance_m, 1.0);
     s.approach.aim_offset_m = a.get_double("aim_offset_m", s.approach.aim_offset_m, 0.0, 1.0);
     a.finish();
   }
   const std::string task = r.get_string("shared_task", "approach_axis", {"approach_axis", "approach_axis_roll"});
   s.shared_task = task == "approach_axis_roll" ? TaskKind::kApproachAxisRoll : TaskKind::kApproachAxis;
-  s.roll_gain = r.get_positive("roll_gain", s.roll_gain);
+  s.roll_gain = r.get_positive("roll_gain", s.roll_gain, 100.0);
   s.teleop_frame = r.get_string("teleop_frame", "tool", {"tool", "base"}) == "base" ? TeleopTask::CommandFrame::kBase
                                                                                      : TeleopTask::CommandFrame::kTool;
   const int k = shared_dof(s.shared_task);

@@ -50,7 +50,20 @@ endif()
 # <build>/artifacts/console/.
 find_program(NUDGE_CHROMIUM chromium PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(NUDGE_NODE node)
-if(NUDGE_CHROMIUM AND NUDGE_NODE AND TARGET nudge
+# playwright-core (web/console's lock file) refuses to start under node < 20, which is what
+# Debian 12's own nodejs package is (18.x): the test is then left out, with a message.
+set(NUDGE_NODE_OK OFF)
+if(NUDGE_NODE)
+  execute_process(COMMAND ${NUDGE_NODE} --version OUTPUT_VARIABLE _nudge_node_version
+                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _nudge_node_rc)
+  string(REGEX MATCH "^v([0-9]+)" _nudge_node_major "${_nudge_node_version}")
+  if(_nudge_node_rc EQUAL 0 AND CMAKE_MATCH_1 GREATER_EQUAL 20)
+    set(NUDGE_NODE_OK ON)
+  elseif(_nudge_node_rc EQUAL 0)
+    message(STATUS "console: browser test disabled: node ${_nudge_node_version} < 20 (playwright-core needs 20)")
+  endif()
+endif()
+if(NUDGE_CHROMIUM AND NUDGE_NODE_OK AND TARGET nudge
    AND EXISTS ${PROJECT_SOURCE_DIR}/web/console/node_modules/playwright-core/package.json)
   add_test(NAME console_browser_e2e
     COMMAND ${NUDGE_NODE} ${PROJECT_SOURCE_DIR}/web/console/test/e2e.mjs $<TARGET_FILE:nudge>

@@ -324,6 +324,7 @@ TEST(ControlSettings, ErrorsNameTheKey) {
   };
   expect_error("control:\n  aproach:\n    k_gain: 2.0\n", "control.aproach");
   expect_error("control:\n  approach:\n    k_gain: -1\n", "control.approach.k_gain");
+  expect_error("control:\n  damping:\n    mu_arm_max_m: 1e300\n", "control.damping.mu_arm_max_m");
   expect_error("control:\n  coupling:\n    shared_pv:\n      k_lambda: [1, 2, 3]\n", "control.coupling.shared_pv.k_lambda");
   expect_error("control:\n  coupling:\n    teleop_vv:\n      b_damping: [1, 2, -3, 1, 1, 1]\n", "b_damping[2]");
   expect_error("control:\n  shared_axes:\n    axis: [0, 0, 1, 2]\n", "control.shared_axes.axis");

@@ -118,6 +118,8 @@ TEST(CmdKinematics, MalformedLineStopsWithLineNumberAfterFlushingGoodLines) {
       {"0.1 0.2 0.3 0.4 inf 0.6\n", "'inf' is not finite"},
       {"0.1,,0.2 0.3 0.4 0.5 0.6\n", "empty field"},
       {"0.1x 0.2 0.3 0.4 0.5 0.6\n", "'0.1x' is not a number"},
+      {"0.1 0.2 1e-400 0.4 0.5 0.6\n", "'1e-400' is out of range for a double"},
+      {"0.1 0.2 0.3 1e400 0.5 0.6\n", "'1e400' is out of range for a double"},
   };
   for (const Case& c : cases) {
     // Lines: 1 comment, 2 good, 3 blank, 4 good, 5 bad, 6 good (never reached).

@@ -6,6 +6,10 @@ writer="$1"; fixture="$2"; work="$3"; web="$4"
 chromium="${NUDGE_CHROMIUM:-/usr/bin/chromium}"
 if [ ! -x "$chromium" ]; then echo "SKIP: $chromium not found (apt-get install chromium)"; exit 77; fi
 if ! command -v node >/dev/null; then echo "SKIP: node not found"; exit 77; fi
+node_major="$(node -p 'process.versions.node.split(".")[0]')"
+if [ "$node_major" -lt 20 ]; then
+  echo "SKIP: node $(node --version) < 20 (playwright-core needs 20; Debian 12's own nodejs is 18)"; exit 77
+fi
 if [ ! -d "$web/node_modules/playwright-core" ]; then
   echo "SKIP: playwright-core missing in $web/node_modules (run npm ci there or scripts/setup.sh)"; exit 77
 fi
