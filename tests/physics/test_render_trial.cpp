@@ -165,6 +165,9 @@ TEST(RenderCli, BadTrialInputIsAClearError) {
   run_capture(std::string(NUDGE_BINARY) + " render --trial --condition X+YZ --out /tmp/nudge_render_bad 2>/dev/null",
               status);
   EXPECT_NE(status, 0);
+  run_capture(std::string(NUDGE_BINARY) + " render --trial --subject-seed -1 --out /tmp/nudge_render_bad 2>/dev/null",
+              status);
+  EXPECT_NE(status, 0);  // not wrapped to 2^64 - 1
   run_capture(std::string(NUDGE_BINARY) + " render --trial --study /nonexistent --stem S01_t01_S+PV_r1 --out "
                                           "/tmp/nudge_render_bad 2>/dev/null",
               status);
