@@ -158,6 +158,17 @@ TEST(MujocoGrasp, DISABLED_MeasureFrictionThreshold) {
   }
 }
 
+// Measurement, not a check: how deep the fingertips must reach below the block's top for the
+// 40 N squeeze to hold it (shallower, the pads press on the top edge and squeeze the block
+// out sideways). Run with --gtest_also_run_disabled_tests --gtest_filter='*ShallowGrasp*'.
+TEST(MujocoGrasp, DISABLED_MeasureShallowGraspDepth) {
+  for (double overlap : {0.002, 0.003, 0.004, 0.005, 0.008, 0.012}) {
+    const LiftResult r = scripted_lift(scene(), overlap);
+    std::printf("fingertips %.3f m below the top: opening before the lift %.4f m, lift %.4f m, grasped %d\n", overlap,
+                r.opening_before_lift_m, r.lift_m, r.grasped_at_end);
+  }
+}
+
 // Free fingers (nothing between them, the arm at rest high above the table): time from the
 // valve command to the opening reaching the closed stop (within 1 % of the stroke). The
 // scene's close_time_s counts from the valve command, so it includes the valve's dead time
