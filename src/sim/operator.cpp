@@ -383,13 +383,23 @@ void VirtualOperator::decide(const OperatorObservation& obs) noexcept {
       // Missed: reopen, back off upwards, correct, try again.
       close_ = false;
       phase_ = OperatorPhase::kRetreat;
-      fixed_goal_p_ = pc.base_T_tool.translation() + Vec3(0, 0, 0.03);
-      fixed_goal_r_ = grasp_orientation(pc);
+      retreat_height_m_ = kRetreatHeight_m;
+      retreat_start_t_ = obs.t_s;
       next_decision_t_ = obs.t_s + scene_.gripper.open_time_s + p_.refractory_s;
       return;
     }
     case OperatorPhase::kRetreat: {
-      if (plan_towards(obs, pc, fixed_goal_p_, fixed_goal_r_, 2.0 * p_.accept_position_m, 1.5 * p_.accept_angle_rad))
+      // Back off above the block *as now perceived*: a failed close may have pushed it
+      // aside, and a goal fixed to the old TCP position is then out of reach in shared
+      // control (the autonomy keeps the approach axis on the block, so only poses that
+      // look at it are reachable). A person who cannot get there starts over.
+      if (obs.t_s - retreat_start_t_ > kRetreatGiveUp_s) {
+        phase_ = OperatorPhase::kAlign;
+        next_decision_t_ = obs.t_s + p_.refractory_s;
+        return;
+      }
+      if (plan_towards(obs, pc, grasp_p + retreat_height_m_ * o_z, grasp_orientation(pc), 2.0 * p_.accept_position_m,
+                       1.5 * p_.accept_angle_rad))
         return;
       phase_ = OperatorPhase::kDescend;
       next_decision_t_ = obs.t_s + p_.refractory_s;
@@ -399,8 +409,8 @@ void VirtualOperator::decide(const OperatorObservation& obs) noexcept {
       if (!pc.grasped) {  // dropped: start over from above
         close_ = false;
         phase_ = OperatorPhase::kRetreat;
-        fixed_goal_p_ = o_p + Vec3(0, 0, p_.pregrasp_height_m);
-        fixed_goal_r_ = grasp_orientation(pc);
+        retreat_height_m_ = p_.pregrasp_height_m;
+        retreat_start_t_ = obs.t_s;
         next_decision_t_ = obs.t_s + scene_.gripper.open_time_s + p_.refractory_s;
         return;
       }

@@ -47,7 +47,7 @@ TrialConfig read_config(config::Reader& root) {
   }
   {
     config::Reader s = root.section("operator");
-    c.population = read_population(s);
+    c.population = read_population(s, c.control.common.dt_s);  // the delay limit depends on the tick
   }
   {
     config::Reader s = root.section("master");

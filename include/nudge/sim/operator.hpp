@@ -185,8 +185,13 @@ class VirtualOperator {
   OperatorPhase phase_ = OperatorPhase::kReact;
   double next_decision_t_ = 0.0;
   bool close_ = false;
-  Vec3 fixed_goal_p_ = Vec3::Zero();  // retreat / lift goal
+  Vec3 fixed_goal_p_ = Vec3::Zero();  // lift goal
   Mat3 fixed_goal_r_ = Mat3::Identity();
+  // After a missed grasp: back off this far above the grasp pose, give up after a while.
+  static constexpr double kRetreatHeight_m = 0.03;
+  static constexpr double kRetreatGiveUp_s = 5.0;
+  double retreat_height_m_ = kRetreatHeight_m;
+  double retreat_start_t_ = 0.0;
   int submovements_ = 0, grasp_attempts_ = 0, clutches_ = 0;
 };
 
