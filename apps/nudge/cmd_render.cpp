@@ -1,5 +1,5 @@
 // `nudge render`: a PNG snapshot of the MuJoCo scene (arm, gripper, table, block), and the
-// generated MJCF for inspection. Offscreen: EGL surfaceless, else OSMesa; no display needed.
+// generated MJCF for inspection. Offscreen: EGL surfaceless (Mesa); no display needed.
 //
 //   nudge render --out frame.png                          # home pose of the default scene
 //   nudge render --q "-0.2 -1.58 3.5 0 1.02 0" --out frame.png --width 1024 --height 768

@@ -1,5 +1,5 @@
 # MuJoCo physics slave. Optional: skipped (with a message) when NUDGE_WITH_MUJOCO is OFF or
-# MuJoCo 2.2 (libmujoco-dev + libqhull-dev), EGL/OSMesa or libpng are missing.
+# MuJoCo 2.2 (libmujoco-dev + libqhull-dev), EGL or libpng are missing.
 if(NOT NUDGE_WITH_MUJOCO)
   message(STATUS "nudge physics: NUDGE_WITH_MUJOCO=OFF, MuJoCo slave not built")
   return()
@@ -11,10 +11,8 @@ if(NOT mujoco_FOUND)
 endif()
 find_package(OpenGL QUIET COMPONENTS EGL)
 find_package(PNG QUIET)
-find_library(NUDGE_OSMESA_LIB OSMesa)
-find_path(NUDGE_OSMESA_INCLUDE GL/osmesa.h)
-if(NOT OpenGL_EGL_FOUND OR NOT PNG_FOUND OR NOT NUDGE_OSMESA_LIB OR NOT NUDGE_OSMESA_INCLUDE)
-  message(STATUS "nudge physics: needs libegl-dev, libosmesa6-dev and libpng-dev for offscreen rendering; MuJoCo slave not built")
+if(NOT OpenGL_EGL_FOUND OR NOT PNG_FOUND)
+  message(STATUS "nudge physics: needs libegl-dev and libpng-dev for offscreen rendering; MuJoCo slave not built")
   return()
 endif()
 
@@ -23,6 +21,5 @@ endif()
 nudge_add_module(physics
   SOURCES mjcf.cpp mujoco_slave.cpp table_cost.cpp render.cpp scene_options.cpp
   PUBLIC_DEPS nudge::model
-  PRIVATE_DEPS mujoco::mujoco OpenGL::EGL PNG::PNG ${NUDGE_OSMESA_LIB})
-target_include_directories(nudge_physics PRIVATE ${NUDGE_OSMESA_INCLUDE})
+  PRIVATE_DEPS mujoco::mujoco OpenGL::EGL PNG::PNG)
 message(STATUS "nudge physics: MuJoCo ${mujoco_VERSION} slave enabled")

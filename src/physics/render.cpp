@@ -2,7 +2,6 @@
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
-#include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
 #include <png.h>
 
@@ -20,14 +19,16 @@ namespace nudge::physics {
 namespace {
 
 // A current offscreen GL context: EGL on Mesa's surfaceless platform (no display, no
-// pbuffer needed: MuJoCo renders into its own framebuffer object), else OSMesa.
+// pbuffer needed: MuJoCo renders into its own framebuffer object). There is no OSMesa
+// fallback: MuJoCo 2.2's GL loader cannot load GL from an OSMesa context ("gladLoadGL
+// error", then MuJoCo exits the process), and linking libOSMesa cost every nudge process
+// ~95 ms at start-up for loading libLLVM.
 class GlContext {
  public:
-  GlContext(int width, int height) {
+  GlContext(int /*width*/, int /*height*/) {
     if (try_egl()) return;
-    if (try_osmesa(width, height)) return;
     throw std::runtime_error(
-        "offscreen rendering: neither an EGL surfaceless context nor an OSMesa context could be created");
+        "offscreen rendering: no EGL surfaceless context (install libegl-mesa0 and libgl1-mesa-dri)");
   }
   ~GlContext() {
     if (egl_ctx_ != EGL_NO_CONTEXT) {
@@ -35,7 +36,6 @@ class GlContext {
       eglDestroyContext(egl_dpy_, egl_ctx_);
     }
     if (egl_dpy_ != EGL_NO_DISPLAY) eglTerminate(egl_dpy_);
-    if (osmesa_) OSMesaDestroyContext(osmesa_);
   }
   GlContext(const GlContext&) = delete;
   GlContext& operator=(const GlContext&) = delete;
@@ -75,23 +75,8 @@ class GlContext {
     egl_dpy_ = EGL_NO_DISPLAY;
     return false;
   }
-  bool try_osmesa(int width, int height) {
-    osmesa_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
-    if (!osmesa_) return false;
-    buffer_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4, 0);
-    if (!OSMesaMakeCurrent(osmesa_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
-      OSMesaDestroyContext(osmesa_);
-      osmesa_ = nullptr;
-      return false;
-    }
-    backend_ = "osmesa";
-    return true;
-  }
-
   EGLDisplay egl_dpy_ = EGL_NO_DISPLAY;
   EGLContext egl_ctx_ = EGL_NO_CONTEXT;
-  OSMesaContext osmesa_ = nullptr;
-  std::vector<unsigned char> buffer_;
   std::string backend_;
 };
 

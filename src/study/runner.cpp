@@ -92,7 +92,7 @@ void print_progress(int done, int total, double elapsed_s) {
 // for the same seeds) and renders the block held at lift-off into report/snapshot.png. Returns true when no trial
 // succeeded.
 bool write_grasp_snapshot(const sim::TrialConfig& config, const Protocol& protocol, const fs::path& out) {
-  if (!physics::offscreen_rendering_available()) throw std::runtime_error("no offscreen GL context (EGL or OSMesa)");
+  if (!physics::offscreen_rendering_available()) throw std::runtime_error("no offscreen GL context (EGL surfaceless)");
   for (const SubjectPlan& s : protocol.subjects)
     for (const PlannedTrial& t : s.trials) {
       const nlohmann::json r = load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t);

@@ -1,4 +1,4 @@
-// Offscreen rendering to PNG (skipped where no EGL or OSMesa context can be made).
+// Offscreen rendering to PNG (skipped where no EGL surfaceless context can be made).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -12,7 +12,7 @@ namespace nudge::physics {
 namespace {
 
 TEST(Render, WritesANonEmptyPngOfTheScene) {
-  if (!offscreen_rendering_available()) GTEST_SKIP() << "no EGL surfaceless or OSMesa context here";
+  if (!offscreen_rendering_available()) GTEST_SKIP() << "no EGL surfaceless context here";
   const auto s = test::scene();
   MujocoSlave slave(test::robot(s), options_from_scene(s));
   slave.reset(s.q_home, test::object_rest(s));

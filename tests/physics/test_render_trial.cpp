@@ -82,7 +82,7 @@ std::string run_capture(const std::string& cmd, int& status) {
 }
 
 TEST(RenderCli, TrialFramesAtTheRequestedRateOfSimulatedTime) {
-  if (!offscreen_rendering_available()) GTEST_SKIP() << "no EGL surfaceless or OSMesa context here";
+  if (!offscreen_rendering_available()) GTEST_SKIP() << "no EGL surfaceless context here";
   const fs::path dir = fs::temp_directory_path() / ("nudge_render_trial_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const double fps = 2.0;
@@ -129,7 +129,7 @@ TEST(RenderCli, TrialFramesAtTheRequestedRateOfSimulatedTime) {
 }
 
 TEST(RenderCli, StudyStemRerunsThatTrial) {
-  if (!offscreen_rendering_available()) GTEST_SKIP() << "no EGL surfaceless or OSMesa context here";
+  if (!offscreen_rendering_available()) GTEST_SKIP() << "no EGL surfaceless context here";
   // A minimal study folder: the protocol's subject seed and the trial record's condition
   // and seed are what the rerun must use.
   const fs::path dir = fs::temp_directory_path() / ("nudge_render_study_" + std::to_string(::getpid()));

@@ -1,6 +1,6 @@
 #pragma once
 // Offscreen rendering of the MuJoCo scene to PNG without a display: an EGL surfaceless
-// context (Mesa) first, OSMesa as a fallback. Not real-time (a 640×480 frame takes ~30 ms
+// context (Mesa; no OSMesa fallback, MuJoCo 2.2 cannot load GL from one). Not real-time (a 640×480 frame takes ~30 ms
 // on llvmpipe); use it for snapshots in reports and for inspection.
 #include <cstdint>
 #include <memory>
@@ -30,14 +30,14 @@ struct Image {
 // Owns a GL context and MuJoCo's render context for one model; reusable across frames.
 class OffscreenRenderer {
  public:
-  // Throws std::runtime_error when neither EGL nor OSMesa gives a context.
+  // Throws std::runtime_error when no EGL surfaceless context can be made.
   OffscreenRenderer(const MujocoSlave& slave, int max_width, int max_height);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
 
   Image render(const MujocoSlave& slave, int width, int height, const RenderCamera& camera);
-  const std::string& backend() const noexcept;  // "egl" or "osmesa"
+  const std::string& backend() const noexcept;  // "egl"
 
  private:
   struct Impl;
