@@ -51,18 +51,25 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
     const double dt = lim_.dt_s;
     for (int i = 0; i < kArmDof; ++i) {
       const double a = lim_.qdd_max[i];
-      // Largest v such that after this tick (q += v·dt) the joint can still stop within the
-      // room left, decelerating by a·dt per tick: v²/(2a) + 1.5·v·dt ≤ room.
+      // A speed v toward a limit is allowed when after this tick (q += v·dt) the joint can
+      // still stop within the room left, decelerating by a·dt per tick:
+      // v²/(2a) + 1.5·v·dt ≤ room. The test needs no square root; the largest allowed v
+      // (its root) is computed only when a joint must be clipped.
+      auto too_fast = [&](double v, double room) { return v > 0.0 && (room <= 0.0 || v * (0.5 * v / a + 1.5 * dt) > room); };
       auto v_max = [&](double room) {
         return room <= 0.0 ? 0.0 : a * (-1.5 * dt + std::sqrt(2.25 * dt * dt + 2.0 * room / a));
       };
-      const double v_up = v_max(lim_.q_max[i] - q[i]), v_down = v_max(q[i] - lim_.q_min[i]);
-      if (target[i] > v_up || -target[i] > v_down) {
-        target[i] = std::clamp(target[i], -v_down, v_up);
+      const double room_up = lim_.q_max[i] - q[i], room_down = q[i] - lim_.q_min[i];
+      if (too_fast(target[i], room_up)) {
+        target[i] = v_max(room_up);
+        flags |= kGuardPositionBrake;
+        braking[i] = true;
+      } else if (too_fast(-target[i], room_down)) {
+        target[i] = -v_max(room_down);
         flags |= kGuardPositionBrake;
         braking[i] = true;
       }
-      if (last_[i] > v_up || -last_[i] > v_down) braking[i] = true;  // must slow at once
+      if (too_fast(last_[i], room_up) || too_fast(-last_[i], room_down)) braking[i] = true;  // must slow at once
     }
   }
 

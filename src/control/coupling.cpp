@@ -63,8 +63,13 @@ void master_feedback(const CouplingParams& p, const AxisMap& map, const MasterSt
     for (int i = 0; i < map.dof; ++i) tau[map.axis[i]] += p.cue_gain * map.sign[i] * cues[i];
 
   // Saturate to the device's force and torque limits, keeping each direction.
-  // stableNorm: a huge but finite handle deflection must not overflow to inf and zero the wrench.
-  const double f = tau.head<3>().stableNorm(), t = tau.tail<3>().stableNorm();
+  // A huge but finite handle deflection must not overflow to inf and zero the wrench: the
+  // squared norm overflows only beyond ~1e154, and only then is the slower stableNorm used.
+  auto norm = [](const auto& v) {
+    const double n2 = v.squaredNorm();
+    return std::isfinite(n2) ? std::sqrt(n2) : v.stableNorm();
+  };
+  const double f = norm(tau.head<3>()), t = norm(tau.tail<3>());
   if (f > p.max_force_N) {
     tau.head<3>() *= p.max_force_N / f;
     saturated = true;
