@@ -146,7 +146,6 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   slave.reset(cfg.scene.q_home, rest);
   ctl.reset(cfg.scene.q_home);
   master.reset();
-  if (observer) observer->on_tick(0.0, slave);
 
   // Camera: per-trial bias and per-sample noise, zero-order hold between samples.
   std::mt19937_64 cam_rng(trial_seed * 0x2545F4914F6CDD1DULL + subject.seed + 7);
@@ -179,6 +178,7 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   const double lift_z = rest.translation().z() + cfg.scene.lift_height_m;
   double t = 0.0;
   long tick = 0;
+  if (observer) observer->on_tick(0.0, slave);  // setup done: from here on nothing allocates
   for (; tick < max_ticks; ++tick) {
     const SlaveState& ss = slave.state();
     t = tick * dt;

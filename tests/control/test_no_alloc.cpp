@@ -1,111 +1,19 @@
-// The 1 kHz tick must not touch the heap. Two counters, armed only inside the measured
-// window:
-//  - every replaced operator new (C++ allocations: std::vector, std::function, ...);
-//  - every malloc/calloc/realloc/aligned allocation, by interposing the C allocator in this
-//    executable (the dynamic linker binds all libraries' calls to these definitions) and
-//    forwarding to glibc's own entry points (__libc_malloc, ...). Eigen's dynamic matrices
-//    and C code allocate through std::malloc, which operator new alone does not see.
-// Under AddressSanitizer (scripts/sanitize.sh) the malloc interposition is left out: ASan
-// owns malloc, and memory from __libc_malloc would bypass its shadow bookkeeping (a pointer
-// ASan allocated and this free() released, or the reverse, is heap corruption). The
-// operator-new counter still runs there; the Release build runs both.
+// The 1 kHz tick must not touch the heap: allocation counters in alloc_counter.hpp.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <limits>
-#include <new>
+#include <Eigen/Core>
 
+#include "alloc_counter.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/control/master_dynamics.hpp"
 #include "nudge/model/robots.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define NUDGE_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define NUDGE_TEST_ASAN 1
-#endif
-#endif
-#ifndef NUDGE_TEST_ASAN
-#define NUDGE_TEST_ASAN 0
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_news{0};
-std::atomic<long> g_mallocs{0};
-inline void count(std::atomic<long>& c) {
-  if (g_counting.load(std::memory_order_relaxed)) c.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  count(g_news);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
-#if !NUDGE_TEST_ASAN
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) {
-  count(g_mallocs);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  count(g_mallocs);
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) {
-  count(g_mallocs);
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) {
-  count(g_mallocs);
-  return __libc_memalign(alignment, n);
-}
-void* memalign(std::size_t alignment, std::size_t n) {
-  count(g_mallocs);
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
-  count(g_mallocs);
-  if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return 22;  // EINVAL
-  void* p = __libc_memalign(alignment, n);
-  if (p == nullptr && n != 0) return 12;  // ENOMEM
-  *out = p;
-  return 0;
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
-
 using namespace nudge;
 using namespace nudge::control;
+using nudge_test::count_allocations;
+using nudge_test::Counts;
 
 namespace {
-
-struct Counts {
-  long news = 0, mallocs = 0;
-};
-
-template <class F>
-Counts count_allocations(F&& body) {
-  g_news = 0;
-  g_mallocs = 0;
-  g_counting = true;
-  body();
-  g_counting = false;
-  return {g_news.load(), g_mallocs.load()};
-}
 
 model::Model robot() {
   Pose tool = Pose::Identity();

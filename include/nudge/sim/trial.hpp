@@ -104,8 +104,9 @@ struct TrialLog {
 class TrialObserver {
  public:
   virtual ~TrialObserver() = default;
-  // Called with t_s = 0 after the reset, then after every successful slave step with the
-  // simulated time k·dt reached by that step (the last call is the state the trial ended in).
+  // Called with t_s = 0 after the reset and the setup (right before the loop, which does not
+  // allocate), then after every successful slave step with the simulated time k·dt reached
+  // by that step (the last call is the state the trial ended in).
   virtual void on_tick(double t_s, const Slave& slave) = 0;
 };
 
