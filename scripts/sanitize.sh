@@ -18,7 +18,7 @@ targets=(nudge nudge_model_tests nudge_control_tests nudge_sim_tests nudge_study
   nudge_fuzz_replay nudge_runtime_tests nudge_runtime_threaded_tests nudge_devices_tests
   nudge_devices_spacemouse_tests nudge_devices_gamepad_tests nudge_devices_sim_operator_tests
   nudge_net_tests nudge_console_tests nudge_console_socket_tests nudge_console_mujoco_tests
-  nudge_console_ack_tests)
+  nudge_console_ack_tests nudge_config_tests)
 # Only the targets this configuration defines (optional backends may be absent).
 available="$(ninja -C "$build" -t targets all | cut -d: -f1)"
 build_targets=()
@@ -35,4 +35,4 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # LeakSanitizer suppressions (scripts/lsan.supp) cover only allocations third-party
 # libraries keep for the life of the process.
 ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 600 \
-  -L "${NUDGE_SANITIZE_LABELS:-model|control|sim|study|stats|faults|runtime|devices|net|console}" -LE "browser|netns|slow"
+  -L "${NUDGE_SANITIZE_LABELS:-config|model|control|sim|study|stats|faults|runtime|devices|net|console}" -LE "browser|netns|slow"
