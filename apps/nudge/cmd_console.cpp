@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "command.hpp"
+#include "seed.hpp"
 
 #if defined(NUDGE_HAVE_CONSOLE) && defined(NUDGE_CONSOLE_HAS_SESSION)
 #include <nlohmann/json.hpp>
@@ -144,7 +145,7 @@ static nudge::app::Registrar reg{
       sub.add_option("--bind", o->bind, "Address to listen on (non-loopback needs --token)")->capture_default_str();
       sub.add_option("--token", o->token, "Access token required on every request (?token=T)");
       sub.add_option("--out", o->out, "Study folder (protocol.json, trials.csv, likert.csv, preferences.csv, logs/)");
-      sub.add_option("--seed", o->seed, "Seed of the counterbalanced condition order")->capture_default_str();
+      sub.add_option("--seed", o->seed, "Seed of the counterbalanced condition order")->check(nudge::app::seed_validator())->capture_default_str();
       sub.add_option("--repetitions", o->repetitions, "Recorded trials per condition (paper: 2)")
           ->check(CLI::Range(1, 20))
           ->capture_default_str();

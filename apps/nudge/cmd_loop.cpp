@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "command.hpp"
+#include "seed.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/devices/master_device.hpp"
 #include "nudge/runtime/loop.hpp"
@@ -305,8 +306,8 @@ nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print
                             sub.add_flag("--quiet", o->quiet, "Only the final report");
                             sub.add_flag("--operator", o->op,
                                          "sim device: the simulated operator performs a trial (ends at lift-off)");
-                            sub.add_option("--subject-seed", o->subject_seed, "--operator: subject (0: the mean subject)");
-                            sub.add_option("--trial-seed", o->trial_seed, "--operator: trial seed (operator and camera noise)");
+                            sub.add_option("--subject-seed", o->subject_seed, "--operator: subject (0: the mean subject)")->check(nudge::app::seed_validator());
+                            sub.add_option("--trial-seed", o->trial_seed, "--operator: trial seed (operator and camera noise)")->check(nudge::app::seed_validator());
                             sub.add_option("--config", o->config, "Trial YAML (control, scene, operator, master, trial)");
                             sub.add_option("--slave", o->slave, "kinematic or mujoco");
                             sub.add_flag("--true-pose", o->true_pose, "--operator: the controller sees the true object pose");

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "seed.hpp"
 
 #if NUDGE_HAVE_NET && NUDGE_HAVE_SIM && NUDGE_HAVE_DEVICES
 #include <nlohmann/json.hpp>
@@ -155,8 +156,8 @@ static nudge::app::Registrar reg{"master", "operator side over DDS: master devic
                                    nudge::net::app::add_common_options(sub, o->common);
                                    sub.add_option("--device", o->device, "master device: sim, spacemouse, gamepad");
                                    sub.add_option("--subject-seed", o->subject_seed,
-                                                  "simulated operator drawn from the population (0: mean subject)");
-                                   sub.add_option("--trial-seed", o->trial_seed, "simulated operator's trial seed");
+                                                  "simulated operator drawn from the population (0: mean subject)")->check(nudge::app::seed_validator());
+                                   sub.add_option("--trial-seed", o->trial_seed, "simulated operator's trial seed")->check(nudge::app::seed_validator());
                                    sub.add_flag("!--keep-running", o->exit_on_success,
                                                 "do not exit when the block is lifted");
                                    return [o]() { return run_master(*o); };

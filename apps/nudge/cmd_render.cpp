@@ -22,6 +22,7 @@
 // --until S cuts the trial at S s of simulated time. The trial's result JSON goes to stdout.
 // Exit codes: 0 ok, 1 error (bad input, no GL context, I/O).
 #include "command.hpp"
+#include "seed.hpp"
 
 #if defined(NUDGE_HAVE_PHYSICS)
 #include <algorithm>
@@ -93,20 +94,6 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t n, const 
     throw std::invalid_argument(std::string(what) + ": expected " + std::to_string(n) + " numbers, got " +
                                 std::to_string(v.size()));
   return v;
-}
-
-// CLI11 would wrap "-1" into a uint64 seed without a word: digits only, in range.
-CLI::Validator seed_check() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        std::uint64_t v = 0;
-        const char* end = text.data() + text.size();
-        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        if (text.empty() || ec != std::errc() || ptr != end)
-          return "a seed is an integer from 0 to 18446744073709551615, got '" + text + "'";
-        return {};
-      },
-      "UINT64");
 }
 
 nudge::physics::RenderCamera parse_camera(const std::string& text) {
@@ -295,8 +282,8 @@ static nudge::app::Registrar reg{
       sub.add_flag("--close", o->close, "close the gripper (use with --settle)");
       sub.add_flag("--trial", o->trial, "render PNG frames of a whole trial into the --out folder");
       sub.add_option("--condition", o->condition, "--trial: S+PV, S+VV, T+PV or T+VV");
-      sub.add_option("--subject-seed", o->subject_seed, "--trial: draws the virtual subject")->check(seed_check());
-      sub.add_option("--trial-seed", o->trial_seed, "--trial: the trial's seed")->check(seed_check());
+      sub.add_option("--subject-seed", o->subject_seed, "--trial: draws the virtual subject")->check(nudge::app::seed_validator());
+      sub.add_option("--trial-seed", o->trial_seed, "--trial: the trial's seed")->check(nudge::app::seed_validator());
       sub.add_flag("--mean-subject", o->mean_subject, "--trial: the population-mean subject");
       sub.add_option("--config", o->config, "--trial: trial configuration (YAML)");
       sub.add_option("--study", o->study, "--trial: a study folder (with --stem)");

@@ -8,25 +8,10 @@
 #include <memory>
 
 #include "command.hpp"
+#include "seed.hpp"
 #include "nudge/study/runner.hpp"
 
 namespace {
-
-// Seeds are unsigned 64-bit; CLI11 would wrap "-1" to 2^64 - 1 (and saturate larger
-// numbers) without a word, so the text is checked first: decimal digits only, in range.
-CLI::Validator seed_validator() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        std::uint64_t v = 0;
-        const char* end = text.data() + text.size();
-        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        if (text.empty() || text.front() == '-' || ec == std::errc::invalid_argument || ptr != end)
-          return "a seed is a non-negative integer (0 to 18446744073709551615), got '" + text + "'";
-        if (ec == std::errc::result_out_of_range) return "seed '" + text + "' is out of range (largest 18446744073709551615)";
-        return {};
-      },
-      "UINT64");
-}
 
 int run(const nudge::study::StudyOptions& o) {
   std::printf("nudge study: %d subjects x 4 conditions x %d repetitions, seed %llu, %s slave -> %s\n", o.subjects,
@@ -63,7 +48,7 @@ nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects:
                             sub.add_option("--repetitions", o->repetitions, "Repetitions per condition")
                                 ->check(CLI::Range(1, 100));
                             sub.add_option("--seed", o->seed, "Study seed (protocol, subjects, trials)")
-                                ->check(seed_validator());
+                                ->check(nudge::app::seed_validator());
                             sub.add_option("--order", o->order, "Trial order: blocked (Latin-square condition blocks, default) or randomized (the paper's, docs/study.md)")->transform(CLI::CheckedTransformer(std::map<std::string, nudge::study::TrialOrder>{{"blocked", nudge::study::TrialOrder::kBlocked}, {"randomized", nudge::study::TrialOrder::kRandomized}}));
                             sub.add_option("--out", o->out_dir, "Study folder")->capture_default_str();
                             sub.add_option("--config", o->config_path, "YAML configuration (docs/configuration.md)")

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "seed.hpp"
 #include "nudge/config/reader.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/trial.hpp"
@@ -33,22 +34,6 @@ struct Options {
   bool mean_subject = false, no_log = false;
 };
 
-// Seeds are unsigned 64-bit; CLI11 would wrap "-1" to 2^64 - 1 (and saturate larger
-// numbers) without a word, so the text is checked first: decimal digits only, in range.
-CLI::Validator seed_validator() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        std::uint64_t v = 0;
-        const char* end = text.data() + text.size();
-        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        if (text.empty() || text.front() == '-' || ec == std::errc::invalid_argument || ptr != end)
-          return "a seed is a non-negative integer (0 to 18446744073709551615), got '" + text + "'";
-        if (ec == std::errc::result_out_of_range) return "seed '" + text + "' is out of range (largest 18446744073709551615)";
-        return {};
-      },
-      "UINT64");
-}
-
 std::string file_label(const std::string& cond) {
   std::string s;
   for (char c : cond) s += c == '+' ? '_' : c;
@@ -61,9 +46,9 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
   auto o = std::make_shared<Options>();
   sub.add_option("--condition", o->condition, "S+PV, S+VV, T+PV or T+VV")->required();
   sub.add_option("--subject-seed", o->subject_seed, "draws the virtual subject from the population")
-      ->check(seed_validator());
+      ->check(nudge::app::seed_validator());
   sub.add_option("--trial-seed", o->trial_seed, "seeds the trial's noise (perception, motor, camera)")
-      ->check(seed_validator());
+      ->check(nudge::app::seed_validator());
   sub.add_option("--out", o->out, "output folder for the log and summary (created)");
   sub.add_option("--config", o->config, "YAML file (sections control, scene, operator, master, trial)");
   sub.add_option("--slave", o->slave, "kinematic or mujoco")->check(CLI::IsMember({"kinematic", "mujoco"}));

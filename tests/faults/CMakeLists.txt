@@ -25,6 +25,12 @@ set_tests_properties(faults_adversarial_2000 PROPERTIES
   ENVIRONMENT "NUDGE_ADVERSARIAL_TRIALS=2000"
   LABELS "faults;slow" TIMEOUT 300)
 
+# Every seed option of the CLI refuses negative, non-numeric and out-of-range values.
+if(TARGET nudge)
+  add_test(NAME cli_seed_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_seeds.sh $<TARGET_FILE:nudge>)
+  set_tests_properties(cli_seed_checks PROPERTIES LABELS faults TIMEOUT 120)
+endif()
+
 # The fuzz targets' entry functions, without libFuzzer, over the committed inputs.
 set(_fuzz ${PROJECT_SOURCE_DIR}/fuzz)
 set(_replay_sources test_fuzz_replay.cpp ${_fuzz}/fuzz_trial_config.cpp ${_fuzz}/fuzz_control_settings.cpp
