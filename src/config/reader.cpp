@@ -124,7 +124,10 @@ double Reader::get_double_exclusive_min(const std::string& key, double def, doub
   const double v = get_double(key, def);
   if (!(v > exclusive_min) || v > max) {
     std::ostringstream ss;
-    ss << "value " << v << " out of range (" << exclusive_min << ", " << max << "]";
+    if (max >= 1e300)  // unbounded above
+      ss << "value " << v << " must be > " << exclusive_min;
+    else
+      ss << "value " << v << " out of range (" << exclusive_min << ", " << max << "]";
     fail(key, ss.str());
   }
   return v;
