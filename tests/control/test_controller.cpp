@@ -4,17 +4,14 @@
 #include "nudge/control/master_dynamics.hpp"
 #include "nudge/math/lie.hpp"
 #include "nudge/model/robots.hpp"
+#include "test_robot.hpp"
 
 using namespace nudge;
 using namespace nudge::control;
 
 namespace {
 
-Pose tool_transform() {
-  Pose t = Pose::Identity();
-  t.translate(Vec3(0, 0, 0.16));
-  return t;
-}
+using nudge::test::tool_transform;
 
 JointVec ready_q() {
   JointVec q;

@@ -7,6 +7,7 @@
 #include "nudge/control/condition.hpp"
 #include "nudge/control/master_dynamics.hpp"
 #include "nudge/model/robots.hpp"
+#include "test_robot.hpp"
 
 using namespace nudge;
 using namespace nudge::control;
@@ -14,12 +15,6 @@ using nudge_test::count_allocations;
 using nudge_test::Counts;
 
 namespace {
-
-model::Model robot() {
-  Pose tool = Pose::Identity();
-  tool.translate(Vec3(0, 0, 0.16));
-  return model::viper850(tool);
-}
 
 class RisingCost final : public CostTerm {
  public:
@@ -53,7 +48,7 @@ TEST(RealTime, AllocationCountersSeeNewAndMalloc) {
 }
 
 TEST(RealTime, ControllerTickMakesNoHeapAllocation) {
-  const model::Model m = robot();
+  const model::Model m = nudge::test::viper_with_gripper();
   const ControlSettings s = default_control_settings();
   for (const Condition& cond : kPaperConditions) {
     Controller c = make_controller(m, s, cond);
@@ -84,7 +79,7 @@ TEST(RealTime, ControllerTickMakesNoHeapAllocation) {
 // joint limit with force saturation, a near-singular pose, an extra cost term, no object,
 // NaN master and joints, the stop ramp and the resume after it.
 TEST(RealTime, EveryPathOfAWholeTickMakesNoHeapAllocation) {
-  const model::Model m = robot();
+  const model::Model m = nudge::test::viper_with_gripper();
   ControlSettings shared4 = default_control_settings();
   ControlSettings shared3 = shared4;
   shared3.shared_task = TaskKind::kApproachAxisRoll;

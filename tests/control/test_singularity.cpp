@@ -17,17 +17,14 @@
 #include "nudge/control/condition.hpp"
 #include "nudge/model/inverse.hpp"
 #include "nudge/model/robots.hpp"
+#include "test_robot.hpp"
 
 using namespace nudge;
 using namespace nudge::control;
 
 namespace {
 
-Pose tool_transform() {
-  Pose t = Pose::Identity();
-  t.translate(Vec3(0, 0, 0.16));
-  return t;
-}
+using nudge::test::tool_transform;
 
 struct RunStats {
   double min_v_ratio = 1e9, min_w_ratio = 1e9;  // achieved / wanted speed along the wanted direction
