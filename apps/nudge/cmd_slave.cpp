@@ -8,6 +8,7 @@
 #if NUDGE_HAVE_NET && NUDGE_HAVE_SIM
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -66,19 +67,28 @@ int run_slave(SlaveOptions& o) {
   // Stop events, on the slave's clock from the arrival of the last accepted command: when
   // the slave stopped following, when its commanded joint velocity reached zero (the
   // CommandGuard's stop ramp) and when the slave's measured joint velocity did (all joints).
+  // max_tick_gap_ms: the longest interval between two of the slave's own ticks from the last
+  // command to the zero command. Above ~2 ms the loop thread itself was descheduled (the OS,
+  // not the stop logic, set the time); scripts use it to tell the two apart.
   struct StopEvent {
-    double detect_ms = 0, zero_command_ms = -1, zero_ms = -1, qd_at_stop = 0, resume_ms = -1;
+    double detect_ms = 0, zero_command_ms = -1, zero_ms = -1, qd_at_stop = 0, resume_ms = -1, max_tick_gap_ms = 0;
   };
   std::vector<StopEvent> stops;
   stops.reserve(1024);
   net::Received<net::CommandMsg> rc;
   net::StateMsg st;
   bool have = false, was_following = false, ever = false;
-  std::int64_t last_arrival = 0, last_cmd_ns = 0;
+  std::int64_t last_arrival = 0, last_cmd_ns = 0, prev_tick_ns = 0;
+  double gap_since_command_ms = 0;  // longest tick interval since the last accepted command
   const std::uint64_t ticks = net::app::run_periodic(controller.config().dt_s, o.common.duration_s, [&](std::int64_t now) {
+    const double gap_ms = prev_tick_ns > 0 ? (now - prev_tick_ns) * 1e-6 : 0.0;
+    prev_tick_ns = now;
     if (ep.latest(rc)) {
       have = true;
       last_cmd_ns = now;
+      gap_since_command_ms = 0;
+    } else if (gap_ms > gap_since_command_ms) {
+      gap_since_command_ms = gap_ms;
     }
     node.step(now, have, rc, st);
     ep.publish(st);
@@ -88,6 +98,8 @@ int run_slave(SlaveOptions& o) {
       last_arrival = rc.arrival.arrival_ns;
       stops.push_back({(now - last_arrival) * 1e-6, -1, -1, st.qd_command.cwiseAbs().maxCoeff()});
     }
+    if (!stops.empty() && stops.back().zero_command_ms < 0 && !f)
+      stops.back().max_tick_gap_ms = std::max(stops.back().max_tick_gap_ms, gap_since_command_ms);
     if (f && !was_following && !stops.empty() && stops.back().resume_ms < 0)
       stops.back().resume_ms = (now - last_arrival) * 1e-6;  // following again (gap length)
     if (!f && !stops.empty()) {
@@ -118,7 +130,7 @@ int run_slave(SlaveOptions& o) {
   j["stop_events"] = nlohmann::json::array();
   for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_command_ms", s.zero_command_ms},
                                                     {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop},
-                                                    {"resume_ms", s.resume_ms}});
+                                                    {"resume_ms", s.resume_ms}, {"max_tick_gap_ms", s.max_tick_gap_ms}});
   const auto& e = node.passivity().energy();
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()}};
   const auto& ss = slave->state();

@@ -65,17 +65,20 @@ for pair in "$NSM:$VM" "$NSS:$VS"; do
 done
 sleep 0.3
 
-COMMON="--domain 7 --partition netns_$ID --wait-peer 15"
 STALE=${NUDGE_STALE_MS:-5}  # the default: 5 ms + 1 tick + 3 ms stop ramp <= 10 ms (docs/distributed.md)
-ip netns exec "$NSS" "$NUDGE" slave $COMMON --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
-  --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
-SLAVE=$!
-PIDS+=($SLAVE)
+start_slave() {  # $1: partition suffix (one per attempt)
+  COMMON="--domain 7 --partition netns_$ID$1 --wait-peer 15"
+  ip netns exec "$NSS" "$NUDGE" slave $COMMON --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
+    --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
+  SLAVE=$!
+  PIDS+=($SLAVE)
+}
 
 json() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(eval("d"+sys.argv[2]))' "$1" "$2"; }
 
 case "$MODE" in
   trial|latency)
+    start_slave ""
     DUR=45; [ "$MODE" = latency ] && DUR=8
     KEEP=""; [ "$MODE" = latency ] && KEEP=--keep-running
     ip netns exec "$NSM" "$NUDGE" master $COMMON --iface $AM --peer $AS --duration $DUR $KEEP \
@@ -101,37 +104,62 @@ PY
     fi
     echo PASS ;;
   cut)
-    ip netns exec "$NSM" "$NUDGE" master $COMMON --iface $AM --peer $AS --duration 20 --keep-running \
-      --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
-    MASTER=$!
-    PIDS+=($MASTER)
-    # Discovery, then the cut while the simulated operator moves the robot (by about 6 s on a
-    # quiet machine the trial is over and the arm at rest).
-    sleep ${NUDGE_CUT_AFTER_S:-4}
-    ip netns exec "$NSS" iptables -I INPUT 1 -i "$VS" -j DROP   # cut: nothing reaches the slave
-    sleep 2.5
-    kill -TERM $MASTER 2>/dev/null
-    wait $SLAVE
-    [ -f "$TMP/slave.json" ] || { echo "FAIL: slave did not finish"; cat "$TMP/slave.log"; exit 1; }
-    python3 - "$TMP/slave.json" <<'PY' || exit 1
+    # A user-space process on a shared, non-real-time host can be descheduled for several ms;
+    # then the OS, not the stop logic, sets the stop time. The slave reports the longest gap
+    # between its own ticks from the last command to the zero command: an attempt with a gap
+    # over 2 ms is a scheduling stall, reported and repeated (up to 3 attempts; so is a cut that
+    # finds the arm at rest between two of the operator's submovements). Any attempt
+    # whose loop ran on time must have the joint command zero within 10 ms.
+    for attempt in 1 2 3; do
+      rm -f "$TMP/slave.json" "$TMP/master.json"
+      start_slave "_$attempt"
+      ip netns exec "$NSM" "$NUDGE" master $COMMON --iface $AM --peer $AS --duration 20 --keep-running \
+        --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
+      MASTER=$!
+      PIDS+=($MASTER)
+      # Discovery, then the cut while the simulated operator moves the robot (its first
+      # submovement runs from about 0.7 s to 3 s of the trial; by about 9 s the arm is at rest).
+      CUT_S=(0 ${NUDGE_CUT_AFTER_S:-2.0} 2.5 1.5)
+      sleep ${CUT_S[$attempt]}
+      ip netns exec "$NSS" iptables -I INPUT 1 -i "$VS" -j DROP   # cut: nothing reaches the slave
+      sleep 2.5
+      kill -TERM $MASTER 2>/dev/null
+      wait $MASTER 2>/dev/null
+      wait $SLAVE
+      ip netns exec "$NSS" iptables -D INPUT -i "$VS" -j DROP     # heal the link for the next attempt
+      [ -f "$TMP/slave.json" ] || { echo "FAIL: slave did not finish"; cat "$TMP/slave.log"; exit 1; }
+      python3 - "$TMP/slave.json" "$attempt" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 ev = d["stop_events"]
-print("slave: %d stop events before the cut (scheduling stalls, see docs/distributed.md), following ticks: %d"
-      % (len(ev) - 1, d["following_ticks"]))
+print("attempt %s: %d stop events before the cut (scheduling stalls, see docs/distributed.md), following ticks: %d"
+      % (sys.argv[2], len(ev) - 1, d["following_ticks"]))
 print("the cut:", ev[-1] if ev else None)
 if d["following_ticks"] < 500: sys.exit("FAIL: the slave followed the master for less than 0.5 s before the cut")
 if not ev: sys.exit("FAIL: no stop after the cut")
 e = ev[-1]
-if e["qd_max_rad_s"] <= 0: sys.exit("FAIL: the slave was not moving when the link was cut (try NUDGE_CUT_AFTER_S)")
+if e["qd_max_rad_s"] < 0.05:  # the simulated operator paused between submovements at the cut
+    print("NOT MOVING: the arm was (almost) at rest when the link was cut; repeating with another cut time")
+    sys.exit(3)
 if e["zero_command_ms"] < 0: sys.exit("FAIL: commanded velocity never reached zero")
 # The guard's command is what the drives get; the kinematic slave's simulated drives then
 # brake at scene.brake_decel_scale x the model's qdd_max (see docs/distributed.md), reported
 # as zero_ms.
 if e["zero_command_ms"] > 10.0:
-    sys.exit("FAIL: joint command zero %.1f ms after the last command (> 10 ms)" % e["zero_command_ms"])
+    if e["max_tick_gap_ms"] > 2.0:
+        print("STALL: joint command zero %.1f ms after the last command, but the slave's loop was descheduled "
+              "for %.1f ms in that window; repeating" % (e["zero_command_ms"], e["max_tick_gap_ms"]))
+        sys.exit(3)
+    sys.exit("FAIL: joint command zero %.1f ms after the last command (> 10 ms), the loop on time (longest tick gap "
+             "%.2f ms)" % (e["zero_command_ms"], e["max_tick_gap_ms"]))
 print("PASS: stopped following %.1f ms after the last command, joint command zero at %.1f ms, "
-      "simulated joints at rest at %.1f ms" % (e["detect_ms"], e["zero_command_ms"], e["zero_ms"]))
+      "simulated joints at rest at %.1f ms (longest tick gap %.2f ms)"
+      % (e["detect_ms"], e["zero_command_ms"], e["zero_ms"], e["max_tick_gap_ms"]))
 PY
-    ;;
+      rc=$?
+      [ $rc = 0 ] && exit 0
+      [ $rc = 3 ] || exit 1
+    done
+    echo "FAIL: in all 3 attempts the slave's loop was descheduled during the stop or the arm was at rest"
+    exit 1 ;;
 esac

@@ -92,7 +92,10 @@ inline std::atomic<bool>& stop_flag() {
 }
 
 // Runs tick(now_ns) every period on absolute deadlines until it returns false, the
-// duration ends or SIGINT/SIGTERM. Returns the number of ticks.
+// duration ends or SIGINT/SIGTERM. Returns the number of ticks. A tick that wakes late does
+// not start a catch-up burst: the deadlines it missed are skipped (phase kept), so the
+// CommandGuard's rate limits and the stop ramp keep their meaning in wall time (a burst of
+// back-to-back ticks would turn the 3 ms stop ramp into a step).
 inline std::uint64_t run_periodic(double period_s, double duration_s, const std::function<bool(std::int64_t)>& tick) {
   std::signal(SIGINT, [](int) { stop_flag().store(true); });
   std::signal(SIGTERM, [](int) { stop_flag().store(true); });
@@ -107,7 +110,7 @@ inline std::uint64_t run_periodic(double period_s, double duration_s, const std:
     if (!tick(steady_now_ns())) break;
     next += period;
     const auto after = std::chrono::steady_clock::now();
-    if (after > next + 10 * period) next = after;  // after a long stall, do not replay ticks
+    if (after > next) next += ((after - next) / period + 1) * period;  // skip the missed deadlines
     std::this_thread::sleep_until(next);
   }
   return n;
