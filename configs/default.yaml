@@ -84,5 +84,6 @@ trial:
   time_limit_s: 120.0
   motion_threshold_m_s: 0.005
   motion_threshold_rad_s: 0.05
+  lift_hold_s: 0.5
   log_decimation: 1
   log_enabled: true

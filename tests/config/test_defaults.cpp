@@ -132,6 +132,7 @@ TEST(DefaultYaml, GivesExactlyTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(c.trial.time_limit_s, d.trial.time_limit_s);
   EXPECT_DOUBLE_EQ(c.trial.motion_threshold_m_s, d.trial.motion_threshold_m_s);
   EXPECT_DOUBLE_EQ(c.trial.motion_threshold_rad_s, d.trial.motion_threshold_rad_s);
+  EXPECT_DOUBLE_EQ(c.trial.lift_hold_s, d.trial.lift_hold_s);
   EXPECT_EQ(c.trial.log_decimation, d.trial.log_decimation);
   EXPECT_EQ(c.trial.log_enabled, d.trial.log_enabled);
 }

@@ -40,7 +40,8 @@ TEST_P(EachCondition, DefaultSubjectLiftsTheBlock) {
   EXPECT_EQ(r.joint_limit_clamps, 0u);
   EXPECT_EQ(r.stopped_ticks, 0u);
   ASSERT_FALSE(log.rows.empty());
-  EXPECT_EQ(log.rows.back().event, kEvLift);
+  EXPECT_EQ(log.rows.back().event, kEvHeld);  // lift-off, then held for trial.lift_hold_s
+  EXPECT_EQ(std::count_if(log.rows.begin(), log.rows.end(), [](const LogRow& w) { return w.event == kEvLift; }), 1);
   // Block lifted by at least 5 cm when the trial ends.
   EXPECT_GE(log.rows.back().obj_p[2], object_rest_pose(cfg.scene).translation().z() + 0.05 - 1e-3);
   if (GetParam().coupling == control::CouplingMode::kVelocityVelocity) EXPECT_GT(r.clutch_count, 0);
@@ -258,6 +259,90 @@ TEST(Trial, TimeLimitIsAFailure) {
   const TrialResult r = run_trial(cfg, control::kPaperConditions[3], default_subject(), slave, nullptr, 0);
   EXPECT_FALSE(r.success);
   EXPECT_NEAR(r.sim_time_s, 2.0, 1e-9);
+}
+
+// The kinematic slave, except that for `drop_for` ticks starting `drop_after` ticks after
+// lift-off it reports the block as not held (a grasp slipping during the hold).
+class SlippingSlave final : public Slave {
+ public:
+  SlippingSlave(const Scene& s, long drop_after, long drop_for)
+      : inner_(s), lift_z_(object_rest_pose(s).translation().z() + s.lift_height_m), after_(drop_after), for_(drop_for) {}
+  std::string_view name() const override { return "slipping"; }
+  void reset(const JointVec& q0, const Pose& o) override {
+    inner_.reset(q0, o);
+    state_ = inner_.state();
+    up_ = -1;
+  }
+  SlaveStatus step(const SlaveCommand& cmd, double dt) noexcept override {
+    const SlaveStatus st = inner_.step(cmd, dt);
+    state_ = inner_.state();
+    if (up_ >= 0 || (state_.object_grasped && state_.base_T_object.translation().z() >= lift_z_)) ++up_;
+    if (up_ >= after_ && up_ < after_ + for_) state_.object_grasped = false;
+    return st;
+  }
+  const SlaveState& state() const noexcept override { return state_; }
+  long up() const { return up_; }
+
+ private:
+  KinematicSlave inner_;
+  SlaveState state_;
+  double lift_z_;
+  long after_, for_, up_ = -1;
+};
+
+TEST(Trial, TheHoldEndsTheTrialLaterButTheMetricsAtLiftOff) {
+  TrialConfig instant = quick_config(), held = quick_config();
+  instant.trial.lift_hold_s = 0.0;
+  held.trial.lift_hold_s = 0.5;
+  for (const auto& c : control::kPaperConditions) {
+    KinematicSlave a(instant.scene), b(held.scene);
+    TrialLog la, lb;
+    const TrialResult ra = run_trial(instant, c, default_subject(), a, &la, 2);
+    const TrialResult rb = run_trial(held, c, default_subject(), b, &lb, 2);
+    ASSERT_TRUE(ra.success && rb.success) << control::to_string(c);
+    EXPECT_EQ(ra.completion_time_s, rb.completion_time_s);
+    EXPECT_EQ(ra.trajectory_length_m, rb.trajectory_length_m);
+    EXPECT_EQ(ra.angular_motion_rad, rb.angular_motion_rad);
+    EXPECT_NEAR(rb.sim_time_s - ra.sim_time_s, 0.5, 1.5e-3);
+    // The lift event sits on the row of lift-off in both logs.
+    const auto lift_t = [](const TrialLog& l) {
+      for (const auto& r : l.rows)
+        if (r.event == kEvLift) return r.t;
+      return -1.0;
+    };
+    EXPECT_EQ(lift_t(la), lift_t(lb));
+    EXPECT_GT(lift_t(lb), 0.0);
+  }
+}
+
+TEST(Trial, ABlockLostDuringTheHoldIsNoSuccessUntilItIsLiftedAgain) {
+  TrialConfig cfg = quick_config();
+  cfg.trial.lift_hold_s = 0.5;
+  const control::Condition c = control::kPaperConditions[0];
+  KinematicSlave ref(cfg.scene);
+  const TrialResult r0 = run_trial(cfg, c, default_subject(), ref, nullptr, 2);
+  ASSERT_TRUE(r0.success);
+
+  // Lost for good 0.3 s after lift-off: the trial runs into its time limit.
+  cfg.trial.time_limit_s = r0.sim_time_s + 3.0;
+  SlippingSlave gone(cfg.scene, 300, 1000000);
+  const TrialResult r1 = run_trial(cfg, c, default_subject(), gone, nullptr, 2);
+  EXPECT_FALSE(r1.success);
+  EXPECT_NEAR(r1.sim_time_s, cfg.trial.time_limit_s, 1e-9);
+
+  // Lost for one tick 0.3 s after lift-off: lift-off counts again from the tick after, so the
+  // completion time ends 0.301 s later than without the slip.
+  SlippingSlave blip(cfg.scene, 300, 1);
+  const TrialResult r2 = run_trial(cfg, c, default_subject(), blip, nullptr, 2);
+  ASSERT_TRUE(r2.success);
+  EXPECT_NEAR(r2.completion_time_s - r0.completion_time_s, 0.301, 1e-9);
+  EXPECT_NEAR(r2.sim_time_s - r0.sim_time_s, 0.301, 1e-9);
+
+  // A slip after the hold is complete changes nothing.
+  SlippingSlave late(cfg.scene, 600, 1000000);
+  const TrialResult r3 = run_trial(cfg, c, default_subject(), late, nullptr, 2);
+  EXPECT_TRUE(r3.success);
+  EXPECT_EQ(r3.completion_time_s, r0.completion_time_s);
 }
 
 std::string config_error(const std::string& yaml) {
