@@ -3,6 +3,7 @@
 #include "nudge/report/report.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -412,18 +413,8 @@ constexpr const char* kBootJs = R"JS(
 })();
 )JS";
 
-// Runs `node render_svg.cjs job.json`; returns "" on success, else the reason.
-std::string run_node(const fs::path& node, const fs::path& script, const fs::path& job, const fs::path& err_file) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::string a0 = node.string(), a1 = script.string(), a2 = job.string();
-  char* argv[] = {a0.data(), a1.data(), a2.data(), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, node.c_str(), &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return fmt::format("cannot start {}: {}", node.string(), std::strerror(rc));
+// Waits for node and turns its exit status and stderr into "" (success) or the reason.
+std::string node_outcome(pid_t pid, const fs::path& node, const fs::path& err_file) {
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) return "waitpid failed";
@@ -436,8 +427,55 @@ std::string run_node(const fs::path& node, const fs::path& script, const fs::pat
   fs::remove(err_file, ec);
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
   if (err.size() > 2000) err = err.substr(0, 2000) + "...";
-  return fmt::format("{} exited with status {}: {}", node.string(),
-                     WIFEXITED(status) ? WEXITSTATUS(status) : -1, err);
+  return fmt::format("{} exited with status {}: {}", node.string(), WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                     err);
+}
+
+// Runs `node render_svg.cjs job.json`; returns "" on success, else the reason.
+std::string run_node(const fs::path& node, const fs::path& script, const fs::path& job, const fs::path& err_file) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::string a0 = node.string(), a1 = script.string(), a2 = job.string();
+  char* argv[] = {a0.data(), a1.data(), a2.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, node.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return fmt::format("cannot start {}: {}", node.string(), std::strerror(rc));
+  return node_outcome(pid, node, err_file);
+}
+
+// node as write_report finds it: options.node, $NUDGE_NODE, then PATH.
+std::optional<fs::path> resolve_node(const ReportOptions& options) {
+  if (!options.node.empty()) return options.node;
+  if (const char* env = std::getenv("NUDGE_NODE"); env && *env) return fs::path(env);
+  return find_in_path("node");
+}
+
+// Writes all of `text` to a pipe; false if the reader is gone. SIGPIPE is blocked for this
+// thread during the write and a pending one consumed, so a dead node cannot kill nudge.
+bool write_to_pipe(int fd, const std::string& text) {
+  sigset_t pipe_set, old;
+  sigemptyset(&pipe_set);
+  sigaddset(&pipe_set, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_set, &old);
+  bool ok = true;
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ok = false;
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (!ok && errno == EPIPE) {
+    const timespec zero{0, 0};
+    sigtimedwait(&pipe_set, nullptr, &zero);
+  }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  return ok;
 }
 
 std::string now_utc() {
@@ -475,6 +513,77 @@ fs::path find_asset_dir(const ReportOptions& options) {
       "report: the chart bundles (vega.min.js, vega-lite.min.js, vega-embed.min.js, render_svg.cjs) were not "
       "found; searched:" + searched +
       "\nRun `npm ci` in web/report (scripts/setup.sh does it), re-run cmake and rebuild, or set NUDGE_REPORT_ASSETS.");
+}
+
+std::shared_ptr<SvgRenderer> SvgRenderer::start(const ReportOptions& options, std::string* why) {
+  auto fail = [&](std::string w) -> std::shared_ptr<SvgRenderer> {
+    if (why) *why = std::move(w);
+    return nullptr;
+  };
+  fs::path assets;
+  try {
+    assets = find_asset_dir(options);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  const std::optional<fs::path> node = resolve_node(options);
+  if (!node || ::access(node->c_str(), X_OK) != 0)
+    return fail(fmt::format("node not found{}", node ? " at " + node->string() : " on PATH"));
+  char err_template[] = "/tmp/nudge-render-XXXXXX";
+  const int err_fd = ::mkstemp(err_template);
+  if (err_fd < 0) return fail(std::string("cannot create a temporary file: ") + std::strerror(errno));
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) {
+    ::close(err_fd);
+    ::unlink(err_template);
+    return fail(std::string("pipe: ") + std::strerror(errno));
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[0], 0);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, err_fd, 2);
+  const fs::path script = assets / "render_svg.cjs";
+  std::string a0 = node->string(), a1 = script.string(), a2 = "--wait", a3 = assets.string();
+  char* argv[] = {a0.data(), a1.data(), a2.data(), a3.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, node->c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[0]);
+  ::close(err_fd);
+  if (rc != 0) {
+    ::close(fds[1]);
+    ::unlink(err_template);
+    return fail(fmt::format("cannot start {}: {}", node->string(), std::strerror(rc)));
+  }
+  std::shared_ptr<SvgRenderer> r(new SvgRenderer());
+  r->pid_ = pid;
+  r->job_fd_ = fds[1];
+  r->node_ = *node;
+  r->err_file_ = err_template;
+  return r;
+}
+
+std::string SvgRenderer::finish(bool cancelled) {
+  if (pid_ < 0) return "this renderer has already rendered";
+  ::close(job_fd_);  // end of the job text (none: cancelled)
+  job_fd_ = -1;
+  std::string outcome = node_outcome(pid_, node_, err_file_);
+  pid_ = -1;
+  return cancelled ? "" : outcome;
+}
+
+std::string SvgRenderer::render(const fs::path& job) {
+  if (pid_ < 0) return "this renderer has already rendered";
+  if (!write_to_pipe(job_fd_, job.string() + "\n")) {
+    const std::string outcome = finish(false);
+    return outcome.empty() ? "the renderer exited before it was given the job" : outcome;
+  }
+  return finish(false);
+}
+
+SvgRenderer::~SvgRenderer() {
+  if (pid_ >= 0) finish(true);
 }
 
 ReportResult write_report(const fs::path& study_dir, const ReportOptions& options) {
@@ -611,11 +720,8 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
 
   // ---- SVG figures in node (same bundles as the page) ---------------------------------------
   if (options.render_svg && !figures.empty()) {
-    std::optional<fs::path> node;
-    if (!options.node.empty()) node = options.node;
-    else if (const char* env = std::getenv("NUDGE_NODE"); env && *env) node = fs::path(env);
-    else node = find_in_path("node");
-    if (!node || ::access(node->c_str(), X_OK) != 0) {
+    const std::optional<fs::path> node = resolve_node(options);
+    if (!options.renderer && (!node || ::access(node->c_str(), X_OK) != 0)) {
       warn(fmt::format("node not found{}: the SVG figures were skipped (the HTML report is complete)",
                        node ? " at " + node->string() : " on PATH"));
     } else {
@@ -623,7 +729,9 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
       const fs::path job_file = out_dir / ".render_job.json";
       write_file(job_file, job.dump());
       for (const auto& f : figures) fs::remove(out_dir / f["file"].get<std::string>());
-      const std::string err = run_node(*node, assets / "render_svg.cjs", job_file, out_dir / ".render_stderr.txt");
+      const std::string err = options.renderer
+                                  ? options.renderer->render(job_file)
+                                  : run_node(*node, assets / "render_svg.cjs", job_file, out_dir / ".render_stderr.txt");
       std::error_code ec;
       fs::remove(job_file, ec);
       if (!err.empty()) {

@@ -349,6 +349,31 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
 }
 
+// v with `decimals` digits after the point (trailing zeros dropped if `trim`), exact to half
+// a unit of the last digit; |v| >= 9e9, NaN and inf fall back to %.9g. Integer arithmetic:
+// about 4x faster than to_chars with a precision, and the logs are a large part of a study's
+// wall time (docs/performance.md).
+static char* append_fixed(char* p, char* end, double v, int decimals, bool trim) noexcept {
+  static constexpr double kScale[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+  if (!(std::abs(v) < 9.0e9)) return std::to_chars(p, end, v, std::chars_format::general, 9).ptr;
+  std::int64_t scaled = std::llround(v * kScale[decimals]);
+  if (scaled < 0) {
+    *p++ = '-';
+    scaled = -scaled;
+  }
+  const auto unit = static_cast<std::int64_t>(kScale[decimals]);
+  p = std::to_chars(p, end, scaled / unit).ptr;
+  std::int64_t frac = scaled % unit;
+  if (frac == 0 && trim) return p;  // (a value that rounds to 0 has no sign: llround gave 0)
+  char digits[9];
+  for (int i = decimals - 1; i >= 0; --i, frac /= 10) digits[i] = static_cast<char>('0' + frac % 10);
+  int n = decimals;
+  while (trim && digits[n - 1] == '0') --n;
+  *p++ = '.';
+  for (int i = 0; i < n; ++i) *p++ = digits[i];
+  return p;
+}
+
 void write_log_csv(const std::string& path, const TrialLog& log) {
   std::string s;
   s.reserve(log.rows.size() * 700 + 2048);
@@ -365,21 +390,25 @@ void write_log_csv(const std::string& path, const TrialLog& log) {
   for (int i = 1; i <= 6; ++i) s += ",qd_cmd" + std::to_string(i);
   s += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz,obj_x,obj_y,obj_z,cost_h,opening_m,task_error_rad,distance_m\n";
   char buf[64];
-  // std::to_chars with a precision formats exactly as printf's %.9g (C locale) at a
-  // fraction of snprintf's cost: the logs are most of a study's wall time otherwise.
   auto num = [&](double v) {
     buf[0] = ',';
-    const auto res = std::to_chars(buf + 1, buf + sizeof buf, v, std::chars_format::general, 9);
-    s.append(buf, static_cast<std::size_t>(res.ptr - buf));
+    s.append(buf, static_cast<std::size_t>(append_fixed(buf + 1, buf + sizeof buf, v, 9, true) - buf));
+  };
+  auto flag = [&](int v) {
+    s += ',';
+    s += static_cast<char>('0' + (v != 0));
   };
   for (const LogRow& r : log.rows) {
-    int n = std::snprintf(buf, sizeof buf, "%.4f,%s,%s", r.t, to_string(static_cast<OperatorPhase>(r.phase)),
-                          event_name(r.event));
-    s.append(buf, static_cast<std::size_t>(n));
+    s.append(buf, static_cast<std::size_t>(append_fixed(buf, buf + sizeof buf, r.t, 4, false) - buf));
+    s += ',';
+    s += to_string(static_cast<OperatorPhase>(r.phase));
+    s += ',';
+    s += event_name(r.event);
     for (double v : r.x_m) num(v);
     for (double v : r.xd_m) num(v);
-    n = std::snprintf(buf, sizeof buf, ",%d,%d,%d", r.clutch, r.close_cmd, r.grasped);
-    s.append(buf, static_cast<std::size_t>(n));
+    flag(r.clutch);
+    flag(r.close_cmd);
+    flag(r.grasped);
     for (double v : r.lambda) num(v);
     for (double v : r.cues) num(v);
     for (double v : r.tau_master) num(v);

@@ -178,6 +178,10 @@ StudySummary run_study(const StudyOptions& o) {
   sim::write_file_atomic(protocol_path.string(), pj.dump(2) + "\n");
   if (!o.config_path.empty()) sim::write_file_atomic((out / "config.yaml").string(), read_text(o.config_path));
 
+  // The report's node process starts now: its start-up and warm-up overlap the trials.
+  std::shared_ptr<report::SvgRenderer> renderer;
+  if (o.analyze && o.report) renderer = report::SvgRenderer::start({});  // null: write_report starts node itself
+
   // The work list: every planned trial without a valid record.
   struct Job {
     const SubjectPlan* subject;
@@ -315,7 +319,9 @@ StudySummary run_study(const StudyOptions& o) {
     for (const auto& w : st.warnings) summary.warnings.push_back(w);
     if (o.report) {
       try {
-        const report::ReportResult rr = report::write_report(out);
+        report::ReportOptions ropt;
+        ropt.renderer = std::move(renderer);
+        const report::ReportResult rr = report::write_report(out, ropt);
         summary.report_path = rr.html.string();
         for (const auto& w : rr.warnings) summary.warnings.push_back("report: " + w);
       } catch (const std::exception& e) {

@@ -7,7 +7,11 @@
 #include <regex>
 #include <sstream>
 
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <map>
 
 #include "nudge/report/format.hpp"
 #include "nudge/report/report.hpp"
@@ -130,6 +134,58 @@ TEST_F(ReportTest, MissingNodeStillWritesHtmlWithWarning) {
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_TRUE(contains(r.warnings.front(), "SVG figures were skipped")) << r.warnings.front();
   EXPECT_TRUE(contains(slurp(r.html), "SVG figures were skipped"));
+}
+
+TEST_F(ReportTest, PreStartedRendererWritesTheSameFigures) {
+  const ReportResult cold = write_report(dir_, {});
+  if (!cold.svg_rendered) GTEST_SKIP() << "SVGs not rendered: " << (cold.warnings.empty() ? "" : cold.warnings.back());
+  std::map<std::string, std::string> expected;
+  for (const auto& f : cold.svgs) expected[f.filename().string()] = slurp(f);
+  fs::remove_all(dir_ / "report");
+
+  std::string why;
+  ReportOptions o;
+  o.renderer = SvgRenderer::start({}, &why);
+  ASSERT_TRUE(o.renderer) << why;
+  const ReportResult warm = write_report(dir_, o);
+  ASSERT_TRUE(warm.svg_rendered) << (warm.warnings.empty() ? "" : warm.warnings.back());
+  ASSERT_EQ(warm.svgs.size(), expected.size());
+  for (const auto& f : warm.svgs) EXPECT_EQ(slurp(f), expected[f.filename().string()]) << f;
+  EXPECT_TRUE(warm.warnings.empty());
+  EXPECT_EQ(o.renderer->render(dir_ / "job.json"), "this renderer has already rendered");
+}
+
+TEST(SvgRenderer, UnusedIsCancelledAndReaped) {
+  std::string why;
+  auto r = SvgRenderer::start({}, &why);
+  if (!r) GTEST_SKIP() << why;
+  r.reset();  // closes the pipe before the job: node exits without rendering, and is waited for
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1) << "a child is left behind";
+  EXPECT_EQ(errno, ECHILD);
+}
+
+TEST(SvgRenderer, MissingNodeIsAReasonNotAnError) {
+  ReportOptions o;
+  o.node = "/nonexistent/bin/node";
+  std::string why;
+  EXPECT_EQ(SvgRenderer::start(o, &why), nullptr);
+  EXPECT_NE(why.find("node not found at /nonexistent/bin/node"), std::string::npos) << why;
+}
+
+TEST_F(ReportTest, RendererThatDiesEarlyIsAWarningNotACrash) {
+  // `false` exits at once: writing the job meets a closed pipe (SIGPIPE must not kill us).
+  ReportOptions o;
+  o.node = "/bin/false";
+  std::string why;
+  o.renderer = SvgRenderer::start(o, &why);
+  ASSERT_TRUE(o.renderer) << why;
+  ::usleep(100000);  // let it exit first
+  const ReportResult r = write_report(dir_, o);
+  EXPECT_FALSE(r.svg_rendered);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.front().find("SVG figures were not rendered"), std::string::npos) << r.warnings.front();
+  EXPECT_NE(r.warnings.front().find("exited with status 1"), std::string::npos) << r.warnings.front();
+  EXPECT_TRUE(fs::is_regular_file(r.html));
 }
 
 TEST_F(ReportTest, MissingBundlesFailClearly) {

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -409,6 +411,49 @@ TEST(Log, CsvIsWrittenAtomicallyWithAHeader) {
   std::ifstream s((dir / "s.csv").string());
   std::getline(s, header);
   EXPECT_EQ(header, summary_csv_header());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Log, NumbersAreExactToTheNinthDecimal) {
+  // Values of every kind the columns hold, written and parsed back.
+  const std::vector<double> values = {0.0, -0.0, 1.0, -1.0, 0.5, 1e-9, -1e-9, 4e-10, -4e-10, 6e-10, 3.14159265358979,
+                                      -2.718281828459045, 123456.789012345678, -8.99e9, 9.5e9, -1.25e12, 1e-300,
+                                      0.1 + 0.2, 1.0 - 1e-12, 999.9999999996};
+  TrialLog log;
+  for (double v : values) {
+    LogRow& r = log.rows.emplace_back();
+    std::memset(&r, 0, sizeof r);
+    r.t = std::abs(v) < 1e6 ? std::abs(v) : 0.0;
+    r.phase = 0;
+    r.event = kEvNone;
+    for (double& x : r.x_m) x = v;
+    r.distance_m = v;
+  }
+  const auto dir = std::filesystem::temp_directory_path() / ("nudge_fmt_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "t.csv").string();
+  write_log_csv(path, log);
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    ASSERT_TRUE(std::getline(in, line));
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    const double v = values[i];
+    const double t = std::stod(cells[0]), x = std::stod(cells[3]), d = std::stod(cells.back());
+    EXPECT_NEAR(t, log.rows[i].t, 0.5e-4 + 1e-12) << cells[0];
+    EXPECT_EQ(cells[0].size() - cells[0].find('.'), 5u) << cells[0];  // t keeps 4 decimals
+    // |v| < 9e9: within half of 1e-9 (plus the double rounding of v * 1e9); else 9 significant digits.
+    const double tol = std::abs(v) < 9e9 ? 0.5e-9 + std::abs(v) * 4e-16 : std::abs(v) * 5e-9;
+    EXPECT_NEAR(x, v, tol) << cells[3];
+    EXPECT_EQ(x, d);
+    EXPECT_NE(cells[3], "-0");  // a value that rounds to zero is written as 0
+    if (std::abs(v) < 9e9) {
+      EXPECT_EQ(cells[3].find('e'), std::string::npos) << cells[3];
+    }
+  }
   std::filesystem::remove_all(dir);
 }
 

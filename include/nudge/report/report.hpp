@@ -6,14 +6,19 @@
 //
 // The charts are Vega-Lite specs rendered in the browser by the inlined vega/vega-lite/vega-embed
 // bundles; the SVG files are rendered by the same bundles in node (web/report/render_svg.cjs).
+#include <sys/types.h>
+
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "nudge/report/study_data.hpp"
 
 namespace nudge::report {
+
+class SvgRenderer;
 
 struct ReportOptions {
   /// Folder holding vega.min.js, vega-lite.min.js, vega-embed.min.js and render_svg.cjs.
@@ -29,6 +34,32 @@ struct ReportOptions {
   /// Axis units by metric; defaults s, m, rad. protocol.json {"units": {"time": "s", ...}} overrides
   /// the defaults, and these (if set) override protocol.json.
   std::map<std::string, std::string> units;
+  /// A node process started earlier (SvgRenderer::start); null: write_report starts one.
+  std::shared_ptr<SvgRenderer> renderer;
+};
+
+/// node with render_svg.cjs, started ahead of write_report so that node's start-up, loading
+/// the chart bundles and V8's warm-up on a small chart (≈ 0.4 s here, docs/performance.md)
+/// overlap other work, such as a study's trials. It waits on a pipe for the job file; one
+/// destroyed unused is told to exit without rendering (and reaped).
+class SvgRenderer {
+ public:
+  /// Starts node (as write_report would find it) on the bundles of find_asset_dir(options).
+  /// Returns null, with the reason in `why`, when node or the bundles are missing.
+  static std::shared_ptr<SvgRenderer> start(const ReportOptions& options, std::string* why = nullptr);
+  ~SvgRenderer();
+  SvgRenderer(const SvgRenderer&) = delete;
+  SvgRenderer& operator=(const SvgRenderer&) = delete;
+  /// Renders the job (render_svg.cjs's JOB.json) and waits for node; "" on success, else the
+  /// reason. A renderer renders once: a second call is an error.
+  std::string render(const std::filesystem::path& job);
+
+ private:
+  SvgRenderer() = default;
+  std::string finish(bool cancelled);
+  pid_t pid_ = -1;
+  int job_fd_ = -1;  // write end of node's stdin
+  std::filesystem::path node_, err_file_;
 };
 
 struct ReportResult {
