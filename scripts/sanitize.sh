@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # Builds the test suites with AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/
-# and runs them (tests labelled browser, netns or slow, and the physics suite, are left to the
-# Release pass).
+# and runs them (tests labelled browser, netns or slow are left to the Release pass).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build-asan"
@@ -11,14 +10,13 @@ jobs="${NUDGE_JOBS:-$(nproc)}"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DNUDGE_SANITIZE=address,undefined -DNUDGE_BUILD_BENCHMARKS=OFF >/dev/null
-# Every suite but physics (MuJoCo + Mesa under ASan are not checked) and the browser and
-# network-namespace runs (they drive the Release binaries).
+# Every suite but the browser and network-namespace runs (they drive the Release binaries).
 targets=(nudge nudge_model_tests nudge_control_tests nudge_sim_tests nudge_study_tests
   nudge_stats_tests nudge_stats_cli_tests nudge_model_cli_tests nudge_faults_tests nudge_faults_adversarial
   nudge_fuzz_replay nudge_runtime_tests nudge_runtime_threaded_tests nudge_devices_tests
   nudge_devices_spacemouse_tests nudge_devices_gamepad_tests nudge_devices_sim_operator_tests
   nudge_net_tests nudge_console_tests nudge_console_socket_tests nudge_console_mujoco_tests
-  nudge_console_ack_tests nudge_config_tests)
+  nudge_console_ack_tests nudge_config_tests nudge_physics_tests)
 # Only the targets this configuration defines (optional backends may be absent).
 available="$(ninja -C "$build" -t targets all | cut -d: -f1)"
 build_targets=()
@@ -34,5 +32,13 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # backends (SpaceMouse through spacenavd, SDL2 gamepad), the DDS link and the console server.
 # LeakSanitizer suppressions (scripts/lsan.supp) cover only allocations third-party
 # libraries keep for the life of the process.
+# The physics suite's offscreen-rendering tests (Render*) run with leak detection off: Mesa's
+# EGL driver, dlopen'ed and unloaded, leaves allocations LeakSanitizer can only attribute to
+# "<unknown module>", which no suppression can name. Memory errors are still checked there.
+labels="${NUDGE_SANITIZE_LABELS:-config|model|control|sim|study|stats|faults|runtime|devices|net|console|physics}"
 ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 600 \
-  -L "${NUDGE_SANITIZE_LABELS:-config|model|control|sim|study|stats|faults|runtime|devices|net|console}" -LE "browser|netns|slow"
+  -L "$labels" -LE "browser|netns|slow" -E "^Render"
+if [[ "physics" =~ ^($labels)$ ]]; then
+  ASAN_OPTIONS="detect_leaks=0:abort_on_error=1" ctest --test-dir "$build" --output-on-failure -j "$jobs" \
+    --timeout 600 -L physics -LE "browser|netns|slow" -R "^Render"
+fi
