@@ -42,6 +42,7 @@ scene:
   sensor: {rate_hz: 30.0, bias_position_m: 0.0, bias_angle_deg: 0.0, noise_position_m: 0.0, noise_angle_deg: 0.0}
   q_home_deg: [-11.459155902616464, -90.52733163067008, 200.53522829578813, 0.0, 58.44169510334397, 0.0]  # (-0.20, -1.58, 3.50, 0, 1.02, 0) rad
   lift_height_m: 0.05
+  lift_hold_s: 0.5
   brake_decel_scale: 10.0     # kinematic slave: braking margin of the drives (emergency stops)
 
 master:                       # simulated Virtuose 6D (eq. 6)
@@ -84,6 +85,5 @@ trial:
   time_limit_s: 120.0
   motion_threshold_m_s: 0.005
   motion_threshold_rad_s: 0.05
-  lift_hold_s: 0.5
   log_decimation: 1
   log_enabled: true

@@ -8,7 +8,8 @@
 // With --operator the simulated operator (sim::VirtualOperator) holds the simulated master
 // through devices::OperatorHand, the controller sees the block through the offline trials'
 // camera model (runtime::SimulatedCamera; --true-pose: the true pose), and a whole trial runs
-// through the real-time loop at 1 kHz wall clock; the run ends at lift-off.
+// through the real-time loop at 1 kHz wall clock; the run ends once the block is lifted and
+// held for scene.lift_hold_s (the reported lift time is lift-off).
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -111,7 +112,7 @@ int run_loop(const LoopOptions& o) {
   }
   const nudge::Pose rest = nudge::sim::object_rest_pose(scene);
   slave->reset(scene.q_home, rest);
-  const double lift_z = rest.translation().z() + scene.lift_height_m;
+  nudge::sim::LiftDetector lift(scene);  // lifted and held for scene.lift_hold_s
 #else
   if (o.op) throw std::invalid_argument("--operator: built without the sim module");
   if (o.slave != "kinematic") throw std::invalid_argument("--slave: built without the sim module");
@@ -205,10 +206,12 @@ int run_loop(const LoopOptions& o) {
         grasped = true;
         t_grasp_s = t;
       }
-      if (snap.object_grasped && snap.base_T_object.translation().z() >= lift_z) {
+      const bool was_down = lift.state() == nudge::sim::LiftDetector::State::kDown;
+      const auto st = lift.update(t, snap.object_grasped, snap.base_T_object.translation().z());
+      if (was_down && st != nudge::sim::LiftDetector::State::kDown) lift_tick = snap.tick;  // lift-off
+      if (st == nudge::sim::LiftDetector::State::kHeld) {
         lifted = true;
-        t_lift_s = t;
-        lift_tick = snap.tick;
+        t_lift_s = lift.t_lift_s();
       }
     }
 #endif

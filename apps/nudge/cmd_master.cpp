@@ -103,7 +103,7 @@ int run_master(MasterOptions& o) {
     return 2;
   }
 
-  const double rest_z = sim::object_rest_pose(cfg.scene).translation().z();
+  sim::LiftDetector lift(cfg.scene);  // success: lifted and held for scene.lift_hold_s
   bool success = false;
   std::int64_t t_start = 0, t_success = 0;
   double max_wrench = 0.0;
@@ -113,10 +113,11 @@ int run_master(MasterOptions& o) {
     if (ep.latest(rs)) have = true;
     if (node.step(now, have, rs, cmd)) ep.publish(cmd);
     max_wrench = std::max(max_wrench, node.wrench().head<3>().norm());
-    if (!success && have && rs.msg.object_grasped &&
-        rs.msg.base_T_object.translation().z() >= rest_z + cfg.scene.lift_height_m) {
+    if (!success && have &&
+        lift.update(now * 1e-9, rs.msg.object_grasped, rs.msg.base_T_object.translation().z()) ==
+            sim::LiftDetector::State::kHeld) {
       success = true;
-      t_success = now;
+      t_success = static_cast<std::int64_t>(lift.t_lift_s() * 1e9);  // lift-off
     }
     return !(success && o.exit_on_success);
   });

@@ -76,7 +76,7 @@ ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slav
     so.repetitions = opt_.repetitions;
     study_ = std::make_unique<StudySession>(so);
   }
-  lift_z_m_ = sim::object_rest_pose(opt_.scene).translation().z() + opt_.scene.lift_height_m;
+  lift_ = sim::LiftDetector(opt_.scene);
   rebuild(cond_);
 }
 
@@ -186,6 +186,7 @@ void ConsoleSession::begin_log(const std::string& name) {
   log_buf_ += "t_s,mode,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,xm1,xm2,xm3,xm4,xm5,xm6,cost,close_gripper,"
               "tcp_x,tcp_y,tcp_z\n";
   meter_.reset();
+  lift_.reset();
   recording_ = true;
   lifted_ = false;
 }
@@ -271,18 +272,28 @@ std::string ConsoleSession::handle(const ClientMessage& msg) {
 }
 
 void ConsoleSession::poll_log() {
-  // Lift detected on the snapshot; ticks after it do not count towards the metrics.
+  // Lift detected on the snapshot: lift-off ends the metrics (a copy of the meter is taken
+  // there), the trial ends once the block has been held for scene.lift_hold_s; a drop during
+  // the hold discards the copy. Ticks after the end do not count.
   const double t_snap = snap_.t_ns * 1e-9;
   const bool in_trial = recording_ && study_ && study_->phase() == StudyPhase::kTrial;
-  bool lift_now = false;
-  if (in_trial && !lifted_ && snap_.object_grasped && snap_.base_T_object.translation().z() >= lift_z_m_) {
-    lifted_ = true;
-    lift_now = true;
+  bool lift_off_now = false, held_now = false;
+  if (in_trial && !lifted_) {
+    const sim::LiftDetector::State before = lift_.state();
+    const sim::LiftDetector::State st = lift_.update(t_snap, snap_.object_grasped, snap_.base_T_object.translation().z());
+    lift_off_now = before == sim::LiftDetector::State::kDown && st != sim::LiftDetector::State::kDown;
+    held_now = st == sim::LiftDetector::State::kHeld;
+    lifted_ = held_now;
   }
+  bool snapped = false;
   loop_->drain_log([&](const runtime::LogRecord& r) {
     if (!recording_) return;
     const double t = r.t_ns * 1e-9;
-    if (lifted_ && lift_now && t > t_snap) return;
+    if (lift_off_now && !snapped && t > t_snap) {
+      meter_at_lift_ = meter_;
+      snapped = true;
+    }
+    if (held_now && t > t_snap) return;
     if (!r.q.allFinite()) return;
     model::forward_kinematics(model_, r.q, fk_);
     const bool moving = r.qd_command.cwiseAbs().maxCoeff() > 1e-3;
@@ -295,9 +306,12 @@ void ConsoleSession::poll_log() {
                             r.qd_command[5], r.master_x[0], r.master_x[1], r.master_x[2], r.master_x[3],
                             r.master_x[4], r.master_x[5], r.cost, r.close_gripper ? 1 : 0, p.x(), p.y(), p.z());
   });
-  if (lift_now) {
-    meter_.finish(t_snap);
-    const auto res = meter_.result();
+  if (lift_off_now) {
+    if (!snapped) meter_at_lift_ = meter_;
+    meter_at_lift_.finish(t_snap);
+  }
+  if (held_now) {
+    const auto res = meter_at_lift_.result();
     end_log(true);
     const std::string log = log_name_;
     if (auto e = study_->finish_trial(res, log); !e.empty()) study_error(e);

@@ -87,9 +87,34 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     s.q_home = q;
   }
   s.lift_height_m = r.get_positive("lift_height_m", s.lift_height_m);
+  s.lift_hold_s = r.get_double("lift_hold_s", s.lift_hold_s, 0.0, 10.0);
   s.brake_decel_scale = r.get_double("brake_decel_scale", s.brake_decel_scale, 1.0, 1000.0);
   r.finish();
   return s;
+}
+
+LiftDetector::LiftDetector(const Scene& scene)
+    : lift_z_m_(object_rest_pose(scene).translation().z() + scene.lift_height_m), hold_s_(scene.lift_hold_s) {}
+
+LiftDetector::State LiftDetector::update(double t_s, bool grasped, double object_z_m) noexcept {
+  if (state_ == State::kHeld) return state_;
+  if (!(grasped && object_z_m >= lift_z_m_)) {  // NaN heights count as down
+    state_ = State::kDown;
+    t_lift_s_ = -1.0;
+    return state_;
+  }
+  if (state_ == State::kDown) {
+    state_ = State::kUp;
+    t_lift_s_ = t_s;
+  }
+  // The tolerance keeps a hold of n ticks from needing n + 1 when t_s = k·dt is rounded.
+  if (t_s - t_lift_s_ >= hold_s_ - 1e-9) state_ = State::kHeld;
+  return state_;
+}
+
+void LiftDetector::reset() noexcept {
+  state_ = State::kDown;
+  t_lift_s_ = -1.0;
 }
 
 GraspCheck check_grasp(const Scene& s, const Pose& base_T_tool, const Pose& base_T_object, double opening_m) noexcept {

@@ -59,7 +59,6 @@ TrialConfig read_config(config::Reader& root) {
     t.time_limit_s = s.get_positive("time_limit_s", t.time_limit_s);
     t.motion_threshold_m_s = s.get_positive("motion_threshold_m_s", t.motion_threshold_m_s);
     t.motion_threshold_rad_s = s.get_positive("motion_threshold_rad_s", t.motion_threshold_rad_s);
-    t.lift_hold_s = s.get_double("lift_hold_s", t.lift_hold_s, 0.0, 10.0);
     t.log_decimation = s.get_int("log_decimation", t.log_decimation, 1, 1000000);
     t.log_enabled = s.get_bool("log_enabled", t.log_enabled);
     s.finish();
@@ -177,10 +176,7 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   OperatorAction act;
   bool held = false, moved = false, prev_clutch = false, prev_close = false, prev_grasped = false;
   PathMetrics path, path_at_lift;
-  const double lift_z = rest.translation().z() + cfg.scene.lift_height_m;
-  // Lift-off: first tick of the current interval with the block grasped above lift_z (-1: not
-  // above). Success once that interval lasts trial.lift_hold_s.
-  long lift_tick = -1;
+  LiftDetector lift(cfg.scene);
   std::size_t lift_row = 0;
   double t = 0.0;
   long tick = 0;
@@ -289,30 +285,29 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
       held = s2.object_grasped;
       ctl.set_hold(held);
     }
-    if (s2.object_grasped && s2.base_T_object.translation().z() >= lift_z) {
-      if (lift_tick < 0) {
-        lift_tick = tick + 1;  // the block is up at the end of this tick
-        path_at_lift = path;
-        lift_row = logging && !log->rows.empty() ? log->rows.size() - 1 : 0;
+    // The block's state at the end of this tick, time (tick + 1)·dt.
+    const LiftDetector::State before = lift.state();
+    const LiftDetector::State now = lift.update(static_cast<double>(tick + 1) * dt, s2.object_grasped,
+                                                s2.base_T_object.translation().z());
+    if (now != LiftDetector::State::kDown && before == LiftDetector::State::kDown) {  // lift-off
+      path_at_lift = path;
+      lift_row = logging && !log->rows.empty() ? log->rows.size() - 1 : 0;
+    }
+    if (now == LiftDetector::State::kHeld) {
+      res.success = true;
+      if (logging && !log->rows.empty()) {
+        log->rows[lift_row].event = kEvLift;
+        if (log->rows.size() - 1 != lift_row) log->rows.back().event = kEvHeld;
       }
-      if (static_cast<double>(tick + 1 - lift_tick) * dt >= cfg.trial.lift_hold_s - 1e-9) {
-        res.success = true;
-        if (logging && !log->rows.empty()) {
-          log->rows[lift_row].event = kEvLift;
-          if (log->rows.size() - 1 != lift_row) log->rows.back().event = kEvHeld;
-        }
-        ++tick;
-        break;
-      }
-    } else {
-      lift_tick = -1;  // dropped (or not yet up): lift-off has to happen again
+      ++tick;
+      break;
     }
   }
   res.sim_time_s = tick * dt;
   if (!res.success && logging && !log->rows.empty() && !res.slave_fault) log->rows.back().event = kEvTimeout;
   const double t0 = moved ? res.t_first_motion_s : 0.0;
   if (res.success) path = path_at_lift;  // the metrics end at lift-off, not after the hold
-  res.completion_time_s = (res.success ? lift_tick * dt : res.sim_time_s) - t0;
+  res.completion_time_s = (res.success ? lift.t_lift_s() : res.sim_time_s) - t0;
   res.trajectory_length_m = path.length_m;
   res.angular_motion_rad = path.angle_rad;
   res.clutch_count = op.clutches();

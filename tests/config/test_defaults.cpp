@@ -110,6 +110,7 @@ TEST(DefaultYaml, GivesExactlyTheBuiltInDefaults) {
   EXPECT_NEAR(cs.sensor.noise_angle_rad, ds.sensor.noise_angle_rad, kDegTol);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(cs.q_home[i], ds.q_home[i], kDegTol) << "q_home " << i;
   EXPECT_DOUBLE_EQ(cs.lift_height_m, ds.lift_height_m);
+  EXPECT_DOUBLE_EQ(cs.lift_hold_s, ds.lift_hold_s);
   EXPECT_DOUBLE_EQ(cs.brake_decel_scale, ds.brake_decel_scale);
 
   for (int j = 0; j < 6; ++j) {
@@ -132,7 +133,6 @@ TEST(DefaultYaml, GivesExactlyTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(c.trial.time_limit_s, d.trial.time_limit_s);
   EXPECT_DOUBLE_EQ(c.trial.motion_threshold_m_s, d.trial.motion_threshold_m_s);
   EXPECT_DOUBLE_EQ(c.trial.motion_threshold_rad_s, d.trial.motion_threshold_rad_s);
-  EXPECT_DOUBLE_EQ(c.trial.lift_hold_s, d.trial.lift_hold_s);
   EXPECT_EQ(c.trial.log_decimation, d.trial.log_decimation);
   EXPECT_EQ(c.trial.log_enabled, d.trial.log_enabled);
 }

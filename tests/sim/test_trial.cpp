@@ -42,7 +42,7 @@ TEST_P(EachCondition, DefaultSubjectLiftsTheBlock) {
   EXPECT_EQ(r.joint_limit_clamps, 0u);
   EXPECT_EQ(r.stopped_ticks, 0u);
   ASSERT_FALSE(log.rows.empty());
-  EXPECT_EQ(log.rows.back().event, kEvHeld);  // lift-off, then held for trial.lift_hold_s
+  EXPECT_EQ(log.rows.back().event, kEvHeld);  // lift-off, then held for scene.lift_hold_s
   EXPECT_EQ(std::count_if(log.rows.begin(), log.rows.end(), [](const LogRow& w) { return w.event == kEvLift; }), 1);
   // Block lifted by at least 5 cm when the trial ends.
   EXPECT_GE(log.rows.back().obj_p[2], object_rest_pose(cfg.scene).translation().z() + 0.05 - 1e-3);
@@ -292,10 +292,43 @@ class SlippingSlave final : public Slave {
   long after_, for_, up_ = -1;
 };
 
+TEST(LiftDetector, LiftOffThenHeldWithoutABreak) {
+  Scene scene = default_scene();
+  scene.lift_hold_s = 0.5;
+  const double up = object_rest_pose(scene).translation().z() + scene.lift_height_m;
+  using S = LiftDetector::State;
+  LiftDetector d(scene);
+  EXPECT_EQ(d.update(0.99, true, up - 1e-6), S::kDown);  // grasped, 1 µm short
+  EXPECT_EQ(d.update(1.00, false, up + 0.01), S::kDown);  // up but not grasped
+  EXPECT_LT(d.t_lift_s(), 0.0);
+  EXPECT_EQ(d.update(1.01, true, up), S::kUp);  // exactly at the height counts
+  EXPECT_DOUBLE_EQ(d.t_lift_s(), 1.01);
+  EXPECT_EQ(d.update(1.30, true, up + 0.02), S::kUp);
+  EXPECT_EQ(d.update(1.31, true, std::nan("")), S::kDown);  // a NaN height is down, not up
+  EXPECT_EQ(d.update(1.32, true, up), S::kUp);
+  EXPECT_DOUBLE_EQ(d.t_lift_s(), 1.32);  // lift-off again
+  // 0.5 s as 500 ticks of 1 ms: held on the 500th tick after lift-off, not the 501st.
+  for (int k = 1; k < 500; ++k) ASSERT_EQ(d.update(1.32 + k * 1e-3, true, up), S::kUp) << k;
+  EXPECT_EQ(d.update(1.32 + 500 * 1e-3, true, up), S::kHeld);
+  EXPECT_EQ(d.update(2.0, false, 0.0), S::kHeld) << "held is final";
+  EXPECT_DOUBLE_EQ(d.t_lift_s(), 1.32);
+  d.reset();
+  EXPECT_EQ(d.state(), S::kDown);
+  scene.lift_hold_s = 0.0;
+  LiftDetector instant(scene);
+  EXPECT_EQ(instant.update(3.0, true, up), S::kHeld);
+  EXPECT_DOUBLE_EQ(instant.t_lift_s(), 3.0);
+}
+
+TEST(Config, LiftHoldIsReadAndBounded) {
+  EXPECT_DOUBLE_EQ(parse_trial_config("scene: {lift_hold_s: 0.25}").scene.lift_hold_s, 0.25);
+  EXPECT_DOUBLE_EQ(parse_trial_config("scene: {lift_hold_s: 0}").scene.lift_hold_s, 0.0);
+}
+
 TEST(Trial, TheHoldEndsTheTrialLaterButTheMetricsAtLiftOff) {
   TrialConfig instant = quick_config(), held = quick_config();
-  instant.trial.lift_hold_s = 0.0;
-  held.trial.lift_hold_s = 0.5;
+  instant.scene.lift_hold_s = 0.0;
+  held.scene.lift_hold_s = 0.5;
   for (const auto& c : control::kPaperConditions) {
     KinematicSlave a(instant.scene), b(held.scene);
     TrialLog la, lb;
@@ -319,7 +352,7 @@ TEST(Trial, TheHoldEndsTheTrialLaterButTheMetricsAtLiftOff) {
 
 TEST(Trial, ABlockLostDuringTheHoldIsNoSuccessUntilItIsLiftedAgain) {
   TrialConfig cfg = quick_config();
-  cfg.trial.lift_hold_s = 0.5;
+  cfg.scene.lift_hold_s = 0.5;
   const control::Condition c = control::kPaperConditions[0];
   KinematicSlave ref(cfg.scene);
   const TrialResult r0 = run_trial(cfg, c, default_subject(), ref, nullptr, 2);
@@ -369,6 +402,8 @@ TEST(Config, ErrorsNameTheKey) {
   EXPECT_THAT(config_error("trial: {time_limit_s: abc}"), HasSubstr("trial.time_limit_s"));
   EXPECT_THAT(config_error("scene: {q_home_deg: [0, 0, 0, 0, 500, 0]}"), HasSubstr("q_home_deg"));
   EXPECT_THAT(config_error("trial: [1, 2"), HasSubstr("line"));  // malformed YAML
+  EXPECT_THAT(config_error("scene: {lift_hold_s: -0.1}"), HasSubstr("scene.lift_hold_s"));
+  EXPECT_THAT(config_error("scene: {lift_hold_s: 11}"), HasSubstr("scene.lift_hold_s"));
   EXPECT_EQ(config_error("trial: {time_limit_s: 30}\nscene: {object: {yaw_deg: 10}}"), "");
   const TrialConfig c = parse_trial_config("scene: {object: {yaw_deg: 10, x_m: 0.5}}\noperator: {concurrency: [0.2, 0, 0, 1]}");
   EXPECT_NEAR(c.scene.object_yaw_rad, 10.0 * std::numbers::pi / 180, 1e-12);

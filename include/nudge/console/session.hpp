@@ -108,9 +108,10 @@ class ConsoleSession {
 
   std::unique_ptr<StudySession> study_;
   TrialMeter meter_;
+  TrialMeter meter_at_lift_;  // the metrics as they were at lift-off (used once the hold is complete)
+  sim::LiftDetector lift_{sim::default_scene()};  // replaced by opt_.scene's in the constructor
   bool recording_ = false, lifted_ = false;
   std::string log_name_, log_buf_;
-  double lift_z_m_ = 0.0;
   std::uint64_t seq_ = 0;
   std::string last_error_;
 };

@@ -77,7 +77,11 @@ struct Scene {
   // but 40° off the block's bearing; wrist (q5 = 1.02, σ ≈ 0.7), elbow (q3 far from
   // 1.789) and shoulder away from singularities; every joint outside its cue band.
   JointVec q_home = (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
-  double lift_height_m = 0.05;  // success: block centre this far above its rest height
+  double lift_height_m = 0.05;  // success: block centre this far above its rest height ...
+  // ... while grasped, without a break for this long (s): a grasp that slips or drops the
+  // block right after lift-off fails. The completion time still ends at lift-off (the start
+  // of that interval), as the paper defines it. 0 = success at lift-off.
+  double lift_hold_s = 0.5;
   // Kinematic slave: its drives brake toward a slower command up to this × the rated
   // acceleration (an emergency stop uses the drives' full torque); speeding up stays at the
   // rated limit. Commands from the CommandGuard never slow faster than the rated limit
@@ -86,6 +90,27 @@ struct Scene {
 };
 
 Scene default_scene();
+
+// The task's success test on a stream of samples (the trial runner, `nudge loop`, `nudge
+// master`, the console): the block grasped with its centre at least lift_height_m above
+// its rest height, without a break for lift_hold_s. Lift-off, the end of the completion time,
+// is the start of that interval. Real-time safe (no allocation, no exceptions).
+class LiftDetector {
+ public:
+  enum class State { kDown, kUp, kHeld };
+  explicit LiftDetector(const Scene& scene);
+  // One sample at time t_s; returns the state after it. kHeld is final until reset().
+  State update(double t_s, bool grasped, double object_z_m) noexcept;
+  State state() const noexcept { return state_; }
+  // Start of the current interval up (lift-off); < 0 while down.
+  double t_lift_s() const noexcept { return t_lift_s_; }
+  void reset() noexcept;
+
+ private:
+  double lift_z_m_, hold_s_;
+  State state_ = State::kDown;
+  double t_lift_s_ = -1.0;
+};
 
 // Rest pose of the block centre (lying flat on the table).
 Pose object_rest_pose(const Scene& scene);
@@ -101,7 +126,7 @@ model::Model scene_robot(const Scene& scene);
 //   grasp: {max_axis_angle_deg, max_finger_angle_deg, max_offset_long_m, min_finger_overlap_m}
 //   sensor: {rate_hz, bias_position_m, bias_angle_deg, noise_position_m, noise_angle_deg}
 //   q_home_deg: [6 numbers]  (must be within the joint limits)
-//   lift_height_m, brake_decel_scale (>= 1)
+//   lift_height_m, lift_hold_s ([0, 10]), brake_decel_scale (>= 1)
 // Throws config::ConfigError naming the key.
 Scene read_scene(config::Reader& section, const Scene& base = default_scene());
 

@@ -22,10 +22,6 @@ struct TrialSettings {
   double time_limit_s = 120.0;        // failure when not lifted by then
   double motion_threshold_m_s = 0.005;     // "first motion": TCP speed above this ...
   double motion_threshold_rad_s = 0.05;    // ... or angular rate above this
-  // Success needs the block grasped and lifted continuously for this long (s): a grasp that
-  // slips or drops the block right after lift-off fails. The completion time still ends at
-  // lift-off (the start of that interval), as the paper defines it. 0 = success at lift-off.
-  double lift_hold_s = 0.5;
   int log_decimation = 1;             // log every n-th tick (1 = 1 kHz)
   bool log_enabled = true;            // `nudge trial` writes logs; benchmarks may turn it off
 };
@@ -96,7 +92,7 @@ struct LogRow {
 enum TrialEvent : std::int32_t {
   kEvNone = 0, kEvFirstMotion, kEvClose, kEvOpen, kEvGrasp, kEvRelease, kEvClutchOn, kEvClutchOff, kEvLift,
   kEvTimeout, kEvSlaveFault,
-  kEvHeld  // success: the block stayed grasped and up for trial.lift_hold_s (the last row)
+  kEvHeld  // success: the block stayed grasped and up for scene.lift_hold_s (the last row)
 };
 const char* event_name(std::int32_t ev);
 
