@@ -19,7 +19,7 @@ endif()
 # Uses only sim's headers (the Slave interface and the Scene struct), so it does not link
 # nudge::sim.
 nudge_add_module(physics
-  SOURCES mjcf.cpp mujoco_slave.cpp table_cost.cpp render.cpp scene_options.cpp
+  SOURCES mjcf.cpp mujoco_slave.cpp mujoco_error.cpp table_cost.cpp render.cpp scene_options.cpp
   PUBLIC_DEPS nudge::model
   PRIVATE_DEPS mujoco::mujoco OpenGL::EGL PNG::PNG)
 message(STATUS "nudge physics: MuJoCo ${mujoco_VERSION} slave enabled")

@@ -1,9 +1,12 @@
 #include "nudge/physics/mujoco_slave.hpp"
 
+#include "mujoco_error.hpp"
+
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
@@ -58,7 +61,11 @@ MujocoSlave::MujocoSlave(const model::Model& model, const PhysicsOptions& option
   namespace n = mjcf_names;
   mjcf_ = make_mjcf(model_, options_);  // validates the options
   m_ = compile(mjcf_);
-  d_ = mj_makeData(m_);
+  detail::MujocoErrorTrap trap;
+  if (!detail::guarded(trap, [&] { d_ = mj_makeData(m_); })) {
+    mj_deleteModel(m_);
+    throw std::runtime_error(std::string("MuJoCo: cannot allocate mjData: ") + trap.message);
+  }
   if (!d_) {
     mj_deleteModel(m_);
     throw std::runtime_error("MuJoCo: cannot allocate mjData");
@@ -115,16 +122,19 @@ void MujocoSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   if (!all_finite(base_T_object)) throw std::invalid_argument("MujocoSlave::reset: non-finite object pose");
   q_reset_ = q0.cwiseMax(model_.q_min).cwiseMin(model_.q_max);
   object_reset_ = base_T_object;
-  mj_resetData(m_, d_);
-  for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
-  for (int s = 0; s < 2; ++s) d_->qpos[finger_qpos_[s]] = 0.0;  // fully open
-  const Vec3 p = base_T_object.translation();
-  Eigen::Quaterniond qo(base_T_object.linear());
-  qo.normalize();
-  double* qp = d_->qpos + object_qpos_;
-  qp[0] = p.x(), qp[1] = p.y(), qp[2] = p.z();
-  qp[3] = qo.w(), qp[4] = qo.x(), qp[5] = qo.y(), qp[6] = qo.z();
-  mj_forward(m_, d_);
+  broken_ = false;
+  detail::guarded_or_throw("MujocoSlave::reset", [&] {
+    mj_resetData(m_, d_);
+    for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
+    for (int s = 0; s < 2; ++s) d_->qpos[finger_qpos_[s]] = 0.0;  // fully open
+    const Vec3 p = base_T_object.translation();
+    Eigen::Quaterniond qo(base_T_object.linear());
+    qo.normalize();
+    double* qp = d_->qpos + object_qpos_;
+    qp[0] = p.x(), qp[1] = p.y(), qp[2] = p.z();
+    qp[3] = qo.w(), qp[4] = qo.x(), qp[5] = qo.y(), qp[6] = qo.z();
+    mj_forward(m_, d_);
+  });
 
   q_ref_ = q_reset_;
   qd_cmd_prev_.setZero();
@@ -150,15 +160,19 @@ void MujocoSlave::reset(const JointVec& q0, const Pose& base_T_object) {
 }
 
 void MujocoSlave::restore_reset_state() noexcept {
-  mj_resetData(m_, d_);
-  for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
-  const Vec3 p = object_reset_.translation();
-  Eigen::Quaterniond qo(object_reset_.linear());
-  qo.normalize();
-  double* qp = d_->qpos + object_qpos_;
-  qp[0] = p.x(), qp[1] = p.y(), qp[2] = p.z();
-  qp[3] = qo.w(), qp[4] = qo.x(), qp[5] = qo.y(), qp[6] = qo.z();
-  mj_forward(m_, d_);
+  detail::MujocoErrorTrap trap;
+  const bool ok = detail::guarded(trap, [&] {
+    mj_resetData(m_, d_);
+    for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
+    const Vec3 p = object_reset_.translation();
+    Eigen::Quaterniond qo(object_reset_.linear());
+    qo.normalize();
+    double* qp = d_->qpos + object_qpos_;
+    qp[0] = p.x(), qp[1] = p.y(), qp[2] = p.z();
+    qp[3] = qo.w(), qp[4] = qo.x(), qp[5] = qo.y(), qp[6] = qo.z();
+    mj_forward(m_, d_);
+  });
+  if (!ok) broken_ = true;  // every step faults until reset()
   q_ref_ = q_reset_;
   qd_cmd_prev_.setZero();
   qdd_ff_.setZero();
@@ -168,7 +182,8 @@ void MujocoSlave::restore_reset_state() noexcept {
 }
 
 sim::SlaveStatus MujocoSlave::step(const sim::SlaveCommand& cmd, double dt_s) noexcept {
-  if (!cmd.qd.allFinite() || !std::isfinite(dt_s) || dt_s <= 0.0 || dt_s > 1.0) return sim::SlaveStatus::kFault;
+  if (broken_ || !cmd.qd.allFinite() || !std::isfinite(dt_s) || dt_s <= 0.0 || dt_s > 1.0)
+    return sim::SlaveStatus::kFault;
   const double h = m_->opt.timestep;
   const long n = std::max(1L, std::lround(dt_s / h));
   bool clamped = false;
@@ -177,7 +192,15 @@ sim::SlaveStatus MujocoSlave::step(const sim::SlaveCommand& cmd, double dt_s) no
   qdd_ff_ = options_.control.acceleration_feedforward ? JointVec((cmd.qd - qd_cmd_prev_) / dt_s) : JointVec::Zero();
   qd_cmd_prev_ = cmd.qd;
   for (long k = 0; k < n; ++k) {
-    physics_tick(cmd, h, clamped);
+    // A MuJoCo fatal error inside the step (mju_error) comes back here, not to exit().
+    detail::MujocoErrorTrap trap;
+    if (!detail::guarded(trap, [&] { physics_tick(cmd, h, clamped); })) {
+      ++fatal_errors_;
+      std::snprintf(last_fatal_error_, sizeof last_fatal_error_, "%s", trap.message);
+      restore_reset_state();
+      update_state();
+      return sim::SlaveStatus::kFault;
+    }
     if (d_->warning[mjWARN_BADQACC].number > 0 || d_->warning[mjWARN_BADQPOS].number > 0 ||
         d_->warning[mjWARN_BADQVEL].number > 0) {
       // MuJoCo already reset itself; go back to the last reset() state and report.

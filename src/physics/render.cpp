@@ -1,5 +1,7 @@
 #include "nudge/physics/render.hpp"
 
+#include "mujoco_error.hpp"
+
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <mujoco/mujoco.h>
@@ -92,14 +94,23 @@ struct OffscreenRenderer::Impl {
   int max_w, max_h;
 
   Impl(const MujocoSlave& slave, int w, int h) : gl(w, h), m(slave.mj_model()), max_w(w), max_h(h) {
-    scratch = mj_makeData(m);
-    if (!scratch) throw std::runtime_error("offscreen rendering: cannot allocate mjData");
     mjv_defaultScene(&scene);
     mjv_defaultOption(&option);
     mjr_defaultContext(&context);
-    mjv_makeScene(m, &scene, 2000);
-    mjr_makeContext(m, &context, mjFONTSCALE_100);
-    mjr_setBuffer(mjFB_OFFSCREEN, &context);
+    // mjr_makeContext raises a MuJoCo fatal error when the GL context lacks what it needs:
+    // that becomes this exception instead of the process exiting (mujoco_error.hpp).
+    detail::MujocoErrorTrap trap;
+    if (!detail::guarded(trap, [&] {
+          scratch = mj_makeData(m);
+          if (!scratch) return;
+          mjv_makeScene(m, &scene, 2000);
+          mjr_makeContext(m, &context, mjFONTSCALE_100);
+          mjr_setBuffer(mjFB_OFFSCREEN, &context);
+        })) {
+      release();
+      throw std::runtime_error(std::string("offscreen rendering: MuJoCo: ") + trap.message);
+    }
+    if (!scratch) throw std::runtime_error("offscreen rendering: cannot allocate mjData");
     if (context.currentBuffer != mjFB_OFFSCREEN) {
       release();
       throw std::runtime_error("offscreen rendering: MuJoCo has no offscreen framebuffer in this GL context");
@@ -130,8 +141,7 @@ Image OffscreenRenderer::render(const MujocoSlave& slave, int width, int height,
   if (width < 1 || height < 1 || width > r.max_w || height > r.max_h)
     throw std::invalid_argument("offscreen rendering: image larger than the renderer's maximum");
   // Render a copy with fresh kinematics so the picture shows state().q exactly.
-  mj_copyData(r.scratch, r.m, slave.mj_data());
-  mj_forward(r.m, r.scratch);
+  std::vector<std::uint8_t> flipped(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3);
   mjvCamera cam;
   mjv_defaultCamera(&cam);
   cam.type = mjCAMERA_FREE;
@@ -139,14 +149,17 @@ Image OffscreenRenderer::render(const MujocoSlave& slave, int width, int height,
   cam.distance = camera.distance_m;
   cam.azimuth = camera.azimuth_deg;
   cam.elevation = camera.elevation_deg;
-  mjv_updateScene(r.m, r.scratch, &r.option, nullptr, &cam, mjCAT_ALL, &r.scene);
   const mjrRect viewport{0, 0, width, height};
-  mjr_render(viewport, &r.scene, &r.context);
+  detail::guarded_or_throw("offscreen rendering", [&] {
+    mj_copyData(r.scratch, r.m, slave.mj_data());
+    mj_forward(r.m, r.scratch);
+    mjv_updateScene(r.m, r.scratch, &r.option, nullptr, &cam, mjCAT_ALL, &r.scene);
+    mjr_render(viewport, &r.scene, &r.context);
+    mjr_readPixels(flipped.data(), nullptr, viewport, &r.context);
+  });
   Image img;
   img.width = width;
   img.height = height;
-  std::vector<std::uint8_t> flipped(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3);
-  mjr_readPixels(flipped.data(), nullptr, viewport, &r.context);
   // OpenGL returns the bottom row first.
   img.rgb.resize(flipped.size());
   const std::size_t row = static_cast<std::size_t>(width) * 3;

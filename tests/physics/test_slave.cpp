@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+
+#include <mujoco/mujoco.h>
 
 #include "physics_test_util.hpp"
 
@@ -120,6 +123,36 @@ TEST(MujocoSlave, NonFiniteInputIsAFaultWithoutMotion) {
   JointVec bad = s.q_home;
   bad[1] = std::numeric_limits<double>::infinity();
   EXPECT_THROW(slave.reset(bad, object_rest(s)), std::invalid_argument);
+}
+
+// A MuJoCo fatal error (mju_error) inside a step: here the mjData stack made too small, so
+// MuJoCo's next stack allocation fails. Without nudge's hook MuJoCo prints, waits for Enter
+// and exits the process; with it the step is a fault and the slave stays usable after reset().
+TEST(MujocoSlave, MujocoFatalErrorInAStepIsAFaultNotAnExit) {
+  const auto s = scene();
+  MujocoSlave slave(robot(s), options_from_scene(s));
+  slave.reset(s.q_home, object_rest(s));
+  mjData* d = slave.mj_data_mutable();
+  const int nstack = d->nstack;
+  d->nstack = d->pstack + 4;
+  EXPECT_EQ(slave.step(sim::SlaveCommand{}, 1e-3), sim::SlaveStatus::kFault);
+  EXPECT_EQ(slave.fatal_errors(), 1u);
+  EXPECT_NE(std::string(slave.last_fatal_error()).find("Stack overflow"), std::string::npos) << slave.last_fatal_error();
+  EXPECT_TRUE(slave.state().q.allFinite());
+  EXPECT_EQ(slave.step(sim::SlaveCommand{}, 1e-3), sim::SlaveStatus::kFault) << "still broken";
+  d->nstack = nstack;
+  slave.reset(s.q_home, object_rest(s));
+  sim::SlaveCommand move;
+  move.qd[0] = 0.1;
+  for (int k = 0; k < 20; ++k) ASSERT_NE(slave.step(move, 1e-3), sim::SlaveStatus::kFault) << k;
+  EXPECT_GT(slave.state().q[0], s.q_home[0]);
+  EXPECT_EQ(slave.fatal_errors(), 1u);
+}
+
+TEST(MujocoSlaveDeathTest, MujocoFatalErrorOutsideAGuardedCallAbortsWithTheMessage) {
+  const auto s = scene();
+  MujocoSlave slave(robot(s), options_from_scene(s));  // installs the hook
+  EXPECT_DEATH(mju_error("synthetic fatal error"), "MuJoCo fatal error outside a guarded call: synthetic fatal error");
 }
 
 TEST(MujocoSlave, DrivingTheGripperIntoTheTableIsDetected) {

@@ -55,6 +55,11 @@ class MujocoSlave final : public sim::Slave {
 
   // Ticks (physics steps) in which the robot touched the table, since reset().
   std::uint64_t table_contact_ticks() const noexcept { return table_contact_ticks_; }
+  // MuJoCo fatal errors (mju_error) caught in step(): each one is a kFault and puts the
+  // simulation back at the last reset() state (or, if that fails too, faults every step
+  // until reset()). Without nudge's hook MuJoCo would exit the process.
+  std::uint64_t fatal_errors() const noexcept { return fatal_errors_; }
+  const char* last_fatal_error() const noexcept { return last_fatal_error_; }  // "" if none
   const ContactInfo& contacts() const noexcept { return contact_info_; }
   // Gripper pressure p ∈ [-1, 1] (1 = fully closing).
   double gripper_pressure() const noexcept { return pressure_; }
@@ -106,6 +111,9 @@ class MujocoSlave final : public sim::Slave {
   Pose tool_T_object_prev_ = Pose::Identity();
   double rel_speed_filtered_ = 0.0;
   std::uint64_t table_contact_ticks_ = 0;
+  std::uint64_t fatal_errors_ = 0;
+  char last_fatal_error_[256] = {};
+  bool broken_ = false;  // a fatal error left mjData unusable: step() faults until reset()
   ContactInfo contact_info_;
   sim::SlaveState state_;
 };
