@@ -123,18 +123,7 @@ void MujocoSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   q_reset_ = q0.cwiseMax(model_.q_min).cwiseMin(model_.q_max);
   object_reset_ = base_T_object;
   broken_ = false;
-  detail::guarded_or_throw("MujocoSlave::reset", [&] {
-    mj_resetData(m_, d_);
-    for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
-    for (int s = 0; s < 2; ++s) d_->qpos[finger_qpos_[s]] = 0.0;  // fully open
-    const Vec3 p = base_T_object.translation();
-    Eigen::Quaterniond qo(base_T_object.linear());
-    qo.normalize();
-    double* qp = d_->qpos + object_qpos_;
-    qp[0] = p.x(), qp[1] = p.y(), qp[2] = p.z();
-    qp[3] = qo.w(), qp[4] = qo.x(), qp[5] = qo.y(), qp[6] = qo.z();
-    mj_forward(m_, d_);
-  });
+  detail::guarded_or_throw("MujocoSlave::reset", [&] { load_reset_pose(); });
 
   q_ref_ = q_reset_;
   qd_cmd_prev_.setZero();
@@ -159,20 +148,22 @@ void MujocoSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   update_state();
 }
 
+void MujocoSlave::load_reset_pose() noexcept {
+  mj_resetData(m_, d_);
+  for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
+  for (int s = 0; s < 2; ++s) d_->qpos[finger_qpos_[s]] = 0.0;  // fully open
+  const Vec3 p = object_reset_.translation();
+  Eigen::Quaterniond qo(object_reset_.linear());
+  qo.normalize();
+  double* qp = d_->qpos + object_qpos_;
+  qp[0] = p.x(), qp[1] = p.y(), qp[2] = p.z();
+  qp[3] = qo.w(), qp[4] = qo.x(), qp[5] = qo.y(), qp[6] = qo.z();
+  mj_forward(m_, d_);
+}
+
 void MujocoSlave::restore_reset_state() noexcept {
   detail::MujocoErrorTrap trap;
-  const bool ok = detail::guarded(trap, [&] {
-    mj_resetData(m_, d_);
-    for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
-    const Vec3 p = object_reset_.translation();
-    Eigen::Quaterniond qo(object_reset_.linear());
-    qo.normalize();
-    double* qp = d_->qpos + object_qpos_;
-    qp[0] = p.x(), qp[1] = p.y(), qp[2] = p.z();
-    qp[3] = qo.w(), qp[4] = qo.x(), qp[5] = qo.y(), qp[6] = qo.z();
-    mj_forward(m_, d_);
-  });
-  if (!ok) broken_ = true;  // every step faults until reset()
+  if (!detail::guarded(trap, [&] { load_reset_pose(); })) broken_ = true;  // every step faults until reset()
   q_ref_ = q_reset_;
   qd_cmd_prev_.setZero();
   qdd_ff_.setZero();

@@ -81,6 +81,9 @@ class MujocoSlave final : public sim::Slave {
   void update_state() noexcept;
   void scan_contacts(double h) noexcept;
   void restore_reset_state() noexcept;
+  // mjData at q_reset_ (fingers open) with the block at object_reset_, kinematics computed.
+  // Calls MuJoCo: run it inside detail::guarded().
+  void load_reset_pose() noexcept;
 
   model::Model model_;
   PhysicsOptions options_;
