@@ -233,7 +233,10 @@ TEST_F(ConsoleSocket, ForeignOriginIsRefused) {
   EXPECT_EQ(evil.status(), 403);
   WsClient own;
   EXPECT_TRUE(own.connect(ws_uri(*c), "http://" + host));
-  EXPECT_EQ(c->stats().rejected_connections, 1u);
+  EXPECT_EQ(c->stats().rejected_connections, 1u);  // counted before the 403 is written
+  // The server counts a connection in on_open, which websocketpp runs after its write of the
+  // 101 response completes: the client can see the handshake first.
+  EXPECT_TRUE(wait_for([&] { return c->stats().connections == 1u; }, 2.0));
   EXPECT_EQ(c->stats().connections, 1u);
 }
 
@@ -328,8 +331,7 @@ TEST_F(ConsoleSocket, OnlyTheCommanderMovesTheRobot) {
     b.input(1.0, static_cast<std::uint64_t>(i));
     sleep_ms(10);
   }
-  sleep_ms(100);
-  EXPECT_GE(c->stats().from_watchers, 50u);
+  EXPECT_TRUE(wait_for([&] { return c->stats().from_watchers >= 50u; }, 2.0)) << c->stats().from_watchers;
   EXPECT_LT(max_abs_diff(c->view().q, q0), 1e-9);
   EXPECT_EQ(c->view().mode, "waiting_for_input");
 

@@ -66,9 +66,16 @@ TEST(ConsoleAcknowledge, LatchedStallNeedsTheOperatorAndALiveSlave) {
 
   // Still silent: the acknowledgement is taken but refused; the stop holds.
   EXPECT_EQ(session.handle(console::AcknowledgeMsg{}), "");
+  // (the loop takes the acknowledgement on one of its next ticks)
+  const auto refused_by = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (std::chrono::steady_clock::now() < refused_by) {
+    session.make_state();  // reads the loop's newest snapshot
+    if (session.last_snapshot().counters.acks_refused >= 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GE(session.last_snapshot().counters.acks_refused, 1u);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(json::parse(session.make_state())["mode"], "slave_stall");
-  EXPECT_GE(session.last_snapshot().counters.acks_refused, 1u);
 
   // Alive again: nothing moves by itself until the operator acknowledges.
   frozen->store(false);
