@@ -107,6 +107,18 @@ std::vector<std::string> ordered_conditions(const std::map<std::string, Descript
 
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// The four Fig. 4 panels, axis titles in these units (time, length, angle).
+std::vector<Panel> make_panels(std::map<std::string, std::string> units) {
+  return {
+      {"fig4a", "fig4a_time.svg", "a", "time", "(a) Completion time", "Completion time [" + units["time"] + "]"},
+      {"fig4b", "fig4b_length.svg", "b", "length", "(b) Trajectory length", "Trajectory length [" + units["length"] + "]"},
+      {"fig4c", "fig4c_angle.svg", "c", "angle", "(c) Angular motion", "Angular motion [" + units["angle"] + "]"},
+      {"fig4d", "fig4d_likert.svg", "d", "likert", "(d) Perceived effectiveness", "Perceived effectiveness [1-9]"},
+  };
+}
+
+const std::map<std::string, std::string> kDefaultUnits = {{"time", "s"}, {"length", "m"}, {"angle", "rad"}};
+
 // One Fig. 4 panel: bars = mean, error bars = 95 % CI, faint dots = subject means.
 json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& desc,
                 const std::vector<SubjectPoint>& points, bool likert) {
@@ -158,7 +170,9 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
   const json colour = {{"field", "condition"}, {"type", "nominal"},
                        {"scale", {{"domain", conds}, {"range", colours}}}, {"legend", nullptr}};
 
-  json bar = {{"data", {{"values", means}}},
+  // The data sit in top-level named datasets, apart from the spec's structure: node renders a
+  // figure from a template prepared with stand-in data (SvgRenderer::prepare) when they match.
+  json bar = {{"data", {{"name", "means"}}},
               {"mark", {{"type", "bar"}, {"size", bar_px}, {"opacity", 0.85}, {"stroke", "#333333"},
                         {"strokeWidth", 0.6}}},
               {"encoding",
@@ -171,7 +185,7 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
                                          {{"field", "hi"}, {"format", ".3f"}, {"title", "95% CI upper"}},
                                          {{"field", "n"}, {"title", "n"}}})}}}};
   if (likert) bar["encoding"]["y2"] = {{"datum", 1}};
-  json err = {{"data", {{"values", means}}},
+  json err = {{"data", {{"name", "means"}}},
               {"mark", {{"type", "errorbar"}, {"ticks", {{"size", 14}}}, {"color", "#111111"}, {"thickness", 1.5}}},
               {"encoding",
                {{"x", x},
@@ -180,7 +194,7 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
   json layers = json::array({bar});
   if (!dots.empty())
     layers.push_back(
-        {{"data", {{"values", dots}}},
+        {{"data", {{"name", "dots"}}},
          {"mark", {{"type", "circle"}, {"size", 18}, {"opacity", 0.45}, {"color", "#222222"}}},
          {"encoding",
           {{"x", x},
@@ -188,8 +202,11 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
            {"tooltip", json::array({{{"field", "subject"}, {"title", "Subject"}},
                                     {{"field", "value"}, {"format", ".3f"}, {"title", "Subject mean"}}})}}}});
   layers.push_back(err);
+  json datasets = {{"means", means}};
+  if (!dots.empty()) datasets["dots"] = dots;
 
   return {{"width", width_px},
+          {"datasets", datasets},
           {"height", 230},
           {"background", "white"},
           {"padding", 6},
@@ -487,6 +504,23 @@ std::string now_utc() {
   return buf;
 }
 
+// write_report's figures for a study of `conditions`, with stand-in data of the same shape
+// (every condition, one subject): the templates that SvgRenderer::prepare hands to node.
+json figure_templates(const std::vector<std::string>& conditions, const ReportOptions& options) {
+  std::map<std::string, std::string> units = kDefaultUnits;
+  for (const auto& [k, v] : options.units) units[k] = v;
+  std::map<std::string, Descriptive> desc;
+  std::vector<SubjectPoint> points;
+  for (const auto& c : conditions) {
+    desc[c] = Descriptive{.mean = 1.0, .sd = 0.5, .ci95_lower = 0.5, .ci95_upper = 1.5, .n = 1};
+    if (options.subject_points) points.push_back({"S01", c, 1.0});
+  }
+  json figures = json::array();
+  for (const auto& p : make_panels(units))
+    figures.push_back({{"id", p.id}, {"spec", panel_spec(p, desc, points, p.metric == "likert")}});
+  return figures;
+}
+
 }  // namespace
 
 fs::path find_asset_dir(const ReportOptions& options) {
@@ -570,7 +604,28 @@ std::string SvgRenderer::finish(bool cancelled) {
   job_fd_ = -1;
   std::string outcome = node_outcome(pid_, node_, err_file_);
   pid_ = -1;
+  if (!prepare_file_.empty()) {
+    std::error_code ec;
+    fs::remove(prepare_file_, ec);
+  }
   return cancelled ? "" : outcome;
+}
+
+std::string SvgRenderer::prepare(const std::vector<std::string>& conditions, const ReportOptions& options) {
+  if (pid_ < 0) return "this renderer has already rendered";
+  if (!prepare_file_.empty()) return "this renderer is already prepared";
+  char path[] = "/tmp/nudge-render-prepare-XXXXXX";
+  const int fd = ::mkstemp(path);
+  if (fd < 0) return std::string("cannot create a temporary file: ") + std::strerror(errno);
+  ::close(fd);
+  prepare_file_ = path;
+  try {
+    write_file(prepare_file_, json{{"prepare", true}, {"figures", figure_templates(conditions, options)}}.dump());
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  if (!write_to_pipe(job_fd_, prepare_file_.string() + "\n")) return "the renderer exited before it was prepared";
+  return "";
 }
 
 std::string SvgRenderer::render(const fs::path& job) {
@@ -599,7 +654,7 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
   auto warn = [&](std::string w) { result.warnings.push_back(std::move(w)); };
 
   // Units: defaults < stats.json "units" < protocol.json "units" < options.
-  std::map<std::string, std::string> units = {{"time", "s"}, {"length", "m"}, {"angle", "rad"}};
+  std::map<std::string, std::string> units = kDefaultUnits;
   for (const auto& [k, v] : stats.units) units[k] = v;
   json protocol;
   if (const fs::path pf = study_dir / "protocol.json"; fs::is_regular_file(pf)) {
@@ -615,12 +670,7 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
   }
   for (const auto& [k, v] : options.units) units[k] = v;
 
-  const Panel panels[] = {
-      {"fig4a", "fig4a_time.svg", "a", "time", "(a) Completion time", "Completion time [" + units["time"] + "]"},
-      {"fig4b", "fig4b_length.svg", "b", "length", "(b) Trajectory length", "Trajectory length [" + units["length"] + "]"},
-      {"fig4c", "fig4c_angle.svg", "c", "angle", "(c) Angular motion", "Angular motion [" + units["angle"] + "]"},
-      {"fig4d", "fig4d_likert.svg", "d", "likert", "(d) Perceived effectiveness", "Perceived effectiveness [1-9]"},
-  };
+  const std::vector<Panel> panels = make_panels(units);
 
   // Per-subject points, cross-checked against the descriptives of stats.json.
   std::map<std::string, std::vector<SubjectPoint>> points;
@@ -725,15 +775,25 @@ ReportResult write_report(const fs::path& study_dir, const ReportOptions& option
       warn(fmt::format("node not found{}: the SVG figures were skipped (the HTML report is complete)",
                        node ? " at " + node->string() : " on PATH"));
     } else {
-      json job = {{"assets", assets.string()}, {"out_dir", out_dir.string()}, {"figures", figures}};
-      const fs::path job_file = out_dir / ".render_job.json";
+      const fs::path job_file = out_dir / ".render_job.json", result_file = out_dir / ".render_result.json";
+      json job = {{"assets", assets.string()}, {"out_dir", out_dir.string()}, {"figures", figures},
+                  {"result_file", result_file.string()}};
       write_file(job_file, job.dump());
+      std::error_code ec;
+      fs::remove(result_file, ec);
       for (const auto& f : figures) fs::remove(out_dir / f["file"].get<std::string>());
       const std::string err = options.renderer
                                   ? options.renderer->render(job_file)
                                   : run_node(*node, assets / "render_svg.cjs", job_file, out_dir / ".render_stderr.txt");
-      std::error_code ec;
       fs::remove(job_file, ec);
+      if (fs::is_regular_file(result_file)) {
+        try {
+          result.svg_from_templates = json::parse(read_file(result_file)).value("from_templates", 0);
+        } catch (const std::exception&) {
+          // a diagnostic only: the figures themselves are checked below
+        }
+        fs::remove(result_file, ec);
+      }
       if (!err.empty()) {
         warn("SVG figures were not rendered: " + err);
       } else {

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "nudge/control/condition.hpp"
 #include "nudge/report/report.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/stats/input.hpp"
@@ -181,6 +182,12 @@ StudySummary run_study(const StudyOptions& o) {
   // The report's node process starts now: its start-up and warm-up overlap the trials.
   std::shared_ptr<report::SvgRenderer> renderer;
   if (o.analyze && o.report) renderer = report::SvgRenderer::start({});  // null: write_report starts node itself
+  if (renderer) {
+    // Every study has the paper's four conditions: node compiles their figures now.
+    std::vector<std::string> conditions;
+    for (const control::Condition c : control::kPaperConditions) conditions.push_back(control::to_string(c));
+    renderer->prepare(conditions);  // on failure the figures are compiled later, as usual
+  }
 
   // The work list: every planned trial without a valid record.
   struct Job {

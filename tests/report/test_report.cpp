@@ -93,11 +93,13 @@ TEST_F(ReportTest, WritesSelfContainedPageWithPaperSentences) {
   const auto figs = nlohmann::json::parse(html.substr(a + 19, b - a - 19));
   ASSERT_EQ(figs.size(), 4u);
   EXPECT_FALSE(contains(figs.dump(), "$schema")) << "specs must not name a remote schema";
-  const auto& bar_values = figs[0]["spec"]["layer"][0]["data"]["values"];
+  EXPECT_EQ(figs[0]["spec"]["layer"][0]["data"]["name"], "means");
+  const auto& bar_values = figs[0]["spec"]["datasets"]["means"];
   ASSERT_EQ(bar_values.size(), 4u);
   EXPECT_EQ(bar_values[0]["condition"], "S+PV");
   EXPECT_NEAR(bar_values[0]["mean"].get<double>(), 28.26075, 1e-9);
-  EXPECT_EQ(figs[0]["spec"]["layer"][1]["data"]["values"].size(), 40u) << "10 subjects x 4 conditions";
+  EXPECT_EQ(figs[0]["spec"]["layer"][1]["data"]["name"], "dots");
+  EXPECT_EQ(figs[0]["spec"]["datasets"]["dots"].size(), 40u) << "10 subjects x 4 conditions";
 
   // SVG figures (node + the same bundles).
   if (!r.svg_rendered) GTEST_SKIP() << "SVGs not rendered: " << (r.warnings.empty() ? "" : r.warnings.back());
@@ -153,6 +155,46 @@ TEST_F(ReportTest, PreStartedRendererWritesTheSameFigures) {
   for (const auto& f : warm.svgs) EXPECT_EQ(slurp(f), expected[f.filename().string()]) << f;
   EXPECT_TRUE(warm.warnings.empty());
   EXPECT_EQ(o.renderer->render(dir_ / "job.json"), "this renderer has already rendered");
+}
+
+// A renderer prepared for the study's conditions renders every figure from its templates
+// (the Vega-Lite compilation done ahead), and the bytes are those of a cold render. One
+// prepared for other conditions or units compiles the figures instead, with the same result.
+TEST_F(ReportTest, PreparedRendererWritesTheSameFiguresFromItsTemplates) {
+  const ReportResult cold = write_report(dir_, {});
+  if (!cold.svg_rendered) GTEST_SKIP() << "SVGs not rendered: " << (cold.warnings.empty() ? "" : cold.warnings.back());
+  EXPECT_EQ(cold.svg_from_templates, 0);
+  std::map<std::string, std::string> expected;
+  for (const auto& f : cold.svgs) expected[f.filename().string()] = slurp(f);
+
+  struct Case {
+    std::vector<std::string> conditions;
+    std::map<std::string, std::string> units;
+    int from_templates;
+  };
+  const std::vector<Case> cases = {
+      {{"S+PV", "S+VV", "T+PV", "T+VV"}, {}, 4},
+      {{"T+VV", "S+PV", "T+PV", "S+VV"}, {}, 4},           // the report orders them itself
+      {{"S+PV", "T+PV"}, {}, 0},                           // other conditions: other specs
+      {{"S+PV", "S+VV", "T+PV", "T+VV"}, {{"time", "ms"}}, 3},  // time's axis differs; (b)-(d) match
+  };
+  for (const Case& c : cases) {
+    fs::remove_all(dir_ / "report");
+    std::string why;
+    ReportOptions o;
+    o.renderer = SvgRenderer::start({}, &why);
+    ASSERT_TRUE(o.renderer) << why;
+    ReportOptions units;
+    units.units = c.units;
+    EXPECT_EQ(o.renderer->prepare(c.conditions, units), "");
+    EXPECT_EQ(o.renderer->prepare(c.conditions, units), "this renderer is already prepared");
+    const ReportResult warm = write_report(dir_, o);
+    ASSERT_TRUE(warm.svg_rendered) << (warm.warnings.empty() ? "" : warm.warnings.back());
+    EXPECT_EQ(warm.svg_from_templates, c.from_templates) << c.conditions.size();
+    ASSERT_EQ(warm.svgs.size(), expected.size());
+    for (const auto& f : warm.svgs) EXPECT_EQ(slurp(f), expected[f.filename().string()]) << f;
+    EXPECT_TRUE(warm.warnings.empty());
+  }
 }
 
 TEST(SvgRenderer, UnusedIsCancelledAndReaped) {
@@ -249,8 +291,8 @@ TEST_F(ReportTest, DotsOnlyForSubjectsTheStatisticsUsedAndUnitsFromStatsJson) {
   const auto a = html.find("id=\"nudge-figures\">");
   ASSERT_NE(a, std::string::npos);
   const auto figs = nlohmann::json::parse(html.substr(a + 19, html.find("</script>", a) - a - 19));
-  EXPECT_EQ(figs[0]["spec"]["layer"][1]["data"]["values"].size(), 36u) << "subject 1 excluded";
-  EXPECT_EQ(figs[3]["spec"]["layer"][1]["data"]["values"].size(), 40u) << "likert subjects not restricted";
+  EXPECT_EQ(figs[0]["spec"]["datasets"]["dots"].size(), 36u) << "subject 1 excluded";
+  EXPECT_EQ(figs[3]["spec"]["datasets"]["dots"].size(), 40u) << "likert subjects not restricted";
   EXPECT_TRUE(contains(html, "Angular motion [deg]"));
   EXPECT_TRUE(contains(html, "Completion time [s]"));
 }

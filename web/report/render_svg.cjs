@@ -1,9 +1,14 @@
 #!/usr/bin/env node
 // Renders the Fig. 4 panels of the nudge study report to SVG files, headless (no browser).
 // Usage: node render_svg.cjs JOB.json
-//        node render_svg.cjs --wait ASSETS   (loads the bundles and warms up first, then reads
-//                                             the JOB.json path from stdin; empty stdin: exit 0)
-//   JOB = {"assets": DIR, "out_dir": DIR, "figures": [{"file": "fig4a_time.svg", "spec": <Vega-Lite>}]}
+//        node render_svg.cjs --wait ASSETS   (loads the bundles, then reads job-file paths from
+//                                             stdin, one a line; empty stdin: exit 0)
+//   JOB = {"assets": DIR, "out_dir": DIR, "figures": [{"file": "fig4a_time.svg", "spec": <Vega-Lite>}],
+//          "result_file": PATH (optional: {"figures": N, "from_templates": K} is written there)}
+//   A job with "prepare": true has figures without "file": templates, specs whose data sit in
+//   top-level "datasets" (stand-in values). Each is compiled to Vega and rendered once, so that
+//   a later figure with the same spec but other datasets skips the Vega-Lite compilation and
+//   runs on warm code. The figures are the same bytes either way (tests/report).
 // It loads the same UMD bundles that index.html inlines (vega.min.js, vega-lite.min.js from DIR),
 // compiles each Vega-Lite spec to Vega and calls View.toSVG(), which needs no DOM or canvas.
 // --wait lets nudge start node while a study still runs (report::SvgRenderer).
@@ -11,6 +16,12 @@
 const fs = require('fs');
 const path = require('path');
 const vm = require('vm');
+const util = require('util');
+
+// No TurboFan: a report renders a handful of small charts, too little work for optimized code
+// to repay its compilation (measured: the 10-subject study 0.92 -> 0.82 s, docs/performance.md).
+// Set here rather than on node's command line, where a flag unknown to some V8 is fatal.
+require('v8').setFlagsFromString('--no-opt');
 
 function loadBundles(assets) {
   // The UMD bundles define globalThis.vega / globalThis.vegaLite when run as plain scripts.
@@ -20,59 +31,121 @@ function loadBundles(assets) {
   if (!globalThis.vega || !globalThis.vegaLite) throw new Error('vega bundles did not load from ' + assets);
 }
 
-async function toSvg(spec) {
+async function vegaToSvg(vegaSpec) {
   const vega = globalThis.vega;
-  const compiled = globalThis.vegaLite.compile(spec);
-  const view = new vega.View(vega.parse(compiled.spec), { renderer: 'none', logLevel: vega.Warn });
+  const view = new vega.View(vega.parse(vegaSpec), { renderer: 'none', logLevel: vega.Warn });
   const svg = await view.toSVG();
   view.finalize();
   return svg;
 }
 
-// A chart like a panel (points, error bars, a nominal axis), so V8 has compiled the paths the
-// real figures take before the job arrives.
-const kWarmUp = {
-  width: 60, height: 60,
-  data: { values: [{ c: 'a', m: 1, lo: 0.5, hi: 1.5 }, { c: 'b', m: 2, lo: 1.5, hi: 2.5 }] },
-  encoding: { x: { field: 'c', type: 'nominal' } },
-  layer: [
-    { mark: 'point', encoding: { y: { field: 'm', type: 'quantitative' } } },
-    { mark: 'rule', encoding: { y: { field: 'lo', type: 'quantitative' }, y2: { field: 'hi' } } },
-  ],
-};
-
-function readStdin() {
-  return new Promise((resolve, reject) => {
-    let text = '';
-    process.stdin.setEncoding('utf8');
-    process.stdin.on('data', (d) => { text += d; });
-    process.stdin.on('end', () => resolve(text));
-    process.stdin.on('error', reject);
-  });
+// A template's key: its Vega-Lite spec without the data.
+function templateKey(spec) {
+  const { datasets, ...rest } = spec;
+  return JSON.stringify(rest);
 }
 
-async function renderJob(jobFile) {
-  const job = JSON.parse(fs.readFileSync(jobFile, 'utf8'));
-  for (const fig of job.figures) fs.writeFileSync(path.join(job.out_dir, fig.file), await toSvg(fig.spec));
+// Compiled templates by key. Only kept when Vega-Lite copied every dataset verbatim into a
+// Vega data entry of the same name, so that substituting the values is exactly what a fresh
+// compilation of the real spec gives.
+const templates = new Map();
+
+// A template that fails (it should not) only costs its speed-up: the real figure compiles.
+async function prepare(figures) {
+  for (const fig of figures) {
+    try {
+      await prepareOne(fig.spec);
+    } catch (e) {
+      process.stderr.write('render_svg: template skipped: ' + (e && e.message ? e.message : String(e)) + '\n');
+    }
+  }
+}
+
+async function prepareOne(spec) {
+  const compiled = globalThis.vegaLite.compile(spec).spec;
+  const names = Object.keys(spec.datasets || {});
+  const verbatim = names.length > 0 && names.every((n) => {
+    const d = (compiled.data || []).find((e) => e.name === n);
+    return d && Array.isArray(d.values) && util.isDeepStrictEqual(d.values, spec.datasets[n]);
+  });
+  await vegaToSvg(compiled);  // warms V8 on this figure's code paths
+  if (verbatim) templates.set(templateKey(spec), compiled);
+}
+
+// The Vega spec of `spec`: a prepared template with this spec's datasets, or a compilation.
+function compileFigure(spec) {
+  const t = spec.datasets ? templates.get(templateKey(spec)) : undefined;
+  if (!t) return { compiled: globalThis.vegaLite.compile(spec).spec, fromTemplate: false };
+  const data = t.data.map((d) => (Object.prototype.hasOwnProperty.call(spec.datasets, d.name)
+    ? { ...d, values: spec.datasets[d.name] } : d));
+  return { compiled: { ...t, data }, fromTemplate: true };
+}
+
+async function renderJob(job) {
+  let fromTemplates = 0;
+  for (const fig of job.figures) {
+    const { compiled, fromTemplate } = compileFigure(fig.spec);
+    if (fromTemplate) ++fromTemplates;
+    fs.writeFileSync(path.join(job.out_dir, fig.file), await vegaToSvg(compiled));
+  }
+  if (job.result_file) {
+    fs.writeFileSync(job.result_file, JSON.stringify({ figures: job.figures.length, from_templates: fromTemplates }));
+  }
+}
+
+const readJob = (file) => JSON.parse(fs.readFileSync(file, 'utf8'));
+
+// Job-file paths from stdin, one a line, handled in order; resolves at the end of stdin.
+function serveStdin() {
+  return new Promise((resolve, reject) => {
+    let buffered = '';
+    let chain = Promise.resolve();
+    let rendered = false;
+    const handle = (line) => {
+      const file = line.trim();
+      if (!file || rendered) return;
+      chain = chain.then(async () => {
+        const job = readJob(file);
+        if (job.prepare) {
+          await prepare(job.figures);
+        } else {
+          await renderJob(job);
+          rendered = true;  // one render per process; nudge then closes the pipe
+        }
+      }).catch(reject);
+    };
+    process.stdin.setEncoding('utf8');
+    process.stdin.on('data', (d) => {
+      buffered += d;
+      for (let nl = buffered.indexOf('\n'); nl >= 0; nl = buffered.indexOf('\n')) {
+        handle(buffered.slice(0, nl));
+        buffered = buffered.slice(nl + 1);
+      }
+    });
+    process.stdin.on('end', () => {
+      handle(buffered);
+      chain.then(resolve, reject);
+    });
+    process.stdin.on('error', reject);
+  });
 }
 
 async function main() {
   if (process.argv[2] === '--wait') {
     loadBundles(process.argv[3] || __dirname);
-    await toSvg(kWarmUp);
-    const jobFile = (await readStdin()).trim();
-    if (!jobFile) return;  // cancelled: nudge did not need the figures
-    await renderJob(jobFile);
+    await serveStdin();
     return;
   }
   const jobFile = process.argv[2];
   if (!jobFile) throw new Error('usage: node render_svg.cjs JOB.json | --wait ASSETS');
-  const job = JSON.parse(fs.readFileSync(jobFile, 'utf8'));
+  const job = readJob(jobFile);
   loadBundles(job.assets || __dirname);
-  await renderJob(jobFile);
+  await renderJob(job);
 }
 
-main().catch((e) => {
+// process.exit: the files are written (synchronously); tearing down vega's heap and the event
+// loop would only add tens of ms to every report.
+main().then(() => process.exit(0), (e) => {
   process.stderr.write('render_svg: ' + (e && e.stack ? e.stack : String(e)) + '\n');
   process.exit(1);
 });

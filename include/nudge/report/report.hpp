@@ -39,9 +39,9 @@ struct ReportOptions {
 };
 
 /// node with render_svg.cjs, started ahead of write_report so that node's start-up, loading
-/// the chart bundles and V8's warm-up on a small chart (≈ 0.4 s here, docs/performance.md)
-/// overlap other work, such as a study's trials. It waits on a pipe for the job file; one
-/// destroyed unused is told to exit without rendering (and reaped).
+/// the chart bundles and (prepare) compiling the figures (≈ 0.3 s of CPU here,
+/// docs/performance.md) overlap other work, such as a study's trials. It waits on a pipe for
+/// the job file; one destroyed unused is told to exit without rendering (and reaped).
 class SvgRenderer {
  public:
   /// Starts node (as write_report would find it) on the bundles of find_asset_dir(options).
@@ -50,6 +50,12 @@ class SvgRenderer {
   ~SvgRenderer();
   SvgRenderer(const SvgRenderer&) = delete;
   SvgRenderer& operator=(const SvgRenderer&) = delete;
+  /// Hands node the figures write_report will make for a study of `conditions` (in the units
+  /// of `options`), with stand-in data: node compiles and renders them once while it waits.
+  /// A real figure with the same spec then skips the Vega-Lite compilation and runs on warm
+  /// code; any other figure is compiled as usual. Same SVG bytes either way. "" on success,
+  /// else the reason (the renderer still works, unprepared).
+  std::string prepare(const std::vector<std::string>& conditions, const ReportOptions& options = {});
   /// Renders the job (render_svg.cjs's JOB.json) and waits for node; "" on success, else the
   /// reason. A renderer renders once: a second call is an error.
   std::string render(const std::filesystem::path& job);
@@ -59,13 +65,14 @@ class SvgRenderer {
   std::string finish(bool cancelled);
   pid_t pid_ = -1;
   int job_fd_ = -1;  // write end of node's stdin
-  std::filesystem::path node_, err_file_;
+  std::filesystem::path node_, err_file_, prepare_file_;
 };
 
 struct ReportResult {
   std::filesystem::path html;
   std::vector<std::filesystem::path> svgs;  ///< empty when node was missing or failed
   bool svg_rendered = false;
+  int svg_from_templates = 0;               ///< figures node rendered from prepared templates
   std::vector<std::string> warnings;        ///< also shown on the page
 };
 
