@@ -139,6 +139,8 @@ int run_master(MasterOptions& o) {
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()},
                     {"dissipated_J", node.passivity().dissipated_J()},
                     {"remote_energy_in_J", have ? rs.msg.energy_in_J.sum() : 0.0},
+                    {"remote_energy_credited_J", node.passivity().remote_credit().credited_J().sum()},
+                    {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()},
                     {"channel_energy_J", have ? (e.in + rs.msg.energy_in_J - e.out).sum() : 0.0}};
   j["max_force_N"] = max_wrench;
   if (op) j["operator"] = {{"phase", sim::to_string(op->phase())}, {"submovements", op->submovements()},

@@ -132,7 +132,9 @@ int run_slave(SlaveOptions& o) {
                                                     {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop},
                                                     {"resume_ms", s.resume_ms}, {"max_tick_gap_ms", s.max_tick_gap_ms}});
   const auto& e = node.passivity().energy();
-  j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()}};
+  j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()},
+                    {"remote_energy_credited_J", node.passivity().remote_credit().credited_J().sum()},
+                    {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()}};
   const auto& ss = slave->state();
   j["final"] = {{"object_grasped", ss.object_grasped}, {"object_z_m", ss.base_T_object.translation().z()}};
   const std::string text = j.dump(2);

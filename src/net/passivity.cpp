@@ -12,16 +12,46 @@ void check(const PassivityParams& p, double dt) {
     throw std::invalid_argument("passivity: max_damping must be finite and >= 0");
   if (!p.max_admittance.allFinite() || (p.max_admittance.array() < 0.0).any())
     throw std::invalid_argument("passivity: max_admittance must be finite and >= 0");
+  if (p.max_remote_power_W.hasNaN() || (p.max_remote_power_W.array() < 0.0).any())
+    throw std::invalid_argument("passivity: max_remote_power_W must be >= 0 (infinity: no bound)");
+  if (!(std::isfinite(p.remote_bank_s) && p.remote_bank_s >= 0.0))
+    throw std::invalid_argument("passivity: remote_bank_s must be finite and >= 0");
 }
 
 double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
 
 }  // namespace
 
-MasterPassivity::MasterPassivity(const PassivityParams& p, double dt_s) : p_(p), dt_(dt_s) { check(p, dt_s); }
+void RemoteEnergyCredit::reset(const PassivityParams& p) noexcept {
+  credited_.setZero();
+  ceiling_ = p.max_remote_power_W * p.remote_bank_s;  // a full bank: honest start-up bursts pass
+  capped_ = 0;
+}
+
+double RemoteEnergyCredit::update(int i, double claim_J, const PassivityParams& p, double dt_s) noexcept {
+  const double rate = p.max_remote_power_W[i];
+  // The ceiling rises at the bounded rate and banks at most remote_bank_s of it.
+  const double bank_top = credited_[i] + rate * p.remote_bank_s;
+  double c = ceiling_[i] + rate * dt_s;
+  if (!(c <= bank_top)) c = bank_top;  // (also inf - inf = NaN with an unbounded rate)
+  if (std::isnan(c)) c = rate;          // rate = +inf: no bound
+  ceiling_[i] = c;
+  if (claim_J > c) {
+    ++capped_;
+    claim_J = c;
+  }
+  credited_[i] = claim_J;
+  return claim_J;
+}
+
+MasterPassivity::MasterPassivity(const PassivityParams& p, double dt_s) : p_(p), dt_(dt_s) {
+  check(p, dt_s);
+  credit_.reset(p_);
+}
 
 void MasterPassivity::reset() noexcept {
   e_ = {};
+  credit_.reset(p_);
   alpha_.setZero();
   dissipated_ = 0.0;
 }
@@ -31,7 +61,7 @@ Wrench MasterPassivity::filter(const Wrench& f_channel, const Vec6& v_m, const V
   for (int i = 0; i < 6; ++i) {
     double fi = finite_or_zero(f_channel[i]);
     const double vi = finite_or_zero(v_m[i]);
-    const double remote = finite_or_zero(remote_in[i]);
+    const double remote = credit_.update(i, finite_or_zero(remote_in[i]), p_, dt_);
     alpha_[i] = 0.0;
     const double p_out = fi * vi;  // power the channel would deliver to the master
     if (p_out > 0.0 && p_.enabled) {
@@ -55,10 +85,14 @@ Wrench MasterPassivity::filter(const Wrench& f_channel, const Vec6& v_m, const V
   return f;
 }
 
-SlavePassivity::SlavePassivity(const PassivityParams& p, double dt_s) : p_(p), dt_(dt_s) { check(p, dt_s); }
+SlavePassivity::SlavePassivity(const PassivityParams& p, double dt_s) : p_(p), dt_(dt_s) {
+  check(p, dt_s);
+  credit_.reset(p_);
+}
 
 void SlavePassivity::reset() noexcept {
   e_ = {};
+  credit_.reset(p_);
   beta_.setZero();
   dissipated_ = 0.0;
 }
@@ -68,7 +102,7 @@ Vec6 SlavePassivity::filter(const Vec6& v_channel, const Wrench& f_s, const Vec6
   for (int i = 0; i < 6; ++i) {
     double vi = finite_or_zero(v_channel[i]);
     const double fi = finite_or_zero(f_s[i]);
-    const double remote = finite_or_zero(remote_in[i]);
+    const double remote = credit_.update(i, finite_or_zero(remote_in[i]), p_, dt_);
     beta_[i] = 0.0;
     const double p_out = -fi * vi;  // power the channel would deliver to the slave
     if (p_out > 0.0 && p_.enabled) {

@@ -291,6 +291,7 @@ struct E2E {
   double min_port_work_J = 0.0;       // independent: the test integrates the port powers
   double max_cue_N = 0.0;
   double dissipated_J = 0.0;
+  std::uint64_t credit_capped = 0;  // axis-ticks an energy claim was cut (both nodes)
   double max_pv_offset = 0.0;
   std::uint64_t stops = 0;
 };
@@ -354,6 +355,7 @@ E2E run_e2e(bool pc, double delay_s, double loss, double seconds) {
     EXPECT_TRUE(model::within_limits(rig.robot, rig.slave.state().q)) << "tick " << k;
   }
   r.dissipated_J = master.passivity().dissipated_J() + rig.node.passivity().dissipated_J();
+  r.credit_capped = master.passivity().remote_credit().capped_ticks() + rig.node.passivity().remote_credit().capped_ticks();
   r.stops = rig.node.counters().stops;
   return r;
 }
@@ -381,6 +383,7 @@ TEST(PassivityEndToEnd, PvChannelStaysPassiveWithLargeCuesUnderDelayAndLoss) {
     EXPECT_GE(r.min_channel_energy_J, -1e-9);
     EXPECT_GE(r.min_port_work_J, -1e-9) << "independent port-work bookkeeping";
     EXPECT_GT(r.dissipated_J, 0.0) << "the controller acted";
+    EXPECT_EQ(r.credit_capped, 0u) << "the nodes' honest energy claims are credited in full";
     EXPECT_EQ(r.stops, 0u);
   }
 }

@@ -36,6 +36,7 @@ struct Result {
   double max_x = 0.0;
   double final_x = 0.0, final_xs = 0.0;
   double dissipated_J = 0.0;
+  std::uint64_t credit_capped = 0;  // axis-ticks a remote energy claim was cut (both sides)
 };
 
 Result run(bool pc_enabled, double delay_s, double loss, std::uint64_t seed, double seconds = 10.0) {
@@ -91,6 +92,7 @@ Result run(bool pc_enabled, double delay_s, double loss, std::uint64_t seed, dou
   r.final_x = x;
   r.final_xs = xs;
   r.dissipated_J = mpc.dissipated_J() + spc.dissipated_J();
+  r.credit_capped = mpc.remote_credit().capped_ticks() + spc.remote_credit().capped_ticks();
   return r;
 }
 
@@ -114,6 +116,7 @@ TEST(Passivity, ChannelStaysPassiveAndContactSettlesUnderDelayAndLoss) {
     // so the handle cannot swing further than 2 x_goal.
     EXPECT_LT(r.max_x, 0.20) << "bounded motion";
     EXPECT_GT(r.dissipated_J, 0.0);
+    EXPECT_EQ(r.credit_capped, 0u) << "honest claims are credited in full";
   }
 }
 
@@ -155,4 +158,68 @@ TEST(Passivity, DampsExactlyTheEnergyExcess) {
   EXPECT_NEAR(out[0], 0.0, 1e-12);
   EXPECT_NEAR(m.energy().out[0], 1e-3, 1e-15);
   EXPECT_NEAR(m.damping()[0], 4.0, 1e-9);  // α = 2 N / 0.5 m/s
+}
+
+// A hostile (or broken) slave claims 1e9 J of input at its port. The master port wants to put
+// out 5 W (10 N at 0.5 m/s, an active cue). The claim is credited at no more than
+// max_remote_power_W = 1 W with 0.5 s banked, so after t s the channel has put out at most
+// 0.5 + t J: closed form, against 10 J in 2 s with no bound.
+TEST(Passivity, AHugeRemoteEnergyClaimIsCreditedAtABoundedRate) {
+  const double dt = 1e-3;
+  auto run_claim = [&](double rate_W) {
+    PassivityParams p;
+    p.max_remote_power_W.setConstant(rate_W);
+    p.remote_bank_s = 0.5;
+    MasterPassivity m(p, dt);
+    Wrench f = Wrench::Zero();
+    f[0] = 10.0;
+    Vec6 v = Vec6::Zero();
+    v[0] = 0.5;
+    Vec6 claim = Vec6::Zero();
+    claim[0] = 1e9;
+    for (int k = 0; k < 2000; ++k) m.filter(f, v, claim);
+    return std::make_pair(m.energy().out[0], m.remote_credit());
+  };
+  const auto [bounded_out, credit] = run_claim(1.0);
+  EXPECT_NEAR(bounded_out, 0.5 + 2.0, 2e-3);
+  EXPECT_NEAR(credit.credited_J()[0], 0.5 + 1999 * dt, 1e-9);  // the bank, then 1 W from the 2nd tick
+  EXPECT_EQ(credit.capped_ticks(), 2000u);
+  const auto [unbounded_out, free_credit] = run_claim(INFINITY);
+  EXPECT_NEAR(unbounded_out, 10.0, 1e-9) << "no bound: the claim switches the controller off";
+  EXPECT_EQ(free_credit.capped_ticks(), 0u);
+}
+
+TEST(Passivity, RemoteCreditFollowsAClaimDownAtOnceAndPassesAnHonestBurst) {
+  PassivityParams p;
+  p.max_remote_power_W.setConstant(1.0);
+  p.remote_bank_s = 1.0;
+  RemoteEnergyCredit c;
+  c.reset(p);
+  const double dt = 1e-3;
+  // Rising at 0.5 W: credited in full.
+  for (int k = 1; k <= 1000; ++k) EXPECT_DOUBLE_EQ(c.update(0, 0.5e-3 * k, p, dt), 0.5e-3 * k);
+  // A stalled link: the claim stays at 0.5 J for 0.8 s, then the late samples bring 0.7 J at
+  // once, which the bank (at most 1 s at 1 W) covers.
+  for (int k = 0; k < 800; ++k) c.update(0, 0.5, p, dt);
+  EXPECT_DOUBLE_EQ(c.update(0, 1.2, p, dt), 1.2);
+  EXPECT_EQ(c.capped_ticks(), 0u);
+  // The peer restarts: its claim drops to zero and is credited as zero at once.
+  EXPECT_DOUBLE_EQ(c.update(0, 0.0, p, dt), 0.0);
+  // A jump beyond the bank is cut to the bank (1 J).
+  EXPECT_NEAR(c.update(0, 100.0, p, dt), 1.0, 1e-12);
+  EXPECT_EQ(c.capped_ticks(), 1u);
+  // Other axes are independent.
+  EXPECT_DOUBLE_EQ(c.credited_J()[3], 0.0);
+}
+
+TEST(Passivity, RemoteCreditParametersAreChecked) {
+  PassivityParams p;
+  p.max_remote_power_W[2] = -1.0;
+  EXPECT_THROW(MasterPassivity(p, 1e-3), std::invalid_argument);
+  p = {};
+  p.max_remote_power_W[0] = std::nan("");
+  EXPECT_THROW(SlavePassivity(p, 1e-3), std::invalid_argument);
+  p = {};
+  p.remote_bank_s = INFINITY;
+  EXPECT_THROW(SlavePassivity(p, 1e-3), std::invalid_argument);
 }

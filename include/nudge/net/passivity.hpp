@@ -19,6 +19,8 @@
 // monotone, so a delayed or lost value is only conservative.
 //
 // Real-time: no allocation, no exceptions.
+#include <cstdint>
+
 #include "nudge/math/types.hpp"
 
 namespace nudge::net {
@@ -29,6 +31,30 @@ struct PassivityParams {
   Vec6 max_admittance = (Vec6() << 0.5, 0.5, 0.5, 50, 50, 50).finished();  // β_max per axis (m/(N·s), rad/(N·m·s))
   double min_velocity = 1e-6;        // below this |v| the damper cannot act (power ≈ 0 anyway)
   double min_force = 1e-9;
+  // The other side's E_in is only a claim: a faulty or hostile peer could send 1e9 J and so
+  // switch this side's controller off. It is credited no faster than a real port could take
+  // energy in: max_remote_power_W per axis, with up to remote_bank_s of that rate saved while
+  // the claim is flat (an honest burst after a stalled link is credited at once). So a peer
+  // gains at most max_remote_power_W · remote_bank_s at once and max_remote_power_W after.
+  // Defaults: the Virtuose-class cue limits (30 N, 3 N·m) at 2 m/s and 10 rad/s.
+  Vec6 max_remote_power_W = (Vec6() << 60, 60, 60, 30, 30, 30).finished();
+  double remote_bank_s = 1.0;
+};
+
+// What a peer's E_in claim is credited with, per axis (PassivityParams::max_remote_power_W).
+// It follows a claim down at once (a restarted peer) and up at the bounded rate.
+class RemoteEnergyCredit {
+ public:
+  void reset(const PassivityParams& p) noexcept;
+  // One tick of dt_s: the credited energy of axis i for this claim.
+  double update(int i, double claim_J, const PassivityParams& p, double dt_s) noexcept;
+  const Vec6& credited_J() const noexcept { return credited_; }
+  std::uint64_t capped_ticks() const noexcept { return capped_; }  // axis-ticks a claim was cut
+
+ private:
+  Vec6 credited_ = Vec6::Zero();
+  Vec6 ceiling_ = Vec6::Zero();
+  std::uint64_t capped_ = 0;
 };
 
 struct PortEnergy {
@@ -47,11 +73,13 @@ class MasterPassivity {
   const PortEnergy& energy() const noexcept { return e_; }
   const Vec6& damping() const noexcept { return alpha_; }  // α applied in the last tick
   double dissipated_J() const noexcept { return dissipated_; }
+  const RemoteEnergyCredit& remote_credit() const noexcept { return credit_; }
 
  private:
   PassivityParams p_;
   double dt_;
   PortEnergy e_;
+  RemoteEnergyCredit credit_;
   Vec6 alpha_ = Vec6::Zero();
   double dissipated_ = 0.0;
 };
@@ -70,11 +98,13 @@ class SlavePassivity {
   const PortEnergy& energy() const noexcept { return e_; }
   const Vec6& admittance() const noexcept { return beta_; }
   double dissipated_J() const noexcept { return dissipated_; }
+  const RemoteEnergyCredit& remote_credit() const noexcept { return credit_; }
 
  private:
   PassivityParams p_;
   double dt_;
   PortEnergy e_;
+  RemoteEnergyCredit credit_;
   Vec6 beta_ = Vec6::Zero();
   double dissipated_ = 0.0;
 };
