@@ -84,6 +84,24 @@ void BM_Viper850_DampedInverse(benchmark::State& state) {
 }
 BENCHMARK(BM_Viper850_DampedInverse);
 
+// The same inside the wrist's damping zone (q5 = 0.02 rad): the joint-space damped least
+// squares on the whole 6x6 Jacobian instead of the two 3x3 block inverses.
+void BM_Viper850_DampedInverse_NearWristSingularity(benchmark::State& state) {
+  const model::Model m = model::viper850();
+  model::Data d;
+  JointVec q = home_q();
+  q[4] = 0.02;
+  model::forward_kinematics(m, q, d);
+  Mat6 j_inv;
+  model::InverseInfo info;
+  for (auto _ : state) {
+    model::damped_inverse_local(m, d, model::Frame::kTool, model::DampingParams{}, j_inv, info);
+    benchmark::DoNotOptimize(j_inv);
+  }
+  if (!info.damped) state.SkipWithError("not inside the damping zone");
+}
+BENCHMARK(BM_Viper850_DampedInverse_NearWristSingularity);
+
 // FK + local Jacobian + damped inverse: the model's share of one shared-control tick.
 void BM_Viper850_FkJacobianInverse(benchmark::State& state) {
   const model::Model m = model::viper850(gripper());

@@ -39,6 +39,27 @@ inline Mat3 damped_inverse3(const Mat3& a, double threshold, double mu_max, doub
   return a.transpose() * (aat + mu * mu * Mat3::Identity()).inverse();
 }
 
+// Damped least squares with the damping in joint space, on the Jacobian with its linear rows
+// scaled by the reach L: q̇ = (JᵀJ + D)⁻¹Jᵀ t, D = diag(μ_a², μ_a², μ_a², μ_w², μ_w², μ_w²).
+// J (JᵀJ + D)⁻¹ Jᵀ is symmetric positive semi-definite, so the twist achieved never has a
+// negative component along the wanted one (in the scaled metric): near a singularity a
+// motion slows but never reverses. The block-wise damping cannot promise that: at the
+// wrist singularity the arm joints' side-effect rotation along the lost axis, which the
+// damped wrist no longer cancels, turned a commanded pure rotation briefly the wrong way.
+// With both μ = 0 it is J⁻¹, the undamped block inverse, so the switch is continuous.
+void joint_damped_inverse(const Model& m, const Data& data, Frame frame, double mu_arm_scaled, double mu_wrist,
+                          Mat6& j_inv) {
+  Jacobian j;
+  jacobian_local(m, data, frame, j);
+  const double inv_l = 1.0 / m.characteristic_length_m;
+  j.topRows<3>() *= inv_l;
+  Mat6 reg = j.transpose() * j;
+  reg.diagonal().head<3>().array() += mu_arm_scaled * mu_arm_scaled;
+  reg.diagonal().tail<3>().array() += mu_wrist * mu_wrist;
+  j_inv = reg.llt().solve(j.transpose());
+  j_inv.leftCols<3>() *= inv_l;
+}
+
 void spherical_inverse(const Model& m, const Data& data, Frame frame, const DampingParams& p, Mat6& j_inv,
                        InverseInfo& info) {
   const Vec3& pw = data.base_p_wrist;
@@ -49,11 +70,14 @@ void spherical_inverse(const Model& m, const Data& data, Frame frame, const Damp
     b.col(i) = z;
     c.col(i) = data.base_T_joint[i + 3].linear().col(2);
   }
-  (void)m;
   const Mat3 a_inv = damped_inverse3(a, p.sigma_arm_threshold_m, p.mu_arm_max_m, info.sigma_min_arm, info.mu_arm);
   const Mat3 c_inv =
       damped_inverse3(c, p.sigma_wrist_threshold, p.mu_wrist_max, info.sigma_min_wrist, info.mu_wrist);
   info.damped = info.mu_arm > 0.0 || info.mu_wrist > 0.0;
+  if (info.damped) {
+    joint_damped_inverse(m, data, frame, info.mu_arm / m.characteristic_length_m, info.mu_wrist, j_inv);
+    return;
+  }
 
   // Local twist of `frame` -> base twist at the wrist centre: ω_b = R ω, v_w = R v + ω_b × (p_w − p_f).
   const Pose& f = frame_pose(data, frame);

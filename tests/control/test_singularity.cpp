@@ -117,7 +117,7 @@ TEST(Singularity, ConstantTwistThroughTheWristSingularityKeepsItsSpeed) {
   const RunStats r = drive(m, q0, column_twist(m, q0, 4, -0.5), 1300, kSettle);
   EXPECT_LT(r.q_min_seen[4], -0.2);       // it went through q5 = 0 ...
   EXPECT_LT(r.min_sigma_wrist, 1e-3);     // ... right through the singular pose
-  expect_healthy(r, 0.95, "wrist");       // measured ≥ 0.993 (the damping's 1/(1 + μ²) only)
+  expect_healthy(r, 0.95, "wrist");       // measured ≥ 0.989
 }
 
 // q3 towards the elbow singularity (1.789 rad) under the twist of joint 3 at 0.3 rad/s: the
@@ -128,7 +128,7 @@ TEST(Singularity, ConstantTwistIntoTheElbowSingularityKeepsItsSpeed) {
   q0 << 0.2, -1.2, 2.04, 0.3, 1.0, -0.4;
   const RunStats r = drive(m, q0, column_twist(m, q0, 2, -0.3), 1800, kSettle);
   EXPECT_LT(r.min_sigma_arm, 0.05);  // inside the damping band (sigma_arm_threshold_m)
-  expect_healthy(r, 0.95, "elbow");  // measured ≥ 0.989
+  expect_healthy(r, 0.95, "elbow");  // measured ≥ 0.990
 }
 
 // The wrist centre swept across axis 1 (shoulder singularity) by the twist of joint 2.
@@ -139,14 +139,14 @@ TEST(Singularity, ConstantTwistThroughTheShoulderSingularityKeepsItsSpeed) {
   const RunStats r = drive(m, q0, column_twist(m, q0, 1, -0.3), 1800, kSettle);
   EXPECT_LT(r.min_wrist_axis1_m, 1e-3);  // it passed over axis 1
   EXPECT_LT(r.q_min_seen[1], -2.2);      // and beyond
-  expect_healthy(r, 0.95, "shoulder");   // measured ≥ 1.0
+  expect_healthy(r, 0.95, "shoulder");   // measured ≥ 0.999
 }
 
 // Generic twists (±x, ±y, ±z of the TCP and a mixed twist) started at 0.02 rad from the
 // wrist singularity, on the elbow singularity and with the wrist centre on axis 1: the part
 // of the motion along a lost direction slows (damped), but the TCP never stops dead. Floor:
 // 5 % of the wanted speed along the wanted direction on every tick after the ramp (measured
-// ≥ 11 %, for the TCP pushed along the lost direction at the shoulder).
+// ≥ 15.9 %, for the TCP pushed along the lost direction at the shoulder).
 TEST(Singularity, TranslationsStartedAtEachSingularityNeverStopDead) {
   const model::Model m = model::viper850(tool_transform());
   const JointVec starts[3] = {(JointVec() << 0.2, -1.2, 2.6, 0.3, 0.02, -0.4).finished(),
@@ -166,8 +166,28 @@ TEST(Singularity, TranslationsStartedAtEachSingularityNeverStopDead) {
     }
     for (double sign : {1.0, -1.0}) {
       const RunStats r = drive(m, starts[k], mixed * sign, 800, kSettle);
-      // The rotation of a mixed twist started at the wrist singularity dips to ~0.83.
+      // The rotation of a mixed twist started at the wrist singularity dips to ~0.96.
       expect_healthy(r, 0.05, std::string(names[k]) + (sign > 0 ? " mixed+" : " mixed-"));
     }
   }
+}
+
+// Pure rotations about each tool axis started 0.02 rad from the wrist singularity. The wrist
+// centre must move (the TCP is 0.18 m beyond it), and the arm joints that move it also turn
+// the tool about the axis the wrist has lost. The block-wise damping let that side effect
+// through (about tool x the rotation went the wrong way, at −0.36 of the wanted rate); the
+// joint-space damped least squares cannot reverse a motion (J J# is positive semi-definite).
+// Floor 0.5 (measured ≥ 0.766).
+TEST(Singularity, PureRotationsStartedAtTheWristSingularityNeverReverse) {
+  const model::Model m = model::viper850(tool_transform());
+  JointVec q0;
+  q0 << 0.2, -1.2, 2.6, 0.3, 0.02, -0.4;
+  for (int axis = 3; axis < 6; ++axis)
+    for (double sign : {1.0, -1.0}) {
+      Twist u = Twist::Zero();
+      u[axis] = 0.5 * sign;  // rad/s
+      const RunStats r = drive(m, q0, u, 800, kSettle);
+      expect_healthy(r, 0.5, "rotation about tool axis " + std::to_string(axis - 3) + (sign > 0 ? "+" : "-"));
+      EXPECT_LT(r.max_w_ratio, 1.1);
+    }
 }

@@ -3,11 +3,13 @@
 //
 // Arms with a spherical wrist use the block structure of the Jacobian at the wrist centre,
 //   J_wc = [A 0; B C],  A = ∂v_wc/∂q_arm, B = [z1 z2 z3], C = [z4 z5 z6],
-// so J⁻¹ needs two 3x3 inverses. Each block is damped on its own (damped least squares,
-// A# = Aᵀ(AAᵀ + μ²I)⁻¹) with μ growing as its smallest singular value falls below a
-// threshold, so motion slows smoothly near the elbow/shoulder or the wrist singularity
-// and never stops dead. Other arms use a damped SVD of the whole 6x6 Jacobian with the
-// linear rows scaled by the arm's characteristic length.
+// so away from singularities J⁻¹ needs two 3x3 inverses. Each block's smallest singular
+// value sets a damping μ that grows as it falls below a threshold (elbow/shoulder: A,
+// wrist: C). When either μ > 0, the inverse is the damped least squares of the whole
+// Jacobian (linear rows scaled by the arm's reach) with that damping in joint space,
+// (JᵀJ + diag(μ_arm² ×3, μ_wrist² ×3))⁻¹Jᵀ: motion slows smoothly, never stops dead and
+// never reverses (J J# is positive semi-definite). Other arms use a damped SVD of the whole
+// 6x6 Jacobian with the linear rows scaled the same way.
 #include "nudge/model/model.hpp"
 
 namespace nudge::model {
