@@ -47,8 +47,10 @@ inline Mat3 damped_inverse3(const Mat3& a, double threshold, double mu_max, doub
 // wrist singularity the arm joints' side-effect rotation along the lost axis, which the
 // damped wrist no longer cancels, turned a commanded pure rotation briefly the wrong way.
 // With both μ = 0 it is J⁻¹, the undamped block inverse, so the switch is continuous.
-void joint_damped_inverse(const Model& m, const Data& data, Frame frame, double mu_arm_scaled, double mu_wrist,
-                          Mat6& j_inv) {
+// Out of line and cold: it runs only inside a damping zone, and must not weigh on the
+// common tick's code (BM_SharedControlTick).
+[[gnu::cold, gnu::noinline]] void joint_damped_inverse(const Model& m, const Data& data, Frame frame,
+                                                      double mu_arm_scaled, double mu_wrist, Mat6& j_inv) {
   Jacobian j;
   jacobian_local(m, data, frame, j);
   const double inv_l = 1.0 / m.characteristic_length_m;
@@ -74,7 +76,7 @@ void spherical_inverse(const Model& m, const Data& data, Frame frame, const Damp
   const Mat3 c_inv =
       damped_inverse3(c, p.sigma_wrist_threshold, p.mu_wrist_max, info.sigma_min_wrist, info.mu_wrist);
   info.damped = info.mu_arm > 0.0 || info.mu_wrist > 0.0;
-  if (info.damped) {
+  if (info.damped) [[unlikely]] {
     joint_damped_inverse(m, data, frame, info.mu_arm / m.characteristic_length_m, info.mu_wrist, j_inv);
     return;
   }
