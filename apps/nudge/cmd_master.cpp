@@ -108,6 +108,8 @@ int run_master(MasterOptions& o) {
   std::int64_t t_start = 0, t_success = 0;
   double max_wrench = 0.0;
   net::CommandMsg cmd;
+  // This thread runs the loop; the DDS threads, made before, keep their scheduling.
+  const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "master");
   const std::uint64_t ticks = net::app::run_periodic(dt, o.common.duration_s, [&](std::int64_t now) {
     if (t_start == 0) t_start = now;
     if (ep.latest(rs)) have = true;
@@ -128,6 +130,7 @@ int run_master(MasterOptions& o) {
   const auto& e = node.passivity().energy();
   nlohmann::json j;
   j["role"] = "master";
+  j["rt"] = net::app::rt_json(rt);
   j["ticks"] = ticks;
   j["success"] = success;
   j["time_to_lift_s"] = success ? (t_success - t_start) * 1e-9 : -1.0;

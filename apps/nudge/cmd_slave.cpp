@@ -80,6 +80,8 @@ int run_slave(SlaveOptions& o) {
   bool have = false, was_following = false, ever = false;
   std::int64_t last_arrival = 0, last_cmd_ns = 0, prev_tick_ns = 0;
   double gap_since_command_ms = 0;  // longest tick interval since the last accepted command
+  // This thread runs the loop; the DDS threads, made before, keep their scheduling.
+  const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "slave");
   const std::uint64_t ticks = net::app::run_periodic(controller.config().dt_s, o.common.duration_s, [&](std::int64_t now) {
     const double gap_ms = prev_tick_ns > 0 ? (now - prev_tick_ns) * 1e-6 : 0.0;
     prev_tick_ns = now;
@@ -117,6 +119,7 @@ int run_slave(SlaveOptions& o) {
   const auto status = ep.status();
   nlohmann::json j;
   j["role"] = "slave";
+  j["rt"] = net::app::rt_json(rt);
   j["ticks"] = ticks;
   j["following_ticks"] = c.following_ticks;
   j["stops"] = c.stops;

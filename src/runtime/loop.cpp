@@ -522,33 +522,7 @@ void ControlLoop::stop() noexcept {
 void ControlLoop::thread_main() {
   // Real-time options, each optional; failures are reported in rt_report_ (read it after
   // stop(), or after a few ticks).
-  std::string msgs;
-  if (cfg_.lock_memory) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
-      rt_report_.memory_locked = true;
-    else
-      msgs += std::string("mlockall: ") + std::strerror(errno) + "; ";
-  }
-  if (cfg_.cpu_affinity >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cfg_.cpu_affinity, &set);
-    const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
-    if (e == 0)
-      rt_report_.affinity = true;
-    else
-      msgs += std::string("affinity: ") + std::strerror(e) + "; ";
-  }
-  if (cfg_.sched_fifo) {
-    sched_param sp{};
-    sp.sched_priority = cfg_.fifo_priority;
-    const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-    if (e == 0)
-      rt_report_.sched_fifo = true;
-    else
-      msgs += std::string("SCHED_FIFO: ") + std::strerror(e) + "; ";
-  }
-  rt_report_.messages = msgs;
+  rt_report_ = apply_rt_options({cfg_.sched_fifo, cfg_.fifo_priority, cfg_.cpu_affinity, cfg_.lock_memory});
 
   // Absolute deadlines on CLOCK_MONOTONIC (= steady_clock on Linux): sleeping until the
   // next deadline, never for a duration, so lateness does not accumulate.

@@ -11,3 +11,10 @@ endif()
 nudge_add_test(nudge_net_tests SOURCES ${_net_test_sources} DEPS ${_net_test_deps} CycloneDDS::ddsc LABELS net)
 # test_dds.cpp writes raw CDR through the internal wire conversion of src/net.
 target_include_directories(nudge_net_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/net ${PROJECT_BINARY_DIR}/src/net)
+
+# The real-time options of `nudge master|slave` (Release pass only: label rt, not net, so
+# the sanitizer pass does not mlockall an ASan process).
+if(TARGET nudge)
+  add_test(NAME net_cli_rt_options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rt_options.sh $<TARGET_FILE:nudge>)
+  set_tests_properties(net_cli_rt_options PROPERTIES LABELS rt TIMEOUT 60)
+endif()

@@ -3,7 +3,10 @@
 // configuration they both read). Header-only; included by apps/nudge/cmd_{master,slave}.cpp.
 #include <CLI/CLI.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <csignal>
 #include <functional>
@@ -15,6 +18,7 @@
 #include "nudge/control/condition.hpp"
 #include "nudge/net/nodes.hpp"
 #include "nudge/net/transport.hpp"
+#include "nudge/runtime/rt_setup.hpp"
 #include "nudge/sim/scene.hpp"
 
 namespace nudge::net::app {
@@ -30,6 +34,7 @@ struct CommonOptions {
   std::string summary_file;      // JSON summary at exit
   double stale_ms = 5.0;
   bool no_passivity = false;
+  runtime::RtOptions rt;         // for the thread that runs the 1 kHz loop
 };
 
 inline void add_common_options(CLI::App& sub, CommonOptions& o) {
@@ -45,6 +50,23 @@ inline void add_common_options(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--resume-samples", o.link.resume_samples, "consecutive in-sequence samples needed to (re)start")->check(CLI::Range(1, 100000));
   sub.add_option("--summary", o.summary_file, "write a JSON summary here at exit");
   sub.add_flag("--no-passivity", o.no_passivity, "observe channel energy only, no passivity controller (for comparison)");
+  sub.add_flag("--fifo", o.rt.sched_fifo, "SCHED_FIFO for the 1 kHz loop (needs CAP_SYS_NICE; refused: a warning)");
+  sub.add_option("--priority", o.rt.fifo_priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
+  sub.add_option("--cpu", o.rt.cpu_affinity, "pin the 1 kHz loop to this CPU")->check(CLI::Range(0, 1023));
+  sub.add_flag("--mlock", o.rt.lock_memory, "lock the process's memory (mlockall)");
+}
+
+// Applies the real-time options to the calling thread (the one that then calls
+// run_periodic). A refused option is a warning on stderr; the report goes in the summary.
+inline runtime::RtSetupReport apply_loop_rt(const CommonOptions& o, const char* role) {
+  runtime::RtSetupReport r = runtime::apply_rt_options(o.rt);
+  if (!r.messages.empty()) std::fprintf(stderr, "nudge %s: warning: real-time options not applied: %s\n", role, r.messages.c_str());
+  return r;
+}
+
+inline nlohmann::json rt_json(const runtime::RtSetupReport& r) {
+  return {{"sched_fifo", r.sched_fifo}, {"affinity", r.affinity}, {"memory_locked", r.memory_locked},
+          {"messages", r.messages}};
 }
 
 inline void finish_common(CommonOptions& o) {

@@ -52,6 +52,7 @@
 #include <string>
 #include <thread>
 
+#include "nudge/runtime/rt_setup.hpp"
 #include "nudge/config/reader.hpp"
 #include "nudge/control/controller.hpp"
 #include "nudge/runtime/lockfree.hpp"
@@ -244,11 +245,6 @@ class CommandCheck {
   double tol_ = 1e-6;
   JointVec last_ = JointVec::Zero();
   std::uint64_t rejections_ = 0;
-};
-
-struct RtSetupReport {
-  bool sched_fifo = false, affinity = false, memory_locked = false;
-  std::string messages;  // why an option could not be applied
 };
 
 class ControlLoop {
