@@ -65,10 +65,12 @@ for pair in "$NSM:$VM" "$NSS:$VS"; do
 done
 sleep 0.3
 
+# Extra options for both nodes, e.g. NUDGE_NETNS_NODE_FLAGS="--fifo --mlock".
+NODE_FLAGS=${NUDGE_NETNS_NODE_FLAGS:-}
 STALE=${NUDGE_STALE_MS:-5}  # the default: 5 ms + 1 tick + 3 ms stop ramp <= 10 ms (docs/distributed.md)
 start_slave() {  # $1: partition suffix (one per attempt)
   COMMON="--domain 7 --partition netns_$ID$1 --wait-peer 15"
-  ip netns exec "$NSS" "$NUDGE" slave $COMMON --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
+  ip netns exec "$NSS" "$NUDGE" slave $COMMON $NODE_FLAGS --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
     --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
   SLAVE=$!
   PIDS+=($SLAVE)
@@ -81,7 +83,7 @@ case "$MODE" in
     start_slave ""
     DUR=45; [ "$MODE" = latency ] && DUR=8
     KEEP=""; [ "$MODE" = latency ] && KEEP=--keep-running
-    ip netns exec "$NSM" "$NUDGE" master $COMMON --iface $AM --peer $AS --duration $DUR $KEEP \
+    ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS --iface $AM --peer $AS --duration $DUR $KEEP \
       --summary "$TMP/master.json" >"$TMP/master.log" 2>&1
     rc=$?
     wait $SLAVE
@@ -113,7 +115,7 @@ PY
     for attempt in 1 2 3; do
       rm -f "$TMP/slave.json" "$TMP/master.json"
       start_slave "_$attempt"
-      ip netns exec "$NSM" "$NUDGE" master $COMMON --iface $AM --peer $AS --duration 20 --keep-running \
+      ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS --iface $AM --peer $AS --duration 20 --keep-running \
         --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
       MASTER=$!
       PIDS+=($MASTER)
