@@ -19,24 +19,27 @@ inline double damping(double sigma, double threshold, double mu_max) {
   return mu_max * std::sqrt(1.0 - r * r);
 }
 
-// Lower bound of the smallest singular value of a 3x3 matrix, exact as it goes to zero:
-// with λ1 ≥ λ2 ≥ λ3 the eigenvalues of AAᵀ, det(A)² = λ1λ2λ3 and e2 = λ1λ2 + λ3(λ1 + λ2), so
-// det²/e2 = λ3 / (1 + λ3(1/λ1 + 1/λ2)) ≤ λ3, → λ3 near a singularity, where damping acts.
-// No eigen-solver (no trigonometry): a few dozen flops per tick.
-inline double sigma_min_estimate(const Mat3& a, const Mat3& aat) {
-  const double det = a.determinant();
-  const double tr = aat.trace();
-  const double e2 = 0.5 * (tr * tr - aat.cwiseProduct(aat.transpose()).sum());
-  return e2 > 0.0 ? std::abs(det) / std::sqrt(e2) : 0.0;
-}
+// A 3x3 block's cofactors, its determinant and the estimate of its smallest singular value,
+// from one set of 2x2 minors: cof's rows are r1×r2, r2×r0, r0×r1 (r_i: the rows of A), so
+// det = r0·(r1×r2) and A⁻¹ = cofᵀ/det. Lower bound of σ_min, exact as it goes to zero: with
+// λ1 ≥ λ2 ≥ λ3 the eigenvalues of AAᵀ, det² = λ1λ2λ3 and ‖cof‖² = e2 = λ1λ2 + λ3(λ1 + λ2)
+// (Cauchy-Binet: the squared 2x2 minors sum to e2), so det²/e2 = λ3 / (1 + λ3(1/λ1 + 1/λ2))
+// ≤ λ3, → λ3 near a singularity, where damping acts. No eigen-solver, no AAᵀ: a few dozen
+// flops per tick.
+struct Block3 {
+  Mat3 cof;
+  double det = 0.0, sigma_min = 0.0;
+};
 
-// Damped inverse of a 3x3 block; reports the σ_min estimate and the damping used.
-inline Mat3 damped_inverse3(const Mat3& a, double threshold, double mu_max, double& sigma_min, double& mu) {
-  const Mat3 aat = a * a.transpose();
-  sigma_min = sigma_min_estimate(a, aat);
-  mu = damping(sigma_min, threshold, mu_max);
-  if (mu == 0.0) return a.inverse();
-  return a.transpose() * (aat + mu * mu * Mat3::Identity()).inverse();
+inline Block3 analyse3(const Mat3& a) {
+  Block3 b;
+  b.cof.row(0) = a.row(1).cross(a.row(2));
+  b.cof.row(1) = a.row(2).cross(a.row(0));
+  b.cof.row(2) = a.row(0).cross(a.row(1));
+  b.det = a.row(0).dot(b.cof.row(0));
+  const double e2 = b.cof.squaredNorm();
+  b.sigma_min = e2 > 0.0 ? std::abs(b.det) / std::sqrt(e2) : 0.0;
+  return b;
 }
 
 // Damped least squares with the damping in joint space, on the Jacobian with its linear rows
@@ -72,14 +75,19 @@ void spherical_inverse(const Model& m, const Data& data, Frame frame, const Damp
     b.col(i) = z;
     c.col(i) = data.base_T_joint[i + 3].linear().col(2);
   }
-  const Mat3 a_inv = damped_inverse3(a, p.sigma_arm_threshold_m, p.mu_arm_max_m, info.sigma_min_arm, info.mu_arm);
-  const Mat3 c_inv =
-      damped_inverse3(c, p.sigma_wrist_threshold, p.mu_wrist_max, info.sigma_min_wrist, info.mu_wrist);
+  const Block3 ab = analyse3(a), cb3 = analyse3(c);
+  info.sigma_min_arm = ab.sigma_min;
+  info.sigma_min_wrist = cb3.sigma_min;
+  info.mu_arm = damping(ab.sigma_min, p.sigma_arm_threshold_m, p.mu_arm_max_m);
+  info.mu_wrist = damping(cb3.sigma_min, p.sigma_wrist_threshold, p.mu_wrist_max);
   info.damped = info.mu_arm > 0.0 || info.mu_wrist > 0.0;
   if (info.damped) [[unlikely]] {
     joint_damped_inverse(m, data, frame, info.mu_arm / m.characteristic_length_m, info.mu_wrist, j_inv);
     return;
   }
+  // Undamped: σ_min ≥ its threshold > 0 for both blocks, so det ≠ 0.
+  const Mat3 a_inv = ab.cof.transpose() / ab.det;
+  const Mat3 c_inv = cb3.cof.transpose() / cb3.det;
 
   // Local twist of `frame` -> base twist at the wrist centre: ω_b = R ω, v_w = R v + ω_b × (p_w − p_f).
   const Pose& f = frame_pose(data, frame);
