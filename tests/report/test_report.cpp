@@ -222,6 +222,7 @@ TEST_F(ReportTest, RendererThatDiesEarlyIsAWarningNotACrash) {
   o.renderer = SvgRenderer::start(o, &why);
   ASSERT_TRUE(o.renderer) << why;
   ::usleep(100000);  // let it exit first
+  EXPECT_EQ(o.renderer->prepare({"S+PV", "S+VV", "T+PV", "T+VV"}), "the renderer exited before it was prepared");
   const ReportResult r = write_report(dir_, o);
   EXPECT_FALSE(r.svg_rendered);
   ASSERT_FALSE(r.warnings.empty());
