@@ -1,8 +1,5 @@
 #include "nudge/runtime/loop.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
