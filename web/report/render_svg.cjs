@@ -23,6 +23,16 @@ const util = require('util');
 // Set here rather than on node's command line, where a flag unknown to some V8 is fatal.
 require('v8').setFlagsFromString('--no-opt');
 
+// NUDGE_RENDER_TIMING=FILE: node's CPU time (all its threads, ms) and uptime at each stage,
+// written as JSON at the end (docs/performance.md uses it). Off: no cost.
+const timingFile = process.env.NUDGE_RENDER_TIMING;
+const timing = [];
+function mark(stage) {
+  if (!timingFile) return;
+  const u = process.cpuUsage();
+  timing.push({ stage, cpu_ms: (u.user + u.system) / 1000, uptime_ms: process.uptime() * 1000 });
+}
+
 function loadBundles(assets) {
   // The UMD bundles define globalThis.vega / globalThis.vegaLite when run as plain scripts.
   for (const f of ['vega.min.js', 'vega-lite.min.js']) {
@@ -52,6 +62,7 @@ const templates = new Map();
 
 // A template that fails (it should not) only costs its speed-up: the real figure compiles.
 async function prepare(figures) {
+  mark('prepare');
   for (const fig of figures) {
     try {
       await prepareOne(fig.spec);
@@ -82,6 +93,7 @@ function compileFigure(spec) {
 }
 
 async function renderJob(job) {
+  mark('render');
   let fromTemplates = 0;
   for (const fig of job.figures) {
     const { compiled, fromTemplate } = compileFigure(fig.spec);
@@ -131,8 +143,10 @@ function serveStdin() {
 }
 
 async function main() {
+  mark('boot');
   if (process.argv[2] === '--wait') {
     loadBundles(process.argv[3] || __dirname);
+    mark('bundles');
     await serveStdin();
     return;
   }
@@ -145,7 +159,13 @@ async function main() {
 
 // process.exit: the files are written (synchronously); tearing down vega's heap and the event
 // loop would only add tens of ms to every report.
-main().then(() => process.exit(0), (e) => {
+function writeTiming() {
+  if (!timingFile) return;
+  mark('end');
+  fs.writeFileSync(timingFile, JSON.stringify(timing));
+}
+
+main().then(() => { writeTiming(); process.exit(0); }, (e) => {
   process.stderr.write('render_svg: ' + (e && e.stack ? e.stack : String(e)) + '\n');
   process.exit(1);
 });
