@@ -73,6 +73,7 @@ nudge_config_dependency(nudge_console "find_dependency(spdlog)")
 include(CMakePackageConfigHelpers)
 include(GNUInstallDirs)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nudge/robots)
 install(EXPORT nudgeTargets NAMESPACE nudge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nudge)
 configure_package_config_file(cmake/nudgeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/nudgeConfig.cmake

@@ -35,7 +35,7 @@ JointVec ur5_home_q() {
 }
 
 const std::string& ur5_path() {
-  static const std::string p = std::string(NUDGE_SOURCE_DIR) + "/../shared/robots/ur5_robot.urdf";
+  static const std::string p = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
   return p;
 }
 

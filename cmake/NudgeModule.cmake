@@ -35,8 +35,7 @@ function(nudge_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest GTest::gmock GTest::gtest_main nudge_warnings)
   target_compile_definitions(${name} PRIVATE
-    NUDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    NUDGE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    NUDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   include(GoogleTest)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()

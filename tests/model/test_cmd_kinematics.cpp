@@ -90,7 +90,7 @@ TEST(CmdKinematics, Viper850OutputMatchesVisp) {
 }
 
 TEST(CmdKinematics, UrdfModelMatchesLoader) {
-  const std::string urdf = std::string(NUDGE_SHARED_DIR) + "/robots/ur5_robot.urdf";
+  const std::string urdf = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
   const Result r = run_nudge("--urdf '" + urdf + "' --base base_link --tip tool0", "0.3,-1.1,1.4,-0.6,1.2,0.5\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_EQ(r.out_lines.size(), 1u);
@@ -132,7 +132,7 @@ TEST(CmdKinematics, MalformedLineStopsWithLineNumberAfterFlushingGoodLines) {
 
 TEST(CmdKinematics, BadModelOptionsFail) {
   EXPECT_NE(run_nudge("--robot nosuchbot", "").exit_code, 0);
-  const std::string urdf = std::string(NUDGE_SHARED_DIR) + "/robots/ur5_robot.urdf";
+  const std::string urdf = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
   const Result r = run_nudge("--urdf '" + urdf + "' --base shoulder_link --tip tool0", "");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("5 actuated joints"));

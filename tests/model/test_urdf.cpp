@@ -22,7 +22,7 @@ using ::testing::HasSubstr;
 
 namespace {
 
-const std::string kUr5 = std::string(NUDGE_SHARED_DIR) + "/robots/ur5_robot.urdf";
+const std::string kUr5 = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
 
 std::string read_file(const std::string& path) {
   std::ifstream f(path);

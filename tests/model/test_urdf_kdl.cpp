@@ -18,7 +18,7 @@ using namespace nudge::model::test;
 
 namespace {
 
-const std::string kUr5 = std::string(NUDGE_SHARED_DIR) + "/robots/ur5_robot.urdf";
+const std::string kUr5 = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
 
 KDL::Chain kdl_chain(const std::string& base, const std::string& tip) {
   KDL::Tree tree;
