@@ -13,6 +13,7 @@
 #include "nudge/physics/mujoco_slave.hpp"
 #include "nudge/physics/table_cost.hpp"
 #include "nudge/sim/scene.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 
 namespace {
 
@@ -53,7 +54,7 @@ void move(physics::MujocoSlave& slave, const JointVec& goal, double seconds, boo
   for (int k = 1; k <= n; ++k) {
     const double s = static_cast<double>(k) / n;
     const JointVec q_des = start + s * s * (3 - 2 * s) * (goal - start);
-    sim::SlaveCommand cmd;
+    hw::SlaveCommand cmd;
     cmd.qd = 6.0 * s * (1 - s) / seconds * (goal - start) + 5.0 * (q_des - slave.state().q);
     cmd.close_gripper = close;
     slave.step(cmd, 1e-3);
@@ -63,7 +64,7 @@ void move(physics::MujocoSlave& slave, const JointVec& goal, double seconds, boo
 void BM_Mujoco_Step(benchmark::State& state) {
   const sim::Scene s{};
   const model::Model m = scene_robot(s);
-  physics::MujocoSlave slave(m, physics::options_from_scene(s));
+  physics::MujocoSlave slave(m, slaves::physics_options(s));
   const Pose obj = object_rest_pose(s);
   slave.reset(s.q_home, obj);
   JointVec q_pre = s.q_home, q_grasp, q_lift;
@@ -77,7 +78,7 @@ void BM_Mujoco_Step(benchmark::State& state) {
   move(slave, q_grasp, 0.5, true);
   move(slave, q_lift, 1.0, true);
   if (!slave.state().object_grasped) state.SkipWithError("the block is not held");
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.close_gripper = true;
   double t = 0.0;
   for (auto _ : state) {
@@ -93,9 +94,9 @@ BENCHMARK(BM_Mujoco_Step)->Unit(benchmark::kMicrosecond);
 
 void BM_Mujoco_Step_FreeArm(benchmark::State& state) {
   const sim::Scene s{};
-  physics::MujocoSlave slave(scene_robot(s), physics::options_from_scene(s));
+  physics::MujocoSlave slave(scene_robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest_pose(s));
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   double t = 0.0;
   for (auto _ : state) {
     cmd.qd.setConstant(0.2 * std::sin(t));
@@ -109,7 +110,7 @@ BENCHMARK(BM_Mujoco_Step_FreeArm)->Unit(benchmark::kMicrosecond);
 void BM_TableCost_Gradient(benchmark::State& state) {
   const sim::Scene s{};
   const model::Model m = scene_robot(s);
-  const physics::PhysicsOptions o = physics::options_from_scene(s);
+  const physics::PhysicsOptions o = slaves::physics_options(s);
   const physics::TableCost cost(m, o.scene, o.gripper);
   JointVec q = s.q_home;
   ik_top_grasp(m, object_rest_pose(s), 0.01, q);  // tips 1 cm above the table: cost active

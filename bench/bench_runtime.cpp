@@ -5,18 +5,18 @@
 
 #if NUDGE_HAVE_RUNTIME
 #include "nudge/control/condition.hpp"
+#include "nudge/hw/slave.hpp"
 #include "nudge/model/robots.hpp"
 #include "nudge/runtime/loop.hpp"
-#include "nudge/sim/slave.hpp"
 #if NUDGE_HAVE_DEVICES
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
 #endif
 
 namespace {
 
 using namespace nudge;
 
-class BenchSlave final : public sim::Slave {
+class BenchSlave final : public hw::Slave {
  public:
   std::string_view name() const override { return "integrator"; }
   void reset(const JointVec& q0, const Pose& o) override {
@@ -24,39 +24,39 @@ class BenchSlave final : public sim::Slave {
     s_.q = q0;
     s_.base_T_object = o;
   }
-  sim::SlaveStatus step(const sim::SlaveCommand& c, double dt) noexcept override {
+  hw::SlaveStatus step(const hw::SlaveCommand& c, double dt) noexcept override {
     s_.q += c.qd * dt;
     s_.t_s += dt;  // the loop's slave monitor watches this heartbeat
-    return sim::SlaveStatus::kOk;
+    return hw::SlaveStatus::kOk;
   }
-  const sim::SlaveState& state() const noexcept override { return s_; }
+  const hw::SlaveState& state() const noexcept override { return s_; }
 
  private:
-  sim::SlaveState s_;
+  hw::SlaveState s_;
 };
 
-class FreshDevice final : public runtime::MasterDevice {
+class FreshDevice final : public hw::MasterDevice {
  public:
   std::string_view name() const noexcept override { return "fresh"; }
-  runtime::DeviceCapabilities capabilities() const override { return {}; }
-  void configure(const runtime::DeviceConfig&) override {}
+  hw::DeviceCapabilities capabilities() const override { return {}; }
+  void configure(const hw::DeviceConfig&) override {}
   void activate() override {}
   void deactivate() noexcept override {}
   bool active() const noexcept override { return true; }
-  bool read(runtime::MasterSample& s, runtime::TimeNs now) noexcept override {
+  bool read(hw::MasterSample& s, hw::TimeNs now) noexcept override {
     s.valid = true;
     s.t_ns = now;
     s.x.setZero();
     s.x[0] = 0.01;
     return true;
   }
-  void write(const Wrench&) noexcept override {}
+  bool write(const Wrench&) noexcept override { return true; }
 };
 
 void BM_LoopTick(benchmark::State& st, const char* condition) {
   const auto m = model::viper850();
   auto ctl = control::make_controller(m, control::default_control_settings(), control::parse_condition(condition));
-  const JointVec q0 = (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
+  const JointVec q0 = model::viper850_home();
   model::Data d;
   model::forward_kinematics(m, q0, d);
   Pose obj = d.base_T_tool;
@@ -66,7 +66,7 @@ void BM_LoopTick(benchmark::State& st, const char* condition) {
   runtime::LoopConfig cfg;
   cfg.log_capacity = 1 << 10;
   runtime::ControlLoop loop(ctl, slave, dev, cfg);
-  runtime::TimeNs t = 1'000'000'000;
+  hw::TimeNs t = 1'000'000'000;
   std::size_t n = 0;
   for (auto _ : st) {
     if (++n % 4096 == 0) {  // restart from home so the arm stays in its workspace
@@ -116,8 +116,8 @@ void BM_SimMasterReadWrite(benchmark::State& st) {
   devices::SimMasterDevice dev;
   dev.configure({});
   dev.activate();
-  runtime::MasterSample s;
-  runtime::TimeNs t = 0;
+  hw::MasterSample s;
+  hw::TimeNs t = 0;
   for (auto _ : st) {
     dev.read(s, ++t);
     dev.write(Wrench::Zero());

@@ -36,6 +36,8 @@ function(nudge_add_test name)
   target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest GTest::gmock GTest::gtest_main nudge_warnings)
   target_compile_definitions(${name} PRIVATE
     NUDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Shared test doubles: #include "support/fakes.hpp".
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   include(GoogleTest)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()

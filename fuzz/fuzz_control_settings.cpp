@@ -21,7 +21,7 @@ int nudge_fuzz_control_settings(const std::uint8_t* data, std::size_t size) {
     return model::viper850(t);
   }();
   JointVec q0;
-  q0 << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0;
+  q0 = model::viper850_home();
   Pose obj = Pose::Identity();
   obj.translation() = Vec3(0.55, 0.10, 0.015);
   fuzz::check_controllers(robot, s, q0, obj, 8);

@@ -28,7 +28,7 @@ int nudge_fuzz_trial_config(const std::uint8_t* data, std::size_t size) {
   sim::KinematicSlave slave(cfg.scene);
   slave.reset(cfg.scene.q_home, obj);
   control::MasterDynamics master(cfg.master);
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.qd = robot.qd_max * 0.7;
   cmd.close_gripper = true;
   Wrench hand;

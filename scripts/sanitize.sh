@@ -13,7 +13,7 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 # Every suite but the browser and network-namespace runs (they drive the Release binaries).
 targets=(nudge nudge_model_tests nudge_control_tests nudge_sim_tests nudge_study_tests
   nudge_stats_tests nudge_stats_cli_tests nudge_model_cli_tests nudge_faults_tests nudge_faults_adversarial
-  nudge_fuzz_replay nudge_runtime_tests nudge_runtime_threaded_tests nudge_devices_tests
+  nudge_fuzz_replay nudge_runtime_tests nudge_runtime_alloc_tests nudge_runtime_threaded_tests nudge_devices_tests
   nudge_devices_spacemouse_tests nudge_devices_gamepad_tests nudge_devices_sim_operator_tests
   nudge_net_tests nudge_console_tests nudge_console_socket_tests nudge_console_mujoco_tests
   nudge_console_ack_tests nudge_config_tests nudge_physics_tests)

@@ -15,12 +15,7 @@
 
 #include "nudge/console/server.hpp"
 #include "nudge/console/session.hpp"
-#include "nudge/sim/kinematic_slave.hpp"
-#ifdef NUDGE_HAVE_PHYSICS
-#include "nudge/physics/mujoco_slave.hpp"
-#include "nudge/physics/options.hpp"
-#include "nudge/physics/table_cost.hpp"
-#endif
+#include "nudge/slaves/slaves.hpp"
 
 namespace {
 
@@ -64,25 +59,10 @@ int run_console(const ConsoleOptions& o) {
   so.repetitions = o.repetitions;
   so.condition = o.condition;
 
-  std::unique_ptr<sim::Slave> slave;
-  std::unique_ptr<control::CostTerm> extra_cost;
-  if (o.slave == "kinematic") {
-    slave = std::make_unique<sim::KinematicSlave>(so.scene);
-  } else {
-#ifdef NUDGE_HAVE_PHYSICS
-    // As the study runner: MuJoCo for the scene, and the table (a real obstacle there) joins
-    // the cues through its proximity cost.
-    const physics::PhysicsOptions popt = physics::options_from_scene(so.scene);
-    slave = physics::make_mujoco_slave(sim::scene_robot(so.scene), popt);
-    extra_cost = std::make_unique<physics::TableCostTerm>(
-        physics::TableCost(sim::scene_robot(so.scene), popt.scene, popt.gripper));
-#else
-    throw std::runtime_error("console: slave '" + o.slave + "' is not available in this build (no MuJoCo; use kinematic)");
-#endif
-  }
-
+  // The backend's constraint costs (MuJoCo: the table, a real obstacle there) join the cues.
+  slaves::SlaveSetup setup = slaves::make_slave(o.slave, sim::scene_robot(so.scene), so.scene);
   console::SessionOptions sopt = so;
-  console::ConsoleSession session(std::move(sopt), std::move(slave), std::move(extra_cost));
+  console::ConsoleSession session(std::move(sopt), std::move(setup.slave), std::move(setup.extra_cost));
 
   console::ServerOptions srv;
   srv.bind_address = o.bind;

@@ -9,6 +9,7 @@
 #include "nudge/control/condition.hpp"
 #include "nudge/math/lie.hpp"
 #include "nudge/model/robots.hpp"
+#include "nudge/sim/scene.hpp"
 
 namespace {
 
@@ -20,15 +21,13 @@ struct DemoOptions {
 
 int run_demo(const DemoOptions& o) {
   using namespace nudge;
-  Pose tool = Pose::Identity();
-  tool.translate(Vec3(0, 0, 0.17));
-  const model::Model m = model::viper850(tool);
+  const sim::Scene scene = sim::default_scene();
+  const model::Model m = sim::scene_robot(scene);
   const control::Condition cond = control::parse_condition(o.condition);
   control::Controller c = control::make_controller(m, control::default_control_settings(), cond);
-  JointVec q;
-  q << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0;  // the trial scene's home pose
+  JointVec q = scene.q_home;
   control::ControlInput in;
-  in.base_T_object = make_pose(Eigen::AngleAxisd(0.5236, Vec3::UnitZ()).toRotationMatrix(), Vec3(0.55, 0.10, 0.015));
+  in.base_T_object = sim::object_rest_pose(scene);
   in.master.x[0] = o.handle_m;
   control::ControlOutput out;
   std::printf("nudge demo: %s, Viper S850, gripper at the home pose, block on the table\n",

@@ -7,7 +7,7 @@
 //
 // With --operator the simulated operator (sim::VirtualOperator) holds the simulated master
 // through devices::OperatorHand, the controller sees the block through the offline trials'
-// camera model (runtime::SimulatedCamera; --true-pose: the true pose), and a whole trial runs
+// camera model (sim::SimulatedCamera; --true-pose: the true pose), and a whole trial runs
 // through the real-time loop at 1 kHz wall clock; the run ends once the block is lifted and
 // held for scene.lift_hold_s (the reported lift time is lift-off).
 #include <chrono>
@@ -19,22 +19,15 @@
 #include <thread>
 
 #include "command.hpp"
-#include "seed.hpp"
 #include "nudge/control/condition.hpp"
-#include "nudge/devices/master_device.hpp"
-#include "nudge/runtime/loop.hpp"
-#if NUDGE_HAVE_SIM
+#include "nudge/devices/backends.hpp"
 #include "nudge/devices/sim_operator.hpp"
-#include "nudge/runtime/object_sensor.hpp"
-#include "nudge/sim/kinematic_slave.hpp"
+#include "nudge/runtime/loop.hpp"
+#include "nudge/sim/camera.hpp"
 #include "nudge/sim/scene.hpp"
 #include "nudge/sim/trial.hpp"
-#endif
-#if NUDGE_HAVE_PHYSICS
-#include "nudge/physics/mujoco_slave.hpp"
-#include "nudge/physics/options.hpp"
-#include "nudge/physics/table_cost.hpp"
-#endif
+#include "nudge/slaves/slaves.hpp"
+#include "seed.hpp"
 
 namespace {
 
@@ -57,27 +50,6 @@ struct LoopOptions {
   bool true_pose = false;
 };
 
-// Without the sim module: q += q̇ dt, so the loop can still be timed.
-class IntegratorSlave final : public nudge::sim::Slave {
- public:
-  std::string_view name() const override { return "integrator"; }
-  void reset(const nudge::JointVec& q0, const nudge::Pose& o) override {
-    s_ = {};
-    s_.q = q0;
-    s_.base_T_object = o;
-  }
-  nudge::sim::SlaveStatus step(const nudge::sim::SlaveCommand& c, double dt) noexcept override {
-    s_.qd = c.qd;
-    s_.q += c.qd * dt;
-    s_.t_s += dt;
-    return nudge::sim::SlaveStatus::kOk;
-  }
-  const nudge::sim::SlaveState& state() const noexcept override { return s_; }
-
- private:
-  nudge::sim::SlaveState s_;
-};
-
 nlohmann::json to_json(const nudge::runtime::TimingSummary& s) {
   return {{"count", s.count},   {"min_us", s.min_us}, {"median_us", s.median_us}, {"p99_us", s.p99_us},
           {"p999_us", s.p999_us}, {"max_us", s.max_us}, {"mean_us", s.mean_us}};
@@ -89,71 +61,37 @@ int run_loop(const LoopOptions& o) {
   const auto condition = nudge::control::parse_condition(o.condition);
   if (o.op && o.device != "sim") throw std::invalid_argument("--operator drives the simulated master: use --device sim");
 
-  std::unique_ptr<nudge::control::CostTerm> table_cue;  // physics slave: table proximity is a cue
-#if NUDGE_HAVE_SIM
   const nudge::sim::TrialConfig tcfg =
       o.config.empty() ? nudge::sim::default_trial_config() : nudge::sim::load_trial_config(o.config);
   const auto& settings = tcfg.control;
   const auto& scene = tcfg.scene;
   const auto robot = nudge::sim::scene_robot(scene);
-  std::unique_ptr<nudge::sim::Slave> slave;
-  if (o.slave == "kinematic") {
-    slave = std::make_unique<nudge::sim::KinematicSlave>(scene);
-  } else if (o.slave == "mujoco") {
-#if NUDGE_HAVE_PHYSICS
-    const auto popt = nudge::physics::options_from_scene(scene);
-    slave = nudge::physics::make_mujoco_slave(robot, popt);
-    table_cue = std::make_unique<nudge::physics::TableCostTerm>(nudge::physics::TableCost(robot, popt.scene, popt.gripper));
-#else
-    throw std::invalid_argument("--slave mujoco: built without MuJoCo (module physics)");
-#endif
-  } else {
-    throw std::invalid_argument("--slave must be kinematic or mujoco");
-  }
-  const nudge::Pose rest = nudge::sim::object_rest_pose(scene);
-  slave->reset(scene.q_home, rest);
+  // The backend's constraint costs (MuJoCo: the table proximity) are cues too.
+  nudge::slaves::SlaveSetup setup = nudge::slaves::make_slave(o.slave, robot, scene);
+  nudge::hw::Slave& slave = setup.reset_home(scene);
   nudge::sim::LiftDetector lift(scene);  // lifted and held for scene.lift_hold_s
-#else
-  if (o.op) throw std::invalid_argument("--operator: built without the sim module");
-  if (o.slave != "kinematic") throw std::invalid_argument("--slave: built without the sim module");
-  const auto settings = nudge::control::default_control_settings();
-  const auto robot = nudge::model::viper850();
-  auto slave = std::make_unique<IntegratorSlave>();
-  const nudge::JointVec q_home = (nudge::JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
-  nudge::model::Data d;
-  nudge::model::forward_kinematics(robot, q_home, d);
-  nudge::Pose object = d.base_T_tool;
-  object.translation() += d.base_T_tool.linear().col(2) * 0.35;
-  slave->reset(q_home, object);
-#endif
   auto controller = nudge::control::make_controller(robot, settings, condition);
 
-#if NUDGE_HAVE_SIM
   auto device = o.device == "sim" ? std::make_unique<nudge::devices::SimMasterDevice>(tcfg.master)
                                   : nudge::devices::make_master_device(o.device);
-#else
-  auto device = nudge::devices::make_master_device(o.device);
-#endif
-  rt::DeviceConfig dcfg = device->default_config();
+  nudge::hw::DeviceConfig dcfg = device->default_config();
   dcfg.period_s = settings.common.dt_s;
   device->configure(dcfg);
   auto* sim_dev = dynamic_cast<nudge::devices::SimMasterDevice*>(device.get());
 
-#if NUDGE_HAVE_SIM
   // The simulated operator and the camera (only with --operator).
   nudge::sim::Subject subject = o.subject_seed == 0 ? nudge::sim::default_subject()
                                                      : nudge::sim::draw_subject(tcfg.population, o.subject_seed);
   subject.seed = o.subject_seed;
   std::unique_ptr<nudge::sim::VirtualOperator> op;
   std::unique_ptr<nudge::devices::OperatorHand> hand;
-  std::unique_ptr<rt::SimulatedCamera> camera;
+  std::unique_ptr<nudge::sim::SimulatedCamera> camera;
   if (o.op) {
     op = std::make_unique<nudge::sim::VirtualOperator>(subject, scene, settings, condition, tcfg.master, o.trial_seed);
-    hand = std::make_unique<nudge::devices::OperatorHand>(*op, *slave);
+    hand = std::make_unique<nudge::devices::OperatorHand>(*op, slave);
     sim_dev->set_hand_model(hand.get());
-    if (!o.true_pose) camera = std::make_unique<rt::SimulatedCamera>(scene.sensor, o.trial_seed, subject.seed);
+    if (!o.true_pose) camera = std::make_unique<nudge::sim::SimulatedCamera>(scene.sensor, o.trial_seed, subject.seed);
   }
-#endif
   device->activate();
 
   rt::LoopConfig lcfg;
@@ -163,16 +101,14 @@ int run_loop(const LoopOptions& o) {
   lcfg.fifo_priority = o.priority;
   lcfg.cpu_affinity = o.cpu;
   lcfg.lock_memory = o.mlock;
-  rt::ControlLoop loop(controller, *slave, *device, lcfg);
-  loop.set_extra_cost(table_cue.get());
-#if NUDGE_HAVE_SIM
+  rt::ControlLoop loop(controller, slave, *device, lcfg);
+  loop.set_extra_cost(setup.extra_cost.get());
   if (hand) hand->attach(&loop.output());
   loop.set_object_source(camera.get());
-#endif
 
   if (!o.quiet)
     std::cout << "nudge loop: " << o.seconds << " s, device " << o.device << (o.op ? " + simulated operator" : "")
-              << ", condition " << o.condition << ", slave " << slave->name() << ", period " << lcfg.period_s * 1e3
+              << ", condition " << o.condition << ", slave " << slave.name() << ", period " << lcfg.period_s * 1e3
               << " ms" << (o.op ? (o.true_pose ? ", true object pose" : ", simulated camera") : "") << "\n";
   loop.start();
   const auto t0 = std::chrono::steady_clock::now();
@@ -200,7 +136,6 @@ int run_loop(const LoopOptions& o) {
                 << (snap.table_contact ? " (table contact)" : "") << (snap.object_grasped ? " (grasped)" : "")
                 << "; latched (no acknowledgement from this command)\n";
     }
-#if NUDGE_HAVE_SIM
     if (o.op && fresh_snap) {
       if (snap.object_grasped && !grasped) {
         grasped = true;
@@ -214,7 +149,6 @@ int run_loop(const LoopOptions& o) {
         t_lift_s = lift.t_lift_s();
       }
     }
-#endif
     if (!o.quiet && t >= next_print) {
       const auto p = loop.period_histogram().summary();
       std::cout << "  t=" << static_cast<int>(t) << " s  mode " << rt::to_string(snap.mode) << "  ticks "
@@ -244,7 +178,6 @@ int run_loop(const LoopOptions& o) {
             << "  > 5 ms: " << loop.period_histogram().count_above(5'000'000) << "\n";
   if (!rr.messages.empty()) std::cout << "real-time setup: " << rr.messages << "\n";
   nlohmann::json trial;
-#if NUDGE_HAVE_SIM
   if (o.op) {
     // Read after stop(): the operator lives on the loop thread.
     trial = {{"lifted", lifted},
@@ -264,12 +197,11 @@ int run_loop(const LoopOptions& o) {
               << t_lift_s << " s wall clock; operator time " << hand->time_s() << " s), " << op->grasp_attempts()
               << " grasp attempts, " << op->submovements() << " submovements\n";
   }
-#endif
   if (!o.json.empty()) {
     nlohmann::json j = {{"seconds", o.seconds},
                         {"device", o.device},
                         {"condition", o.condition},
-                        {"slave", std::string(slave->name())},
+                        {"slave", std::string(slave.name())},
                         {"period_s", lcfg.period_s},
                         {"sched_fifo", rr.sched_fifo},
                         {"memory_locked", rr.memory_locked},

@@ -8,15 +8,15 @@
 #include "command.hpp"
 #include "seed.hpp"
 
-#if NUDGE_HAVE_NET && NUDGE_HAVE_SIM && NUDGE_HAVE_DEVICES
+#if NUDGE_HAVE_NET
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <fstream>
 #include <memory>
 
-#include "nudge/devices/master_device.hpp"
-#include "nudge/net/app.hpp"
+#include "net_app.hpp"
+#include "nudge/devices/backends.hpp"
 #include "nudge/sim/operator.hpp"
 
 namespace {
@@ -35,7 +35,7 @@ class RemoteOperatorHand final : public nudge::devices::HandModel {
   RemoteOperatorHand(nudge::sim::VirtualOperator& op, const nudge::net::StateMsg& state, const bool& have)
       : op_(op), state_(state), have_(have) {}
   nudge::Wrench hand_wrench(const nudge::control::MasterState& handle, const nudge::Wrench&,
-                            nudge::runtime::TimeNs now_ns) noexcept override {
+                            nudge::hw::TimeNs now_ns) noexcept override {
     if (!have_) return nudge::Wrench::Zero();
     if (t0_ == 0) t0_ = now_ns;
     basis_ = state_.operator_basis.leftCols(state_.cue_dof);
@@ -49,8 +49,8 @@ class RemoteOperatorHand final : public nudge::devices::HandModel {
     op_.step(obs, act_);
     return act_.hand_wrench;
   }
-  bool clutch(nudge::runtime::TimeNs) const noexcept override { return act_.clutch; }
-  bool gripper(nudge::runtime::TimeNs) const noexcept override { return act_.close_gripper; }
+  bool clutch(nudge::hw::TimeNs) const noexcept override { return act_.clutch; }
+  bool gripper(nudge::hw::TimeNs) const noexcept override { return act_.close_gripper; }
 
  private:
   nudge::sim::VirtualOperator& op_;
@@ -58,7 +58,7 @@ class RemoteOperatorHand final : public nudge::devices::HandModel {
   const bool& have_;
   nudge::DirBasis basis_;
   nudge::sim::OperatorAction act_;
-  nudge::runtime::TimeNs t0_ = 0;
+  nudge::hw::TimeNs t0_ = 0;
 };
 
 int run_master(MasterOptions& o) {
@@ -68,7 +68,7 @@ int run_master(MasterOptions& o) {
   const double dt = cfg.control.common.dt_s;
 
   auto device = devices::make_master_device(o.device);
-  runtime::DeviceConfig dc;
+  hw::DeviceConfig dc;
   dc.period_s = dt;
   device->configure(dc);
 

@@ -47,12 +47,11 @@
 #include "nudge/math/lie.hpp"
 #include "nudge/model/robots.hpp"
 #include "nudge/physics/mujoco_slave.hpp"
-#include "nudge/physics/options.hpp"
 #include "nudge/physics/render.hpp"
-#include "nudge/physics/table_cost.hpp"
 #include "nudge/sim/operator.hpp"
 #include "nudge/sim/scene.hpp"
 #include "nudge/sim/trial.hpp"
+#include "nudge/slaves/slaves.hpp"
 
 namespace {
 
@@ -114,7 +113,7 @@ class FrameWriter final : public nudge::sim::TrialObserver {
       : slave_(slave), renderer_(renderer), dir_(std::move(dir)), fps_(fps), width_(width), height_(height),
         fixed_(fixed) {}
 
-  void on_tick(double t_s, const nudge::sim::Slave& slave) override {
+  void on_tick(double t_s, const nudge::hw::Slave& slave) override {
     if (&slave != &slave_) throw std::logic_error("FrameWriter: observing another slave");
     if (t_s + 1e-9 < static_cast<double>(frames_) / fps_) return;
     nudge::physics::RenderCamera cam;
@@ -196,16 +195,15 @@ int run_trial_frames(const Options& o) {
   subject.seed = subject_seed;
 
   // The same slave and table cue as `nudge trial --slave mujoco` and the study runner.
-  const physics::PhysicsOptions popt = physics::options_from_scene(cfg.scene);
-  physics::MujocoSlave slave(sim::scene_robot(cfg.scene), popt);
-  physics::TableCostTerm table_cue(physics::TableCost(sim::scene_robot(cfg.scene), popt.scene, popt.gripper));
+  slaves::SlaveSetup setup = slaves::make_slave("mujoco", sim::scene_robot(cfg.scene), cfg.scene);
+  physics::MujocoSlave& slave = dynamic_cast<physics::MujocoSlave&>(*setup.slave);
   std::optional<physics::RenderCamera> fixed;
   if (!o.camera.empty()) fixed = parse_camera(o.camera);
   fs::create_directories(o.out);
   physics::OffscreenRenderer renderer(slave, o.width, o.height);
   FrameWriter frames(slave, renderer, o.out, o.fps, o.width, o.height, fixed);
   const sim::TrialResult r =
-      sim::run_trial(cfg, condition, subject, slave, nullptr, trial_seed, &table_cue, &frames);
+      sim::run_trial(cfg, condition, subject, slave, nullptr, trial_seed, setup.extra_cost.get(), &frames);
   std::cout << sim::result_json(r) << "\n";
   std::cerr << "nudge render: " << frames.frames() << " frames " << o.width << "x" << o.height << " at " << o.fps
             << " fps (" << renderer.backend() << ") -> " << o.out << "; trial " << (r.success ? "lifted" : "not lifted")
@@ -228,10 +226,9 @@ int run(const Options& o) {
     scene.object_y_m = v[1];
     scene.object_yaw_rad = v[2] * deg;
   }
-  Pose flange_T_tool = Pose::Identity();
-  flange_T_tool.translation() = Vec3(0, 0, scene.gripper.tcp_offset_m);
-  const model::Model robot = model::viper850(flange_T_tool);
-  physics::MujocoSlave slave(robot, physics::options_from_scene(scene));
+  const model::Model robot = sim::scene_robot(scene);
+  slaves::SlaveSetup setup = slaves::make_slave("mujoco", robot, scene);
+  physics::MujocoSlave& slave = dynamic_cast<physics::MujocoSlave&>(*setup.slave);
 
   if (!o.dump_mjcf.empty()) {
     std::ofstream f(o.dump_mjcf);
@@ -250,11 +247,11 @@ int run(const Options& o) {
   const Pose object = make_pose(rot_z(scene.object_yaw_rad),
                                 Vec3(scene.object_x_m, scene.object_y_m, 0.5 * scene.object.size_m.z()));
   slave.reset(q, object);
-  sim::SlaveCommand hold;
+  hw::SlaveCommand hold;
   hold.close_gripper = o.close;
   const long steps = std::lround(o.settle_s / 1e-3);
   for (long k = 0; k < steps; ++k)
-    if (slave.step(hold, 1e-3) == sim::SlaveStatus::kFault) throw std::runtime_error("physics fault while settling");
+    if (slave.step(hold, 1e-3) == hw::SlaveStatus::kFault) throw std::runtime_error("physics fault while settling");
 
   physics::RenderCamera cam;
   if (!o.camera.empty()) cam = parse_camera(o.camera);

@@ -5,7 +5,7 @@
 
 #include "command.hpp"
 
-#if NUDGE_HAVE_NET && NUDGE_HAVE_SIM
+#if NUDGE_HAVE_NET
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -15,12 +15,8 @@
 #include <memory>
 #include <vector>
 
-#include "nudge/net/app.hpp"
-#include "nudge/sim/kinematic_slave.hpp"
-#if NUDGE_HAVE_PHYSICS
-#include "nudge/physics/mujoco_slave.hpp"
-#include "nudge/physics/options.hpp"
-#endif
+#include "net_app.hpp"
+#include "nudge/slaves/slaves.hpp"
 
 namespace {
 
@@ -35,29 +31,21 @@ int run_slave(SlaveOptions& o) {
   net::app::finish_common(o.common);
   const net::app::Config cfg = net::app::read_config(o.common);
   const model::Model robot = sim::scene_robot(cfg.scene);
-  std::unique_ptr<sim::Slave> slave;
-  if (o.slave == "kinematic") {
-    slave = std::make_unique<sim::KinematicSlave>(cfg.scene);
-  } else {
-#if NUDGE_HAVE_PHYSICS
-    slave = physics::make_mujoco_slave(robot, physics::options_from_scene(cfg.scene));
-#else
-    throw std::runtime_error("this nudge was built without the MuJoCo physics slave");
-#endif
-  }
-  slave->reset(cfg.scene.q_home, sim::object_rest_pose(cfg.scene));
+  slaves::SlaveSetup setup = slaves::make_slave(o.slave, robot, cfg.scene);
+  hw::Slave& slave = setup.reset_home(cfg.scene);
   control::Controller controller = control::make_controller(robot, cfg.control, cfg.condition);
   controller.reset(cfg.scene.q_home);
 
   net::SlaveNodeConfig nc;
   nc.link = o.common.link;
   nc.passivity = o.common.passivity;
-  net::SlaveNode node(controller, *slave, nc, net::app::random_session());
+  net::SlaveNode node(controller, slave, nc, net::app::random_session());
+  node.set_extra_cost(setup.extra_cost.get());
   std::array<std::string, kArmDof> names;
   for (int i = 0; i < kArmDof; ++i) names[i] = robot.joints[i].name;
   net::SlaveEndpoint ep(o.common.dds, names, o.common.link);
   std::fprintf(stderr, "nudge slave: %s slave, %s, domain %u, partition '%s'; waiting for a master\n",
-               std::string(slave->name()).c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
+               std::string(slave.name()).c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
                o.common.dds.partition.c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
     std::fprintf(stderr, "nudge slave: no master discovered within %.1f s\n", o.common.wait_peer_s);
@@ -138,7 +126,7 @@ int run_slave(SlaveOptions& o) {
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()},
                     {"remote_energy_credited_J", node.passivity().remote_credit().credited_J().sum()},
                     {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()}};
-  const auto& ss = slave->state();
+  const auto& ss = slave.state();
   j["final"] = {{"object_grasped", ss.object_grasped}, {"object_z_m", ss.base_T_object.translation().z()}};
   const std::string text = j.dump(2);
   if (!o.common.summary_file.empty()) std::ofstream(o.common.summary_file) << text << "\n";
@@ -164,7 +152,7 @@ static nudge::app::Registrar reg{"slave", "robot side over DDS: shared-control l
                                  }};
 
 #else
-static nudge::app::Registrar reg{"slave", "robot side over DDS (not built: needs Cyclone DDS and the sim module)",
+static nudge::app::Registrar reg{"slave", "robot side over DDS (not built: needs Cyclone DDS)",
                                  [](CLI::App&) -> nudge::app::Runner {
                                    return []() {
                                      std::cerr << "nudge slave: built without DDS (NUDGE_WITH_DDS / cyclonedds-dev)\n";

@@ -15,15 +15,10 @@
 #include <string>
 
 #include "command.hpp"
-#include "seed.hpp"
 #include "nudge/config/reader.hpp"
-#include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/trial.hpp"
-#ifdef NUDGE_HAVE_PHYSICS
-#include "nudge/physics/mujoco_slave.hpp"
-#include "nudge/physics/table_cost.hpp"
-#include "nudge/physics/options.hpp"
-#endif
+#include "nudge/slaves/slaves.hpp"
+#include "seed.hpp"
 
 namespace {
 
@@ -66,29 +61,15 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
       return 2;
     }
     try {
-      std::unique_ptr<sim::Slave> slave;
-      std::unique_ptr<control::CostTerm> table_cue;  // physics slave: table proximity is a cue too
-      if (o->slave == "kinematic") {
-        slave = std::make_unique<sim::KinematicSlave>(cfg.scene);
-      } else {
-#ifdef NUDGE_HAVE_PHYSICS
-        const physics::PhysicsOptions popt = physics::options_from_scene(cfg.scene);
-        slave = physics::make_mujoco_slave(sim::scene_robot(cfg.scene), popt);
-        table_cue = std::make_unique<physics::TableCostTerm>(
-            physics::TableCost(sim::scene_robot(cfg.scene), popt.scene, popt.gripper));
-#else
-        std::cerr << "nudge trial: --slave mujoco: built without MuJoCo (module physics)\n";
-        return 1;
-#endif
-      }
+      slaves::SlaveSetup setup = slaves::make_slave(o->slave, sim::scene_robot(cfg.scene), cfg.scene);
       sim::Subject subject = o->mean_subject ? sim::default_subject() : sim::draw_subject(cfg.population, o->subject_seed);
       subject.seed = o->subject_seed;
       const bool write = !o->out.empty();
       sim::TrialLog log;
       if (o->no_log) cfg.trial.log_enabled = false;
       const sim::TrialResult r =
-          sim::run_trial(cfg, cond, subject, *slave, write && cfg.trial.log_enabled ? &log : nullptr, o->trial_seed,
-                         table_cue.get());
+          sim::run_trial(cfg, cond, subject, *setup.slave, write && cfg.trial.log_enabled ? &log : nullptr,
+                         o->trial_seed, setup.extra_cost.get());
       if (write) {
         std::filesystem::create_directories(o->out);
         const std::string stem = o->out + "/trial_" + file_label(r.condition) + "_s" + std::to_string(o->subject_seed) +

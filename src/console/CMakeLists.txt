@@ -6,7 +6,7 @@ find_package(Threads REQUIRED)
 # The session (loop + slave + device) needs sim, runtime and devices; the transport and the
 # study protocol need only control.
 set(_console_sources protocol.cpp access.cpp server.cpp study.cpp trial_meter.cpp)
-set(_console_deps nudge::control)
+set(_console_deps nudge::control nudge::study)
 if(TARGET nudge_sim AND TARGET nudge_runtime AND TARGET nudge_devices)
   list(APPEND _console_sources session.cpp)
   list(APPEND _console_deps nudge::sim nudge::runtime nudge::devices)

@@ -37,14 +37,14 @@ bool set_loop_extra_cost(Loop& loop, const control::CostTerm* term) {
 
 }  // namespace
 
-ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slave> slave,
+ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<hw::Slave> slave,
                                std::unique_ptr<control::CostTerm> extra_cost)
     : opt_(std::move(options)), slave_(std::move(slave)), extra_cost_(std::move(extra_cost)) {
   if (!slave_) throw std::invalid_argument("console: no slave");
   model_ = sim::scene_robot(opt_.scene);
   cond_ = control::parse_condition(opt_.condition);
 
-  runtime::DeviceConfig dc;
+  hw::DeviceConfig dc;
   dc.period_s = opt_.control.common.dt_s;
   switch (opt_.input) {
     case InputKind::kBrowser: {
@@ -92,7 +92,7 @@ void ConsoleSession::rebuild(const control::Condition& c) {
   controller_ = std::make_unique<control::Controller>(control::make_controller(model_, opt_.control, c));
   view_task_ = control::task_for(opt_.control, c);
   if (opt_.input == InputKind::kHardware) {  // rate mode follows the coupling
-    runtime::DeviceConfig dc;
+    hw::DeviceConfig dc;
     dc.period_s = opt_.control.common.dt_s;
     dc.rate_mode = c.coupling == control::CouplingMode::kVelocityVelocity;
     device_->deactivate();
@@ -129,7 +129,7 @@ void ConsoleSession::push_browser_input(const InputMsg& m) {
   const bool vv = cond_.coupling == control::CouplingMode::kVelocityVelocity;
   Vec6 a;
   for (int i = 0; i < 6; ++i) a[i] = m.axes[static_cast<std::size_t>(i)];
-  const runtime::TimeNs now = runtime::steady_now_ns();
+  const hw::TimeNs now = runtime::steady_now_ns();
   const double dt = last_input_ns_ ? std::clamp((now - last_input_ns_) * 1e-9, 1e-3, 0.1) : 0.01;
   last_input_ns_ = now;
   const Vec6 range = (Vec6() << Vec3::Constant(opt_.range_m), Vec3::Constant(opt_.range_rad)).finished();
@@ -149,7 +149,7 @@ void ConsoleSession::push_browser_input(const InputMsg& m) {
     return;
   }
   if (!remote_) return;  // hardware device: the browser only runs the protocol
-  runtime::MasterSample s;
+  hw::MasterSample s;
   if (vv) {
     s.xd = a.cwiseProduct(rate);
     x_ = (x_ + s.xd * dt).cwiseMax(-range * 3).cwiseMin(range * 3);

@@ -11,6 +11,7 @@
 
 #include "nudge/console/protocol.hpp"
 #include "nudge/control/condition.hpp"
+#include "nudge/study/folder.hpp"
 
 namespace nudge::console {
 
@@ -31,30 +32,31 @@ const char* to_string(StudyPhase p) {
 }
 
 std::array<std::string, 4> counterbalanced_order(std::uint64_t seed, int subject_index) {
-  // Williams square for n = 4: row r = (0, 1, 3, 2) + r mod 4.
-  static constexpr std::array<int, 4> kFirstRow{0, 1, 3, 2};
-  std::mt19937_64 rng(seed);
-  std::array<int, 4> letters{0, 1, 2, 3}, rows{0, 1, 2, 3};
-  // Fisher-Yates with our own index draws: std::shuffle's use of the engine is unspecified,
-  // so it could differ between standard libraries.
-  auto shuffle = [&rng](std::array<int, 4>& a) {
-    for (int i = 3; i > 0; --i) {
-      const int j = static_cast<int>(rng() % static_cast<std::uint64_t>(i + 1));
-      std::swap(a[static_cast<std::size_t>(i)], a[static_cast<std::size_t>(j)]);
-    }
-  };
-  shuffle(letters);
-  shuffle(rows);
-  const int row = rows[static_cast<std::size_t>(((subject_index % 4) + 4) % 4)];
+  const std::array<int, 4> order = study::block_order(seed, subject_index);
   std::array<std::string, 4> out;
-  for (std::size_t pos = 0; pos < 4; ++pos) {
-    const int letter = (kFirstRow[pos] + row) % 4;
-    out[pos] = control::to_string(control::kPaperConditions[static_cast<std::size_t>(letters[static_cast<std::size_t>(letter)])]);
-  }
+  for (std::size_t pos = 0; pos < 4; ++pos)
+    out[pos] = control::to_string(control::kPaperConditions[static_cast<std::size_t>(order[pos])]);
   return out;
 }
 
 namespace {
+constexpr const char* kTrialsHeader = "subject,condition,repetition,time,length,angle,order_position,log";
+constexpr const char* kLikertHeader = "subject,condition,likert";
+constexpr const char* kPreferencesHeader = "subject,preferred";
+
+// The first n comma-separated fields of a table row.
+std::vector<std::string> fields(const std::string& row, std::size_t n) {
+  std::vector<std::string> f;
+  std::size_t start = 0;
+  while (f.size() < n) {
+    const std::size_t comma = row.find(',', start);
+    f.push_back(row.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return f;
+}
+
 std::string now_iso() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -68,13 +70,16 @@ std::string now_iso() {
 StudySession::StudySession(StudyOptions options) : opt_(std::move(options)) {
   if (opt_.dir.empty()) throw std::runtime_error("study: no output folder");
   if (opt_.repetitions < 1 || opt_.repetitions > 20) throw std::runtime_error("study: repetitions must be 1..20");
+  folder_ = std::make_unique<study::StudyFolder>(opt_.dir);  // throws if another console writes it
   fs::create_directories(opt_.dir / "logs");
   const fs::path proto = opt_.dir / "protocol.json";
-  if (fs::exists(proto)) {
-    std::ifstream in(proto);
-    json j = json::parse(in, nullptr, false);
-    if (j.is_discarded() || !j.is_object())
-      throw std::runtime_error("study: " + proto.string() + " is not valid JSON");
+  if (folder_->has_protocol()) {
+    json j;
+    try {
+      j = folder_->read_protocol();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("study: ") + e.what());
+    }
     try {
       if (j.contains("seed")) opt_.seed = j.at("seed").get<std::uint64_t>();
       if (j.contains("repetitions")) opt_.repetitions = j.at("repetitions").get<int>();
@@ -111,31 +116,10 @@ void StudySession::write_protocol() const {
                       {"angle", "rad, accumulated gripper rotation"}}},
          {"likert", "bipolar nine-point scale -4..+4, effectiveness, asked after each condition"},
          {"subjects", subs}};
-  const fs::path tmp = opt_.dir / "protocol.json.tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error("study: cannot write " + tmp.string());
-  }
-  fs::rename(tmp, opt_.dir / "protocol.json");
+  folder_->write_protocol(j);
 }
 
-void StudySession::append_line(const std::string& file, const std::string& header, const std::string& line) const {
-  const fs::path p = opt_.dir / file;
-  const bool fresh = !fs::exists(p) || fs::file_size(p) == 0;
-  if (!fresh) {
-    std::ifstream in(p);
-    std::string first;
-    std::getline(in, first);
-    if (first != header)
-      throw std::runtime_error("study: " + p.string() + " has an unexpected header: " + first);
-  }
-  std::ofstream out(p, std::ios::app);
-  if (fresh) out << header << "\n";
-  out << line << "\n";
-  out.flush();
-  if (!out) throw std::runtime_error("study: cannot write " + p.string());
-}
+StudySession::~StudySession() = default;
 
 bool StudySession::subject_known(const std::string& id) const {
   return std::any_of(subjects_.begin(), subjects_.end(), [&](const SubjectEntry& e) { return e.id == id; });
@@ -144,7 +128,8 @@ bool StudySession::subject_known(const std::string& id) const {
 std::string StudySession::begin(const std::string& subject) {
   if (phase_ != StudyPhase::kNone && phase_ != StudyPhase::kDone) return "a subject's session is in progress";
   if (!valid_subject_id(subject)) return "subject id must be 1-32 characters of A-Z a-z 0-9 _ -";
-  if (subject_known(subject)) return "subject " + subject + " is already in this study folder";
+  if (subject_known(subject)) return resume(subject);
+  resumed_ = false;
   SubjectEntry e{subject, counterbalanced_order(opt_.seed, static_cast<int>(subjects_.size())), now_iso()};
   subjects_.push_back(e);
   try {
@@ -160,6 +145,61 @@ std::string StudySession::begin(const std::string& subject) {
   training_runs_ = 0;
   aborted_ = 0;
   phase_ = StudyPhase::kReady;
+  return "";
+}
+
+std::string StudySession::resume(const std::string& subject) {
+  const auto it =
+      std::find_if(subjects_.begin(), subjects_.end(), [&](const SubjectEntry& e) { return e.id == subject; });
+  std::array<int, 4> trials_done{}, answered{};
+  bool preferred = false;
+  try {
+    for (const std::string& row : folder_->read_rows("trials.csv", kTrialsHeader)) {
+      const auto f = fields(row, 2);
+      if (f.size() < 2 || f[0] != subject) continue;
+      const auto pos = std::find(it->order.begin(), it->order.end(), f[1]);
+      if (pos == it->order.end()) return "trials.csv has a condition " + f[1] + " not in " + subject + "'s order";
+      ++trials_done[static_cast<std::size_t>(pos - it->order.begin())];
+    }
+    for (const std::string& row : folder_->read_rows("likert.csv", kLikertHeader)) {
+      const auto f = fields(row, 2);
+      if (f.size() < 2 || f[0] != subject) continue;
+      const auto pos = std::find(it->order.begin(), it->order.end(), f[1]);
+      if (pos == it->order.end()) return "likert.csv has a condition " + f[1] + " not in " + subject + "'s order";
+      ++answered[static_cast<std::size_t>(pos - it->order.begin())];
+    }
+    for (const std::string& row : folder_->read_rows("preferences.csv", kPreferencesHeader))
+      if (fields(row, 1).front() == subject) preferred = true;
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  if (preferred) return "subject " + subject + " has completed the study in this folder";
+  // Conditions are done in order: the first one without its Likert answer is in progress.
+  int c = 0;
+  while (c < 4 && answered[static_cast<std::size_t>(c)] > 0) ++c;
+  for (int k = c + 1; k < 4; ++k)
+    if (answered[static_cast<std::size_t>(k)] > 0 || trials_done[static_cast<std::size_t>(k)] > 0)
+      return "the tables of " + subject + " do not follow the protocol's order: resume by hand";
+  subject_ = subject;
+  order_ = it->order;
+  training_runs_ = 0;
+  aborted_ = 0;
+  resumed_ = true;
+  if (c == 4) {
+    index_ = 3;
+    rep_ = opt_.repetitions;
+    phase_ = StudyPhase::kPreference;
+    return "";
+  }
+  index_ = c;
+  const int done = trials_done[static_cast<std::size_t>(c)];
+  if (done >= opt_.repetitions) {
+    rep_ = opt_.repetitions;
+    phase_ = StudyPhase::kLikert;
+  } else {
+    rep_ = done + 1;
+    phase_ = StudyPhase::kReady;
+  }
   return "";
 }
 
@@ -195,9 +235,9 @@ std::string StudySession::trial_log_name(bool training) const {
 std::string StudySession::finish_trial(const TrialMetricsResult& m, const std::string& log_name) {
   if (phase_ != StudyPhase::kTrial) return "no trial in progress";
   try {
-    append_line("trials.csv", "subject,condition,repetition,time,length,angle,order_position,log",
-                fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{},{}", subject_, current_condition(), rep_, m.time_s,
-                            m.length_m, m.angle_rad, index_ + 1, log_name));
+    folder_->append_row("trials.csv", kTrialsHeader,
+                        fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{},{}", subject_, current_condition(), rep_,
+                                    m.time_s, m.length_m, m.angle_rad, index_ + 1, log_name));
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -226,7 +266,7 @@ std::string StudySession::answer_likert(const std::string& condition, int value)
   try {
     // Shown as the bipolar -4..+4; stored 1..9 (5 = neutral) as the virtual study and
     // `nudge analyze` use.
-    append_line("likert.csv", "subject,condition,likert", fmt::format("{},{},{}", subject_, condition, value + 5));
+    folder_->append_row("likert.csv", kLikertHeader, fmt::format("{},{},{}", subject_, condition, value + 5));
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -245,7 +285,7 @@ std::string StudySession::answer_preference(const std::string& condition) {
   if (phase_ != StudyPhase::kPreference) return "no preference question pending";
   if (std::find(order_.begin(), order_.end(), condition) == order_.end()) return "unknown condition " + condition;
   try {
-    append_line("preferences.csv", "subject,preferred", fmt::format("{},{}", subject_, condition));
+    folder_->append_row("preferences.csv", kPreferencesHeader, fmt::format("{},{}", subject_, condition));
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -258,8 +298,9 @@ std::string StudySession::message() const {
   switch (phase_) {
     case StudyPhase::kNone: return "Enter a subject id and press Begin.";
     case StudyPhase::kReady:
-      return fmt::format("Condition {} ({}/4): practise with training runs, then start trial {}/{}.", c, index_ + 1,
-                         rep_, opt_.repetitions);
+      return fmt::format("{}Condition {} ({}/4): practise with training runs, then start trial {}/{}.",
+                         resumed_ ? fmt::format("Subject {} resumed. ", subject_) : "", c, index_ + 1, rep_,
+                         opt_.repetitions);
     case StudyPhase::kTraining: return fmt::format("Training in {}: not recorded. Stop training when ready.", c);
     case StudyPhase::kTrial:
       return fmt::format("Trial {}/{} in {}: grasp the block and lift it.", rep_, opt_.repetitions, c);

@@ -62,6 +62,16 @@ void Controller::reset(const JointVec&) noexcept {
   task_->set_hold(false);
 }
 
+const char* to_string(StepResult r) noexcept {
+  switch (r) {
+    case StepResult::kOk: return "ok";
+    case StepResult::kLimited: return "limited";
+    case StepResult::kStopped: return "stopped";
+    case StepResult::kErrorInvalidInput: return "error_invalid_input";
+  }
+  return "unknown";
+}
+
 StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept {
   const int k = map_.dof;
   out.lambda.setZero(k);
@@ -86,7 +96,7 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
                                     nan, out.qd_command);
     out.tool_twist.setZero();
     out.primary_twist.setZero();
-    return StepResult::kStopped;
+    return StepResult::kErrorInvalidInput;
   }
 
   model::forward_kinematics(model_, in.q, data_);

@@ -2,7 +2,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
 #include "nudge/devices/vendor.hpp"
 #include "nudge/runtime/loop.hpp"
 #include "options.hpp"
@@ -109,13 +109,14 @@ bool SimMasterDevice::read(MasterSample& out, TimeNs now_ns) noexcept {
   return active_;
 }
 
-void SimMasterDevice::write(const Wrench& tau) noexcept {
+bool SimMasterDevice::write(const Wrench& tau) noexcept {
   last_tau_ = tau;
-  if (!active_) return;
+  if (!active_) return false;
   Wrench tau_h = hand_now_.tau_h;
   if (hand_) tau_h += hand_->hand_wrench(dyn_.state(), tau, last_now_ns_);
   dyn_.set_clutch(hand_now_.clutch || (hand_ && hand_->clutch(last_now_ns_)));
   dyn_.step(tau, tau_h, dt_s_);
+  return true;
 }
 
 // ---------------------------------------------------------------------------- RemoteInputDevice
@@ -164,12 +165,12 @@ bool RemoteInputDevice::read(MasterSample& out, TimeNs) noexcept {
 bool have_virtuose() noexcept { return NUDGE_DEVICES_HAVE_VIRTUOSE != 0; }
 bool have_dhd() noexcept { return NUDGE_DEVICES_HAVE_DHD != 0; }
 #if !NUDGE_DEVICES_HAVE_VIRTUOSE
-std::unique_ptr<runtime::MasterDevice> make_virtuose_device() {
+std::unique_ptr<hw::MasterDevice> make_virtuose_device() {
   throw std::runtime_error("device 'virtuose': nudge was built without Haption's VirtuoseAPI (docs/devices.md)");
 }
 #endif
 #if !NUDGE_DEVICES_HAVE_DHD
-std::unique_ptr<runtime::MasterDevice> make_dhd_device() {
+std::unique_ptr<hw::MasterDevice> make_dhd_device() {
   throw std::runtime_error("device 'dhd': nudge was built without the Force Dimension SDK (docs/devices.md)");
 }
 #endif

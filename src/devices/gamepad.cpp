@@ -108,7 +108,11 @@ bool GamepadDevice::read(MasterSample& out, TimeNs) noexcept {
   return true;
 }
 
-void GamepadDevice::write(const Wrench& tau) noexcept { impl_->wrench_in.publish(tau); }
+bool GamepadDevice::write(const Wrench& tau) noexcept {
+  if (!impl_->active.load(std::memory_order_acquire)) return false;
+  impl_->wrench_in.publish(tau);
+  return true;
+}
 
 double GamepadDevice::last_rumble() const noexcept { return impl_->last_rumble; }
 std::uint64_t GamepadDevice::rumble_calls() const noexcept { return impl_->rumble_calls; }

@@ -12,7 +12,7 @@ namespace {
 }
 }  // namespace
 
-void check_known(const runtime::DeviceConfig& cfg, std::string_view backend, const std::set<std::string>& known) {
+void check_known(const hw::DeviceConfig& cfg, std::string_view backend, const std::set<std::string>& known) {
   for (const auto& [k, v] : cfg.options)
     if (!known.count(k)) {
       std::string list;
@@ -22,12 +22,12 @@ void check_known(const runtime::DeviceConfig& cfg, std::string_view backend, con
     }
 }
 
-std::string get_string(const runtime::DeviceConfig& cfg, const std::string& key, const std::string& def) {
+std::string get_string(const hw::DeviceConfig& cfg, const std::string& key, const std::string& def) {
   auto it = cfg.options.find(key);
   return it == cfg.options.end() ? def : it->second;
 }
 
-int get_int(const runtime::DeviceConfig& cfg, const std::string& key, int def, int lo, int hi) {
+int get_int(const hw::DeviceConfig& cfg, const std::string& key, int def, int lo, int hi) {
   auto it = cfg.options.find(key);
   if (it == cfg.options.end()) return def;
   const std::string& s = it->second;
@@ -38,7 +38,7 @@ int get_int(const runtime::DeviceConfig& cfg, const std::string& key, int def, i
   return v;
 }
 
-double get_double(const runtime::DeviceConfig& cfg, const std::string& key, double def, double lo, double hi) {
+double get_double(const hw::DeviceConfig& cfg, const std::string& key, double def, double lo, double hi) {
   auto it = cfg.options.find(key);
   if (it == cfg.options.end()) return def;
   const std::string& s = it->second;
@@ -54,7 +54,7 @@ double get_double(const runtime::DeviceConfig& cfg, const std::string& key, doub
   return v;
 }
 
-bool get_bool(const runtime::DeviceConfig& cfg, const std::string& key, bool def) {
+bool get_bool(const hw::DeviceConfig& cfg, const std::string& key, bool def) {
   auto it = cfg.options.find(key);
   if (it == cfg.options.end()) return def;
   if (it->second == "true" || it->second == "1") return true;
@@ -62,7 +62,7 @@ bool get_bool(const runtime::DeviceConfig& cfg, const std::string& key, bool def
   bad(key, it->second, "expected true or false");
 }
 
-std::array<int, 6> get_axis_map(const runtime::DeviceConfig& cfg, const std::string& key, const std::string& def,
+std::array<int, 6> get_axis_map(const hw::DeviceConfig& cfg, const std::string& key, const std::string& def,
                                 int max_index) {
   const std::string s = get_string(cfg, key, def);
   std::array<int, 6> out{};
@@ -81,7 +81,7 @@ std::array<int, 6> get_axis_map(const runtime::DeviceConfig& cfg, const std::str
   return out;
 }
 
-void check_common(const runtime::DeviceConfig& cfg) {
+void check_common(const hw::DeviceConfig& cfg) {
   if (!(cfg.period_s > 0.0 && cfg.period_s <= 0.1)) throw std::invalid_argument("device period_s must be in (0, 0.1]");
   if (!cfg.scale.allFinite()) throw std::invalid_argument("device scale must be finite");
   if (!cfg.deadband.allFinite() || (cfg.deadband.array() < 0.0).any())

@@ -6,7 +6,7 @@ Wrench OperatorHand::hand_wrench(const control::MasterState& handle, const Wrenc
   if (out_ == nullptr) return Wrench::Zero();
   if (t0_ns_ < 0) t0_ns_ = now_ns;
   t_s_ = static_cast<double>(now_ns - t0_ns_) * 1e-9;
-  const sim::SlaveState& s = slave_.state();
+  const hw::SlaveState& s = slave_.state();
   sim::OperatorObservation obs;
   obs.t_s = t_s_;
   obs.base_T_tool = out_->base_T_tool;

@@ -118,7 +118,8 @@ bool SpaceMouseDevice::read(MasterSample& out, TimeNs) noexcept {
   return true;
 }
 
-void SpaceMouseDevice::write(const Wrench&) noexcept {}
+// No force output: nothing to render, but the write "succeeds" while the device is active.
+bool SpaceMouseDevice::write(const Wrench&) noexcept { return impl_->active.load(std::memory_order_acquire); }
 
 std::uint64_t SpaceMouseDevice::motion_events() const noexcept { return impl_->motions; }
 std::uint64_t SpaceMouseDevice::button_events() const noexcept { return impl_->buttons_ev; }

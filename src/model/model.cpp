@@ -150,6 +150,8 @@ void finalize(Model& m) {
     reach += j.parent_T_joint.translation().norm();
   }
   if (!all_finite(m.last_T_flange) || !all_finite(m.flange_T_tool)) fail("non-finite flange or tool transform");
+  if (!m.q_home.allFinite()) fail("non-finite home pose");
+  if (!m.q_home.isZero(0.0) && !within_limits(m, m.q_home)) fail("home pose outside the joint limits");
   m.characteristic_length_m = reach > 1e-6 ? reach : 1.0;
   for (int i = 0; i < kArmDof; ++i) m.fk_rotation[i] = classify_rotation(m.joints[i].parent_T_joint.linear());
   m.fk_rotation[kArmDof] = classify_rotation(m.last_T_flange.linear());

@@ -61,6 +61,7 @@ Model viper850(const Pose& flange_T_tool) {
   qdd_max << 600, 600, 600, 1200, 1200, 1200;
   Model m = from_dh("viper850", dh, wrist_T_flange, q_min * kDeg, q_max * kDeg, qd_max * kDeg, qdd_max * kDeg);
   m.flange_T_tool = flange_T_tool;
+  m.q_home = viper850_home();
   finalize(m);
   return m;
 }

@@ -28,7 +28,7 @@ bool saturate(const control::CouplingParams& p, Wrench& tau) noexcept {
 
 // ------------------------------------------------------------------------------- slave
 
-SlaveNode::SlaveNode(control::Controller& controller, sim::Slave& slave, const SlaveNodeConfig& config,
+SlaveNode::SlaveNode(control::Controller& controller, hw::Slave& slave, const SlaveNodeConfig& config,
                      std::uint64_t session)
     : controller_(controller),
       slave_(slave),
@@ -69,7 +69,7 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
   if (follow) last_session_ = cmd.arrival.session;
   was_following_ = follow;
 
-  const sim::SlaveState& s = slave_.state();
+  const hw::SlaveState& s = slave_.state();
   in_.q = s.q;
   in_.base_T_object = s.base_T_object;
   const bool vv = controller_.config().coupling.mode == control::CouplingMode::kVelocityVelocity;
@@ -122,13 +122,13 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
     pc_.observe(Vec6::Zero(), f_prev_);
   }
   const control::StepResult r = controller_.step(in_, out_);
-  if (r == control::StepResult::kStopped && follow) ++c_.controller_stops;  // invalid input
+  if (control::is_error(r) && follow) ++c_.controller_stops;  // invalid input
 
   if (cfg_.hold_on_grasp && s.object_grasped != hold_) {
     hold_ = s.object_grasped;
     controller_.set_hold(hold_);
   }
-  sim::SlaveCommand sc;
+  hw::SlaveCommand sc;
   sc.qd = out_.qd_command;
   sc.close_gripper = close_gripper_;
   slave_.step(sc, dt);
@@ -137,7 +137,7 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
   const control::AxisMap& map = controller_.axis_map();
   f_prev_ = cue_wrench(cp, map, out_.cues);
 
-  const sim::SlaveState& s2 = slave_.state();
+  const hw::SlaveState& s2 = slave_.state();
   st.session = session_;
   st.sequence = ++seq_;
   st.stamp_ns = now_ns;
@@ -167,7 +167,7 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
 
 // ------------------------------------------------------------------------------ master
 
-MasterNode::MasterNode(runtime::MasterDevice& device, const MasterNodeConfig& config, std::uint64_t session)
+MasterNode::MasterNode(hw::MasterDevice& device, const MasterNodeConfig& config, std::uint64_t session)
     : device_(device),
       cfg_(config),
       session_(session),

@@ -16,10 +16,10 @@ if(NOT OpenGL_EGL_FOUND OR NOT PNG_FOUND)
   return()
 endif()
 
-# Uses only sim's headers (the Slave interface and the Scene struct), so it does not link
-# nudge::sim.
+# Implements hw::Slave; knows nothing of sim (the scene is mapped to PhysicsOptions in the
+# slaves module).
 nudge_add_module(physics
-  SOURCES mjcf.cpp mujoco_slave.cpp mujoco_error.cpp table_cost.cpp render.cpp scene_options.cpp
-  PUBLIC_DEPS nudge::model
+  SOURCES mjcf.cpp mujoco_slave.cpp mujoco_error.cpp table_cost.cpp render.cpp
+  PUBLIC_DEPS nudge::hw nudge::model nudge::control
   PRIVATE_DEPS mujoco::mujoco OpenGL::EGL PNG::PNG)
 message(STATUS "nudge physics: MuJoCo ${mujoco_VERSION} slave enabled")

@@ -102,11 +102,12 @@ void validate(const PhysicsOptions& o) {
   need(std::isfinite(g.max_opening_m) && std::isfinite(g.min_opening_m) && g.min_opening_m >= 0.0 &&
            g.max_opening_m > g.min_opening_m,
        "gripper needs 0 <= min_opening_m < max_opening_m");
-  need(std::isfinite(g.finger_force_n) && g.finger_force_n >= 0.0, "gripper.finger_force_n must be >= 0");
+  need(std::isfinite(g.finger_force_N) && g.finger_force_N >= 0.0, "gripper.finger_force_N must be >= 0");
   need(std::isfinite(g.valve_dead_time_s) && g.valve_dead_time_s >= 0.0, "gripper.valve_dead_time_s must be >= 0");
   need(std::isfinite(g.pressure_time_constant_s) && g.pressure_time_constant_s > 0.0,
        "gripper.pressure_time_constant_s must be > 0");
-  need(std::isfinite(g.finger_damping_n_s_m) && g.finger_damping_n_s_m > 0.0, "gripper.finger_damping_n_s_m must be > 0");
+  need(std::isfinite(g.finger_damping_Ns_per_m) && g.finger_damping_Ns_per_m > 0.0,
+       "gripper.finger_damping_Ns_per_m must be > 0");
   need(g.finger_mass_kg > 0.0 && g.palm_mass_kg > 0.0, "gripper masses must be > 0");
   need(std::isfinite(g.finger_armature_kg) && g.finger_armature_kg >= 0.0, "gripper.finger_armature_kg must be >= 0");
   need(g.pad_half_size_m.allFinite() && (g.pad_half_size_m.array() > 0).all(), "gripper.pad_half_size_m must be > 0");
@@ -121,7 +122,7 @@ void validate(const PhysicsOptions& o) {
     need(o.arm.link_mass_kg[k] > 0.0 && std::isfinite(o.arm.link_mass_kg[k]), "arm.link_mass_kg must be > 0");
     need(o.arm.link_radius_m[k] > 0.0 && std::isfinite(o.arm.link_radius_m[k]), "arm.link_radius_m must be > 0");
     need(o.arm.armature[k] >= 0.0 && o.arm.joint_damping[k] >= 0.0, "arm armature and damping must be >= 0");
-    need(o.arm.torque_limit_nm[k] > 0.0, "arm.torque_limit_nm must be > 0");
+    need(o.arm.torque_limit_Nm[k] > 0.0, "arm.torque_limit_Nm must be > 0");
   }
   need(std::isfinite(o.control.bandwidth_rad_s) && o.control.bandwidth_rad_s > 0.0 &&
            o.control.bandwidth_rad_s * o.timestep_s < 0.5,
@@ -266,7 +267,7 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
     x << indent << "    <inertial pos=\"0 0 " << num(-0.5 * g.finger_length_m) << "\" mass=\"" << num(g.finger_mass_kg)
       << "\" diaginertia=\"4e-5 4e-5 1e-5\"/>\n";
     x << indent << "    <joint name=\"" << jn << "\" type=\"slide\" axis=\"" << -side
-      << " 0 0\" limited=\"true\" range=\"0 " << num(finger_travel) << "\" damping=\"" << num(g.finger_damping_n_s_m)
+      << " 0 0\" limited=\"true\" range=\"0 " << num(finger_travel) << "\" damping=\"" << num(g.finger_damping_Ns_per_m)
       << "\" armature=\"" << num(g.finger_armature_kg) << "\" solreflimit=\"" << num(2.0 * o.timestep_s)
       << " 1\" solimplimit=\"0.95 0.99 0.001\"/>\n";
     x << indent << "    <geom name=\"" << pad << "\" type=\"box\" size=\"" << vec(ph) << "\" pos=\"0 0 " << num(-ph.z())
@@ -304,7 +305,7 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
   // Synchronised fingers (rack of a parallel gripper) and the cylinder force on each.
   x << "  <equality><joint joint1=\"" << n::kFingerJointLeft << "\" joint2=\"" << n::kFingerJointRight
     << "\" polycoef=\"0 1 0 0 0\" solref=\"0.005 1\"/></equality>\n";
-  const double f = g.finger_force_n;
+  const double f = g.finger_force_N;
   x << "  <actuator>\n";
   x << "    <motor name=\"" << n::kFingerActLeft << "\" joint=\"" << n::kFingerJointLeft
     << "\" gear=\"1\" ctrllimited=\"true\" ctrlrange=\"" << num(-f) << " " << num(f) << "\"/>\n";

@@ -143,7 +143,7 @@ void MujocoSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   rel_speed_filtered_ = 0.0;
   table_contact_ticks_ = 0;
   contact_info_ = ContactInfo{};
-  state_ = sim::SlaveState{};
+  state_ = hw::SlaveState{};
   scan_contacts(options_.timestep_s);
   update_state();
 }
@@ -172,9 +172,9 @@ void MujocoSlave::restore_reset_state() noexcept {
   have_tool_T_object_ = false;
 }
 
-sim::SlaveStatus MujocoSlave::step(const sim::SlaveCommand& cmd, double dt_s) noexcept {
+hw::SlaveStatus MujocoSlave::step(const hw::SlaveCommand& cmd, double dt_s) noexcept {
   if (broken_ || !cmd.qd.allFinite() || !std::isfinite(dt_s) || dt_s <= 0.0 || dt_s > 1.0)
-    return sim::SlaveStatus::kFault;
+    return hw::SlaveStatus::kFault;
   const double h = m_->opt.timestep;
   const long n = std::max(1L, std::lround(dt_s / h));
   bool clamped = false;
@@ -190,22 +190,22 @@ sim::SlaveStatus MujocoSlave::step(const sim::SlaveCommand& cmd, double dt_s) no
       std::snprintf(last_fatal_error_, sizeof last_fatal_error_, "%s", trap.message);
       restore_reset_state();
       update_state();
-      return sim::SlaveStatus::kFault;
+      return hw::SlaveStatus::kFault;
     }
     if (d_->warning[mjWARN_BADQACC].number > 0 || d_->warning[mjWARN_BADQPOS].number > 0 ||
         d_->warning[mjWARN_BADQVEL].number > 0) {
       // MuJoCo already reset itself; go back to the last reset() state and report.
       restore_reset_state();
       update_state();
-      return sim::SlaveStatus::kFault;
+      return hw::SlaveStatus::kFault;
     }
   }
   if (clamped) ++state_.joint_limit_clamps;
   update_state();
-  return clamped ? sim::SlaveStatus::kClamped : sim::SlaveStatus::kOk;
+  return clamped ? hw::SlaveStatus::kClamped : hw::SlaveStatus::kOk;
 }
 
-void MujocoSlave::physics_tick(const sim::SlaveCommand& cmd, double h, bool& clamped) noexcept {
+void MujocoSlave::physics_tick(const hw::SlaveCommand& cmd, double h, bool& clamped) noexcept {
   const GripperSpec& g = options_.gripper;
   const JointControllerSpec& c = options_.control;
 
@@ -252,10 +252,10 @@ void MujocoSlave::physics_tick(const sim::SlaveCommand& cmd, double h, bool& cla
     // Model-based compensation: gravity + Coriolis (qfrc_bias) and the joints' viscous
     // friction (qfrc_passive), so the PD only handles what the model does not know.
     if (c.gravity_compensation) tau += d_->qfrc_bias[dof] - d_->qfrc_passive[dof];
-    const double lim = options_.arm.torque_limit_nm[static_cast<std::size_t>(i)];
+    const double lim = options_.arm.torque_limit_Nm[static_cast<std::size_t>(i)];
     d_->qfrc_applied[dof] = std::clamp(tau, -lim, lim);
   }
-  for (int s = 0; s < 2; ++s) d_->ctrl[finger_act_[s]] = pressure_ * g.finger_force_n;
+  for (int s = 0; s < 2; ++s) d_->ctrl[finger_act_[s]] = pressure_ * g.finger_force_N;
 
   mj_step2(m_, d_);
   q_ref_ = q_next;
@@ -328,7 +328,7 @@ Pose MujocoSlave::base_T_flange() const noexcept {
   return pose_from(d_->site_xpos + 3 * flange_site_, d_->site_xmat + 9 * flange_site_);
 }
 
-std::unique_ptr<sim::Slave> make_mujoco_slave(const model::Model& model, const PhysicsOptions& options) {
+std::unique_ptr<hw::Slave> make_mujoco_slave(const model::Model& model, const PhysicsOptions& options) {
   return std::make_unique<MujocoSlave>(model, options);
 }
 

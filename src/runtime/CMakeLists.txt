@@ -1,4 +1,4 @@
 find_package(Threads REQUIRED)
 nudge_add_module(runtime
-  SOURCES loop.cpp timing.cpp object_sensor.cpp rt_setup.cpp
-  PUBLIC_DEPS nudge::control Threads::Threads)
+  SOURCES loop_config.cpp loop_mode.cpp command_check.cpp slave_monitor.cpp loop.cpp timing.cpp rt_setup.cpp
+  PUBLIC_DEPS nudge::hw nudge::control Threads::Threads)

@@ -6,8 +6,8 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
+#include <string>
 
 namespace nudge::runtime {
 
@@ -16,169 +16,13 @@ TimeNs steady_now_ns() noexcept {
       .count();
 }
 
-const char* to_string(LoopMode m) noexcept {
-  switch (m) {
-    case LoopMode::kWaitingForInput: return "waiting_for_input";
-    case LoopMode::kWaitingForNeutral: return "waiting_for_neutral";
-    case LoopMode::kResuming: return "resuming";
-    case LoopMode::kRunning: return "running";
-    case LoopMode::kWatchdogStop: return "watchdog_stop";
-    case LoopMode::kPaused: return "paused";
-    case LoopMode::kFault: return "fault";
-    case LoopMode::kSlaveStall: return "slave_stall";
-  }
-  return "unknown";
-}
-
-const char* to_string(StallReason r) noexcept {
-  switch (r) {
-    case StallReason::kNone: return "none";
-    case StallReason::kHeartbeat: return "heartbeat";
-    case StallReason::kTracking: return "tracking";
-    case StallReason::kSlaveFault: return "slave_fault";
-  }
-  return "unknown";
-}
-
-LoopConfig read_loop_config(config::Reader& r, const LoopConfig& base) {
-  LoopConfig c = base;
-  c.period_s = r.get_double("period_s", c.period_s, 1e-5, 0.1);
-  c.watchdog_timeout_s = r.get_double("watchdog_timeout_s", c.watchdog_timeout_s, 1e-5, 1.0);
-  c.resume_ramp_s = r.get_double("resume_ramp_s", c.resume_ramp_s, 0.0, 10.0);
-  c.resume_threshold_m = r.get_positive("resume_threshold_m", c.resume_threshold_m);
-  c.resume_threshold_rad = r.get_positive("resume_threshold_rad", c.resume_threshold_rad);
-  c.hold_on_grasp = r.get_bool("hold_on_grasp", c.hold_on_grasp);
-  c.sched_fifo = r.get_bool("sched_fifo", c.sched_fifo);
-  c.fifo_priority = r.get_int("fifo_priority", c.fifo_priority, 1, 99);
-  c.cpu_affinity = r.get_int("cpu_affinity", c.cpu_affinity, -1, 1023);
-  c.lock_memory = r.get_bool("lock_memory", c.lock_memory);
-  c.log_capacity = static_cast<std::size_t>(r.get_int("log_capacity", static_cast<int>(c.log_capacity), 2, 1 << 24));
-  c.stall_detection = r.get_bool("stall_detection", c.stall_detection);
-  c.slave_heartbeat_timeout_s = r.get_double("slave_heartbeat_timeout_s", c.slave_heartbeat_timeout_s, 1e-5, 1.0);
-  c.stall_timeout_s = r.get_double("stall_timeout_s", c.stall_timeout_s, 1e-5, 1.0);
-  c.stall_qd_min_rad_s = r.get_positive("stall_qd_min_rad_s", c.stall_qd_min_rad_s);
-  c.stall_follow_fraction = r.get_double("stall_follow_fraction", c.stall_follow_fraction, 1e-6, 0.99);
-  c.stall_error_rad = r.get_double("stall_error_rad", c.stall_error_rad, 0.0, 1.0);
-  r.finish();
-  return c;
-}
-
-// ---------------------------------------------------------------------------- CommandCheck
-
-CommandCheck::CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, double dt_s, double tolerance)
-    : qd_max_(qd_max), dqd_max_(qdd_max * dt_s), tol_(tolerance) {
-  if (!(qd_max.array() > 0.0).all() || !(qdd_max.array() > 0.0).all() || !(dt_s > 0.0) || !(tolerance >= 0.0))
-    throw std::invalid_argument("CommandCheck: limits, dt and tolerance must be positive");
-}
-
-bool CommandCheck::check(JointVec& cmd, bool stopping) noexcept {
-  bool ok = cmd.allFinite();
-  for (int i = 0; ok && i < kArmDof; ++i) {
-    const double v_lim = qd_max_[i] * (1.0 + tol_) + 1e-12;
-    const double a_lim = dqd_max_[i] * (1.0 + tol_) + 1e-12;
-    ok = std::abs(cmd[i]) <= v_lim;
-    if (!ok) break;
-    if (std::abs(cmd[i] - last_[i]) <= a_lim) continue;
-    // The guard's stop ramp may decelerate faster than q̈_max, never accelerate or reverse.
-    ok = stopping && cmd[i] * last_[i] >= 0.0 && std::abs(cmd[i]) <= std::abs(last_[i]);
-  }
-  if (!ok) {
-    // Brake: previous command towards zero at the acceleration limit.
-    for (int i = 0; i < kArmDof; ++i) {
-      const double v = last_[i];
-      const double step = std::min(std::abs(v), dqd_max_[i]);
-      cmd[i] = std::clamp(v - std::copysign(step, v), -qd_max_[i], qd_max_[i]);
-    }
-    ++rejections_;
-  }
-  last_ = cmd;
-  return ok;
-}
-
-// ---------------------------------------------------------------------------- SlaveMonitor
-
-SlaveMonitor::SlaveMonitor(const SlaveMonitorConfig& c) : cfg_(c) {
-  auto require = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(std::string("SlaveMonitor: ") + what);
-  };
-  require(std::isfinite(c.heartbeat_timeout_s) && c.heartbeat_timeout_s > 0.0 && c.heartbeat_timeout_s <= 1.0,
-          "heartbeat_timeout_s must be in (0, 1]");
-  require(std::isfinite(c.stall_timeout_s) && c.stall_timeout_s > 0.0 && c.stall_timeout_s <= 1.0,
-          "stall_timeout_s must be in (0, 1]");
-  require(std::isfinite(c.qd_min_rad_s) && c.qd_min_rad_s > 0.0, "qd_min_rad_s must be > 0");
-  require(c.follow_fraction > 0.0 && c.follow_fraction < 1.0, "follow_fraction must be in (0, 1)");
-  require(std::isfinite(c.error_rad) && c.error_rad >= 0.0 && c.error_rad <= 1.0, "error_rad must be in [0, 1]");
-  hb_timeout_ns_ = static_cast<std::int64_t>(std::llround(c.heartbeat_timeout_s * 1e9));
-}
-
-void SlaveMonitor::reset(TimeNs now_ns) noexcept {
-  have_t_ = false;
-  last_t_s_ = 0.0;
-  last_advance_ns_ = now_ns;
-  active_.fill(false);
-  cmd_disp_.fill(0.0);
-  window_s_.fill(0.0);
-  q0_.fill(0.0);
-  joint_ = -1;
-}
-
-bool SlaveMonitor::heartbeat_fresh(TimeNs now_ns) const noexcept { return now_ns - last_advance_ns_ <= hb_timeout_ns_; }
-
-double SlaveMonitor::heartbeat_age_s(TimeNs now_ns) const noexcept {
-  return static_cast<double>(now_ns - last_advance_ns_) * 1e-9;
-}
-
-StallReason SlaveMonitor::update(TimeNs now_ns, const JointVec& qd_cmd, double dt_s, const JointVec& q_before,
-                                 const sim::SlaveState& after) noexcept {
-  // Heartbeat: the slave's own clock must move on (a stuck remote slave repeats its state).
-  // Any change counts, so a slave that restarted its clock is not taken for a dead one.
-  if (std::isfinite(after.t_s) && (!have_t_ || after.t_s != last_t_s_)) {
-    if (have_t_) last_advance_ns_ = now_ns;
-    have_t_ = true;
-    last_t_s_ = after.t_s;
-  }
-  if (!after.q.allFinite()) return StallReason::kSlaveFault;
-  if (!heartbeat_fresh(now_ns)) return StallReason::kHeartbeat;
-  // Tracking, per joint: a window opens when the joint is commanded; it restarts whenever the
-  // joint has moved at least follow_fraction of the commanded displacement (in its direction),
-  // so lag and encoder quantisation do not add up; a window older than stall_timeout_s whose
-  // following error (commanded minus achieved displacement) exceeds error_rad trips.
-  StallReason r = StallReason::kNone;
-  for (int i = 0; i < kArmDof; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    if (!(std::abs(qd_cmd[i]) > cfg_.qd_min_rad_s) || !std::isfinite(qd_cmd[i])) {
-      active_[k] = false;  // commanded to (near) rest: nothing to follow
-      continue;
-    }
-    if (!active_[k]) {
-      active_[k] = true;
-      q0_[k] = q_before[i];
-      cmd_disp_[k] = 0.0;
-      window_s_[k] = 0.0;
-    }
-    cmd_disp_[k] += qd_cmd[i] * dt_s;
-    window_s_[k] += dt_s;
-    const double progress = (after.q[i] - q0_[k]) * (cmd_disp_[k] >= 0.0 ? 1.0 : -1.0);
-    if (progress >= cfg_.follow_fraction * std::abs(cmd_disp_[k])) {
-      q0_[k] = after.q[i];
-      cmd_disp_[k] = 0.0;
-      window_s_[k] = 0.0;
-    } else if (window_s_[k] >= cfg_.stall_timeout_s - 1e-9 && std::abs(cmd_disp_[k]) - progress > cfg_.error_rad &&
-               r == StallReason::kNone) {
-      r = StallReason::kTracking;
-      joint_ = i;
-    }
-  }
-  return r;
-}
-
 // ---------------------------------------------------------------------------- ControlLoop
 
 namespace {
 constexpr std::int64_t kHistBins = 50000;  // 1 µs bins up to 50 ms
 }
 
-ControlLoop::ControlLoop(control::Controller& controller, sim::Slave& slave, MasterDevice& device, LoopConfig config)
+ControlLoop::ControlLoop(control::Controller& controller, hw::Slave& slave, MasterDevice& device, LoopConfig config)
     : controller_(controller),
       slave_(slave),
       device_(device),
@@ -224,12 +68,11 @@ ControlLoop::~ControlLoop() { stop(); }
 
 void ControlLoop::reset() {
   if (running()) throw std::logic_error("ControlLoop::reset: stop the loop first");
-  mode_ = LoopMode::kWaitingForInput;
-  mode_atomic_.store(static_cast<std::uint8_t>(mode_));
+  mode_ = ModeState{};
+  mode_atomic_.store(static_cast<std::uint8_t>(mode_.mode));
   sample_ = MasterSample{};
   have_sample_ = false;
-  last_tick_ns_ = last_good_read_ns_ = ramp_start_ns_ = 0;
-  gain_ = 0.0;
+  last_tick_ns_ = last_good_read_ns_ = 0;
   c_ = LoopCounters{};
   command_ = LoopCommand{};
   tick_ = 0;
@@ -259,15 +102,24 @@ bool ControlLoop::handle_near_zero() const noexcept {
   return true;
 }
 
-void ControlLoop::begin_resume(TimeNs now_ns) noexcept {
-  ramp_start_ns_ = now_ns;
-  gain_ = 0.0;
-  mode_ = cfg_.resume_ramp_s > 0.0 ? LoopMode::kResuming : LoopMode::kRunning;
-  if (mode_ == LoopMode::kRunning) gain_ = 1.0;
-}
-
+// One tick: each numbered part is a function below, in the order they run.
 LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   const TimeNs t_work0 = steady_now_ns();
+  const std::int64_t period = begin_tick(now_ns);
+  take_acknowledgement(now_ns);                  // 0. latched stop released?
+  const std::int64_t age = read_master(now_ns);  // 1. the device (RT read)
+  update_mode(now_ns, age);                      // 2. watchdog and mode state machine
+  const bool engaged = is_engaged(mode_.mode);
+  const control::StepResult res = run_controller(now_ns, engaged);  // 3. the law and its guard
+  const hw::SlaveStatus sst = command_slave(now_ns, res);           // 4-5. final check, slave, monitor
+  const Wrench tau = write_master(engaged);                         // 6. the device (RT write)
+  publish(now_ns, period, age, res, sst, tau);                      // 7. snapshot and log
+  last_compute_ns_ = steady_now_ns() - t_work0;
+  compute_hist_.add(last_compute_ns_);
+  return mode_.mode;
+}
+
+std::int64_t ControlLoop::begin_tick(TimeNs now_ns) noexcept {
   const std::int64_t period = tick_ > 0 ? now_ns - last_tick_ns_ : period_ns_;
   if (tick_ > 0) {
     period_hist_.add(period);
@@ -279,28 +131,29 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
     monitor_.reset(now_ns);
   }
   commands_.read(command_);
+  return period;
+}
 
-  // 0. Acknowledgement of a latched slave stall / fault (only if the slave is alive again).
+void ControlLoop::take_acknowledgement(TimeNs now_ns) noexcept {
+  // Only while latched, and only if the slave is alive again.
   const std::uint32_t ack = ack_requests_.load(std::memory_order_acquire);
-  if (ack != ack_seen_) {
-    ack_seen_ = ack;
-    if (is_latched(mode_)) {
-      if (monitor_.heartbeat_fresh(now_ns) && slave_.state().q.allFinite()) {
-        monitor_.reset(now_ns);
-        mode_ = LoopMode::kWaitingForInput;  // then the normal resume rules (neutral, ramp)
-        ++c_.acks_accepted;
-      } else {
-        ++c_.acks_refused;
-      }
-    }
+  if (ack == ack_seen_) return;
+  ack_seen_ = ack;
+  if (!is_latched(mode_.mode)) return;
+  if (monitor_.heartbeat_fresh(now_ns) && slave_.state().q.allFinite()) {
+    monitor_.reset(now_ns);
+    mode_.mode = LoopMode::kWaitingForInput;  // then the normal resume rules (neutral, ramp)
+    ++c_.acks_accepted;
+  } else {
+    ++c_.acks_refused;
   }
+}
 
-  // 1. Read the master (RT).
+std::int64_t ControlLoop::read_master(TimeNs now_ns) noexcept {
   MasterSample s;
   if (device_.read(s, now_ns)) {
     last_good_read_ns_ = now_ns;
-    const bool sane = s.valid && s.x.allFinite() && s.xd.allFinite();
-    if (sane) {
+    if (s.valid && s.x.allFinite() && s.xd.allFinite()) {
       sample_ = s;
       have_sample_ = true;
     } else {
@@ -309,52 +162,25 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   } else {
     ++c_.missed_reads;
   }
+  return have_sample_ ? now_ns - sample_.t_ns : INT64_MAX;
+}
 
-  // 2. Watchdog.
-  const std::int64_t age = have_sample_ ? now_ns - sample_.t_ns : INT64_MAX;
-  const bool fresh = have_sample_ && sample_.valid && age <= timeout_ns_ && age >= -timeout_ns_ &&
-                     now_ns - last_good_read_ns_ <= timeout_ns_;
-  if (!fresh) ++c_.stale_ticks;
-  if (!is_latched(mode_)) {
-    if (!fresh) {
-      if (mode_ == LoopMode::kRunning || mode_ == LoopMode::kResuming || mode_ == LoopMode::kWaitingForNeutral) {
-        ++c_.watchdog_trips;
-        mode_ = LoopMode::kWatchdogStop;
-      } else if (mode_ == LoopMode::kPaused) {
-        mode_ = LoopMode::kWatchdogStop;
-      }
-    } else if (command_.pause) {
-      mode_ = LoopMode::kPaused;
-    } else {
-      const bool pv = coupling_ == control::CouplingMode::kPositionVelocity;
-      switch (mode_) {
-        case LoopMode::kWaitingForInput:
-        case LoopMode::kWatchdogStop:
-        case LoopMode::kPaused:
-          mode_ = LoopMode::kWaitingForNeutral;
-          [[fallthrough]];
-        case LoopMode::kWaitingForNeutral:
-          if (!pv || handle_near_zero()) begin_resume(now_ns);
-          break;
-        case LoopMode::kResuming: {
-          gain_ = static_cast<double>(now_ns - ramp_start_ns_) / (cfg_.resume_ramp_s * 1e9);
-          if (gain_ >= 1.0) {
-            gain_ = 1.0;
-            mode_ = LoopMode::kRunning;
-          }
-          break;
-        }
-        case LoopMode::kRunning:
-        case LoopMode::kFault:
-        case LoopMode::kSlaveStall: break;
-      }
-    }
-  }
-  const bool engaged = mode_ == LoopMode::kRunning || mode_ == LoopMode::kResuming;
-  if (!engaged) gain_ = 0.0;
+void ControlLoop::update_mode(TimeNs now_ns, std::int64_t age) noexcept {
+  ModeInput in;
+  in.now_ns = now_ns;
+  in.fresh = have_sample_ && sample_.valid && age <= timeout_ns_ && age >= -timeout_ns_ &&
+             now_ns - last_good_read_ns_ <= timeout_ns_;
+  in.pause = command_.pause;
+  in.needs_neutral = coupling_ == control::CouplingMode::kPositionVelocity;
+  in.handle_neutral = in.needs_neutral && in.fresh && handle_near_zero();
+  if (!in.fresh) ++c_.stale_ticks;
+  const ModeTransition t = next_mode(mode_, in, cfg_.resume_ramp_s);
+  if (t.watchdog_trip) ++c_.watchdog_trips;
+  mode_ = t.next;
+}
 
-  // 3. Controller (its CommandGuard limits the command).
-  const sim::SlaveState& st = slave_.state();
+control::StepResult ControlLoop::run_controller(TimeNs now_ns, bool engaged) noexcept {
+  const hw::SlaveState& st = slave_.state();
   if (cfg_.hold_on_grasp && !hold_set_ && st.object_grasped) {
     controller_.set_hold(true);
     hold_set_ = true;
@@ -363,8 +189,8 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   in_.stop = false;
   in_.extra_cost = extra_cost_;
   if (engaged) {
-    in_.master.x = sample_.x * gain_;
-    in_.master.xd = sample_.xd * gain_;
+    in_.master.x = sample_.x * mode_.gain;
+    in_.master.xd = sample_.xd * mode_.gain;
     in_.master.clutch = sample_.clutch;
     in_.object_valid = object_source_ ? object_source_->sense(st, now_ns, in_.base_T_object) : true;
     if (!object_source_) in_.base_T_object = st.base_T_object;
@@ -376,12 +202,16 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
     // stop must not drop the object).
     in_.master = control::MasterState{};
     in_.object_valid = false;
-    in_.stop = mode_ == LoopMode::kWatchdogStop || is_latched(mode_);
+    in_.stop = mode_.mode == LoopMode::kWatchdogStop || is_latched(mode_.mode);
   }
   const control::StepResult res = controller_.step(in_, out_);
-  if (res == control::StepResult::kStopped) ++c_.controller_stops;
+  if (control::is_stop(res)) ++c_.controller_stops;
+  if (control::is_error(res)) ++c_.invalid_inputs;
   if (res == control::StepResult::kLimited) ++c_.limited_ticks;
+  return res;
+}
 
+hw::SlaveStatus ControlLoop::command_slave(TimeNs now_ns, control::StepResult res) noexcept {
   // 4. Final check, right before the slave (the stop ramp may brake harder than q̈_max).
   slave_cmd_.qd = out_.qd_command;
   const bool stopping = res == control::StepResult::kStopped && (out_.guard_flags & control::kGuardStopping) != 0;
@@ -389,42 +219,48 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   slave_cmd_.close_gripper = close_gripper_;
 
   // 5. Slave, and the slave monitor on what it did with the command.
-  const JointVec q_before = st.q;
-  const sim::SlaveStatus sst = slave_.step(slave_cmd_, cfg_.period_s);
+  const JointVec q_before = slave_.state().q;
+  const hw::SlaveStatus sst = slave_.step(slave_cmd_, cfg_.period_s);
   const StallReason why = monitor_.update(now_ns, slave_cmd_.qd, cfg_.period_s, q_before, slave_.state());
-  if (sst == sim::SlaveStatus::kFault) {
+  if (sst == hw::SlaveStatus::kFault) {
     ++c_.slave_faults;
-    if (mode_ != LoopMode::kFault) {
+    if (mode_.mode != LoopMode::kFault) {
       stall_reason_ = StallReason::kSlaveFault;
       stall_joint_ = -1;
     }
-    mode_ = LoopMode::kFault;
-  } else if (cfg_.stall_detection && why != StallReason::kNone && !is_latched(mode_)) {
+    mode_.mode = LoopMode::kFault;
+  } else if (cfg_.stall_detection && why != StallReason::kNone && !is_latched(mode_.mode)) {
     ++c_.slave_stalls;
     stall_reason_ = why;
     stall_joint_ = why == StallReason::kTracking ? monitor_.stalled_joint() : -1;
-    mode_ = LoopMode::kSlaveStall;
+    mode_.mode = LoopMode::kSlaveStall;
   }
-  if (is_latched(mode_)) ++c_.latched_ticks;
+  if (is_latched(mode_.mode)) ++c_.latched_ticks;
+  return sst;
+}
 
-  // 6. Master wrench (zero while disengaged: the input is stale or the slave is stopping, so
-  // the operator is not pushed by stale cues).
-  Wrench tau = engaged && !is_latched(mode_) ? out_.master_wrench : Wrench::Zero();
+Wrench ControlLoop::write_master(bool engaged) noexcept {
+  // Zero while disengaged: the input is stale or the slave is stopping, so the operator is
+  // not pushed by stale cues.
+  Wrench tau = engaged && !is_latched(mode_.mode) ? out_.master_wrench : Wrench::Zero();
   if (!tau.allFinite()) tau.setZero();
-  device_.write(tau);
+  if (!device_.write(tau)) ++c_.failed_writes;
+  return tau;
+}
 
-  // 7. Snapshot and log.
+void ControlLoop::publish(TimeNs now_ns, std::int64_t period, std::int64_t age, control::StepResult res,
+                          hw::SlaveStatus sst, const Wrench& tau) noexcept {
   ++c_.ticks;
   c_.log_drops = log_.dropped();
-  const sim::SlaveState& st2 = slave_.state();
+  const hw::SlaveState& st = slave_.state();
   LoopSnapshot& snap = snapshots_.write_slot();
   snap.tick = tick_;
   snap.t_ns = now_ns;
-  snap.mode = mode_;
-  snap.input_gain = gain_;
+  snap.mode = mode_.mode;
+  snap.input_gain = mode_.gain;
   snap.input_age_s = have_sample_ ? static_cast<double>(age) * 1e-9 : INFINITY;
   snap.master = sample_;
-  snap.q = st2.q;
+  snap.q = st.q;
   snap.qd_command = slave_cmd_.qd;
   snap.master_wrench = tau;
   const int k = static_cast<int>(out_.lambda.size());
@@ -438,12 +274,12 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   snap.distance_m = out_.task.distance_m;
   snap.task_error = out_.task.error;
   snap.base_T_tool = out_.base_T_tool;
-  snap.base_T_object = st2.base_T_object;
-  snap.gripper_opening_m = st2.gripper_opening_m;
+  snap.base_T_object = st.base_T_object;
+  snap.gripper_opening_m = st.gripper_opening_m;
   snap.close_gripper = close_gripper_;
-  snap.gripper_closed = st2.gripper_closed;
-  snap.object_grasped = st2.object_grasped;
-  snap.table_contact = st2.table_contact;
+  snap.gripper_closed = st.gripper_closed;
+  snap.object_grasped = st.object_grasped;
+  snap.table_contact = st.table_contact;
   snap.guard_flags = out_.guard_flags;
   snap.step_result = res;
   snap.slave_status = sst;
@@ -458,9 +294,9 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   rec.t_ns = now_ns;
   rec.period_ns = period;
   rec.compute_ns = last_compute_ns_;
-  rec.mode = mode_;
+  rec.mode = mode_.mode;
   rec.master_x = sample_.x;
-  rec.q = st2.q;
+  rec.q = st.q;
   rec.qd_command = slave_cmd_.qd;
   rec.master_wrench = tau;
   rec.cost = out_.cost;
@@ -469,28 +305,25 @@ LoopMode ControlLoop::step(TimeNs now_ns) noexcept {
   log_.push(rec);
 
   ++tick_;
-  mode_atomic_.store(static_cast<std::uint8_t>(mode_), std::memory_order_relaxed);
+  mode_atomic_.store(static_cast<std::uint8_t>(mode_.mode), std::memory_order_relaxed);
   publish_counters();
-  last_compute_ns_ = steady_now_ns() - t_work0;
-  compute_hist_.add(last_compute_ns_);
-  return mode_;
 }
 
 void ControlLoop::publish_counters() noexcept {
-  const std::uint64_t v[] = {c_.ticks,        c_.missed_reads,     c_.stale_ticks,     c_.watchdog_trips,
-                             c_.check_rejections, c_.controller_stops, c_.limited_ticks, c_.slave_faults,
-                             c_.overruns,     c_.skipped_periods,  log_.dropped(),     c_.slave_stalls,
-                             c_.latched_ticks, c_.acks_accepted,   c_.acks_refused};
+  const std::uint64_t v[] = {
+      c_.ticks,         c_.missed_reads,  c_.stale_ticks,  c_.watchdog_trips,  c_.check_rejections, c_.controller_stops,
+      c_.limited_ticks, c_.slave_faults,  c_.overruns,     c_.skipped_periods, log_.dropped(),      c_.slave_stalls,
+      c_.latched_ticks, c_.acks_accepted, c_.acks_refused, c_.failed_writes,   c_.invalid_inputs};
   static_assert(sizeof(v) / sizeof(v[0]) == std::tuple_size_v<decltype(counters_pub_)>, "publish every counter");
   for (std::size_t i = 0; i < counters_pub_.size(); ++i) counters_pub_[i].store(v[i], std::memory_order_relaxed);
 }
 
 LoopCounters ControlLoop::counters() const noexcept {
   LoopCounters c;
-  std::uint64_t* f[] = {&c.ticks,        &c.missed_reads,     &c.stale_ticks,     &c.watchdog_trips,
-                        &c.check_rejections, &c.controller_stops, &c.limited_ticks, &c.slave_faults,
-                        &c.overruns,     &c.skipped_periods,  &c.log_drops,       &c.slave_stalls,
-                        &c.latched_ticks, &c.acks_accepted,   &c.acks_refused};
+  std::uint64_t* f[] = {
+      &c.ticks,         &c.missed_reads,  &c.stale_ticks,  &c.watchdog_trips,  &c.check_rejections, &c.controller_stops,
+      &c.limited_ticks, &c.slave_faults,  &c.overruns,     &c.skipped_periods, &c.log_drops,        &c.slave_stalls,
+      &c.latched_ticks, &c.acks_accepted, &c.acks_refused, &c.failed_writes,   &c.invalid_inputs};
   static_assert(sizeof(f) / sizeof(f[0]) == std::tuple_size_v<decltype(counters_pub_)>, "read every counter");
   for (std::size_t i = 0; i < counters_pub_.size(); ++i) *f[i] = counters_pub_[i].load(std::memory_order_relaxed);
   return c;

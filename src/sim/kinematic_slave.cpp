@@ -8,7 +8,7 @@
 
 namespace nudge::sim {
 
-KinematicSlave::KinematicSlave(const Scene& scene) : scene_(scene), model_(scene_robot(scene)) {
+KinematicSlave::KinematicSlave(const model::Model& robot, const Scene& scene) : scene_(scene), model_(robot) {
   reset(scene_.q_home, object_rest_pose(scene_));
 }
 
@@ -16,7 +16,7 @@ void KinematicSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   if (!q0.allFinite() || !model::within_limits(model_, q0))
     throw std::invalid_argument("kinematic slave: initial joints are not finite or outside the joint limits");
   if (!all_finite(base_T_object)) throw std::invalid_argument("kinematic slave: object pose is not finite");
-  state_ = SlaveState{};
+  state_ = hw::SlaveState{};
   state_.q = q0;
   state_.gripper_opening_m = scene_.gripper.max_opening_m;
   state_.base_T_object = base_T_object;
@@ -25,8 +25,8 @@ void KinematicSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   model::forward_kinematics(model_, q0, data_);
 }
 
-SlaveStatus KinematicSlave::step(const SlaveCommand& cmd, double dt) noexcept {
-  if (!(dt > 0.0) || !std::isfinite(dt)) return SlaveStatus::kFault;
+hw::SlaveStatus KinematicSlave::step(const hw::SlaveCommand& cmd, double dt) noexcept {
+  if (!(dt > 0.0) || !std::isfinite(dt)) return hw::SlaveStatus::kFault;
   bool clamped = false;
   const bool cmd_ok = cmd.qd.allFinite();
   for (int i = 0; i < kArmDof; ++i) {
@@ -105,7 +105,7 @@ SlaveStatus KinematicSlave::step(const SlaveCommand& cmd, double dt) noexcept {
 
   // Fingertips (at the TCP) or the palm below the table top.
   state_.table_contact = data_.base_T_tool.translation().z() < 0.0;
-  return clamped ? SlaveStatus::kClamped : SlaveStatus::kOk;
+  return clamped ? hw::SlaveStatus::kClamped : hw::SlaveStatus::kOk;
 }
 
 }  // namespace nudge::sim

@@ -1,71 +1,16 @@
+// One trial of the experiment: run_trial's loop, its metrics and events.
 #include "nudge/sim/trial.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <charconv>
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <random>
-#include <sstream>
 #include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 #include "nudge/control/controller.hpp"
 #include "nudge/math/lie.hpp"
+#include "nudge/sim/camera.hpp"
 
 namespace nudge::sim {
 namespace {
-
-control::MasterDynamicsParams read_master(config::Reader& r, control::MasterDynamicsParams p) {
-  std::array<double, 6> m, c;
-  for (int j = 0; j < 6; ++j) m[j] = p.mass[j], c[j] = p.viscous[j];
-  m = r.get_array<6>("mass", m, 1e-6, 1e3);
-  c = r.get_array<6>("viscous", c, 0.0, 1e3);
-  for (int j = 0; j < 6; ++j) p.mass[j] = m[j], p.viscous[j] = c[j];
-  p.workspace_radius_m = r.get_positive("workspace_radius_m", p.workspace_radius_m);
-  p.rotation_limit_rad = r.get_positive("rotation_limit_rad", p.rotation_limit_rad);
-  p.wall_stiffness_N_per_m = r.get_positive("wall_stiffness_N_per_m", p.wall_stiffness_N_per_m);
-  p.wall_stiffness_Nm_per_rad = r.get_positive("wall_stiffness_Nm_per_rad", p.wall_stiffness_Nm_per_rad);
-  r.finish();
-  return p;
-}
-
-TrialConfig read_config(config::Reader& root) {
-  TrialConfig c;
-  {
-    config::Reader s = root.section("control");
-    c.control = control::read_control_settings(s);
-  }
-  {
-    config::Reader s = root.section("scene");
-    c.scene = read_scene(s);
-  }
-  {
-    config::Reader s = root.section("operator");
-    c.population = read_population(s, c.control.common.dt_s);  // the delay limit depends on the tick
-  }
-  {
-    config::Reader s = root.section("master");
-    c.master = read_master(s, c.master);
-  }
-  {
-    config::Reader s = root.section("trial");
-    auto& t = c.trial;
-    t.time_limit_s = s.get_positive("time_limit_s", t.time_limit_s);
-    t.motion_threshold_m_s = s.get_positive("motion_threshold_m_s", t.motion_threshold_m_s);
-    t.motion_threshold_rad_s = s.get_positive("motion_threshold_rad_s", t.motion_threshold_rad_s);
-    t.log_decimation = s.get_int("log_decimation", t.log_decimation, 1, 1000000);
-    t.log_enabled = s.get_bool("log_enabled", t.log_enabled);
-    s.finish();
-  }
-  root.finish();  // unknown top-level sections
-  return c;
-}
 
 inline double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   const Eigen::Quaterniond d = a.conjugate() * b;
@@ -93,29 +38,6 @@ void PathMetrics::add(const Pose& base_T_tool, bool accumulate, double* dp, doub
   have_prev_ = true;
 }
 
-TrialConfig default_trial_config() { return TrialConfig{}; }
-
-namespace {
-// yaml-cpp may throw while a value is converted: report it as a configuration error too.
-TrialConfig read_config_checked(config::Reader& r, const std::string& origin) {
-  try {
-    return read_config(r);
-  } catch (const YAML::Exception& e) {
-    throw config::ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-}
-}  // namespace
-
-TrialConfig load_trial_config(const std::string& path) {
-  config::Reader r = config::Reader::from_file(path);
-  return read_config_checked(r, path);
-}
-
-TrialConfig parse_trial_config(const std::string& yaml, const std::string& origin) {
-  config::Reader r = config::Reader::from_string(yaml, origin);
-  return read_config_checked(r, origin);
-}
-
 const char* event_name(std::int32_t ev) {
   switch (ev) {
     case kEvNone: return "";
@@ -134,8 +56,8 @@ const char* event_name(std::int32_t ev) {
   return "?";
 }
 
-TrialResult run_trial(const TrialConfig& cfg, const control::Condition& condition, const Subject& subject, Slave& slave,
-                      TrialLog* log, std::uint64_t trial_seed, const control::CostTerm* extra_cost,
+TrialResult run_trial(const TrialConfig& cfg, const control::Condition& condition, const Subject& subject,
+                      hw::Slave& slave, TrialLog* log, std::uint64_t trial_seed, const control::CostTerm* extra_cost,
                       TrialObserver* observer) {
   const double dt = cfg.control.common.dt_s;
   if (!(cfg.trial.time_limit_s > 0.0)) throw std::invalid_argument("trial.time_limit_s must be > 0");
@@ -148,13 +70,10 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   ctl.reset(cfg.scene.q_home);
   master.reset();
 
-  // Camera: per-trial bias and per-sample noise, zero-order hold between samples.
-  std::mt19937_64 cam_rng(trial_seed * 0x2545F4914F6CDD1DULL + subject.seed + 7);
-  std::normal_distribution<double> nd(0.0, 1.0);
-  const auto& sn = cfg.scene.sensor;
-  const Vec3 bias_p(sn.bias_position_m * nd(cam_rng), sn.bias_position_m * nd(cam_rng), sn.bias_position_m * nd(cam_rng));
-  const double bias_yaw = sn.bias_angle_rad * nd(cam_rng);
-  const long cam_period = std::max(1L, std::lround(1.0 / (sn.rate_hz * dt)));
+  // The camera of the real-time loop (per-trial bias, per-sample noise, zero-order hold),
+  // on the trial's clock.
+  SimulatedCamera camera(cfg.scene.sensor, trial_seed, subject.seed);
+  const std::int64_t dt_ns = std::llround(dt * 1e9);
   Pose sensed = rest;
 
   const long max_ticks = static_cast<long>(std::ceil(cfg.trial.time_limit_s / dt));
@@ -182,25 +101,18 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   long tick = 0;
   if (observer) observer->on_tick(0.0, slave);  // setup done: from here on nothing allocates
   for (; tick < max_ticks; ++tick) {
-    const SlaveState& ss = slave.state();
+    const hw::SlaveState& ss = slave.state();
     t = tick * dt;
     std::int32_t event = kEvNone;
-    if (tick % cam_period == 0) {
-      const Pose& o = ss.base_T_object;
-      const Vec3 np(sn.noise_position_m * nd(cam_rng), sn.noise_position_m * nd(cam_rng), sn.noise_position_m * nd(cam_rng));
-      const double yaw = bias_yaw + sn.noise_angle_rad * nd(cam_rng);
-      sensed = o;
-      sensed.linear() = rot_z(yaw) * o.linear();
-      sensed.translation() = o.translation() + bias_p + np;
-    }
     in.q = ss.q;
+    in.object_valid = camera.sense_pose(ss.base_T_object, tick * dt_ns, sensed);
     in.base_T_object = sensed;
-    in.object_valid = true;
+    if (observer) observer->on_camera(t, sensed);
     in.master = master.state();
     in.extra_cost = extra_cost;
     const control::StepResult sr = ctl.step(in, out);
     if (sr == control::StepResult::kLimited) ++res.limited_ticks;
-    if (sr == control::StepResult::kStopped) ++res.stopped_ticks;
+    if (control::is_stop(sr)) ++res.stopped_ticks;
 
     obs.t_s = t;
     obs.base_T_tool = out.base_T_tool;
@@ -265,17 +177,17 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
 
     master.set_clutch(act.clutch);
     master.step(out.master_wrench, act.hand_wrench, dt);
-    SlaveCommand cmd;
+    hw::SlaveCommand cmd;
     cmd.qd = out.qd_command;
     cmd.close_gripper = act.close_gripper;
-    if (slave.step(cmd, dt) == SlaveStatus::kFault) {
+    if (slave.step(cmd, dt) == hw::SlaveStatus::kFault) {
       res.slave_fault = true;
       if (logging && !log->rows.empty()) log->rows.back().event = kEvSlaveFault;
       ++tick;
       break;
     }
     if (observer) observer->on_tick(static_cast<double>(tick + 1) * dt, slave);
-    const SlaveState& s2 = slave.state();
+    const hw::SlaveState& s2 = slave.state();
     if (s2.table_contact) ++res.table_contact_ticks;
     if (s2.object_grasped != prev_grasped && logging && !log->rows.empty())
       log->rows.back().event = s2.object_grasped ? kEvGrasp : kEvRelease;
@@ -315,157 +227,6 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   res.submovements = op.submovements();
   res.joint_limit_clamps = slave.state().joint_limit_clamps;
   return res;
-}
-
-void write_file_atomic(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path tmp = target.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error(tmp.string() + ": cannot create: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      throw std::runtime_error(tmp.string() + ": write failed: " + std::strerror(e));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw std::runtime_error(tmp.string() + ": fsync/close failed");
-  fs::rename(tmp, target);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-}
-
-// v with `decimals` digits after the point (trailing zeros dropped if `trim`), exact to half
-// a unit of the last digit; |v| >= 9e9, NaN and inf fall back to %.9g. Integer arithmetic:
-// about 4x faster than to_chars with a precision, and the logs are a large part of a study's
-// wall time (docs/performance.md).
-static char* append_fixed(char* p, char* end, double v, int decimals, bool trim) noexcept {
-  static constexpr double kScale[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
-  if (!(std::abs(v) < 9.0e9)) return std::to_chars(p, end, v, std::chars_format::general, 9).ptr;
-  std::int64_t scaled = std::llround(v * kScale[decimals]);
-  if (scaled < 0) {
-    *p++ = '-';
-    scaled = -scaled;
-  }
-  const auto unit = static_cast<std::int64_t>(kScale[decimals]);
-  p = std::to_chars(p, end, scaled / unit).ptr;
-  std::int64_t frac = scaled % unit;
-  if (frac == 0 && trim) return p;  // (a value that rounds to 0 has no sign: llround gave 0)
-  char digits[9];
-  for (int i = decimals - 1; i >= 0; --i, frac /= 10) digits[i] = static_cast<char>('0' + frac % 10);
-  int n = decimals;
-  while (trim && digits[n - 1] == '0') --n;
-  *p++ = '.';
-  for (int i = 0; i < n; ++i) *p++ = digits[i];
-  return p;
-}
-
-void write_log_csv(const std::string& path, const TrialLog& log) {
-  std::string s;
-  s.reserve(log.rows.size() * 700 + 2048);
-  s += "t_s,phase,event";
-  const char* ax[6] = {"x", "y", "z", "rx", "ry", "rz"};
-  for (auto a : ax) s += std::string(",master_") + a;
-  for (auto a : ax) s += std::string(",master_d") + a;
-  s += ",clutch,close_cmd,grasped";
-  for (int i = 1; i <= 6; ++i) s += ",lambda" + std::to_string(i);
-  for (int i = 1; i <= 6; ++i) s += ",cue" + std::to_string(i);
-  for (auto a : ax) s += std::string(",tau_master_") + a;
-  for (auto a : ax) s += std::string(",tau_hand_") + a;
-  for (int i = 1; i <= 6; ++i) s += ",q" + std::to_string(i);
-  for (int i = 1; i <= 6; ++i) s += ",qd_cmd" + std::to_string(i);
-  s += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz,obj_x,obj_y,obj_z,cost_h,opening_m,task_error_rad,distance_m\n";
-  char buf[64];
-  auto num = [&](double v) {
-    buf[0] = ',';
-    s.append(buf, static_cast<std::size_t>(append_fixed(buf + 1, buf + sizeof buf, v, 9, true) - buf));
-  };
-  auto flag = [&](int v) {
-    s += ',';
-    s += static_cast<char>('0' + (v != 0));
-  };
-  for (const LogRow& r : log.rows) {
-    s.append(buf, static_cast<std::size_t>(append_fixed(buf, buf + sizeof buf, r.t, 4, false) - buf));
-    s += ',';
-    s += to_string(static_cast<OperatorPhase>(r.phase));
-    s += ',';
-    s += event_name(r.event);
-    for (double v : r.x_m) num(v);
-    for (double v : r.xd_m) num(v);
-    flag(r.clutch);
-    flag(r.close_cmd);
-    flag(r.grasped);
-    for (double v : r.lambda) num(v);
-    for (double v : r.cues) num(v);
-    for (double v : r.tau_master) num(v);
-    for (double v : r.tau_hand) num(v);
-    for (double v : r.q) num(v);
-    for (double v : r.qd_cmd) num(v);
-    for (double v : r.tool_p) num(v);
-    for (double v : r.tool_quat) num(v);
-    for (double v : r.obj_p) num(v);
-    num(r.cost_h);
-    num(r.opening_m);
-    num(r.task_error_rad);
-    num(r.distance_m);
-    s += '\n';
-  }
-  write_file_atomic(path, s);
-}
-
-std::string summary_csv_header() {
-  return "condition,subject_seed,trial_seed,slave,success,completion_time_s,trajectory_length_m,angular_motion_rad,"
-         "t_first_motion_s,sim_time_s,clutch_count,joint_limit_clamps,cue_active_time_s,peak_cue_force_N,"
-         "grasp_attempts,submovements,limited_ticks,stopped_ticks,table_contact_ticks,slave_fault";
-}
-
-std::string summary_csv_row(const TrialResult& r) {
-  std::ostringstream o;
-  o.precision(10);
-  o << r.condition << ',' << r.subject_seed << ',' << r.trial_seed << ',' << r.slave << ',' << (r.success ? 1 : 0) << ','
-    << r.completion_time_s << ',' << r.trajectory_length_m << ',' << r.angular_motion_rad << ',' << r.t_first_motion_s
-    << ',' << r.sim_time_s << ',' << r.clutch_count << ',' << r.joint_limit_clamps << ',' << r.cue_active_time_s << ','
-    << r.peak_cue_force_N << ',' << r.grasp_attempts << ',' << r.submovements << ',' << r.limited_ticks << ','
-    << r.stopped_ticks << ',' << r.table_contact_ticks << ',' << (r.slave_fault ? 1 : 0);
-  return o.str();
-}
-
-void write_summary_csv(const std::string& path, const TrialResult& r) {
-  write_file_atomic(path, summary_csv_header() + "\n" + summary_csv_row(r) + "\n");
-}
-
-std::string result_json(const TrialResult& r) {
-  nlohmann::ordered_json j;
-  j["condition"] = r.condition;
-  j["subject_seed"] = r.subject_seed;
-  j["trial_seed"] = r.trial_seed;
-  j["slave"] = r.slave;
-  j["success"] = r.success;
-  j["completion_time_s"] = r.completion_time_s;
-  j["trajectory_length_m"] = r.trajectory_length_m;
-  j["angular_motion_rad"] = r.angular_motion_rad;
-  j["t_first_motion_s"] = r.t_first_motion_s;
-  j["sim_time_s"] = r.sim_time_s;
-  j["clutch_count"] = r.clutch_count;
-  j["joint_limit_clamps"] = r.joint_limit_clamps;
-  j["cue_active_time_s"] = r.cue_active_time_s;
-  j["peak_cue_force_N"] = r.peak_cue_force_N;
-  j["grasp_attempts"] = r.grasp_attempts;
-  j["submovements"] = r.submovements;
-  j["limited_ticks"] = r.limited_ticks;
-  j["stopped_ticks"] = r.stopped_ticks;
-  j["table_contact_ticks"] = r.table_contact_ticks;
-  j["slave_fault"] = r.slave_fault;
-  return j.dump(2);
 }
 
 }  // namespace nudge::sim

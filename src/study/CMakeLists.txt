@@ -1,8 +1,8 @@
 find_package(Threads REQUIRED)
 nudge_add_module(study
-  SOURCES protocol.cpp ratings.cpp runner.cpp
+  SOURCES folder.cpp protocol.cpp ratings.cpp runner.cpp
   PUBLIC_DEPS nudge::sim nlohmann_json::nlohmann_json
-  PRIVATE_DEPS nudge::stats nudge::report Threads::Threads)
+  PRIVATE_DEPS nudge::util nudge::slaves nudge::stats nudge::report Threads::Threads)
 if(TARGET nudge_physics)
   target_link_libraries(nudge_study PRIVATE nudge::physics)
   target_compile_definitions(nudge_study PRIVATE NUDGE_STUDY_HAVE_PHYSICS=1)

@@ -1,5 +1,7 @@
 #include "nudge/study/protocol.hpp"
 
+#include "nudge/study/folder.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -9,29 +11,8 @@
 
 namespace nudge::study {
 namespace {
-
-// SplitMix64: decorrelates the seeds of subjects and trials derived from one study seed.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
+std::uint64_t mix(std::uint64_t x) { return mix_seed(x); }
 }  // namespace
-
-std::vector<int> balanced_latin_row(int row, int n) {
-  // Williams design for even n: first row 0, 1, n−1, 2, n−2, ...; row r adds r (mod n).
-  std::vector<int> first(n);
-  for (int i = 0, lo = 1, hi = n - 1; i < n; ++i) {
-    if (i == 0) first[i] = 0;
-    else if (i % 2 == 1) first[i] = lo++;
-    else first[i] = hi--;
-  }
-  std::vector<int> out(n);
-  for (int i = 0; i < n; ++i) out[i] = (first[i] + row) % n;
-  return out;
-}
 
 std::string to_string(TrialOrder order) {
   return order == TrialOrder::kRandomized ? "randomized" : "blocked";

@@ -15,15 +15,14 @@
 
 #include "nudge/control/condition.hpp"
 #include "nudge/report/report.hpp"
-#include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/stats/input.hpp"
 #include "nudge/stats/study.hpp"
+#include "nudge/study/folder.hpp"
 #ifdef NUDGE_STUDY_HAVE_PHYSICS
 #include "nudge/physics/mujoco_slave.hpp"
-#include "nudge/physics/options.hpp"
 #include "nudge/physics/render.hpp"
-#include "nudge/physics/table_cost.hpp"
 #endif
+#include "nudge/slaves/slaves.hpp"
 
 namespace fs = std::filesystem;
 
@@ -98,15 +97,13 @@ bool write_grasp_snapshot(const sim::TrialConfig& config, const Protocol& protoc
     for (const PlannedTrial& t : s.trials) {
       const nlohmann::json r = load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t);
       if (r.is_null() || !r.at("success").get<bool>()) continue;
-      const physics::PhysicsOptions popt = physics::options_from_scene(config.scene);
-      auto slave = physics::make_mujoco_slave(sim::scene_robot(config.scene), popt);
-      physics::TableCostTerm table_cue(physics::TableCost(sim::scene_robot(config.scene), popt.scene, popt.gripper));
+      slaves::SlaveSetup setup = slaves::make_slave("mujoco", sim::scene_robot(config.scene), config.scene);
       sim::TrialConfig c = config;
       c.trial.log_enabled = false;
       const sim::TrialResult again = sim::run_trial(c, t.condition, sim::draw_subject(c.population, s.subject_seed),
-                                                    *slave, nullptr, t.trial_seed, &table_cue);
+                                                    *setup.slave, nullptr, t.trial_seed, setup.extra_cost.get());
       if (!again.success) throw std::runtime_error("the rerun of " + trial_stem(s, t) + " did not reproduce its lift");
-      const auto& mj = dynamic_cast<const physics::MujocoSlave&>(*slave);
+      const auto& mj = dynamic_cast<const physics::MujocoSlave&>(*setup.slave);
       physics::RenderCamera cam;
       cam.lookat_m = mj.state().base_T_object.translation();
       cam.distance_m = 0.9;
@@ -122,28 +119,15 @@ bool write_grasp_snapshot(const sim::TrialConfig& config, const Protocol& protoc
 
 }  // namespace
 
-SlaveFactory slave_factory(const std::string& name) {
-  if (name == "kinematic")
-    return [](const sim::TrialConfig& c) -> std::unique_ptr<sim::Slave> {
-      return std::make_unique<sim::KinematicSlave>(c.scene);
-    };
-  if (name == "mujoco") {
-#ifdef NUDGE_STUDY_HAVE_PHYSICS
-    return [](const sim::TrialConfig& c) -> std::unique_ptr<sim::Slave> {
-      return physics::make_mujoco_slave(sim::scene_robot(c.scene), physics::options_from_scene(c.scene));
-    };
-#else
-    throw std::runtime_error("this nudge was built without MuJoCo (NUDGE_WITH_MUJOCO=OFF or MuJoCo not found)");
-#endif
-  }
-  throw std::runtime_error("unknown slave '" + name + "' (expected kinematic or mujoco)");
-}
-
 StudySummary run_study(const StudyOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   StudySummary summary;
   const fs::path out(o.out_dir);
-  const SlaveFactory factory = slave_factory(o.slave);
+  try {
+    slaves::check_backend(o.slave);  // before anything is written
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());  // a setup error of the study, as documented
+  }
 
   sim::TrialConfig config = o.config_path.empty() ? sim::default_trial_config() : sim::load_trial_config(o.config_path);
   config.trial.log_enabled = o.write_logs;
@@ -151,33 +135,28 @@ StudySummary run_study(const StudyOptions& o) {
   config.trial.log_decimation = o.log_decimation;
 
   const Protocol protocol = make_protocol(o.subjects, o.repetitions, o.seed, o.order);
+  const StudyFolder folder(out);  // one writer at a time, until the study returns
   const fs::path protocol_path = out / "protocol.json";
   nlohmann::json pj = to_json(protocol);
   pj["slave"] = o.slave;
   pj["config"] = o.config_path.empty() ? "defaults" : fs::path(o.config_path).filename().string();
   if (o.overwrite && !o.resume && fs::exists(protocol_path)) {
     // Only what a study writes is removed: never an arbitrary folder.
-    for (const char* f : {"trials", "logs", "report"}) fs::remove_all(out / f);
-    for (const char* f : {"protocol.json", "config.yaml", "trials.csv", "likert.csv", "preferences.csv", "stats.json"})
-      fs::remove(out / f);
+    folder.remove({"trials", "logs", "report", "protocol.json", "config.yaml", "trials.csv", "likert.csv",
+                   "preferences.csv", "stats.json"});
   }
   if (fs::exists(protocol_path)) {
     if (!o.resume)
       throw std::runtime_error(out.string() + " already holds a study (protocol.json): use --resume or another --out");
-    nlohmann::json old;
-    try {
-      old = nlohmann::json::parse(read_text(protocol_path));
-    } catch (const std::exception& e) {
-      throw std::runtime_error(protocol_path.string() + ": unreadable: " + e.what());
-    }
+    const nlohmann::json old = folder.read_protocol();
     if (old.value("subjects", nlohmann::json::array()) != pj["subjects"] || old.value("slave", "") != o.slave)
       throw std::runtime_error(protocol_path.string() +
                                ": the folder was made with another protocol (subjects, repetitions, seed, order or slave)");
   }
   fs::create_directories(out / "trials");
   if (o.write_logs) fs::create_directories(out / "logs");
-  sim::write_file_atomic(protocol_path.string(), pj.dump(2) + "\n");
-  if (!o.config_path.empty()) sim::write_file_atomic((out / "config.yaml").string(), read_text(o.config_path));
+  folder.write_protocol(pj);
+  if (!o.config_path.empty()) folder.write_file("config.yaml", read_text(o.config_path));
 
   // The report's node process starts now: its start-up and warm-up overlap the trials.
   std::shared_ptr<report::SvgRenderer> renderer;
@@ -209,28 +188,19 @@ StudySummary run_study(const StudyOptions& o) {
   std::string first_error;
   auto worker = [&] {
     try {
-      std::unique_ptr<sim::Slave> slave = factory(config);
-      // With the physics slave the table is a real obstacle: its proximity joins the cues.
-      std::unique_ptr<control::CostTerm> table_cue;
-#ifdef NUDGE_STUDY_HAVE_PHYSICS
-      if (o.slave == "mujoco") {
-        const physics::PhysicsOptions popt = physics::options_from_scene(config.scene);
-        table_cue = std::make_unique<physics::TableCostTerm>(
-            physics::TableCost(sim::scene_robot(config.scene), popt.scene, popt.gripper));
-      }
-#endif
+      // One slave per worker; the backend's constraint costs (MuJoCo: the table) join the cues.
+      slaves::SlaveSetup setup = slaves::make_slave(o.slave, sim::scene_robot(config.scene), config.scene);
       sim::TrialLog log;
       for (std::size_t i = next++; i < jobs.size(); i = next++) {
         const SubjectPlan& s = *jobs[i].subject;
         const PlannedTrial& t = *jobs[i].trial;
         const sim::Subject subject = sim::draw_subject(config.population, s.subject_seed);
-        const sim::TrialResult r =
-            sim::run_trial(config, t.condition, subject, *slave, o.write_logs ? &log : nullptr, t.trial_seed,
-                           table_cue.get());
+        const sim::TrialResult r = sim::run_trial(config, t.condition, subject, *setup.slave,
+                                                  o.write_logs ? &log : nullptr, t.trial_seed, setup.extra_cost.get());
         const std::string stem = trial_stem(s, t);
         if (o.write_logs) sim::write_log_csv((out / "logs" / (stem + ".csv")).string(), log);
         // The record is written last: its presence means the trial is complete.
-        sim::write_file_atomic((out / "trials" / (stem + ".json")).string(), trial_record(s, t, r).dump() + "\n");
+        folder.write_file("trials/" + stem + ".json", trial_record(s, t, r).dump() + "\n");
         ++done;
       }
     } catch (const std::exception& e) {
@@ -302,9 +272,9 @@ StudySummary run_study(const StudyOptions& o) {
     summary.warnings.push_back(std::to_string(summary.trials_failed) +
                                " trial(s) were not completed within the time limit; their time, length and angle "
                                "run to the limit (success = 0 in trials.csv)");
-  sim::write_file_atomic((out / "trials.csv").string(), trials_csv.str());
-  sim::write_file_atomic((out / "likert.csv").string(), likert_csv.str());
-  sim::write_file_atomic((out / "preferences.csv").string(), prefs_csv.str());
+  folder.write_file("trials.csv", trials_csv.str());
+  folder.write_file("likert.csv", likert_csv.str());
+  folder.write_file("preferences.csv", prefs_csv.str());
 
 #ifdef NUDGE_STUDY_HAVE_PHYSICS
   if (o.slave == "mujoco" && o.snapshot && o.report) {
@@ -321,7 +291,7 @@ StudySummary run_study(const StudyOptions& o) {
     const stats::Likert likert = stats::read_likert(out / "likert.csv");
     const stats::Preferences prefs = stats::read_preferences(out / "preferences.csv");
     const stats::StudyStats st = stats::analyze(trials, likert, prefs);
-    sim::write_file_atomic((out / "stats.json").string(), stats::to_json(st).dump(2) + "\n");
+    folder.write_file("stats.json", stats::to_json(st).dump(2) + "\n");
     summary.stats_text = stats::summary_text(st);
     for (const auto& w : st.warnings) summary.warnings.push_back(w);
     if (o.report) {

@@ -10,28 +10,12 @@
 
 #include "nudge/console/session.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
+#include "support/fakes.hpp"
 
 using namespace nudge;
 using nlohmann::json;
 
 namespace {
-
-// The kinematic slave, with a switch that freezes it (state no longer advances: its clock
-// stops, as a slave whose controller hangs).
-class FreezableSlave final : public sim::Slave {
- public:
-  explicit FreezableSlave(const sim::Scene& s) : inner_(s) {}
-  std::string_view name() const override { return "freezable"; }
-  void reset(const JointVec& q0, const Pose& base_T_object) override { inner_.reset(q0, base_T_object); }
-  sim::SlaveStatus step(const sim::SlaveCommand& cmd, double dt) noexcept override {
-    return frozen_->load() ? sim::SlaveStatus::kOk : inner_.step(cmd, dt);
-  }
-  const sim::SlaveState& state() const noexcept override { return inner_.state(); }
-  std::shared_ptr<std::atomic<bool>> frozen_ = std::make_shared<std::atomic<bool>>(false);
-
- private:
-  sim::KinematicSlave inner_;
-};
 
 // Polls the session's state (as the server does) until `pred` holds or `timeout_s` passes.
 template <typename Pred>
@@ -52,14 +36,16 @@ TEST(ConsoleAcknowledge, LatchedStallNeedsTheOperatorAndALiveSlave) {
   console::SessionOptions so;
   so.input = console::InputKind::kBrowser;
   so.condition = "T+VV";
-  auto slave = std::make_unique<FreezableSlave>(so.scene);
-  const auto frozen = slave->frozen_;
+  // The kinematic slave, frozen on demand (its state no longer advances, clock included: a
+  // slave whose controller hangs). The session owns it; the test keeps a pointer.
+  auto slave = std::make_unique<test::StallableSlave>(so.scene);
+  test::StallableSlave* const stallable = slave.get();
   console::ConsoleSession session(so, std::move(slave));
 
   EXPECT_EQ(session.handle(console::AcknowledgeMsg{}), "nothing to acknowledge: the loop is not latched");
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the loop ticks (no input yet)
 
-  frozen->store(true);
+  stallable->stall = test::StallableSlave::kFrozen;
   json st = wait_for(session, [](const json& j) { return j["mode"] == "slave_stall"; }, 5.0);
   ASSERT_EQ(st["mode"], "slave_stall") << st.dump();
   EXPECT_EQ(st["stall"], "heartbeat");
@@ -78,7 +64,7 @@ TEST(ConsoleAcknowledge, LatchedStallNeedsTheOperatorAndALiveSlave) {
   EXPECT_EQ(json::parse(session.make_state())["mode"], "slave_stall");
 
   // Alive again: nothing moves by itself until the operator acknowledges.
-  frozen->store(false);
+  stallable->stall = test::StallableSlave::kNone;
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(json::parse(session.make_state())["mode"], "slave_stall");
   EXPECT_EQ(session.handle(console::AcknowledgeMsg{}), "");

@@ -16,6 +16,7 @@
 #include "nudge/physics/options.hpp"
 #include "nudge/physics/table_cost.hpp"
 #include "nudge/sim/scene.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 #include "scripted_operator.hpp"
 
 using namespace nudge;
@@ -30,7 +31,7 @@ struct MujocoConsole {
   explicit MujocoConsole(const std::string& condition) {
     so.input = console::InputKind::kBrowser;
     so.condition = condition;
-    popt = physics::options_from_scene(so.scene);
+    popt = slaves::physics_options(so.scene);
     auto slave = physics::make_mujoco_slave(sim::scene_robot(so.scene), popt);
     auto cue = std::make_unique<physics::TableCostTerm>(
         physics::TableCost(sim::scene_robot(so.scene), popt.scene, popt.gripper));

@@ -250,7 +250,7 @@ TEST(Controller, DegenerateInputsGiveFiniteBoundedOutput) {
     in.master.x << 0.1, 0.1, 0.1, 0.5, 0.5, 0.5;
     in.master.xd = in.master.x;
     for (int i = 0; i < 100; ++i) {
-      EXPECT_NE(c.step(in, out), StepResult::kStopped);
+      EXPECT_FALSE(is_stop(c.step(in, out)));
       ASSERT_TRUE(out.qd_command.allFinite());
       ASSERT_TRUE(out.master_wrench.allFinite());
       ASSERT_TRUE((out.qd_command.array().abs() <= m.qd_max.array() * s.common.velocity_scale + 1e-12).all());
@@ -258,16 +258,16 @@ TEST(Controller, DegenerateInputsGiveFiniteBoundedOutput) {
     // NaN and Inf inputs: stop safely.
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
     in.master.x[0] = nan;
-    EXPECT_EQ(c.step(in, out), StepResult::kStopped);
+    EXPECT_EQ(c.step(in, out), StepResult::kErrorInvalidInput);
     EXPECT_TRUE(out.qd_command.allFinite());
     EXPECT_EQ(out.master_wrench.norm(), 0.0);
     in.master.x[0] = 0;
     in.q[2] = inf;
-    EXPECT_EQ(c.step(in, out), StepResult::kStopped);
+    EXPECT_EQ(c.step(in, out), StepResult::kErrorInvalidInput);
     EXPECT_TRUE(out.qd_command.allFinite());
     in.q[2] = 0;
     in.base_T_object.translation().x() = nan;
-    EXPECT_EQ(c.step(in, out), StepResult::kStopped);
+    EXPECT_EQ(c.step(in, out), StepResult::kErrorInvalidInput);
     // The command decays to rest at the acceleration limit.
     for (int i = 0; i < 2000; ++i) c.step(in, out);
     EXPECT_EQ(out.qd_command.norm(), 0.0);

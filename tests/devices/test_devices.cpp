@@ -6,7 +6,7 @@
 #include <cmath>
 #include <thread>
 
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
 #include "nudge/runtime/loop.hpp"
 
 using namespace nudge;
@@ -23,7 +23,7 @@ TEST(SimMasterDevice, FollowsEquationSixUnderDeviceAndHandWrenches) {
   dev.push_hand_input(h);
   Wrench tau = Wrench::Zero();
   tau[1] = -1.0;
-  runtime::MasterSample s;
+  hw::MasterSample s;
   for (int k = 0; k < 200; ++k) {
     ASSERT_TRUE(dev.read(s, 1000 + k));
     EXPECT_EQ(s.t_ns, 1000 + k);
@@ -42,12 +42,12 @@ TEST(SimMasterDevice, FollowsEquationSixUnderDeviceAndHandWrenches) {
 
 namespace {
 struct SpringHand final : HandModel {
-  Wrench hand_wrench(const control::MasterState& m, const Wrench&, runtime::TimeNs) noexcept override {
+  Wrench hand_wrench(const control::MasterState& m, const Wrench&, hw::TimeNs) noexcept override {
     Wrench w = Wrench::Zero();
     w[2] = 100.0 * (0.05 - m.x[2]);  // holds the handle 5 cm up
     return w;
   }
-  bool gripper(runtime::TimeNs t) const noexcept override { return t > 500; }
+  bool gripper(hw::TimeNs t) const noexcept override { return t > 500; }
 };
 }  // namespace
 
@@ -57,7 +57,7 @@ TEST(SimMasterDevice, HandModelDrivesTheHandleAndButtons) {
   dev.set_hand_model(&hand);
   dev.configure({});
   dev.activate();
-  runtime::MasterSample s;
+  hw::MasterSample s;
   for (int k = 0; k < 5000; ++k) {
     dev.read(s, k);
     dev.write(Wrench::Zero());
@@ -69,15 +69,15 @@ TEST(SimMasterDevice, HandModelDrivesTheHandleAndButtons) {
 
 TEST(RemoteInputDevice, PushedSamplesReachReadWithTheirTimestamps) {
   RemoteInputDevice dev;
-  runtime::DeviceConfig cfg;
+  hw::DeviceConfig cfg;
   cfg.scale = Vec6::Constant(2.0);
   cfg.deadband = Vec6::Constant(0.01);
   dev.configure(cfg);
-  runtime::MasterSample s;
+  hw::MasterSample s;
   s.x[0] = 0.5;
   EXPECT_FALSE(dev.push(s));  // not active yet
   dev.activate();
-  runtime::MasterSample out;
+  hw::MasterSample out;
   ASSERT_TRUE(dev.read(out, 0));
   EXPECT_FALSE(out.valid);  // nothing pushed yet: the loop waits
   s.valid = true;
@@ -108,7 +108,7 @@ TEST(RemoteInputDevice, ThreadedPushesAreSeenInOrder) {
   dev.activate();
   std::atomic<bool> done{false};
   std::thread producer([&] {
-    runtime::MasterSample s;
+    hw::MasterSample s;
     s.valid = true;
     for (int i = 1; i <= 50000; ++i) {
       s.t_ns = i;
@@ -117,7 +117,7 @@ TEST(RemoteInputDevice, ThreadedPushesAreSeenInOrder) {
     }
     done = true;
   });
-  runtime::MasterSample out;
+  hw::MasterSample out;
   std::int64_t last = 0;
   while (!done || last < 50000) {
     dev.read(out, 0);
@@ -135,7 +135,7 @@ TEST(AxisShaper, DeadbandIsContinuousAndRateModeIntegrates) {
   EXPECT_NEAR(apply_deadband(0.15, 0.1), 0.05, 1e-15);
   EXPECT_NEAR(apply_deadband(-0.15, 0.1), -0.05, 1e-15);
   AxisShaper sh;
-  runtime::DeviceConfig cfg;
+  hw::DeviceConfig cfg;
   cfg.scale = Vec6::Constant(0.5);
   cfg.rate_mode = true;
   sh.configure(cfg, Vec6::Constant(-0.2), Vec6::Constant(0.2));
@@ -168,7 +168,7 @@ TEST(DeviceFactory, KnownBackendsAndClearErrors) {
   auto names = available_backends();
   EXPECT_GE(names.size(), 2u);
   auto dev = make_master_device("remote");
-  runtime::DeviceConfig cfg;
+  hw::DeviceConfig cfg;
   cfg.options["spring_centerd"] = "true";  // typo
   EXPECT_THROW(dev->configure(cfg), std::invalid_argument);
   cfg.options.clear();

@@ -63,11 +63,11 @@ TEST(GamepadDevice, VirtualJoystickAxesButtonsAndRumble) {
   if (!pad.js) GTEST_SKIP() << "SDL virtual joystick unavailable: " << SDL_GetError();
 
   devices::GamepadDevice gp;
-  runtime::DeviceConfig cfg = gp.default_config();  // XInput layout map, scale 0.1 m, deadband 0.08
+  hw::DeviceConfig cfg = gp.default_config();  // XInput layout map, scale 0.1 m, deadband 0.08
   cfg.options["index"] = std::to_string(pad.index);
   gp.configure(cfg);
   gp.activate();
-  runtime::MasterSample s;
+  hw::MasterSample s;
 
   // Left stick pushed forward (SDL: negative y) half way: x_M = 0.1 · (0.5 − 0.08).
   pad.axis(1, -16384);
@@ -105,7 +105,7 @@ TEST(GamepadDevice, VirtualJoystickAxesButtonsAndRumble) {
 
 TEST(GamepadDevice, MissingJoystickFailsClearly) {
   devices::GamepadDevice gp;
-  runtime::DeviceConfig cfg;
+  hw::DeviceConfig cfg;
   cfg.options["index"] = "40";
   gp.configure(cfg);
   EXPECT_THROW(gp.activate(), std::runtime_error);

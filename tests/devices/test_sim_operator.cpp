@@ -1,6 +1,6 @@
 // A whole trial through the real-time loop on a fake clock: the simulated operator holds the
 // simulated master (devices::OperatorHand on SimMasterDevice), the controller sees the block
-// through the offline trials' camera model (runtime::SimulatedCamera), the kinematic slave
+// through the offline trials' camera model (sim::SimulatedCamera), the kinematic slave
 // grasps and lifts. The same trial offline (sim::run_trial) is the reference it is compared to.
 #include <gtest/gtest.h>
 
@@ -8,9 +8,10 @@
 
 #include "nudge/devices/sim_operator.hpp"
 #include "nudge/runtime/loop.hpp"
-#include "nudge/runtime/object_sensor.hpp"
+#include "nudge/sim/camera.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/trial.hpp"
+#include "support/fakes.hpp"
 
 using namespace nudge;
 
@@ -34,14 +35,14 @@ LoopTrial run_through_loop(const sim::TrialConfig& cfg, const char* condition, c
   const Pose rest = sim::object_rest_pose(cfg.scene);
   slave.reset(cfg.scene.q_home, rest);
   devices::SimMasterDevice dev(cfg.master);
-  runtime::DeviceConfig dc;
+  hw::DeviceConfig dc;
   dc.period_s = cfg.control.common.dt_s;
   dev.configure(dc);
   sim::VirtualOperator op(subject, cfg.scene, cfg.control, cond, cfg.master, trial_seed);
   devices::OperatorHand hand(op, slave);
   dev.set_hand_model(&hand);
   dev.activate();
-  runtime::SimulatedCamera camera(cfg.scene.sensor, trial_seed, subject.seed);
+  sim::SimulatedCamera camera(cfg.scene.sensor, trial_seed, subject.seed);
   runtime::LoopConfig lc;
   lc.period_s = cfg.control.common.dt_s;
   runtime::ControlLoop loop(ctl, slave, dev, lc);
@@ -50,12 +51,12 @@ LoopTrial run_through_loop(const sim::TrialConfig& cfg, const char* condition, c
 
   LoopTrial r;
   const double lift_z = rest.translation().z() + cfg.scene.lift_height_m;
-  runtime::TimeNs t = 5'000'000'000;
-  const auto dt = static_cast<runtime::TimeNs>(std::llround(lc.period_s * 1e9));
+  hw::TimeNs t = 5'000'000'000;
+  const auto dt = static_cast<hw::TimeNs>(std::llround(lc.period_s * 1e9));
   const long n = static_cast<long>(limit_s / lc.period_s);
   for (long k = 0; k < n; ++k) {
     loop.step(t += dt);
-    const sim::SlaveState& s = slave.state();
+    const hw::SlaveState& s = slave.state();
     r.closest_m = std::min(r.closest_m, (loop.output().base_T_tool.translation() - s.base_T_object.translation()).norm());
     if (s.object_grasped && !r.grasped) {
       r.grasped = true;
@@ -109,4 +110,76 @@ TEST(SimOperatorThroughLoop, TrialGraspsAndLiftsLikeTheOfflineTrial) {
     EXPECT_EQ(online.counters.slave_stalls, 0u);
     EXPECT_EQ(online.counters.check_rejections, 0u);
   }
+}
+
+// One camera model: the offline trial and the loop, with the same seeds, see the same camera
+// samples (bias and noise, in the same order), sample for sample.
+namespace {
+class SampleRecorder final : public sim::TrialObserver {
+ public:
+  void on_tick(double, const hw::Slave&) override {}
+  void on_camera(double, const Pose& seen) override {
+    if (samples.empty() || !seen.isApprox(samples.back(), 0.0)) samples.push_back(seen);
+  }
+  std::vector<Pose> samples;
+};
+class RecordingCamera final : public hw::ObjectPoseSource {
+ public:
+  RecordingCamera(const sim::ObjectSensorSpec& spec, std::uint64_t trial_seed, std::uint64_t subject_seed)
+      : cam_(spec, trial_seed, subject_seed) {
+    samples.reserve(kMax);
+  }
+  bool sense(const hw::SlaveState& s, hw::TimeNs now_ns, Pose& out) noexcept override {
+    const std::uint64_t before = cam_.samples();
+    const bool ok = cam_.sense(s, now_ns, out);
+    if (cam_.samples() != before && samples.size() < kMax) samples.push_back(out);
+    return ok;
+  }
+  static constexpr std::size_t kMax = 4096;
+  std::vector<Pose> samples;
+
+ private:
+  sim::SimulatedCamera cam_;
+};
+}  // namespace
+
+TEST(SimOperatorThroughLoop, OfflineTrialAndLoopSeeTheSameCameraSamples) {
+  sim::TrialConfig cfg = sim::default_trial_config();
+  cfg.scene.sensor.noise_position_m = 0.002;
+  cfg.scene.sensor.noise_angle_rad = 0.01;
+  cfg.scene.sensor.bias_position_m = 0.003;
+  cfg.scene.sensor.bias_angle_rad = 0.02;
+  cfg.trial.log_enabled = false;
+  cfg.trial.time_limit_s = 1.0;  // the block rests on the table all along: the samples
+                                 // depend on the camera only
+  const sim::Subject subject = sim::draw_subject(cfg.population, 5);
+  const std::uint64_t trial_seed = 11;
+  const control::Condition cond = control::parse_condition("S+VV");
+
+  sim::KinematicSlave offline_slave(cfg.scene);
+  SampleRecorder offline;
+  sim::run_trial(cfg, cond, subject, offline_slave, nullptr, trial_seed, nullptr, &offline);
+
+  const model::Model robot = sim::scene_robot(cfg.scene);
+  control::Controller ctl = control::make_controller(robot, cfg.control, cond);
+  sim::KinematicSlave slave(cfg.scene);
+  slave.reset(cfg.scene.q_home, sim::object_rest_pose(cfg.scene));
+  test::ScriptedDevice dev;  // a still handle: the loop engages and senses every tick
+  dev.stamp_now = true;
+  dev.sample.valid = true;
+  runtime::LoopConfig lc;
+  runtime::ControlLoop loop(ctl, slave, dev, lc);
+  RecordingCamera camera(cfg.scene.sensor, trial_seed, subject.seed);
+  loop.set_object_source(&camera);
+  hw::TimeNs t = 7'000'000'000;
+  for (int k = 0; k < 1500; ++k) loop.step(t += 1'000'000);
+
+  ASSERT_GE(offline.samples.size(), 25u);
+  ASSERT_GE(camera.samples.size(), offline.samples.size());
+  for (std::size_t i = 0; i < offline.samples.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_TRUE(offline.samples[i].isApprox(camera.samples[i], 0.0)) << "sample " << i << " differs";
+  }
+  // And the camera is not the truth: bias and noise were applied.
+  EXPECT_GT((offline.samples[0].translation() - sim::object_rest_pose(cfg.scene).translation()).norm(), 1e-4);
 }

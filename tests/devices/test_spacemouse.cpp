@@ -145,14 +145,14 @@ TEST(SpaceMouseEndToEnd, MagellanOnPtyThroughSpacenavd) {
       << (std::stringstream() << std::ifstream(log).rdbuf()).str();
 
   devices::SpaceMouseDevice sm;
-  runtime::DeviceConfig cfgd;
+  hw::DeviceConfig cfgd;
   cfgd.scale = Vec6::Ones();       // counts in, counts out
   cfgd.deadband = Vec6::Zero();
   cfgd.options["axis_map"] = "1,2,3,4,5,6";  // spacenavd's axes unchanged
   cfgd.options["socket"] = sock;
   sm.configure(cfgd);
   sm.activate();
-  runtime::MasterSample s;
+  hw::MasterSample s;
 
   // spacenavd flips the sign of the Magellan's z and rz to match the Spaceball.
   const int axes[6] = {120, -200, 150, 60, -75, 30};
@@ -202,11 +202,11 @@ TEST(SpaceMouseEndToEnd, MagellanOnPtyThroughSpacenavd) {
 
 TEST(SpaceMouseDevice, ActivateWithoutDaemonFailsClearly) {
   devices::SpaceMouseDevice sm;
-  runtime::DeviceConfig cfg;
+  hw::DeviceConfig cfg;
   cfg.options["socket"] = "/tmp/nudge-no-such-spacenavd.sock";
   sm.configure(cfg);
   EXPECT_THROW(sm.activate(), std::runtime_error);
-  runtime::DeviceConfig bad;
+  hw::DeviceConfig bad;
   bad.options["axis_map"] = "1,2,3";
   EXPECT_THROW(sm.configure(bad), std::invalid_argument);
 }

@@ -177,18 +177,18 @@ void run_trial(std::uint64_t seed, double seconds, Totals& tot) {
       }
     }
     const control::StepResult r = ctrl.step(in, out);
-    sim::SlaveCommand sc;
+    hw::SlaveCommand sc;
     sc.qd = out.qd_command;
     slave.step(sc, dt);
     Wrench tau_h = push;
     master.step(out.master_wrench, tau_h, dt);
 
     bounds.check(out, slave.state().q, tot.v);
-    if (r == control::StepResult::kStopped) ++tot.stopped_ticks;
+    if (control::is_stop(r)) ++tot.stopped_ticks;
     if (out.inverse.damped) ++tot.damped_ticks;
     if (out.cost > 0) ++tot.cue_ticks;
     if (out.force_saturated) ++tot.saturated_ticks;
-    if (r != control::StepResult::kStopped) {
+    if (!control::is_stop(r)) {
       tot.min_sigma_arm = std::min(tot.min_sigma_arm, out.inverse.sigma_min_arm);
       tot.min_sigma_wrist = std::min(tot.min_sigma_wrist, out.inverse.sigma_min_wrist);
     }

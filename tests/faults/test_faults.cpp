@@ -9,6 +9,7 @@
 #include "fault_util.hpp"
 #include "nudge/control/master_dynamics.hpp"
 #include "nudge/runtime/loop.hpp"
+#include "support/fakes.hpp"
 
 using namespace nudge;
 using namespace nudge::faults;
@@ -42,7 +43,7 @@ struct Rig {
   StepResult tick() {
     in.q = slave.state().q;
     const StepResult r = ctrl.step(in, out);
-    sim::SlaveCommand sc;
+    hw::SlaveCommand sc;
     sc.qd = out.qd_command;
     slave.step(sc, ctrl.config().dt_s);
     bounds.check(out, slave.state().q, v);
@@ -85,14 +86,14 @@ TEST(FaultMasterInput, NonFiniteStopsSmoothlyAndRecovers) {
       if (kind == 3) r.in.master.x.setConstant(kNaN), r.in.master.xd.setConstant(kNaN);
       const int n_stop = r.ticks(r.stop_time_s()) + 2;
       for (int k = 0; k < n_stop; ++k) {
-        ASSERT_EQ(r.tick(), StepResult::kStopped);
+        ASSERT_EQ(r.tick(), StepResult::kErrorInvalidInput);
         EXPECT_EQ(r.out.cues.norm(), 0.0);
         EXPECT_TRUE(r.out.master_wrench.allFinite());
       }
       EXPECT_EQ(r.out.qd_command.norm(), 0.0) << "not at rest after the stopping time";
       deflect(r, 1.0);
       bool resumed = false;
-      for (int k = 0; k < 500; ++k) resumed = resumed || (r.tick() != StepResult::kStopped);
+      for (int k = 0; k < 500; ++k) resumed = resumed || !control::is_stop(r.tick());
       EXPECT_TRUE(resumed);
       EXPECT_EQ(r.v.total(), 0u) << "nf " << r.v.non_finite << " vel " << r.v.velocity << " acc "
                                  << r.v.acceleration << " lim " << r.v.joint_limit;
@@ -153,8 +154,8 @@ TEST(FaultSensors, NonFiniteJointsOrObjectPose) {
       if (kind == 0) bad.q[2] = kNaN;
       if (kind == 1) bad.base_T_object.translation().x() = kInf;
       if (kind == 2) bad.base_T_object.linear()(0, 0) = kNaN;
-      ASSERT_EQ(r.ctrl.step(bad, r.out), StepResult::kStopped);
-      sim::SlaveCommand sc;
+      ASSERT_EQ(r.ctrl.step(bad, r.out), StepResult::kErrorInvalidInput);
+      hw::SlaveCommand sc;
       sc.qd = r.out.qd_command;
       r.slave.step(sc, r.ctrl.config().dt_s);
       r.bounds.check(r.out, r.slave.state().q, r.v);
@@ -235,54 +236,17 @@ TEST(FaultSlave, StalledSlaveNoWindup) {
 // automatic resume) until acknowledged; after the acknowledgement the resume rules apply.
 namespace {
 
-// The kinematic slave of the scene, with stall injection: 1 = joints blocked (its clock
-// runs), 2 = the whole state repeats (as a remote slave whose link died).
-class StallingSlave final : public sim::Slave {
- public:
-  explicit StallingSlave(const sim::Scene& s) : inner_(s) {}
-  std::string_view name() const override { return "stalling"; }
-  void reset(const JointVec& q0, const Pose& o) override { inner_.reset(q0, o), state_ = inner_.state(); }
-  sim::SlaveStatus step(const sim::SlaveCommand& cmd, double dt) noexcept override {
-    if (stall == 2) return sim::SlaveStatus::kOk;
-    const double t = state_.t_s + dt;  // its own clock runs unless the whole state is frozen
-    sim::SlaveStatus st = sim::SlaveStatus::kOk;
-    if (stall == 0) {
-      st = inner_.step(cmd, dt);
-      state_ = inner_.state();
-    }
-    state_.t_s = t;
-    return st;
-  }
-  const sim::SlaveState& state() const noexcept override { return state_; }
-  int stall = 0;
+// The doubles of tests/support: StallableSlave (stall 1 = joints blocked, its clock runs;
+// 2 = the whole state repeats, as a remote slave whose link died) and ScriptedDevice, live
+// (stamped with the loop's time), frozen (the same sample with its old timestamp) or silent
+// (read() fails).
+using test::ScriptedDevice;
+using test::StallableSlave;
 
- private:
-  sim::KinematicSlave inner_;
-  sim::SlaveState state_;
-};
-
-// A master device the test drives: live (mode 0, stamped with the loop's time), frozen
-// (mode 1, the same sample with its old timestamp) or silent (mode 2, read() fails). The
-// last wrench written is kept.
-class TestMaster final : public runtime::MasterDevice {
- public:
-  std::string_view name() const noexcept override { return "test"; }
-  runtime::DeviceCapabilities capabilities() const override { return {}; }
-  void configure(const runtime::DeviceConfig&) override {}
-  void activate() override {}
-  void deactivate() noexcept override {}
-  bool active() const noexcept override { return true; }
-  bool read(runtime::MasterSample& out, runtime::TimeNs now) noexcept override {
-    if (mode == 2) return false;
-    if (mode == 0) sample.t_ns = now;
-    out = sample;
-    return true;
-  }
-  void write(const Wrench& w) noexcept override { wrench = w; }
-  runtime::MasterSample sample;
-  Wrench wrench = Wrench::Zero();
-  int mode = 0;
-};
+void set_master_mode(ScriptedDevice& dev, int mode) {
+  dev.stamp_now = mode == 0;
+  dev.read_ok = mode != 2;
+}
 
 }  // namespace
 
@@ -293,14 +257,15 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
       sim::Scene scene = sim::default_scene();
       const model::Model robot = sim::scene_robot(scene);
       control::Controller ctrl = control::make_controller(robot, control::default_control_settings(), c);
-      StallingSlave slave(scene);
+      StallableSlave slave(scene);
       slave.reset(scene.q_home, object_ahead(robot, scene.q_home));
-      TestMaster dev;
+      ScriptedDevice dev;
+      set_master_mode(dev, 0);
       dev.sample.valid = true;
       runtime::LoopConfig lc;
       runtime::ControlLoop loop(ctrl, slave, dev, lc);
-      runtime::TimeNs t = 1'000'000'000;
-      const runtime::TimeNs dt = 1'000'000;
+      hw::TimeNs t = 1'000'000'000;
+      const hw::TimeNs dt = 1'000'000;
       for (int k = 0; k < 100; ++k) loop.step(t += dt);  // neutral handle
       dev.sample.x = Vec6::Constant(0.03);
       dev.sample.x.tail<3>().setConstant(0.15);
@@ -312,18 +277,18 @@ TEST(FaultSlave, StalledSlaveDetectedByTheLoopStoppedAndLatched) {
       ASSERT_GT(snap.qd_command.norm(), 1e-3);
 
       slave.stall = mode;
-      const runtime::TimeNs stalled_at = t;
+      const hw::TimeNs stalled_at = t;
       // Tracking: the fastest joint must lag by stall_error_rad, after at least stall_timeout_s
       // (the command stays constant while q is frozen: no windup, see above).
       const double t_err = lc.stall_error_rad / snap.qd_command.cwiseAbs().maxCoeff();
-      runtime::TimeNs tripped_at = 0, at_rest_at = 0;
+      hw::TimeNs tripped_at = 0, at_rest_at = 0;
       for (int k = 0; k < 400; ++k) {
         const runtime::LoopMode m = loop.step(t += dt);
         loop.snapshot(snap);
         if (m == runtime::LoopMode::kSlaveStall && tripped_at == 0) tripped_at = t;
         if (tripped_at != 0 && at_rest_at == 0 && snap.qd_command.isZero()) at_rest_at = t;
         if (tripped_at != 0) {
-          EXPECT_TRUE(dev.wrench.isZero()) << "cue rendered while stalled";
+          EXPECT_TRUE(dev.last_wrench.isZero()) << "cue rendered while stalled";
         }
       }
       ASSERT_NE(tripped_at, 0) << "stall never detected";
@@ -372,12 +337,13 @@ TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
       control::Controller ctrl = control::make_controller(robot, control::default_control_settings(), c);
       sim::KinematicSlave slave(scene);
       slave.reset(scene.q_home, object_ahead(robot, scene.q_home));
-      TestMaster dev;
+      ScriptedDevice dev;
+      set_master_mode(dev, 0);
       dev.sample.valid = true;
       runtime::LoopConfig lc;
       runtime::ControlLoop loop(ctrl, slave, dev, lc);
-      runtime::TimeNs t = 1'000'000'000;
-      const runtime::TimeNs dt = 1'000'000;
+      hw::TimeNs t = 1'000'000'000;
+      const hw::TimeNs dt = 1'000'000;
       runtime::LoopSnapshot snap;
       for (int k = 0; k < 100; ++k) loop.step(t += dt);  // neutral handle
       dev.sample.x = Vec6::Constant(0.03);
@@ -387,9 +353,9 @@ TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
       loop.snapshot(snap);
       ASSERT_EQ(snap.mode, runtime::LoopMode::kRunning);
       ASSERT_GT(snap.qd_command.norm(), 1e-3);
-      dev.mode = freeze_mode;
-      const runtime::TimeNs frozen_at = t;
-      runtime::TimeNs tripped_at = 0;
+      set_master_mode(dev, freeze_mode);
+      const hw::TimeNs frozen_at = t;
+      hw::TimeNs tripped_at = 0;
       double stop_s = 0;
       for (int j = 0; j < kArmDof; ++j) stop_s = std::max(stop_s, robot.qd_max[j] / robot.qdd_max[j]);
       const int n = static_cast<int>((lc.watchdog_timeout_s + stop_s) / 1e-3) + 5;
@@ -406,7 +372,7 @@ TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
       EXPECT_EQ((slave.state().q - q_rest).norm(), 0.0) << "slave moved while the master was frozen";
       EXPECT_EQ(snap.counters.check_rejections, 0u);
       // Live again, handle still deflected: PV waits for neutral, VV ramps in.
-      dev.mode = 0;
+      set_master_mode(dev, 0);
       for (int k = 0; k < 100; ++k) loop.step(t += dt);
       loop.snapshot(snap);
       if (c.coupling == control::CouplingMode::kPositionVelocity) {

@@ -15,6 +15,7 @@
 #include "nudge/net/nodes.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/scene.hpp"
+#include "support/fakes.hpp"
 
 using namespace nudge;
 using namespace nudge::net;
@@ -24,28 +25,9 @@ namespace {
 constexpr std::int64_t kMs = 1'000'000;
 
 // A slave whose drives follow the joint-velocity command exactly (the CommandGuard already
-// limits it); KinematicSlave instead models drives limited to the model's qdd_max.
-class StiffDriveSlave final : public sim::Slave {
- public:
-  explicit StiffDriveSlave(const model::Model& m) : model_(m) {}
-  std::string_view name() const override { return "stiff-drive"; }
-  void reset(const JointVec& q0, const Pose& base_T_object) override {
-    s_ = {};
-    s_.q = q0;
-    s_.base_T_object = base_T_object;
-  }
-  sim::SlaveStatus step(const sim::SlaveCommand& cmd, double dt) noexcept override {
-    s_.qd = cmd.qd.allFinite() ? cmd.qd : JointVec::Zero();
-    s_.q = (s_.q + s_.qd * dt).cwiseMax(model_.q_min).cwiseMin(model_.q_max);
-    s_.t_s += dt;
-    return sim::SlaveStatus::kOk;
-  }
-  const sim::SlaveState& state() const noexcept override { return s_; }
-
- private:
-  model::Model model_;
-  sim::SlaveState s_;
-};
+// limits it), stopping at the joint limits; KinematicSlave instead models drives limited to
+// the model's qdd_max.
+using StiffDriveSlave = test::IntegratorSlave;
 
 control::ControlSettings fast_tool_settings() {
   // Tool-speed caps raised so the joint-velocity limits of the guard are what binds.
@@ -249,22 +231,22 @@ TEST(SlaveNodeStop, NoSpuriousStopsUnderFivePercentLoss) {
 namespace {
 
 // A 1 kg handle per axis held by a hand (spring-damper towards a moving target).
-class HandHeldHandle final : public runtime::MasterDevice {
+class HandHeldHandle final : public hw::MasterDevice {
  public:
   explicit HandHeldHandle(double amplitude) : amp_(amplitude) {}
   std::string_view name() const noexcept override { return "test-handle"; }
-  runtime::DeviceCapabilities capabilities() const override {
-    runtime::DeviceCapabilities c;
+  hw::DeviceCapabilities capabilities() const override {
+    hw::DeviceCapabilities c;
     c.has_force_output = true;
     c.max_force_N = 20;
     c.max_torque_Nm = 2;
     return c;
   }
-  void configure(const runtime::DeviceConfig&) override {}
+  void configure(const hw::DeviceConfig&) override {}
   void activate() override {}
   void deactivate() noexcept override {}
   bool active() const noexcept override { return true; }
-  bool read(runtime::MasterSample& s, runtime::TimeNs now_ns) noexcept override {
+  bool read(hw::MasterSample& s, hw::TimeNs now_ns) noexcept override {
     const double dt = 1e-3, t = static_cast<double>(now_ns) * 1e-9;
     for (int i = 0; i < 6; ++i) {
       const double goal = amp_ * std::sin(2.0 * M_PI * 0.7 * t + i);
@@ -278,7 +260,10 @@ class HandHeldHandle final : public runtime::MasterDevice {
     s.valid = true;
     return true;
   }
-  void write(const Wrench& tau) noexcept override { tau_ = tau; }
+  bool write(const Wrench& tau) noexcept override {
+    tau_ = tau;
+    return true;
+  }
 
  private:
   double amp_;

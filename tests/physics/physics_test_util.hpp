@@ -10,6 +10,7 @@
 #include "nudge/physics/mujoco_slave.hpp"
 #include "nudge/physics/options.hpp"
 #include "nudge/sim/scene.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 
 namespace nudge::physics::test {
 
@@ -71,7 +72,7 @@ inline void move_joints(MujocoSlave& slave, const JointVec& q_goal, double durat
     const double sd = 30.0 * s * s * (1 - s) * (1 - s) / duration;  // d/dt of 10s³−15s⁴+6s⁵
     const double pos = s * s * s * (10 - 15 * s + 6 * s * s);
     const JointVec q_des = q_start + pos * (q_goal - q_start);
-    sim::SlaveCommand cmd;
+    hw::SlaveCommand cmd;
     cmd.qd = sd * (q_goal - q_start) + 5.0 * (q_des - slave.state().q);
     cmd.close_gripper = close;
     slave.step(cmd, dt);
@@ -80,7 +81,7 @@ inline void move_joints(MujocoSlave& slave, const JointVec& q_goal, double durat
 }
 
 inline void hold(MujocoSlave& slave, double duration, bool close, const std::function<void()>& each_tick = {}) {
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.close_gripper = close;
   const int n = static_cast<int>(std::lround(duration / 1e-3));
   for (int k = 0; k < n; ++k) {

@@ -32,7 +32,7 @@ struct LiftResult {
 // options derived from the scene (options_from_scene) keep the closing time whatever the force.
 LiftResult scripted_lift(const sim::Scene& s, double overlap_m = 0.022, double lift_s = 1.0) {
   const model::Model m = robot(s);
-  MujocoSlave slave(m, options_from_scene(s));
+  MujocoSlave slave(m, slaves::physics_options(s));
   const Pose obj = object_rest(s);
   slave.reset(s.q_home, obj);
   model::Data fk;
@@ -64,17 +64,17 @@ LiftResult scripted_lift(const sim::Scene& s, double overlap_m = 0.022, double l
 // Coulomb threshold of the two-pad grasp: each pad presses with the finger force F, so the
 // two pads hold up to 2 μ F; the block needs m g. MuJoCo combines two geoms' frictions by
 // taking the larger (equal priorities), g is the model's.
-double coulomb_finger_force_n(const sim::Scene& s) {
-  const PhysicsOptions o = options_from_scene(s);
+double coulomb_finger_force_N(const sim::Scene& s) {
+  const PhysicsOptions o = slaves::physics_options(s);
   const double mu = std::max(o.gripper.pad_friction, o.scene.object_friction);
   const MujocoSlave slave(robot(s), o);
   const double g = std::abs(slave.mj_model()->opt.gravity[2]);
   return o.scene.object_mass_kg * g / (2.0 * mu);
 }
 
-sim::Scene scene_with_force(double finger_force_n) {
+sim::Scene scene_with_force(double finger_force_N) {
   sim::Scene s = scene();
-  s.gripper.grip_force_N = finger_force_n;
+  s.gripper.grip_force_N = finger_force_N;
   return s;
 }
 
@@ -105,7 +105,7 @@ TEST(MujocoGrasp, TooLittleFingerForceSlipsAndTheLiftFails) {
 }
 
 TEST(MujocoGrasp, FrictionThresholdBracketsTheCoulombForce) {
-  const double f_star = coulomb_finger_force_n(scene());
+  const double f_star = coulomb_finger_force_N(scene());
   EXPECT_NEAR(f_star, 0.28 * 9.81 / (2 * 0.6), 1e-9);  // the scene's numbers, for the record
   {
     const auto s = scene_with_force(0.8 * f_star);
@@ -139,7 +139,7 @@ TEST(MujocoGrasp, FingertipsAboveTheBlockGraspNothing) {
 // the effective threshold next to the Coulomb one. Run with
 //   nudge_physics_tests --gtest_also_run_disabled_tests --gtest_filter='*MeasureFrictionThreshold*'
 TEST(MujocoGrasp, DISABLED_MeasureFrictionThreshold) {
-  const double f_star = coulomb_finger_force_n(scene());
+  const double f_star = coulomb_finger_force_N(scene());
   const double lift_height = scene().lift_height_m;
   // The 10 cm min-jerk lift in 1 s peaks at 0.58 m/s² (m (g + a) / (2 μ) = 1.059 F*); in 3 s
   // at 0.064 m/s² (1.007 F*).
@@ -181,10 +181,10 @@ struct CloseTiming {
 };
 
 CloseTiming time_free_close(const sim::Scene& s) {
-  MujocoSlave slave(robot(s), options_from_scene(s));
+  MujocoSlave slave(robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest(s));
   CloseTiming c;
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   test::hold(slave, 0.1, false);
   c.opening_open_m = slave.state().gripper_opening_m;
   const double stroke = s.gripper.max_opening_m - s.gripper.min_opening_m;
@@ -206,12 +206,12 @@ CloseTiming time_free_close(const sim::Scene& s) {
 // p F / c once p > 0 (its mass lag m / c, below 1.5 ms at 10 N and more, is ignored here),
 // so the opening falls by 2 (F / c) ∫ max(p, 0) ds.
 double closed_form_opening(const sim::Scene& s, double t_s) {
-  const PhysicsOptions o = options_from_scene(s);
+  const PhysicsOptions o = slaves::physics_options(s);
   const GripperSpec& g = o.gripper;
   const double tau = g.pressure_time_constant_s, s_t = t_s - g.valve_dead_time_s, s0 = tau * std::log(2.0);
   if (s_t <= s0) return g.max_opening_m;
   const double travel = (s_t - s0) - 2.0 * tau * (std::exp(-s0 / tau) - std::exp(-s_t / tau));
-  return std::max(g.min_opening_m, g.max_opening_m - 2.0 * g.finger_force_n / g.finger_damping_n_s_m * travel);
+  return std::max(g.min_opening_m, g.max_opening_m - 2.0 * g.finger_force_N / g.finger_damping_Ns_per_m * travel);
 }
 
 TEST(MujocoGripper, FreeFingersCrossTheStrokeInTheScenesCloseTime) {

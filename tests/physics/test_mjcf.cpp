@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "nudge/physics/mjcf.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 #include "physics_test_util.hpp"
 
 namespace nudge::physics {
@@ -25,7 +26,7 @@ Pose site_pose(const mjModel* m, const mjData* d, const char* name) {
 TEST(Mjcf, SitesMatchNudgeForwardKinematicsAtRandomConfigurations) {
   const auto s = test::scene();
   const model::Model robot = test::robot(s);
-  MujocoSlave slave(robot, options_from_scene(s));
+  MujocoSlave slave(robot, slaves::physics_options(s));
   const mjModel* m = slave.mj_model();
   mjData* d = mj_makeData(m);
   std::mt19937 rng(7);
@@ -64,7 +65,7 @@ TEST(Mjcf, SitesMatchNudgeForwardKinematicsAtRandomConfigurations) {
 TEST(Mjcf, JointRangesMassesAndContactFiltering) {
   const auto s = test::scene();
   const model::Model robot = test::robot(s);
-  const PhysicsOptions opt = options_from_scene(s);
+  const PhysicsOptions opt = slaves::physics_options(s);
   MujocoSlave slave(robot, opt);
   const mjModel* m = slave.mj_model();
   for (int i = 0; i < kArmDof; ++i) {
@@ -104,7 +105,7 @@ TEST(Mjcf, JointRangesMassesAndContactFiltering) {
 TEST(Mjcf, BadOptionsAreRejectedWithTheirName) {
   const auto s = test::scene();
   const model::Model robot = test::robot(s);
-  PhysicsOptions o = options_from_scene(s);
+  PhysicsOptions o = slaves::physics_options(s);
   o.timestep_s = -1;
   try {
     make_mjcf(robot, o);
@@ -112,10 +113,10 @@ TEST(Mjcf, BadOptionsAreRejectedWithTheirName) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("timestep_s"), std::string::npos);
   }
-  o = options_from_scene(s);
+  o = slaves::physics_options(s);
   o.gripper.max_opening_m = std::nan("");
   EXPECT_THROW(make_mjcf(robot, o), std::invalid_argument);
-  o = options_from_scene(s);
+  o = slaves::physics_options(s);
   o.scene.object_mass_kg = 0.0;
   EXPECT_THROW(MujocoSlave(robot, o), std::invalid_argument);
 }
@@ -125,9 +126,9 @@ TEST(Mjcf, OptionsFromSceneCarryTheScene) {
   s.object.mass_kg = 0.3;
   s.gripper.grip_force_N = 25.0;
   s.gripper.max_opening_m = 0.11;
-  const PhysicsOptions o = options_from_scene(s);
+  const PhysicsOptions o = slaves::physics_options(s);
   EXPECT_DOUBLE_EQ(o.scene.object_mass_kg, 0.3);
-  EXPECT_DOUBLE_EQ(o.gripper.finger_force_n, 25.0);
+  EXPECT_DOUBLE_EQ(o.gripper.finger_force_N, 25.0);
   EXPECT_DOUBLE_EQ(o.gripper.max_opening_m, 0.11);
   EXPECT_NEAR((2.0 * o.scene.object_half_size_m - s.object.size_m).norm(), 0.0, 1e-15);
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "nudge/physics/render.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 #include "physics_test_util.hpp"
 
 namespace nudge::physics {
@@ -14,7 +15,7 @@ namespace {
 TEST(Render, WritesANonEmptyPngOfTheScene) {
   if (!offscreen_rendering_available()) GTEST_SKIP() << "no EGL surfaceless context here";
   const auto s = test::scene();
-  MujocoSlave slave(test::robot(s), options_from_scene(s));
+  MujocoSlave slave(test::robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, test::object_rest(s));
   OffscreenRenderer renderer(slave, 320, 240);
   const Image img = renderer.render(slave, 320, 240, RenderCamera{});

@@ -20,6 +20,7 @@
 #include "nudge/physics/table_cost.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/trial.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 #include "physics_test_util.hpp"
 
 namespace nudge::physics {
@@ -30,13 +31,13 @@ namespace fs = std::filesystem;
 struct Recorder final : sim::TrialObserver {
   std::vector<double> t;
   std::vector<JointVec> q;
-  void on_tick(double t_s, const sim::Slave& slave) override {
+  void on_tick(double t_s, const hw::Slave& slave) override {
     t.push_back(t_s);
     q.push_back(slave.state().q);
   }
 };
 
-void expect_observed_every_tick(sim::Slave& slave, const control::CostTerm* extra_cost) {
+void expect_observed_every_tick(hw::Slave& slave, const control::CostTerm* extra_cost) {
   sim::TrialConfig cfg = sim::default_trial_config();
   cfg.trial.log_enabled = false;
   const auto cond = control::parse_condition("S+PV");
@@ -63,7 +64,7 @@ TEST(TrialObserver, SeesEveryTickAndChangesNothingKinematic) {
 
 TEST(TrialObserver, SeesEveryTickAndChangesNothingMujoco) {
   const sim::Scene s = sim::default_trial_config().scene;
-  const PhysicsOptions popt = options_from_scene(s);
+  const PhysicsOptions popt = slaves::physics_options(s);
   MujocoSlave slave(sim::scene_robot(s), popt);
   TableCostTerm cue(TableCost(sim::scene_robot(s), popt.scene, popt.gripper));
   expect_observed_every_tick(slave, &cue);

@@ -28,7 +28,7 @@ double max_drift_under_zero_command(const PhysicsOptions& opt, double seconds) {
 }
 
 TEST(MujocoSlave, GravityCompensationHoldsTheArmStill) {
-  const PhysicsOptions opt = options_from_scene(scene());
+  const PhysicsOptions opt = slaves::physics_options(scene());
   EXPECT_LT(max_drift_under_zero_command(opt, 1.5), 2e-5);
   // Without the qfrc_bias term the same PD sags visibly: the compensation does the work.
   PhysicsOptions no_comp = opt;
@@ -38,7 +38,7 @@ TEST(MujocoSlave, GravityCompensationHoldsTheArmStill) {
 
 TEST(MujocoSlave, TheBlockRestsOnTheTable) {
   const auto s = scene();
-  MujocoSlave slave(robot(s), options_from_scene(s));
+  MujocoSlave slave(robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest(s));
   test::hold(slave, 1.0, false);
   const Pose& obj = slave.state().base_T_object;
@@ -52,7 +52,7 @@ TEST(MujocoSlave, TheBlockRestsOnTheTable) {
 
 TEST(MujocoSlave, TracksJointVelocityCommands) {
   const auto s = scene();
-  MujocoSlave slave(robot(s), options_from_scene(s));
+  MujocoSlave slave(robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest(s));
   const JointVec amp = (JointVec() << 0.4, 0.3, 0.4, 0.8, 0.8, 1.0).finished();
   const double f_hz = 0.5, dt = 1e-3;
@@ -61,9 +61,9 @@ TEST(MujocoSlave, TracksJointVelocityCommands) {
   int n = 0;
   for (int k = 0; k < 2000; ++k) {
     const double t = k * dt;
-    sim::SlaveCommand cmd;
+    hw::SlaveCommand cmd;
     cmd.qd = amp * std::sin(2 * std::numbers::pi * f_hz * t);
-    ASSERT_EQ(slave.step(cmd, dt), sim::SlaveStatus::kOk);
+    ASSERT_EQ(slave.step(cmd, dt), hw::SlaveStatus::kOk);
     q_int += cmd.qd * dt;
     if (t > 0.2) {
       sq_err += (slave.state().qd - cmd.qd).squaredNorm();
@@ -78,26 +78,26 @@ TEST(MujocoSlave, TracksJointVelocityCommands) {
 
 TEST(MujocoSlave, LongerDtRunsSeveralPhysicsSteps) {
   const auto s = scene();
-  MujocoSlave slave(robot(s), options_from_scene(s));
+  MujocoSlave slave(robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest(s));
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.qd[0] = 0.2;
-  EXPECT_EQ(slave.step(cmd, 0.004), sim::SlaveStatus::kOk);
+  EXPECT_EQ(slave.step(cmd, 0.004), hw::SlaveStatus::kOk);
   EXPECT_NEAR(slave.state().t_s, 0.004, 1e-12);
 }
 
 TEST(MujocoSlave, JointLimitStopsAndCountsClamps) {
   const auto s = scene();
   const model::Model m = robot(s);
-  MujocoSlave slave(m, options_from_scene(s));
+  MujocoSlave slave(m, slaves::physics_options(s));
   JointVec q0 = s.q_home;
   q0[0] = m.q_max[0] - 0.02;
   slave.reset(q0, object_rest(s));
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.qd[0] = 0.5;
   int clamped = 0;
   for (int k = 0; k < 300; ++k)
-    if (slave.step(cmd, 1e-3) == sim::SlaveStatus::kClamped) ++clamped;
+    if (slave.step(cmd, 1e-3) == hw::SlaveStatus::kClamped) ++clamped;
   // 0.02 rad at 0.5 rad/s takes 40 ms; the other ~260 ticks push against the limit.
   EXPECT_GT(clamped, 240);
   EXPECT_EQ(slave.state().joint_limit_clamps, static_cast<std::uint64_t>(clamped));
@@ -105,19 +105,19 @@ TEST(MujocoSlave, JointLimitStopsAndCountsClamps) {
   EXPECT_GT(slave.state().q[0], m.q_max[0] - 2e-3);
   // Moving back inward is not a clamp.
   cmd.qd[0] = -0.5;
-  EXPECT_EQ(slave.step(cmd, 1e-3), sim::SlaveStatus::kOk);
+  EXPECT_EQ(slave.step(cmd, 1e-3), hw::SlaveStatus::kOk);
 }
 
 TEST(MujocoSlave, NonFiniteInputIsAFaultWithoutMotion) {
   const auto s = scene();
-  MujocoSlave slave(robot(s), options_from_scene(s));
+  MujocoSlave slave(robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest(s));
   const JointVec q0 = slave.state().q;
-  sim::SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.qd[2] = std::nan("");
-  EXPECT_EQ(slave.step(cmd, 1e-3), sim::SlaveStatus::kFault);
-  EXPECT_EQ(slave.step(sim::SlaveCommand{}, std::nan("")), sim::SlaveStatus::kFault);
-  EXPECT_EQ(slave.step(sim::SlaveCommand{}, -1e-3), sim::SlaveStatus::kFault);
+  EXPECT_EQ(slave.step(cmd, 1e-3), hw::SlaveStatus::kFault);
+  EXPECT_EQ(slave.step(hw::SlaveCommand{}, std::nan("")), hw::SlaveStatus::kFault);
+  EXPECT_EQ(slave.step(hw::SlaveCommand{}, -1e-3), hw::SlaveStatus::kFault);
   EXPECT_EQ(slave.state().q, q0);
   EXPECT_EQ(slave.state().t_s, 0.0);
   JointVec bad = s.q_home;
@@ -130,35 +130,35 @@ TEST(MujocoSlave, NonFiniteInputIsAFaultWithoutMotion) {
 // and exits the process; with it the step is a fault and the slave stays usable after reset().
 TEST(MujocoSlave, MujocoFatalErrorInAStepIsAFaultNotAnExit) {
   const auto s = scene();
-  MujocoSlave slave(robot(s), options_from_scene(s));
+  MujocoSlave slave(robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest(s));
   mjData* d = slave.mj_data_mutable();
   const int nstack = d->nstack;
   d->nstack = d->pstack + 4;
-  EXPECT_EQ(slave.step(sim::SlaveCommand{}, 1e-3), sim::SlaveStatus::kFault);
+  EXPECT_EQ(slave.step(hw::SlaveCommand{}, 1e-3), hw::SlaveStatus::kFault);
   EXPECT_EQ(slave.fatal_errors(), 1u);
   EXPECT_NE(std::string(slave.last_fatal_error()).find("Stack overflow"), std::string::npos) << slave.last_fatal_error();
   EXPECT_TRUE(slave.state().q.allFinite());
-  EXPECT_EQ(slave.step(sim::SlaveCommand{}, 1e-3), sim::SlaveStatus::kFault) << "still broken";
+  EXPECT_EQ(slave.step(hw::SlaveCommand{}, 1e-3), hw::SlaveStatus::kFault) << "still broken";
   d->nstack = nstack;
   slave.reset(s.q_home, object_rest(s));
-  sim::SlaveCommand move;
+  hw::SlaveCommand move;
   move.qd[0] = 0.1;
-  for (int k = 0; k < 20; ++k) ASSERT_NE(slave.step(move, 1e-3), sim::SlaveStatus::kFault) << k;
+  for (int k = 0; k < 20; ++k) ASSERT_NE(slave.step(move, 1e-3), hw::SlaveStatus::kFault) << k;
   EXPECT_GT(slave.state().q[0], s.q_home[0]);
   EXPECT_EQ(slave.fatal_errors(), 1u);
 }
 
 TEST(MujocoSlaveDeathTest, MujocoFatalErrorOutsideAGuardedCallAbortsWithTheMessage) {
   const auto s = scene();
-  MujocoSlave slave(robot(s), options_from_scene(s));  // installs the hook
+  MujocoSlave slave(robot(s), slaves::physics_options(s));  // installs the hook
   EXPECT_DEATH(mju_error("synthetic fatal error"), "MuJoCo fatal error outside a guarded call: synthetic fatal error");
 }
 
 TEST(MujocoSlave, DrivingTheGripperIntoTheTableIsDetected) {
   const auto s = scene();
   const model::Model m = robot(s);
-  MujocoSlave slave(m, options_from_scene(s));
+  MujocoSlave slave(m, slaves::physics_options(s));
   const Pose obj = object_rest(s);
   slave.reset(s.q_home, obj);
   // A spot on the table 20 cm beside the block, gripper pointing down.

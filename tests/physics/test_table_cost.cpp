@@ -7,6 +7,7 @@
 
 #include "nudge/physics/mjcf.hpp"
 #include "nudge/physics/table_cost.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 #include "physics_test_util.hpp"
 
 namespace nudge::physics {
@@ -15,7 +16,7 @@ namespace {
 TEST(TableCost, ZeroHighAbovePositiveNearTheTable) {
   const auto s = test::scene();
   const model::Model m = test::robot(s);
-  const PhysicsOptions o = options_from_scene(s);
+  const PhysicsOptions o = slaves::physics_options(s);
   const TableCost cost(m, o.scene, o.gripper);
   EXPECT_GT(cost.min_height(s.q_home), cost.params().h_min_m);
   EXPECT_EQ(cost.value(s.q_home), 0.0);
@@ -33,7 +34,7 @@ TEST(TableCost, ZeroHighAbovePositiveNearTheTable) {
 TEST(TableCost, GradientMatchesFiniteDifferences) {
   const auto s = test::scene();
   const model::Model m = test::robot(s);
-  const PhysicsOptions o = options_from_scene(s);
+  const PhysicsOptions o = slaves::physics_options(s);
   const TableCost cost(m, o.scene, o.gripper);
   model::Data fk;
   model::forward_kinematics(m, s.q_home, fk);
@@ -64,7 +65,7 @@ TEST(TableCost, GradientMatchesFiniteDifferences) {
 TEST(TableCost, FingertipPointsAreTheMjcfPadCornersAtFullOpening) {
   const auto s = test::scene();
   const model::Model m = test::robot(s);
-  const PhysicsOptions o = options_from_scene(s);
+  const PhysicsOptions o = slaves::physics_options(s);
   const TableCost cost(m, o.scene, o.gripper);
   MujocoSlave slave(m, o);
   slave.reset(s.q_home, test::object_rest(s));  // gripper open

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "fakes.hpp"
+#include "support/fakes.hpp"
 
 using namespace nudge;
 using namespace nudge::runtime;
@@ -288,7 +288,7 @@ TEST(ControlLoop, GraspSetsTheTaskHold) {
   r.set_handle(Vec6::Zero());
   for (int i = 0; i < 10; ++i) r.tick();
   EXPECT_FALSE(r.controller.task().hold());
-  const_cast<sim::SlaveState&>(r.slave.state()).object_grasped = true;  // as a slave would report
+  const_cast<hw::SlaveState&>(r.slave.state()).object_grasped = true;  // as a slave would report
   r.tick();
   EXPECT_TRUE(r.controller.task().hold());
 }
@@ -520,7 +520,7 @@ TEST(SlaveMonitor, LagAndEncoderQuantisationAreNotStalls) {
   // Joint 0 follows 0.02 rad/s through an 18-bit encoder (2.4e-5 rad: a count about every
   // tick), after a first-order lag of 30 ms from rest.
   const double count = 2.0 * M_PI / (1 << 18);
-  sim::SlaveState s;
+  hw::SlaveState s;
   double q_true = 0.0, qd_true = 0.0;
   JointVec cmd = JointVec::Zero();
   cmd[0] = 0.02;
@@ -597,7 +597,7 @@ TEST(SlaveMonitor, SlaveFaultUsesTheStopRamp) {
 
 TEST(SlaveMonitor, HeartbeatIsAnyChangeOfTheSlaveClock) {
   SlaveMonitor mon(SlaveMonitorConfig{});
-  sim::SlaveState s;
+  hw::SlaveState s;
   const JointVec zero = JointVec::Zero();
   TimeNs t = 0;
   mon.reset(t);

@@ -6,8 +6,8 @@
 #include <chrono>
 #include <thread>
 
-#include "fakes.hpp"
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
+#include "support/fakes.hpp"
 
 using namespace nudge;
 using namespace nudge::runtime;

@@ -16,7 +16,7 @@ namespace {
 // run_trial does after its loop (result strings, ...) is not counted.
 class ArmingObserver final : public TrialObserver {
  public:
-  void on_tick(double /*t_s*/, const Slave& /*slave*/) override {
+  void on_tick(double /*t_s*/, const hw::Slave& /*slave*/) override {
     if (ticks_++ == 0) {
       nudge_test::g_news = 0;
       nudge_test::g_mallocs = 0;

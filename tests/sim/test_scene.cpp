@@ -80,12 +80,12 @@ TEST(KinematicSlave, RespectsRateAndPositionLimits) {
   const Scene s = default_scene();
   KinematicSlave slave(s);
   const model::Model& m = slave.robot();
-  SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.qd = JointVec::Constant(100.0);  // far above every limit
   JointVec prev_qd = slave.state().qd;
   for (int k = 0; k < 5000; ++k) {
     slave.step(cmd, 1e-3);
-    const SlaveState& st = slave.state();
+    const hw::SlaveState& st = slave.state();
     for (int i = 0; i < kArmDof; ++i) {
       EXPECT_LE(std::abs(st.qd[i]), m.qd_max[i] + 1e-12);
       if (st.qd[i] != 0.0) {
@@ -111,7 +111,7 @@ TEST(KinematicSlave, AcceleratesAtTheRatedLimitAndBrakesFaster) {
   KinematicSlave slave(s);
   const model::Model& m = slave.robot();
   const double a = m.qdd_max[0], dt = 1e-3;
-  SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.qd[0] = 0.5;
   slave.step(cmd, dt);
   EXPECT_NEAR(slave.state().qd[0], a * dt, 1e-12);
@@ -130,7 +130,7 @@ TEST(KinematicSlave, AcceleratesAtTheRatedLimitAndBrakesFaster) {
   }
   EXPECT_EQ(ticks, static_cast<int>(std::ceil(0.45 / (10.0 * a * dt))));
   // Reversal: brakes to rest fast, then speeds up the other way at the rated limit only.
-  for (int k = 0; k < 1000; ++k) slave.step(SlaveCommand{JointVec::Unit(0) * 0.2, false}, dt);
+  for (int k = 0; k < 1000; ++k) slave.step(hw::SlaveCommand{JointVec::Unit(0) * 0.2, false}, dt);
   cmd.qd[0] = -0.2;
   double prev = slave.state().qd[0];
   bool crossed = false;
@@ -150,7 +150,7 @@ TEST(KinematicSlave, AcceleratesAtTheRatedLimitAndBrakesFaster) {
 TEST(KinematicSlave, GripperStrokeAndGraspOnlyWhenPlaced) {
   Scene s = default_scene();
   KinematicSlave slave(s);
-  SlaveCommand cmd;
+  hw::SlaveCommand cmd;
   cmd.close_gripper = true;
   // Far from the block: the fingers close fully, nothing is held.
   const double full_ticks = s.gripper.close_time_s / 1e-3;
@@ -172,13 +172,13 @@ TEST(KinematicSlave, GripperStrokeAndGraspOnlyWhenPlaced) {
   EXPECT_TRUE(slave.state().object_grasped);
   EXPECT_NEAR(slave.state().gripper_opening_m, s.object.size_m.y(), 1e-12);
   // The held block follows the gripper.
-  SlaveCommand move = cmd;
+  hw::SlaveCommand move = cmd;
   move.qd[1] = -0.2;
   for (int k = 0; k < 200; ++k) slave.step(move, 1e-3);
   const Pose rel = slave.base_T_tool().inverse() * slave.state().base_T_object;
   EXPECT_LT(rel.translation().norm(), 1e-9);
   // Opening drops it flat on the table.
-  SlaveCommand open;
+  hw::SlaveCommand open;
   slave.step(open, 1e-3);
   EXPECT_FALSE(slave.state().object_grasped);
   EXPECT_NEAR(slave.state().base_T_object.translation().z(), 0.5 * s.object.size_m.z(), 1e-12);

@@ -113,17 +113,17 @@ TEST(Trial, SharedControlKeepsTheApproachAxisOnTheBlock) {
 
 // A slave that ignores commands and plays a closed-form motion: joint 6 (whose axis passes
 // through the TCP) turns at ω for T1, then the block is "lifted" at T2.
-class ScriptedSlave final : public Slave {
+class ScriptedSlave final : public hw::Slave {
  public:
   ScriptedSlave(const Scene& s, double omega, double t1, double t2) : scene_(s), w_(omega), t1_(t1), t2_(t2) {}
   std::string_view name() const override { return "scripted"; }
   void reset(const JointVec& q0, const Pose& o) override {
-    st_ = SlaveState{};
+    st_ = hw::SlaveState{};
     q0_ = q0;
     st_.q = q0;
     st_.base_T_object = o;
   }
-  SlaveStatus step(const SlaveCommand&, double dt) noexcept override {
+  hw::SlaveStatus step(const hw::SlaveCommand&, double dt) noexcept override {
     st_.t_s += dt;
     st_.q = q0_;
     st_.q[5] += w_ * std::min(st_.t_s, t1_);
@@ -131,15 +131,15 @@ class ScriptedSlave final : public Slave {
       st_.object_grasped = true;
       st_.base_T_object.translation().z() = 0.5 * scene_.object.size_m.z() + 0.06;
     }
-    return SlaveStatus::kOk;
+    return hw::SlaveStatus::kOk;
   }
-  const SlaveState& state() const noexcept override { return st_; }
+  const hw::SlaveState& state() const noexcept override { return st_; }
 
  private:
   Scene scene_;
   double w_, t1_, t2_;
   JointVec q0_ = JointVec::Zero();
-  SlaveState st_;
+  hw::SlaveState st_;
 };
 
 TEST(Metrics, ScriptedRotationAboutTheApproachAxis) {
@@ -211,7 +211,7 @@ TEST(Trial, PushingIntoAJointLimitFeelsAnOpposingCueAndTheJointHolds) {
     Wrench hand = Wrench::Zero();
     hand[axis] = cp.k_spring[axis] * intent + k_hand * (intent - master.state().x[axis]) - 0.1 * master.state().xd[axis];
     master.step(out.master_wrench, hand, 1e-3);
-    SlaveCommand cmd;
+    hw::SlaveCommand cmd;
     cmd.qd = out.qd_command;
     slave.step(cmd, 1e-3);
     max_q5 = std::max(max_q5, slave.state().q[4]);
@@ -265,7 +265,7 @@ TEST(Trial, TimeLimitIsAFailure) {
 
 // The kinematic slave, except that for `drop_for` ticks starting `drop_after` ticks after
 // lift-off it reports the block as not held (a grasp slipping during the hold).
-class SlippingSlave final : public Slave {
+class SlippingSlave final : public hw::Slave {
  public:
   SlippingSlave(const Scene& s, long drop_after, long drop_for)
       : inner_(s), lift_z_(object_rest_pose(s).translation().z() + s.lift_height_m), after_(drop_after), for_(drop_for) {}
@@ -275,19 +275,19 @@ class SlippingSlave final : public Slave {
     state_ = inner_.state();
     up_ = -1;
   }
-  SlaveStatus step(const SlaveCommand& cmd, double dt) noexcept override {
-    const SlaveStatus st = inner_.step(cmd, dt);
+  hw::SlaveStatus step(const hw::SlaveCommand& cmd, double dt) noexcept override {
+    const hw::SlaveStatus st = inner_.step(cmd, dt);
     state_ = inner_.state();
     if (up_ >= 0 || (state_.object_grasped && state_.base_T_object.translation().z() >= lift_z_)) ++up_;
     if (up_ >= after_ && up_ < after_ + for_) state_.object_grasped = false;
     return st;
   }
-  const SlaveState& state() const noexcept override { return state_; }
+  const hw::SlaveState& state() const noexcept override { return state_; }
   long up() const { return up_; }
 
  private:
   KinematicSlave inner_;
-  SlaveState state_;
+  hw::SlaveState state_;
   double lift_z_;
   long after_, for_, up_ = -1;
 };

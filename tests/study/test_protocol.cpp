@@ -4,6 +4,7 @@
 #include <map>
 #include <set>
 
+#include "nudge/study/folder.hpp"
 #include "nudge/study/protocol.hpp"
 #include "nudge/study/ratings.hpp"
 

@@ -16,11 +16,11 @@
 #include "nudge/console/trial_meter.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/control/cost.hpp"
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
+#include "nudge/hw/slave.hpp"
 #include "nudge/model/model.hpp"
 #include "nudge/runtime/loop.hpp"
 #include "nudge/sim/scene.hpp"
-#include "nudge/sim/slave.hpp"
 
 namespace nudge::console {
 
@@ -52,7 +52,7 @@ class ConsoleSession {
   // the loop. Throws on a setup error. `extra_cost` (optional, e.g. the physics module's
   // table-proximity term with the MuJoCo slave) joins the joint-limit cost H(q) and its
   // cues, as in the study runner; it must be real-time safe (called in the 1 kHz tick).
-  ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slave> slave,
+  ConsoleSession(SessionOptions options, std::unique_ptr<hw::Slave> slave,
                  std::unique_ptr<control::CostTerm> extra_cost = nullptr);
   ~ConsoleSession();
   ConsoleSession(const ConsoleSession&) = delete;
@@ -88,10 +88,10 @@ class ConsoleSession {
 
   SessionOptions opt_;
   model::Model model_;
-  std::unique_ptr<sim::Slave> slave_;
+  std::unique_ptr<hw::Slave> slave_;
   std::unique_ptr<control::CostTerm> extra_cost_;
   bool extra_cost_in_loop_ = false, extra_cost_in_loop_warned_ = false;
-  std::unique_ptr<runtime::MasterDevice> device_;
+  std::unique_ptr<hw::MasterDevice> device_;
   devices::RemoteInputDevice* remote_ = nullptr;
   devices::SimMasterDevice* sim_master_ = nullptr;
   control::Condition cond_;
@@ -104,7 +104,7 @@ class ConsoleSession {
 
   // Browser handle integration.
   Vec6 x_ = Vec6::Zero(), x_prev_ = Vec6::Zero();
-  runtime::TimeNs last_input_ns_ = 0;
+  hw::TimeNs last_input_ns_ = 0;
 
   std::unique_ptr<StudySession> study_;
   TrialMeter meter_;

@@ -6,22 +6,34 @@
 // It writes the same study folder as the virtual study, so `nudge analyze DIR` reads it:
 //   protocol.json, trials.csv (subject,condition,repetition,time,length,angle,...),
 //   likert.csv (subject,condition,likert), preferences.csv (subject,preferred), logs/.
-// Several subjects (several console sessions) append to one folder; protocol.json keeps the
-// subjects and their orders so the counterbalancing continues across sessions.
+// Several subjects (several console sessions, one after the other) append to one folder;
+// protocol.json keeps the subjects and their orders so the counterbalancing continues across
+// sessions. The folder is written through study::StudyFolder: one console at a time (a second
+// one on the same folder is refused with a clear error), every file replaced atomically.
 //
-// Order: a balanced Latin square (Williams design) over the four conditions, with the
-// assignment of conditions to its letters and the sequence of its rows shuffled by the seed;
-// subject n (0-based, in order of arrival in the folder) gets row n mod 4, so every four
-// consecutive subjects see each condition once in each position and each condition follows
-// every other once.
+// Order: study::block_order, the virtual study's balanced Latin square (Williams design):
+// subject n (0-based, in order of arrival in the folder) takes row n mod 4 of its group's
+// seeded row order, so every four consecutive subjects see each condition once in each
+// position and each condition follows every other once.
+//
+// Resuming: begin() with the id of a subject already in the folder (a console that crashed
+// or was stopped mid-session) continues that subject where the tables say it stopped: the
+// recorded trials and answers are kept, the next trial of the condition in progress (or its
+// Likert question, or the preference) comes next. A trial that was running is redone.
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+namespace nudge::study {
+class StudyFolder;
+}
+
 namespace nudge::console {
 
+// study::block_order as condition names.
 std::array<std::string, 4> counterbalanced_order(std::uint64_t seed, int subject_index);
 
 enum class StudyPhase { kNone, kReady, kTraining, kTrial, kLikert, kPreference, kDone };
@@ -41,12 +53,15 @@ struct StudyOptions {
 
 class StudySession {
  public:
-  // Creates the folder (and logs/) if needed; reads protocol.json if present (its seed and
-  // repetitions win over the options so the design stays consistent). Throws
-  // std::runtime_error on an unreadable or inconsistent folder.
+  // Creates the folder (and logs/) if needed and locks it; reads protocol.json if present
+  // (its seed and repetitions win over the options so the design stays consistent). Throws
+  // std::runtime_error on an unreadable or inconsistent folder, or one another process is
+  // writing.
   explicit StudySession(StudyOptions options);
+  ~StudySession();
 
   // Each returns "" on success or a message for the operator (nothing changes then).
+  // begin() with a known subject resumes it (see above); resumed() then says so.
   std::string begin(const std::string& subject);
   std::string start_training();
   std::string stop_training();
@@ -67,16 +82,18 @@ class StudySession {
   std::uint64_t seed() const { return opt_.seed; }
   std::string current_condition() const;                   // "" before begin()
   std::string message() const;                             // what to do next, for the UI
+  bool resumed() const { return resumed_; }                // the current subject was resumed
   const std::filesystem::path& dir() const { return opt_.dir; }
   // File name (under logs/) for the current trial's log.
   std::string trial_log_name(bool training) const;
 
  private:
   void write_protocol() const;
-  void append_line(const std::string& file, const std::string& header, const std::string& line) const;
   bool subject_known(const std::string& id) const;
+  std::string resume(const std::string& subject);
 
   StudyOptions opt_;
+  std::unique_ptr<study::StudyFolder> folder_;
   struct SubjectEntry {
     std::string id;
     std::array<std::string, 4> order;
@@ -87,6 +104,7 @@ class StudySession {
   std::string subject_;
   std::array<std::string, 4> order_{};
   int index_ = 0, rep_ = 1, training_runs_ = 0, aborted_ = 0;
+  bool resumed_ = false;
 };
 
 }  // namespace nudge::console

@@ -45,11 +45,20 @@ struct ControlInput {
   bool stop = false;  // lost link / stale master: ramp to rest within stop_time_s, no law, no cue
 };
 
-enum class StepResult {
-  kOk,
-  kLimited,  // command altered by a limit (velocity, acceleration, position, damping)
-  kStopped,  // stop request or invalid input (non-finite q or master): to rest, cues zero
+// What one tick did (ruckig's convention: >= 0 the law ran or a stop was requested, < 0 the
+// input was unusable). Every result leaves a checked command in ControlOutput::qd_command.
+enum class StepResult : int {
+  kOk = 0,
+  kLimited = 1,  // command altered by a limit (velocity, acceleration, position, damping)
+  kStopped = 2,  // ControlInput::stop: the guard's stop ramp to rest within stop_time_s, cues zero
+  // Non-finite joints, master state or object pose: the command decelerates to rest at the
+  // acceleration limits (or holds the last one at zero when q is unknown), cues zero.
+  kErrorInvalidInput = -1,
 };
+inline constexpr bool is_error(StepResult r) noexcept { return static_cast<int>(r) < 0; }
+// kStopped or an error: the law did not run this tick.
+inline constexpr bool is_stop(StepResult r) noexcept { return r == StepResult::kStopped || is_error(r); }
+const char* to_string(StepResult r) noexcept;
 
 struct ControlOutput {
   JointVec qd_command = JointVec::Zero();  // to the slave (rad/s), after the guard

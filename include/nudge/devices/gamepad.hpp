@@ -4,7 +4,7 @@
 // force cues are displayed as rumble: intensity = min(1, |f| / rumble_full_N).
 #include <memory>
 
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
 
 namespace nudge::devices {
 
@@ -20,7 +20,7 @@ class GamepadDevice final : public MasterDevice {
   void deactivate() noexcept override;
   bool active() const noexcept override;
   bool read(MasterSample& out, TimeNs now_ns) noexcept override;
-  void write(const Wrench& tau) noexcept override;  // sets the rumble target (applied by the I/O thread)
+  bool write(const Wrench& tau) noexcept override;  // sets the rumble target (applied by the I/O thread)
 
   // Diagnostics: the last rumble strength sent (0..1) and the number of SDL rumble calls.
   double last_rumble() const noexcept;

@@ -10,16 +10,16 @@
 // The operator's own perception model (delay, noise) applies on top of what it is shown,
 // exactly as in sim::run_trial. Built only with the sim module.
 #include "nudge/control/controller.hpp"
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
+#include "nudge/hw/slave.hpp"
 #include "nudge/sim/operator.hpp"
-#include "nudge/sim/slave.hpp"
 
 namespace nudge::devices {
 
 class OperatorHand final : public HandModel {
  public:
   // Neither is owned; both must outlive the hand.
-  OperatorHand(sim::VirtualOperator& op, const sim::Slave& slave) noexcept : op_(op), slave_(slave) {}
+  OperatorHand(sim::VirtualOperator& op, const hw::Slave& slave) noexcept : op_(op), slave_(slave) {}
   // The controller output the operator looks at (ControlLoop::output()); before this the
   // hand is relaxed (zero wrench). Non-RT.
   void attach(const control::ControlOutput* out) noexcept { out_ = out; }
@@ -37,7 +37,7 @@ class OperatorHand final : public HandModel {
 
  private:
   sim::VirtualOperator& op_;
-  const sim::Slave& slave_;
+  const hw::Slave& slave_;
   const control::ControlOutput* out_ = nullptr;
   sim::OperatorAction act_;
   TimeNs t0_ns_ = -1;

@@ -3,7 +3,7 @@
 // master_device.hpp for the axis conventions and options. Spring-centred, no force output.
 #include <memory>
 
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
 
 namespace nudge::devices {
 
@@ -19,7 +19,7 @@ class SpaceMouseDevice final : public MasterDevice {
   void deactivate() noexcept override;
   bool active() const noexcept override;
   bool read(MasterSample& out, TimeNs now_ns) noexcept override;
-  void write(const Wrench& tau) noexcept override;  // no force output: ignored
+  bool write(const Wrench& tau) noexcept override;  // no force output: ignored
 
   // Raw counters of the reader thread, for tests and diagnostics.
   std::uint64_t motion_events() const noexcept;

@@ -38,6 +38,9 @@ struct Model {
   std::array<Joint, kArmDof> joints;
   Pose last_T_flange = Pose::Identity();  // last joint frame (after its motion) -> flange F_e
   Pose flange_T_tool = Pose::Identity();  // F_e -> gripper frame F_G
+  // The robot's start pose (rad): inside the limits, away from singularities, tool over the
+  // workspace. Checked by finalize() when nonzero.
+  JointVec q_home = JointVec::Zero();
 
   // Derived in finalize(): limits as vectors and the wrist structure.
   JointVec q_min = JointVec::Zero(), q_max = JointVec::Zero();

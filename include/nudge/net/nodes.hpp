@@ -12,13 +12,13 @@
 #include <cstdint>
 
 #include "nudge/control/controller.hpp"
+#include "nudge/hw/master_device.hpp"
+#include "nudge/hw/slave.hpp"
 #include "nudge/net/link.hpp"
 #include "nudge/net/messages.hpp"
 #include "nudge/net/passivity.hpp"
 #include "nudge/net/transport.hpp"
-#include "nudge/runtime/master_device.hpp"
 #include "nudge/runtime/timing.hpp"
-#include "nudge/sim/slave.hpp"
 
 namespace nudge::net {
 
@@ -44,12 +44,15 @@ struct SlaveNodeCounters {
 class SlaveNode {
  public:
   // controller and slave must outlive the node; the slave must be reset. session: random.
-  SlaveNode(control::Controller& controller, sim::Slave& slave, const SlaveNodeConfig& config,
-            std::uint64_t session);
+  SlaveNode(control::Controller& controller, hw::Slave& slave, const SlaveNodeConfig& config, std::uint64_t session);
 
   // One tick (real-time). have/cmd: the newest accepted command, if any ever arrived.
   // Fills `state` for publication.
   void step(std::int64_t now_ns, bool have, const Received<CommandMsg>& cmd, StateMsg& state) noexcept;
+
+  // A constraint cost of the slave backend (slaves::SlaveSetup::extra_cost, e.g. MuJoCo's
+  // table), added to H(q) like the joint limits; null: none. Non-RT; not owned.
+  void set_extra_cost(const control::CostTerm* cost) noexcept { in_.extra_cost = cost; }
 
   bool following() const noexcept { return gate_.following(); }
   const SlaveNodeCounters& counters() const noexcept { return c_; }
@@ -64,7 +67,7 @@ class SlaveNode {
 
  private:
   control::Controller& controller_;
-  sim::Slave& slave_;
+  hw::Slave& slave_;
   SlaveNodeConfig cfg_;
   std::uint64_t session_;
   std::uint64_t seq_ = 0;
@@ -97,14 +100,14 @@ struct MasterNodeCounters {
 
 class MasterNode {
  public:
-  MasterNode(runtime::MasterDevice& device, const MasterNodeConfig& config, std::uint64_t session);
+  MasterNode(hw::MasterDevice& device, const MasterNodeConfig& config, std::uint64_t session);
 
   // One tick (real-time): reads the device, renders τ from the newest state, writes the
   // device, fills the command. Returns false when the device gave no valid sample: then
   // publish nothing, so that the slave stops.
   bool step(std::int64_t now_ns, bool have, const Received<StateMsg>& state, CommandMsg& cmd) noexcept;
 
-  const runtime::MasterSample& sample() const noexcept { return sample_; }
+  const hw::MasterSample& sample() const noexcept { return sample_; }
   const Wrench& wrench() const noexcept { return tau_; }
   // The channel's part of it in the last tick: the cues after fader and passivity controller.
   const Wrench& channel_force() const noexcept { return f_channel_; }
@@ -117,13 +120,13 @@ class MasterNode {
   const runtime::TimingHistogram& rtt_end_to_end() const noexcept { return rtt_total_; }
 
  private:
-  runtime::MasterDevice& device_;
+  hw::MasterDevice& device_;
   MasterNodeConfig cfg_;
   std::uint64_t session_;
   std::uint64_t seq_ = 0, last_state_seq_ = 0;
   CueFader fader_;
   MasterPassivity pc_;
-  runtime::MasterSample sample_;
+  hw::MasterSample sample_;
   Wrench tau_ = Wrench::Zero();
   Wrench f_channel_ = Wrench::Zero();
   DirVec zero_cues_;

@@ -16,9 +16,9 @@
 #include <string>
 #include <string_view>
 
+#include "nudge/hw/slave.hpp"
 #include "nudge/model/model.hpp"
 #include "nudge/physics/options.hpp"
-#include "nudge/sim/slave.hpp"
 
 struct mjModel_;
 struct mjData_;
@@ -35,7 +35,7 @@ struct ContactInfo {
   int contacts = 0;                          // total active contacts
 };
 
-class MujocoSlave final : public sim::Slave {
+class MujocoSlave final : public hw::Slave {
  public:
   // Builds the MJCF from the model, compiles it and allocates everything. Throws
   // std::invalid_argument (bad options) or std::runtime_error (MuJoCo refused the model).
@@ -50,8 +50,8 @@ class MujocoSlave final : public sim::Slave {
   void reset(const JointVec& q0, const Pose& base_T_object) override;
   // kFault (and no motion) on a non-finite command or dt, or if MuJoCo reported an
   // unstable simulation (the state is then reset to the last reset()).
-  sim::SlaveStatus step(const sim::SlaveCommand& cmd, double dt_s) noexcept override;
-  const sim::SlaveState& state() const noexcept override { return state_; }
+  hw::SlaveStatus step(const hw::SlaveCommand& cmd, double dt_s) noexcept override;
+  const hw::SlaveState& state() const noexcept override { return state_; }
 
   // Ticks (physics steps) in which the robot touched the table, since reset().
   std::uint64_t table_contact_ticks() const noexcept { return table_contact_ticks_; }
@@ -77,7 +77,7 @@ class MujocoSlave final : public sim::Slave {
   mjData_* mj_data_mutable() noexcept { return d_; }
 
  private:
-  void physics_tick(const sim::SlaveCommand& cmd, double h, bool& clamped) noexcept;
+  void physics_tick(const hw::SlaveCommand& cmd, double h, bool& clamped) noexcept;
   void update_state() noexcept;
   void scan_contacts(double h) noexcept;
   void restore_reset_state() noexcept;
@@ -118,12 +118,12 @@ class MujocoSlave final : public sim::Slave {
   char last_fatal_error_[256] = {};
   bool broken_ = false;  // a fatal error left mjData unusable: step() faults until reset()
   ContactInfo contact_info_;
-  sim::SlaveState state_;
+  hw::SlaveState state_;
 };
 
 // Factory for the trial runner, the study and the slave process (`--slave mujoco`).
-std::unique_ptr<sim::Slave> make_mujoco_slave(const model::Model& model,
-                                              const PhysicsOptions& options = PhysicsOptions{});
+std::unique_ptr<hw::Slave> make_mujoco_slave(const model::Model& model,
+                                             const PhysicsOptions& options = PhysicsOptions{});
 
 // MuJoCo library version string, e.g. "2.2.2".
 std::string mujoco_version();

@@ -28,7 +28,7 @@ struct SceneSpec {
 // (palm -> fingertips), X_G the finger closing direction; the palm face is finger_length_m
 // behind the tips. The rubber pads cover the last 2·pad_half_size.z of each finger.
 // The double-acting cylinder is modelled as a pressure p ∈ [-1, 1] that follows the valve
-// with a dead time and a first-order lag; each finger is pushed by p · finger_force_n
+// with a dead time and a first-order lag; each finger is pushed by p · finger_force_N
 // (p > 0 closes). Joint damping sets the free finger speed; options_from_scene chooses it so
 // a free finger pair crosses the stroke in the scene's close_time_s counted from the valve
 // command (dead time, pressure build-up from −1 and the finger's mass lag included).
@@ -37,10 +37,10 @@ struct SceneSpec {
 struct GripperSpec {
   double max_opening_m = 0.12;    // pad-to-pad distance when fully open (block is 9 cm wide)
   double min_opening_m = 0.0;     // mechanical stop when closed on nothing
-  double finger_force_n = 40.0;   // squeeze force per finger at full pressure
+  double finger_force_N = 40.0;   // squeeze force per finger at full pressure
   double valve_dead_time_s = 0.015;
   double pressure_time_constant_s = 0.025;
-  double finger_damping_n_s_m = 160.0;  // free closing speed = force / damping
+  double finger_damping_Ns_per_m = 160.0;  // free closing speed = force / damping
   double finger_mass_kg = 0.08;
   double finger_armature_kg = 0.01;     // reflected inertia of rack and piston, per finger
   double palm_mass_kg = 0.7;
@@ -62,7 +62,7 @@ struct ArmDynamicsSpec {
   // Reflected rotor inertia of the gear motors (kg·m²): dominates the wrist.
   std::array<double, kArmDof> armature{0.4, 0.4, 0.15, 0.03, 0.03, 0.015};
   std::array<double, kArmDof> joint_damping{0.5, 0.5, 0.3, 0.05, 0.05, 0.03};  // N·m·s/rad
-  std::array<double, kArmDof> torque_limit_nm{250, 250, 120, 40, 40, 25};
+  std::array<double, kArmDof> torque_limit_Nm{250, 250, 120, 40, 40, 25};
 };
 
 // Low-level joint controller of the slave, tracking the velocity command:
@@ -95,19 +95,5 @@ struct PhysicsOptions {
 
 // Checks the options; throws std::invalid_argument naming the bad field.
 void validate(const PhysicsOptions& options);
-
-}  // namespace nudge::physics
-
-namespace nudge::sim {
-struct Scene;
-}
-
-namespace nudge::physics {
-
-// Physics options for the experiment's scene (sim::Scene): block size, mass and friction,
-// gripper stroke, squeeze force, finger geometry and closing time. Everything the scene
-// does not describe keeps the defaults above. Use with model sim::scene_robot(scene):
-//   auto slave = physics::make_mujoco_slave(sim::scene_robot(scene), physics::options_from_scene(scene));
-PhysicsOptions options_from_scene(const sim::Scene& scene);
 
 }  // namespace nudge::physics

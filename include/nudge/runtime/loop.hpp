@@ -5,7 +5,7 @@
 //     -> watchdog (input older than the timeout, or missed reads -> stop the slave)
 //     -> control::Controller::step       (its CommandGuard checks every command)
 //     -> CommandCheck                    (defence in depth, right before the slave)
-//     -> sim::Slave::step                (kinematic, physics, or a remote slave)
+//     -> hw::Slave::step                (kinematic, physics, or a remote slave)
 //     -> write master wrench (RT write)
 //     -> publish a snapshot (triple buffer) and a log record (SPSC ring)
 //
@@ -52,108 +52,27 @@
 #include <string>
 #include <thread>
 
-#include "nudge/runtime/rt_setup.hpp"
-#include "nudge/config/reader.hpp"
 #include "nudge/control/controller.hpp"
+#include "nudge/hw/master_device.hpp"
+#include "nudge/hw/object_source.hpp"
+#include "nudge/hw/slave.hpp"
+#include "nudge/runtime/command_check.hpp"
 #include "nudge/runtime/lockfree.hpp"
-#include "nudge/runtime/master_device.hpp"
-#include "nudge/runtime/object_sensor.hpp"
+#include "nudge/runtime/loop_config.hpp"
+#include "nudge/runtime/loop_mode.hpp"
+#include "nudge/runtime/rt_setup.hpp"
+#include "nudge/runtime/slave_monitor.hpp"
 #include "nudge/runtime/timing.hpp"
-#include "nudge/sim/slave.hpp"
 
 namespace nudge::runtime {
 
+// The loop speaks the hardware-interface layer's vocabulary.
+using hw::MasterDevice;
+using hw::MasterSample;
+using hw::ObjectPoseSource;
+using hw::TimeNs;
+
 TimeNs steady_now_ns() noexcept;
-
-struct LoopConfig {
-  double period_s = 1e-3;
-  double watchdog_timeout_s = 0.010;  // master input older than this stops the slave
-  double resume_ramp_s = 0.5;         // operator input ramps from 0 to 1 after a stop
-  double resume_threshold_m = 0.01;   // PV: handle translation must be this close to 0 ...
-  double resume_threshold_rad = 0.05; // ... and its rotation this close, on the driven axes
-  bool hold_on_grasp = true;          // Controller::set_hold(true) once the slave grasps
-  // Defence-in-depth check before Slave::step: relative tolerance on the limits the
-  // controller's guard applies (model limits × velocity_scale, model acceleration limits).
-  double check_tolerance = 1e-6;
-  // Real-time thread options (threaded mode only). Off by default: measured worse on the
-  // shared 2-core machines (docs/runtime.md). Failures are reported, not fatal.
-  bool sched_fifo = false;
-  int fifo_priority = 80;
-  int cpu_affinity = -1;   // CPU index, -1: any
-  bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
-  std::size_t log_capacity = 1 << 14;  // log records (ticks) buffered between drains
-  // Slave monitor (see the header comment).
-  bool stall_detection = true;
-  double slave_heartbeat_timeout_s = 0.010;  // SlaveState::t_s must advance within this
-  double stall_timeout_s = 0.020;            // a commanded joint not following for this long
-  double stall_qd_min_rad_s = 0.01;          // |q̇_cmd,i| above this counts as commanded
-  double stall_follow_fraction = 0.1;        // following: moved >= this fraction of the command
-  double stall_error_rad = 0.01;             // following error needed to trip (with the time)
-};
-
-// Reads a `runtime:` section (absent keys keep the defaults): period_s, watchdog_timeout_s,
-// resume_ramp_s, resume_threshold_m, resume_threshold_rad, hold_on_grasp, sched_fifo,
-// fifo_priority, cpu_affinity, lock_memory, log_capacity, stall_detection,
-// slave_heartbeat_timeout_s, stall_timeout_s, stall_qd_min_rad_s, stall_follow_fraction,
-// stall_error_rad. Throws config::ConfigError
-// naming the key on unknown keys or invalid values.
-LoopConfig read_loop_config(config::Reader& section, const LoopConfig& base = {});
-
-enum class LoopMode : std::uint8_t {
-  kWaitingForInput,    // no valid, fresh master sample yet
-  kWaitingForNeutral,  // PV: fresh input, handle not yet back near zero
-  kResuming,           // operator input ramping in
-  kRunning,
-  kWatchdogStop,       // stale or missing input: slave commanded to rest
-  kPaused,             // paused from the UI: slave commanded to rest (same path)
-  kFault,              // slave reported a fault: stop ramp, latched until acknowledged
-  kSlaveStall,         // slave monitor tripped: stop ramp, latched until acknowledged
-};
-const char* to_string(LoopMode m) noexcept;
-inline bool is_latched(LoopMode m) noexcept { return m == LoopMode::kFault || m == LoopMode::kSlaveStall; }
-
-enum class StallReason : std::uint8_t {
-  kNone,
-  kHeartbeat,   // SlaveState::t_s stopped advancing
-  kTracking,    // a commanded joint did not follow
-  kSlaveFault,  // Slave::step returned kFault, or the slave's joints are not finite
-};
-const char* to_string(StallReason r) noexcept;
-
-// The slave monitor on its own (the loop owns one; real-time safe, fixed size).
-struct SlaveMonitorConfig {
-  double heartbeat_timeout_s = 0.010;
-  double stall_timeout_s = 0.020;
-  double qd_min_rad_s = 0.01;
-  double follow_fraction = 0.1;
-  double error_rad = 0.01;
-};
-class SlaveMonitor {
- public:
-  SlaveMonitor() = default;
-  explicit SlaveMonitor(const SlaveMonitorConfig& config);  // throws std::invalid_argument
-  // Forget all evidence; the heartbeat counts from now_ns.
-  void reset(TimeNs now_ns) noexcept;
-  // After Slave::step(qd_cmd, dt_s): q_before = measured joints before the step, `after`
-  // = the state it left. Returns the first reason found (kNone: healthy).
-  StallReason update(TimeNs now_ns, const JointVec& qd_cmd, double dt_s, const JointVec& q_before,
-                     const sim::SlaveState& after) noexcept;
-  // Heartbeat advanced within the timeout as of the last update (for acknowledgements).
-  bool heartbeat_fresh(TimeNs now_ns) const noexcept;
-  int stalled_joint() const noexcept { return joint_; }  // last tracking stall, -1: none
-  double heartbeat_age_s(TimeNs now_ns) const noexcept;
-  const SlaveMonitorConfig& config() const noexcept { return cfg_; }
-
- private:
-  SlaveMonitorConfig cfg_{};
-  std::int64_t hb_timeout_ns_ = 10'000'000;
-  bool have_t_ = false;
-  double last_t_s_ = 0.0;
-  TimeNs last_advance_ns_ = 0;
-  std::array<bool, kArmDof> active_{};
-  std::array<double, kArmDof> cmd_disp_{}, window_s_{}, q0_{};
-  int joint_ = -1;
-};
 
 struct LoopCounters {
   std::uint64_t ticks = 0;
@@ -161,7 +80,8 @@ struct LoopCounters {
   std::uint64_t stale_ticks = 0;       // ticks spent with stale/invalid input
   std::uint64_t watchdog_trips = 0;    // transitions into kWatchdogStop
   std::uint64_t check_rejections = 0;  // commands the final check refused
-  std::uint64_t controller_stops = 0;  // StepResult::kStopped from the controller
+  std::uint64_t controller_stops = 0;  // ticks the law did not run (control::is_stop: a stop or an error)
+  std::uint64_t invalid_inputs = 0;    // ... of them, control::is_error (non-finite joints, master, object)
   std::uint64_t limited_ticks = 0;     // StepResult::kLimited
   std::uint64_t slave_faults = 0;
   std::uint64_t overruns = 0;          // ticks that started one period or more late
@@ -171,6 +91,7 @@ struct LoopCounters {
   std::uint64_t latched_ticks = 0;     // ticks spent in kSlaveStall or kFault
   std::uint64_t acks_accepted = 0;     // acknowledgements that released a latched stop
   std::uint64_t acks_refused = 0;      // ... refused (slave still not alive)
+  std::uint64_t failed_writes = 0;     // MasterDevice::write() returned false
 };
 
 // What the UI and the console see, published every tick (read the latest with snapshot()).
@@ -196,7 +117,7 @@ struct LoopSnapshot {
   bool close_gripper = false, gripper_closed = false, object_grasped = false, table_contact = false;
   std::uint32_t guard_flags = 0;
   control::StepResult step_result = control::StepResult::kOk;
-  sim::SlaveStatus slave_status = sim::SlaveStatus::kOk;
+  hw::SlaveStatus slave_status = hw::SlaveStatus::kOk;
   StallReason stall_reason = StallReason::kNone;  // why the loop is latched (or was last)
   int stall_joint = -1;                           // joint of a tracking stall
   double slave_heartbeat_age_s = 0.0;             // wall time since SlaveState::t_s advanced
@@ -224,35 +145,12 @@ struct LoopCommand {
   bool pause = false;  // true: slave to rest (gently), resume rules apply on release
 };
 
-// The final check right before Slave::step: finite, |q̇_i| ≤ q̇_max,i and
-// |q̇_i − q̇_prev,i| ≤ q̈_max,i·dt (with a relative tolerance). A rejected command is
-// replaced by a braking one: the previous command moved towards zero at q̈_max.
-// While the guard reports its stop ramp (`stopping`: control::kGuardStopping), the change
-// may exceed q̈_max·dt, but only toward zero: same sign as the previous command (or zero)
-// and no larger in magnitude, per joint.
-class CommandCheck {
- public:
-  CommandCheck() = default;
-  CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, double dt_s, double tolerance);
-  // Returns true when `cmd` passed; otherwise overwrites it with the braking command.
-  bool check(JointVec& cmd, bool stopping = false) noexcept;
-  void reset(const JointVec& qd = JointVec::Zero()) noexcept { last_ = qd; }
-  std::uint64_t rejections() const noexcept { return rejections_; }
-  const JointVec& last() const noexcept { return last_; }
-
- private:
-  JointVec qd_max_ = JointVec::Zero(), dqd_max_ = JointVec::Zero();
-  double tol_ = 1e-6;
-  JointVec last_ = JointVec::Zero();
-  std::uint64_t rejections_ = 0;
-};
-
 class ControlLoop {
  public:
   // The controller, slave and device must outlive the loop. The device must be configured
   // and activated by the caller (non-RT); the slave reset. Throws std::invalid_argument on
   // a bad configuration (period, timeouts, a controller dt different from the period).
-  ControlLoop(control::Controller& controller, sim::Slave& slave, MasterDevice& device, LoopConfig config = {});
+  ControlLoop(control::Controller& controller, hw::Slave& slave, MasterDevice& device, LoopConfig config = {});
   ~ControlLoop();
   ControlLoop(const ControlLoop&) = delete;
   ControlLoop& operator=(const ControlLoop&) = delete;
@@ -312,14 +210,23 @@ class ControlLoop {
   LoopMode mode() const noexcept { return static_cast<LoopMode>(mode_atomic_.load(std::memory_order_relaxed)); }
 
  private:
+  // The parts of one tick (step), in order.
+  std::int64_t begin_tick(TimeNs now_ns) noexcept;  // timing, first-tick setup, UI command
+  void take_acknowledgement(TimeNs now_ns) noexcept;
+  std::int64_t read_master(TimeNs now_ns) noexcept;  // returns the sample's age (ns)
+  void update_mode(TimeNs now_ns, std::int64_t age) noexcept;
+  control::StepResult run_controller(TimeNs now_ns, bool engaged) noexcept;
+  hw::SlaveStatus command_slave(TimeNs now_ns, control::StepResult res) noexcept;
+  Wrench write_master(bool engaged) noexcept;
+  void publish(TimeNs now_ns, std::int64_t period, std::int64_t age, control::StepResult res, hw::SlaveStatus sst,
+               const Wrench& tau) noexcept;
   void thread_main();
   void publish_counters() noexcept;
-  void begin_resume(TimeNs now_ns) noexcept;
   bool handle_near_zero() const noexcept;
   std::int64_t last_compute_ns_ = 0;
 
   control::Controller& controller_;
-  sim::Slave& slave_;
+  hw::Slave& slave_;
   MasterDevice& device_;
   LoopConfig cfg_;
   std::int64_t period_ns_ = 1'000'000;
@@ -327,16 +234,14 @@ class ControlLoop {
   control::CouplingMode coupling_ = control::CouplingMode::kPositionVelocity;
 
   // Tick state (loop thread only).
-  LoopMode mode_ = LoopMode::kWaitingForInput;
+  ModeState mode_;
   MasterSample sample_;
   bool have_sample_ = false;
   TimeNs last_tick_ns_ = 0;
   TimeNs last_good_read_ns_ = 0;
-  TimeNs ramp_start_ns_ = 0;
-  double gain_ = 0.0;
   control::ControlInput in_;
   control::ControlOutput out_;
-  sim::SlaveCommand slave_cmd_;
+  hw::SlaveCommand slave_cmd_;
   CommandCheck check_;
   LoopCounters c_;
   LoopCommand command_;
@@ -354,7 +259,7 @@ class ControlLoop {
   TimingHistogram period_hist_, period_err_hist_, lateness_hist_, compute_hist_;
   bool hold_set_ = false;
   bool close_gripper_ = false;
-  std::array<std::atomic<std::uint64_t>, 15> counters_pub_{};
+  std::array<std::atomic<std::uint64_t>, 17> counters_pub_{};
   std::atomic<std::uint8_t> mode_atomic_{0};
   std::atomic<std::uint32_t> ack_requests_{0};
 

@@ -19,7 +19,7 @@
 //     with the misalignment of the tool frame from the operator's frame;
 //   - closes the gripper when the perceived pose is within its acceptance, checks the result,
 //     reopens and retries after a failed grasp, and lifts.
-// Per-subject parameters are drawn from a population (seeded).
+// Per-subject parameters are drawn from a population (seeded): population.hpp.
 #include <array>
 #include <cstdint>
 #include <random>
@@ -29,72 +29,10 @@
 #include "nudge/control/condition.hpp"
 #include "nudge/control/master_dynamics.hpp"
 #include "nudge/math/types.hpp"
+#include "nudge/sim/population.hpp"
 #include "nudge/sim/scene.hpp"
 
 namespace nudge::sim {
-
-// X(name, mean, sd, min, max): every per-subject parameter, its population distribution
-// (normal, truncated to [min, max]) and its default. Units are in the names.
-#define NUDGE_SUBJECT_PARAMS(X)                                                                  \
-  X(visuomotor_delay_s, 0.20, 0.025, 0.15, 0.25)   /* percept age */                          \
-  X(reaction_time_s, 0.35, 0.08, 0.20, 0.60)        /* first move after the start */          \
-  X(fitts_a_s, 0.20, 0.04, 0.10, 0.30)              /* MT = a + b log2(1 + A/W) */            \
-  X(fitts_b_s, 0.15, 0.03, 0.08, 0.25)                                                        \
-  X(refractory_s, 0.20, 0.03, 0.15, 0.30)           /* min. interval between submovements */ \
-  X(motor_noise, 0.08, 0.02, 0.03, 0.15)            /* SD of amplitude / amplitude */         \
-  X(timing_cv, 0.10, 0.03, 0.04, 0.20)              /* SD of held duration / duration */      \
-  X(percept_position_m, 0.003, 0.001, 0.001, 0.006) /* position noise floor (SD) */           \
-  X(percept_weber, 0.03, 0.01, 0.01, 0.06)          /* extra SD per m of gripper-object dist. */ \
-  X(percept_depth_factor, 2.0, 0.3, 1.2, 3.0)       /* depth SD / lateral SD */               \
-  X(percept_angle_rad, 0.035, 0.01, 0.015, 0.07)    /* orientation noise (SD) */              \
-  X(mental_rotation_noise_rad, 0.12, 0.04, 0.03, 0.25) /* SD per π of frame misalignment */   \
-  X(mental_rotation_time_s, 0.25, 0.08, 0.05, 0.50)    /* planning time per π misalignment */ \
-  X(concurrency, 0.15, 0.10, 0.0, 0.5)              /* fraction of the other DoF group moved */ \
-  X(hand_stiffness_N_per_m, 300.0, 80.0, 150.0, 600.0)                                        \
-  X(hand_stiffness_Nm_per_rad, 3.0, 0.8, 1.5, 6.0)                                            \
-  X(hand_damping_ratio, 0.6, 0.1, 0.3, 0.9)                                                   \
-  X(comfort_radius_m, 0.16, 0.03, 0.10, 0.25)       /* VV: handle travel before clutching */  \
-  X(comfort_rotation_rad, 0.8, 0.15, 0.5, 1.1)                                                \
-  X(clutch_press_s, 0.15, 0.04, 0.08, 0.30)         /* press or release the clutch button */  \
-  X(pv_max_displacement_m, 0.06, 0.015, 0.03, 0.10) /* PV: largest comfortable deflection */  \
-  X(pv_max_rotation_rad, 0.45, 0.1, 0.25, 0.8)                                                \
-  X(pv_rise_s, 0.20, 0.05, 0.10, 0.35)              /* PV: deflect / release time */          \
-  X(accept_position_m, 0.008, 0.002, 0.004, 0.014)  /* closes when perceived error below */   \
-  X(accept_angle_rad, 0.10, 0.025, 0.05, 0.17)                                                \
-  X(pregrasp_height_m, 0.06, 0.015, 0.03, 0.10)     /* first aim this far above the block */
-
-struct SubjectParams {
-#define NUDGE_X(name, m_, s_, l_, h_) double name = m_;
-  NUDGE_SUBJECT_PARAMS(NUDGE_X)
-#undef NUDGE_X
-};
-
-struct ParamDist {
-  double mean = 0.0, sd = 0.0, min = 0.0, max = 0.0;
-};
-
-struct PopulationParams {
-#define NUDGE_X(name, m_, s_, l_, h_) ParamDist name{m_, s_, l_, h_};
-  NUDGE_SUBJECT_PARAMS(NUDGE_X)
-#undef NUDGE_X
-};
-
-struct Subject {
-  std::uint64_t seed = 0;
-  SubjectParams params;
-};
-
-// The mean subject (every parameter at its population mean).
-Subject default_subject();
-// Draws a subject from the population; same seed -> same subject.
-Subject draw_subject(const PopulationParams& pop, std::uint64_t seed);
-
-// Reads the `operator:` section: each parameter as [mean, sd, min, max] (absent keep the
-// defaults). Throws config::ConfigError naming the key: sd < 0, min > max, mean outside
-// [min, max], or [min, max] outside the parameter's hard bounds (values no human population
-// reaches, docs/operator_model.md). visuomotor_delay_s may not exceed
-// VirtualOperator::max_visuomotor_delay_s(dt_s), the percept history at control period dt_s.
-PopulationParams read_population(config::Reader& section, double dt_s = control::ControllerConfig{}.dt_s);
 
 // What the operator can see and feel this tick (true values: delay and noise are applied
 // inside) and what it does.
@@ -124,7 +62,7 @@ class VirtualOperator {
 
   // Longest visuomotor delay the percept history holds at control period dt_s (0.511 s at
   // 1 kHz); read_population rejects longer ones rather than let perceive() cap them.
-  static constexpr double max_visuomotor_delay_s(double dt_s) noexcept { return (kHistory - 1) * dt_s; }
+  static constexpr double max_visuomotor_delay_s(double dt_s) noexcept { return sim::max_visuomotor_delay_s(dt_s); }
 
   // Real-time: no allocation, no exceptions.
   void step(const OperatorObservation& obs, OperatorAction& act) noexcept;
@@ -172,7 +110,7 @@ class VirtualOperator {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 
-  static constexpr int kHistory = 512;  // > max delay at 1 kHz
+  static constexpr int kHistory = kPerceptHistory;
   std::array<Sample, kHistory> hist_{};
   std::array<double, kHistory> hist_t_{};
   int hist_head_ = -1, hist_count_ = 0;

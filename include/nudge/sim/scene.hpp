@@ -21,6 +21,7 @@
 #include "nudge/config/reader.hpp"
 #include "nudge/math/types.hpp"
 #include "nudge/model/model.hpp"
+#include "nudge/model/robots.hpp"
 
 namespace nudge::sim {
 
@@ -73,10 +74,9 @@ struct Scene {
   GripperSpec gripper;
   GraspTolerance grasp;
   ObjectSensorSpec sensor;
-  // Start pose: TCP ≈ (0.537, −0.110, 0.296) m, 0.35 m from the block, Z_G pointing down
-  // but 40° off the block's bearing; wrist (q5 = 1.02, σ ≈ 0.7), elbow (q3 far from
-  // 1.789) and shoulder away from singularities; every joint outside its cue band.
-  JointVec q_home = (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished();
+  // Start pose: the robot's home (model::viper850_home(): TCP 0.35 m from the block, Z_G
+  // pointing down but 40° off the block's bearing).
+  JointVec q_home = model::viper850_home();
   double lift_height_m = 0.05;  // success: block centre this far above its rest height ...
   // ... while grasped, without a break for this long (s): a grasp that slips or drops the
   // block right after lift-off fails. The completion time still ends at lift-off (the start

@@ -12,9 +12,9 @@
 
 #include "nudge/control/condition.hpp"
 #include "nudge/control/master_dynamics.hpp"
+#include "nudge/hw/slave.hpp"
 #include "nudge/sim/operator.hpp"
 #include "nudge/sim/scene.hpp"
-#include "nudge/sim/slave.hpp"
 
 namespace nudge::sim {
 
@@ -71,7 +71,7 @@ struct TrialResult {
   int grasp_attempts = 0;            // gripper closings
   int submovements = 0;
   std::uint64_t limited_ticks = 0;   // controller ticks with kLimited
-  std::uint64_t stopped_ticks = 0;   // controller ticks with kStopped
+  std::uint64_t stopped_ticks = 0;   // controller ticks that did not run the law (control::is_stop)
   std::uint64_t table_contact_ticks = 0;
   bool slave_fault = false;
 };
@@ -108,7 +108,13 @@ class TrialObserver {
   // Called with t_s = 0 after the reset and the setup (right before the loop, which does not
   // allocate), then after every successful slave step with the simulated time k·dt reached
   // by that step (the last call is the state the trial ended in).
-  virtual void on_tick(double t_s, const Slave& slave) = 0;
+  virtual void on_tick(double t_s, const hw::Slave& slave) = 0;
+  // Every tick before the controller step: the object pose the controller sees (the
+  // simulated camera's output, sim::SimulatedCamera) at simulated time t_s.
+  virtual void on_camera(double t_s, const Pose& base_T_seen) {
+    (void)t_s;
+    (void)base_T_seen;
+  }
 };
 
 // Runs one trial. The slave is reset to the scene's home pose and block pose. log may be
@@ -117,7 +123,7 @@ class TrialObserver {
 // physics slave's table proximity, physics::TableCostTerm). observer: optional, null costs
 // one branch a tick.
 TrialResult run_trial(const TrialConfig& config, const control::Condition& condition, const Subject& subject,
-                      Slave& slave, TrialLog* log, std::uint64_t trial_seed = 0,
+                      hw::Slave& slave, TrialLog* log, std::uint64_t trial_seed = 0,
                       const control::CostTerm* extra_cost = nullptr, TrialObserver* observer = nullptr);
 
 // CSV with a header, one row per logged tick (columns in docs/trials.md). Written to a
@@ -128,7 +134,5 @@ std::string summary_csv_row(const TrialResult& r);
 // Header + one row, atomically.
 void write_summary_csv(const std::string& path, const TrialResult& r);
 std::string result_json(const TrialResult& r);  // one JSON object
-// Atomic write helper (temp file in the same folder, fsync, rename, fsync folder).
-void write_file_atomic(const std::string& path, const std::string& content);
 
 }  // namespace nudge::sim

@@ -50,9 +50,6 @@ struct Protocol {
 Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed,
                        TrialOrder order = TrialOrder::kBlocked);
 
-// The balanced Latin square row used for a subject's block order (4 conditions).
-std::vector<int> balanced_latin_row(int row, int n = 4);
-
 nlohmann::json to_json(const Protocol& p);
 // A protocol.json without "order" (written before the option existed) is blocked.
 Protocol protocol_from_json(const nlohmann::json& j);  // throws std::invalid_argument

@@ -14,7 +14,6 @@
 #include <memory>
 #include <string>
 
-#include "nudge/sim/slave.hpp"
 #include "nudge/sim/trial.hpp"
 #include "nudge/study/protocol.hpp"
 #include "nudge/study/ratings.hpp"
@@ -28,7 +27,7 @@ struct StudyOptions {
   TrialOrder order = TrialOrder::kBlocked;  // or the paper's randomized order (docs/study.md)
   std::string out_dir = "study";
   std::string config_path;   // empty: defaults
-  std::string slave = "kinematic";  // or "mujoco" (when built with MuJoCo)
+  std::string slave = "kinematic";  // a slave backend (slaves::available_backends())
   int threads = 0;           // 0: all cores
   int log_decimation = 10;   // trial time series at 1 kHz / this (1 = every tick)
   bool write_logs = true;
@@ -52,10 +51,6 @@ struct StudySummary {
   std::string report_path;   // when written
   std::vector<std::string> warnings;
 };
-
-// Makes a fresh slave for a worker thread. Throws on an unknown name.
-using SlaveFactory = std::function<std::unique_ptr<sim::Slave>(const sim::TrialConfig&)>;
-SlaveFactory slave_factory(const std::string& name);
 
 // Runs (or resumes) the study. Throws std::runtime_error on setup errors (bad folder, a
 // resumed folder made with another protocol, unknown slave).

@@ -1,13 +1,14 @@
 #include <algorithm>
 #include <cmath>
 
-#include "nudge/physics/options.hpp"
-#include "nudge/sim/scene.hpp"
+#include "nudge/slaves/physics_scene.hpp"
 
-namespace nudge::physics {
+namespace nudge::slaves {
 
-PhysicsOptions options_from_scene(const sim::Scene& scene) {
-  PhysicsOptions o;
+using physics::GripperSpec;
+
+physics::PhysicsOptions physics_options(const sim::Scene& scene) {
+  physics::PhysicsOptions o;
   o.scene.table_top_z_m = 0.0;  // F_B sits on the table (scene.hpp)
   o.scene.object_half_size_m = 0.5 * scene.object.size_m;
   o.scene.object_mass_kg = scene.object.mass_kg;
@@ -18,7 +19,7 @@ PhysicsOptions options_from_scene(const sim::Scene& scene) {
   GripperSpec& p = o.gripper;
   p.max_opening_m = g.max_opening_m;
   p.min_opening_m = g.min_opening_m;
-  p.finger_force_n = g.grip_force_N;
+  p.finger_force_N = g.grip_force_N;
   p.finger_length_m = g.finger_length_m;
   p.pad_half_size_m.x() = 0.5 * g.finger_thickness_m;
   p.pad_half_size_m.y() = 0.5 * g.finger_width_m;
@@ -37,9 +38,9 @@ PhysicsOptions options_from_scene(const sim::Scene& scene) {
     const double disc = a * a - 4.0 * m_lag;
     // Too short a closing time for this force and mass: the fastest the model can be.
     const double travel_time = std::max(0.02, disc > 0.0 ? 0.5 * (a + std::sqrt(disc)) : 0.5 * a);
-    p.finger_damping_n_s_m = g.grip_force_N * travel_time / half_stroke;
+    p.finger_damping_Ns_per_m = g.grip_force_N * travel_time / half_stroke;
   }
   return o;
 }
 
-}  // namespace nudge::physics
+}  // namespace nudge::slaves

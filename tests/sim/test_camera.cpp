@@ -1,17 +1,16 @@
-// The simulated camera (the offline trials' object-sensor model) and the loop's use of it.
+// The simulated camera: one model for the offline trials and the real-time loop.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fakes.hpp"
-#include "nudge/runtime/object_sensor.hpp"
+#include "nudge/sim/camera.hpp"
 
 using namespace nudge;
-using namespace nudge::runtime;
+using nudge::sim::SimulatedCamera;
 
 namespace {
-sim::SlaveState at(const Vec3& p, double yaw) {
-  sim::SlaveState s;
+hw::SlaveState at(const Vec3& p, double yaw) {
+  hw::SlaveState s;
   s.base_T_object = Pose::Identity();
   s.base_T_object.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
   s.base_T_object.translation() = p;
@@ -28,8 +27,8 @@ TEST(SimulatedCamera, HoldsSamplesAtItsRateWithConstantBiasAndWhiteNoise) {
   spec.noise_position_m = 0.002;
   spec.noise_angle_rad = 0.01;
   SimulatedCamera cam(spec, 11, 5);
-  const sim::SlaveState s = at(Vec3(0.55, 0.10, 0.015), 0.5);
-  constexpr TimeNs kMs = 1'000'000;
+  const hw::SlaveState s = at(Vec3(0.55, 0.10, 0.015), 0.5);
+  constexpr hw::TimeNs kMs = 1'000'000;
   Pose prev, p;
   int changes = 0;
   double sx = 0, sxx = 0, syaw = 0, syy = 0;
@@ -65,29 +64,4 @@ TEST(SimulatedCamera, HoldsSamplesAtItsRateWithConstantBiasAndWhiteNoise) {
   bad = spec;
   bad.noise_position_m = -1.0;
   EXPECT_THROW(SimulatedCamera(bad, 1, 1), std::invalid_argument);
-}
-
-TEST(SimulatedCamera, TheLoopControllerSeesTheSensedPoseNotTheTrueOne) {
-  auto m = model::viper850();
-  auto run = [&](ObjectPoseSource* src) {
-    auto ctl = control::make_controller(m, control::default_control_settings(), control::parse_condition("S+PV"));
-    test::IntegratorSlave slave;
-    slave.reset(test::kHome, test::object_in_front(m, test::kHome));
-    test::ScriptedDevice dev;
-    dev.sample.valid = true;
-    ControlLoop loop(ctl, slave, dev);
-    loop.set_object_source(src);
-    TimeNs t = 1'000'000'000;
-    for (int k = 0; k < 5; ++k) {
-      dev.sample.t_ns = (t += 1'000'000);
-      loop.step(t);
-    }
-    return loop.output().task.distance_m;
-  };
-  sim::ObjectSensorSpec spec;
-  spec.bias_position_m = 0.05;  // 5 cm per component: the distance visibly changes
-  SimulatedCamera cam(spec, 1, 2);
-  const double d_true = run(nullptr), d_cam = run(&cam);
-  EXPECT_GT(std::abs(d_cam - d_true), 0.01);
-  EXPECT_GT(cam.samples(), 0u);
 }

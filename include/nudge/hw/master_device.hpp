@@ -1,7 +1,7 @@
 #pragma once
-// The master-device interface: every input device (simulated haptic master, SpaceMouse,
-// game controller, browser, a grounded haptic device through its vendor SDK) plugs into
-// the control loop through this one class.
+// The master-device interface (nudge's hardware-interface layer): every input device (simulated haptic master,
+// SpaceMouse, game controller, browser, a grounded haptic device through its vendor SDK) plugs into the control loop
+// through this one class.
 //
 // Two halves, as ros2_control's hardware interfaces and libfranka separate them:
 //   - non-real-time lifecycle: configure(config) -> activate() -> ... -> deactivate().
@@ -19,7 +19,7 @@
 
 #include "nudge/math/types.hpp"
 
-namespace nudge::runtime {
+namespace nudge::hw {
 
 using TimeNs = std::int64_t;  // steady_clock nanoseconds since its epoch
 
@@ -83,8 +83,10 @@ class MasterDevice {
   // read this tick (the loop counts a missed read and its watchdog sees the age grow).
   virtual bool read(MasterSample& out, TimeNs now_ns) noexcept = 0;
   // The wrench to render on the handle (master frame, [f; τ], already saturated by the
-  // controller). Devices without force output may display it otherwise (rumble) or ignore it.
-  virtual void write(const Wrench& tau) noexcept = 0;
+  // controller). Devices without force output may display it otherwise (rumble) or ignore it
+  // (and return true). Returns false when the wrench could not be handed to the device this
+  // tick (not active, driver refused it); the loop counts failed writes.
+  virtual bool write(const Wrench& tau) noexcept = 0;
 };
 
-}  // namespace nudge::runtime
+}  // namespace nudge::hw

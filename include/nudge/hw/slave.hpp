@@ -1,14 +1,20 @@
 #pragma once
-// The slave arm behind one interface, so the kinematic slave and the MuJoCo physics slave
-// are interchangeable in trials, studies, the console and the DDS slave process.
-// reset() is non-real-time (may allocate, may throw); step() is real-time (no allocation,
-// no exceptions) and advances the slave by dt under a joint-velocity command.
+// The slave arm behind one interface (nudge's hardware-interface layer, as ros2_control's
+// hardware_interface): the kinematic slave, the MuJoCo physics slave, a remote slave over
+// DDS and a ros2_control arm are interchangeable in trials, studies, the console and the
+// DDS slave process. Backends are made in one place: nudge/slaves/slaves.hpp.
+//
+// Two halves, as libfranka and ros2_control separate them:
+//   - non-real-time lifecycle: construction and reset() may allocate, block and throw;
+//   - real-time: step() sends one joint-velocity command, advances (or waits for) the arm by
+//     dt and returns a status; state() is the newest measurement. No allocation, lock,
+//     blocking I/O or exception.
 #include <cstdint>
 #include <string_view>
 
 #include "nudge/math/types.hpp"
 
-namespace nudge::sim {
+namespace nudge::hw {
 
 struct SlaveCommand {
   JointVec qd = JointVec::Zero();  // joint velocity command (rad/s), already checked by the CommandGuard
@@ -27,6 +33,8 @@ struct SlaveState {
   std::uint64_t joint_limit_clamps = 0;  // ticks in which a joint was stopped at its limit
 };
 
+// kClamped: the slave stopped a joint at its limit this tick (counted in
+// SlaveState::joint_limit_clamps); kFault: the slave cannot follow (the loop latches a stop).
 enum class SlaveStatus { kOk, kClamped, kFault };
 
 class Slave {
@@ -38,4 +46,4 @@ class Slave {
   virtual const SlaveState& state() const noexcept = 0;
 };
 
-}  // namespace nudge::sim
+}  // namespace nudge::hw

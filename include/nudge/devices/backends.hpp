@@ -1,6 +1,6 @@
 #pragma once
-// Master-device backends behind runtime::MasterDevice (the interface lives in
-// nudge/runtime/master_device.hpp because the runtime module comes first).
+// Master-device backends behind hw::MasterDevice (the interface lives in
+// nudge/hw/master_device.hpp because the runtime module comes first).
 //
 //   SimMasterDevice    simulated grounded haptic master (control::MasterDynamics, eq. 6),
 //                      driven by a hand model (simulated operator) or pushed hand wrenches
@@ -19,16 +19,16 @@
 
 #include "nudge/control/coupling.hpp"
 #include "nudge/control/master_dynamics.hpp"
+#include "nudge/hw/master_device.hpp"
 #include "nudge/runtime/lockfree.hpp"
-#include "nudge/runtime/master_device.hpp"
 
 namespace nudge::devices {
 
-using runtime::DeviceCapabilities;
-using runtime::DeviceConfig;
-using runtime::MasterDevice;
-using runtime::MasterSample;
-using runtime::TimeNs;
+using hw::DeviceCapabilities;
+using hw::DeviceConfig;
+using hw::MasterDevice;
+using hw::MasterSample;
+using hw::TimeNs;
 
 // The simulated operator's hand on the simulated master: called in the tick (real-time:
 // no allocation, no exceptions) with the handle state, returns the hand wrench τ_h.
@@ -60,7 +60,7 @@ class SimMasterDevice final : public MasterDevice {
   bool read(MasterSample& out, TimeNs now_ns) noexcept override;
   // Integrates eq. 6 over one period under τ and the hand wrench (hand model if set, plus
   // the latest pushed HandInput).
-  void write(const Wrench& tau) noexcept override;
+  bool write(const Wrench& tau) noexcept override;  // false while not active
 
   void set_hand_model(HandModel* hand) noexcept { hand_ = hand; }  // non-RT; not owned
   void push_hand_input(const HandInput& in) noexcept { hand_input_.publish(in); }  // one other thread
@@ -94,7 +94,10 @@ class RemoteInputDevice final : public MasterDevice {
   void deactivate() noexcept override;
   bool active() const noexcept override { return active_.load(std::memory_order_acquire); }
   bool read(MasterSample& out, TimeNs now_ns) noexcept override;
-  void write(const Wrench& tau) noexcept override { wrench_out_.publish(tau); }
+  bool write(const Wrench& tau) noexcept override {
+    wrench_out_.publish(tau);
+    return active();
+  }
 
   // From ONE producer thread. If sample.t_ns == 0 it is stamped with steady_now_ns().
   // Ignored (returns false) unless active.

@@ -1,4 +1,4 @@
-#include "nudge/runtime/object_sensor.hpp"
+#include "nudge/sim/camera.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,13 @@
 
 #include "nudge/math/lie.hpp"
 
-namespace nudge::runtime {
+namespace nudge::sim {
 
-SimulatedCamera::SimulatedCamera(const sim::ObjectSensorSpec& spec, std::uint64_t trial_seed, std::uint64_t subject_seed)
-    : spec_(spec), seed_(trial_seed * 0x2545F4914F6CDD1DULL + subject_seed + 7) {  // run_trial's camera seed
+std::uint64_t camera_seed(std::uint64_t trial_seed, std::uint64_t subject_seed) noexcept {
+  return trial_seed * 0x2545F4914F6CDD1DULL + subject_seed + 7;
+}
+
+SimulatedCamera::SimulatedCamera(const ObjectSensorSpec& spec, std::uint64_t seed) : spec_(spec), seed_(seed) {
   if (!(std::isfinite(spec.rate_hz) && spec.rate_hz > 0.0 && spec.rate_hz <= 1e6))
     throw std::invalid_argument("SimulatedCamera: rate_hz must be in (0, 1e6]");
   for (double v : {spec.bias_position_m, spec.bias_angle_rad, spec.noise_position_m, spec.noise_angle_rad})
@@ -21,8 +24,9 @@ SimulatedCamera::SimulatedCamera(const sim::ObjectSensorSpec& spec, std::uint64_
 void SimulatedCamera::reset() {
   rng_.seed(seed_);
   nd_.reset();
-  // The draw order of run_trial: bias x, y, z, then the yaw bias.
-  const double bx = nd_(rng_), by = nd_(rng_), bz = nd_(rng_);
+  const double bx = nd_(rng_);
+  const double by = nd_(rng_);
+  const double bz = nd_(rng_);
   bias_p_ = spec_.bias_position_m * Vec3(bx, by, bz);
   bias_yaw_ = spec_.bias_angle_rad * nd_(rng_);
   have_ = false;
@@ -31,15 +35,15 @@ void SimulatedCamera::reset() {
   samples_ = 0;
 }
 
-bool SimulatedCamera::sense(const sim::SlaveState& slave, TimeNs now_ns, Pose& base_T_object) noexcept {
+bool SimulatedCamera::sense_pose(const Pose& o, hw::TimeNs now_ns, Pose& base_T_object) noexcept {
   if (!have_ || now_ns - last_sample_ns_ >= period_ns_ || now_ns < last_sample_ns_) {
-    // On the sample grid; after a long gap (or a clock step back) restart the grid at now.
     if (have_ && now_ns >= last_sample_ns_ && now_ns - last_sample_ns_ < 2 * period_ns_)
       last_sample_ns_ += period_ns_;
     else
       last_sample_ns_ = now_ns;
-    const Pose& o = slave.base_T_object;
-    const double nx = nd_(rng_), ny = nd_(rng_), nz = nd_(rng_);
+    const double nx = nd_(rng_);
+    const double ny = nd_(rng_);
+    const double nz = nd_(rng_);
     const double yaw = bias_yaw_ + spec_.noise_angle_rad * nd_(rng_);
     sensed_ = o;
     sensed_.linear() = rot_z(yaw) * o.linear();
@@ -51,4 +55,4 @@ bool SimulatedCamera::sense(const sim::SlaveState& slave, TimeNs now_ns, Pose& b
   return sensed_.matrix().allFinite();
 }
 
-}  // namespace nudge::runtime
+}  // namespace nudge::sim

@@ -1,6 +1,7 @@
 #pragma once
 // Shared pieces of `nudge master` and `nudge slave` (CLI options, the 1 kHz runner, the
-// configuration they both read). Header-only; included by apps/nudge/cmd_{master,slave}.cpp.
+// configuration they both read). Part of the program, not of the installed library (it uses
+// CLI11 and signal handlers); included by apps/nudge/cmd_{master,slave}.cpp.
 #include <CLI/CLI.hpp>
 
 #include <nlohmann/json.hpp>

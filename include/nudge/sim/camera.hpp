@@ -1,0 +1,61 @@
+#pragma once
+// The simulated exteroceptive camera that gives the controller the object pose (paper
+// Sect. II-A), one model for the offline trials (sim::run_trial) and the real-time loop
+// (runtime::ControlLoop::set_object_source): a per-trial constant bias (position and yaw),
+// per-sample white noise, new samples at rate_hz on a fixed grid from the first call and a
+// zero-order hold in between.
+//
+// Random draws happen one per statement, in a documented order (so a seed gives the same
+// camera with every compiler): at reset(), bias x, y, z then the yaw bias; at each sample,
+// noise x, y, z then the yaw noise.
+#include <cstdint>
+#include <random>
+
+#include "nudge/hw/object_source.hpp"
+#include "nudge/math/types.hpp"
+#include "nudge/sim/scene.hpp"
+
+namespace nudge::sim {
+
+// The camera seed of a trial (trial_seed, subject_seed): the same in trials, studies, the
+// loop and the console.
+std::uint64_t camera_seed(std::uint64_t trial_seed, std::uint64_t subject_seed) noexcept;
+
+class SimulatedCamera final : public hw::ObjectPoseSource {
+ public:
+  // Throws std::invalid_argument on a rate outside (0, 1e6] Hz or a negative or non-finite
+  // noise or bias.
+  SimulatedCamera(const ObjectSensorSpec& spec, std::uint64_t seed);
+  SimulatedCamera(const ObjectSensorSpec& spec, std::uint64_t trial_seed, std::uint64_t subject_seed)
+      : SimulatedCamera(spec, camera_seed(trial_seed, subject_seed)) {}
+  // Non-RT: redraw the per-trial bias from the seed, forget the held sample.
+  void reset();
+
+  // Real-time: the pose seen at now_ns when the true pose is base_T_true. A new sample is
+  // taken on the grid (the first call, then every 1/rate_hz); after a gap of two periods or
+  // a clock step back the grid restarts at now_ns. Returns false if the pose is not finite.
+  bool sense_pose(const Pose& base_T_true, hw::TimeNs now_ns, Pose& base_T_object) noexcept;
+  bool sense(const hw::SlaveState& slave, hw::TimeNs now_ns, Pose& base_T_object) noexcept override {
+    return sense_pose(slave.base_T_object, now_ns, base_T_object);
+  }
+
+  const Vec3& bias_position_m() const noexcept { return bias_p_; }
+  double bias_yaw_rad() const noexcept { return bias_yaw_; }
+  std::uint64_t samples() const noexcept { return samples_; }
+  std::int64_t period_ns() const noexcept { return period_ns_; }
+
+ private:
+  ObjectSensorSpec spec_;
+  std::uint64_t seed_ = 0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> nd_{0.0, 1.0};
+  Vec3 bias_p_ = Vec3::Zero();
+  double bias_yaw_ = 0.0;
+  std::int64_t period_ns_ = 33'333'333;
+  bool have_ = false;
+  hw::TimeNs last_sample_ns_ = 0;
+  Pose sensed_ = Pose::Identity();
+  std::uint64_t samples_ = 0;
+};
+
+}  // namespace nudge::sim
