@@ -152,22 +152,25 @@ std::vector<int> balanced_latin_row(int row, int n) {
   return out;
 }
 
+void seeded_shuffle(std::vector<int>& v, std::uint64_t seed) {
+  std::uint64_t state = seed;
+  for (std::size_t i = v.size(); i > 1; --i) {
+    const std::uint64_t range = i;  // j in [0, i)
+    // Unbiased: draws in the top partial interval are rejected.
+    const std::uint64_t limit = UINT64_MAX - UINT64_MAX % range;
+    do state = mix_seed(state);
+    while (state >= limit);
+    std::swap(v[i - 1], v[static_cast<std::size_t>(state % range)]);
+  }
+}
+
 std::array<int, 4> block_order(std::uint64_t seed, int subject_index) {
   if (subject_index < 0) throw std::invalid_argument("block_order: subject_index must be >= 0");
-  // The group's permutation of the 4 rows: Fisher-Yates on SplitMix64 draws of its own
-  // stream (seed, group), so a subject's order depends only on the seed and its position.
+  // The group's order of the 4 rows, from its own stream (seed, group): a subject's order
+  // depends only on the seed and its position.
   const std::uint64_t group = static_cast<std::uint64_t>(subject_index / 4);
-  std::array<int, 4> rows{0, 1, 2, 3};
-  std::uint64_t state = mix_seed(seed ^ 0xC0FFEE5EEDull) + group * 0x9E3779B97F4A7C15ull;
-  for (int i = 3; i > 0; --i) {
-    state = mix_seed(state);
-    // Unbiased: rejection of the top partial interval (i + 1 <= 4 values).
-    const std::uint64_t range = static_cast<std::uint64_t>(i + 1);
-    const std::uint64_t limit = UINT64_MAX - UINT64_MAX % range;
-    while (state >= limit) state = mix_seed(state);
-    const int j = static_cast<int>(state % range);
-    std::swap(rows[static_cast<std::size_t>(i)], rows[static_cast<std::size_t>(j)]);
-  }
+  std::vector<int> rows{0, 1, 2, 3};
+  seeded_shuffle(rows, mix_seed(seed ^ 0xC0FFEE5EEDull) + group * 0x9E3779B97F4A7C15ull);
   const std::vector<int> r = balanced_latin_row(rows[static_cast<std::size_t>(subject_index % 4)], 4);
   return {r[0], r[1], r[2], r[3]};
 }

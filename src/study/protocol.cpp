@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
-#include <numeric>
-#include <random>
 #include <stdexcept>
 
 namespace nudge::study {
@@ -31,30 +29,23 @@ Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed, TrialO
   p.seed = seed;
   p.repetitions = repetitions;
   p.order = order;
-  std::mt19937_64 rng(mix(seed));
-  std::vector<int> rows(4);
   for (int s = 0; s < subjects; ++s) {
-    if (s % 4 == 0) {  // each group of 4 subjects uses all 4 rows, in a random order
-      std::iota(rows.begin(), rows.end(), 0);
-      std::shuffle(rows.begin(), rows.end(), rng);
-    }
     SubjectPlan sp;
     char id[16];
     std::snprintf(id, sizeof id, "S%02d", s + 1);
     sp.id = id;
     sp.subject_seed = mix(seed * 1000003ull + static_cast<std::uint64_t>(s) + 1);
-    // The session as condition indices; the shared rng above keeps drawing the rows either
-    // way, so a blocked protocol is unchanged by the randomized option's existence.
+    // The session as condition indices. Blocked: the project's one counterbalancing,
+    // block_order (the console's study for people uses it too).
     std::vector<int> session;
     if (order == TrialOrder::kBlocked) {
-      for (int c : balanced_latin_row(rows[s % 4])) {
+      for (int c : block_order(seed, s)) {
         sp.block_order.push_back(control::kPaperConditions[c]);
         session.insert(session.end(), static_cast<size_t>(repetitions), c);
       }
     } else {
       for (int c = 0; c < 4; ++c) session.insert(session.end(), static_cast<size_t>(repetitions), c);
-      std::mt19937_64 subject_rng(mix(sp.subject_seed ^ 0x5EEDC0DEull));  // own stream per subject
-      std::shuffle(session.begin(), session.end(), subject_rng);
+      seeded_shuffle(session, mix(sp.subject_seed ^ 0x5EEDC0DEull));  // own stream per subject
     }
     std::array<int, 4> seen{};
     for (int index = 0; index < static_cast<int>(session.size()); ++index) {
@@ -79,13 +70,13 @@ std::string trial_stem(const SubjectPlan& s, const PlannedTrial& t) {
 
 nlohmann::json to_json(const Protocol& p) {
   nlohmann::json j;
-  j["format"] = "nudge-study-protocol/1";
+  j["format"] = kProtocolFormat;
   j["seed"] = p.seed;
   j["repetitions"] = p.repetitions;
   j["order"] = to_string(p.order);
   j["design"] = p.order == TrialOrder::kBlocked
                     ? "condition blocks of R repetitions; block order from a balanced Latin square "
-                      "(Williams), rows shuffled per group of 4 subjects"
+                      "(Williams), rows shuffled per group of 4 subjects (study::block_order)"
                     : "each subject's 4 x R trials in a seeded random order, each condition R times";
   j["conditions"] = {"S+PV", "S+VV", "T+PV", "T+VV"};
   j["subjects"] = nlohmann::json::array();

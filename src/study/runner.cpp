@@ -149,6 +149,10 @@ StudySummary run_study(const StudyOptions& o) {
     if (!o.resume)
       throw std::runtime_error(out.string() + " already holds a study (protocol.json): use --resume or another --out");
     const nlohmann::json old = folder.read_protocol();
+    if (old.value("format", "") != kProtocolFormat)
+      throw std::runtime_error(protocol_path.string() + ": made by another version of nudge (format '" +
+                               old.value("format", "?") + "', this one writes '" + kProtocolFormat +
+                               "'): run the study again in a new folder");
     if (old.value("subjects", nlohmann::json::array()) != pj["subjects"] || old.value("slave", "") != o.slave)
       throw std::runtime_error(protocol_path.string() +
                                ": the folder was made with another protocol (subjects, repetitions, seed, order or slave)");

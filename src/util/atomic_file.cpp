@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -13,7 +14,10 @@ namespace fs = std::filesystem;
 
 void write_file_atomic(const fs::path& target, const std::string& content) {
   // The temporary name carries the pid, so that two processes never share one.
-  const fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  // NAME.PID.N.tmp: unique across processes and across threads of one process.
+  static std::atomic<unsigned long> counter{0};
+  const fs::path tmp = target.string() + "." + std::to_string(::getpid()) + "." +
+                       std::to_string(counter.fetch_add(1, std::memory_order_relaxed)) + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error(tmp.string() + ": cannot create: " + std::strerror(errno));
   std::size_t done = 0;

@@ -66,6 +66,11 @@ class StudyFolder {
 // the same orders with any compiler and standard library.
 std::array<int, 4> block_order(std::uint64_t seed, int subject_index);
 
+// Shuffles v in place (Fisher-Yates) with unbiased index draws from SplitMix64 seeded by
+// `seed`: the same permutation with any compiler and standard library (std::shuffle's use of
+// the engine is unspecified).
+void seeded_shuffle(std::vector<int>& v, std::uint64_t seed);
+
 // The balanced Latin square row `row` over n (even) conditions: first row 0, 1, n−1, 2,
 // n−2, ...; row r adds r (mod n).
 std::vector<int> balanced_latin_row(int row, int n = 4);

@@ -20,6 +20,10 @@
 
 namespace nudge::study {
 
+// protocol.json's "format". 2: portable draws (study::block_order, seeded_shuffle); folders of
+// format 1 were made with std::shuffle and are not resumed.
+inline constexpr const char* kProtocolFormat = "nudge-study-protocol/2";
+
 struct PlannedTrial {
   int index = 0;  // position in the subject's session, 0-based
   control::Condition condition;
@@ -45,8 +49,8 @@ struct Protocol {
   std::vector<SubjectPlan> subjects;
 };
 
-// Throws std::invalid_argument when subjects < 1 or repetitions < 1. The blocked order of a
-// seed is the same as before the randomized order existed (studies stay resumable).
+// Throws std::invalid_argument when subjects < 1 or repetitions < 1. The same seed gives the
+// same protocol with any compiler and standard library.
 Protocol make_protocol(int subjects, int repetitions, std::uint64_t seed,
                        TrialOrder order = TrialOrder::kBlocked);
 

@@ -6,9 +6,10 @@
 
 namespace nudge::util {
 
-// Writes `content` to a temporary file in the same folder (its name carries the pid), fsyncs
-// it, renames it over `path` and fsyncs the folder. Throws std::runtime_error naming the path
-// on failure (the temporary file is removed).
+// Writes `content` to a temporary file in the same folder (NAME.PID.N.tmp, unique per process
+// and call), fsyncs it, renames it over `path` and fsyncs the folder: a crash leaves at most
+// such a temporary, never a torn NAME. Throws std::runtime_error naming the path on failure
+// (the temporary is removed).
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 }  // namespace nudge::util
