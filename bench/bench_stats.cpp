@@ -31,6 +31,17 @@ void BM_StatsAnalyze(benchmark::State& state) {
 }
 BENCHMARK(BM_StatsAnalyze)->Unit(benchmark::kMicrosecond);
 
+// A 3 x 3 design (9 cells, 10 complete subjects, 3 measures + ratings): the n-way ANOVA with
+// sphericity for every effect, 36 post hoc pairs per measure, ART over 3 effects.
+void BM_StatsAnalyze3x3(benchmark::State& state) {
+  const auto dir = kFixture.parent_path() / "three_by_three";
+  const st::Design d = st::load_design(dir / "design.yaml");
+  const st::Trials t = st::read_trials(dir / "trials.csv", d);
+  const st::Likert l = st::read_likert(dir / "likert.csv", d);
+  for (auto _ : state) benchmark::DoNotOptimize(st::analyze(t, l));
+}
+BENCHMARK(BM_StatsAnalyze3x3)->Unit(benchmark::kMicrosecond);
+
 void BM_ShapiroWilk(benchmark::State& state) {
   std::mt19937 rng(1);
   std::normal_distribution<double> normal;

@@ -35,8 +35,8 @@ nudge_add_fuzzer(control_settings fuzz_control_settings.cpp DEPS nudge::control)
 nudge_add_fuzzer(urdf fuzz_urdf.cpp DEPS nudge::model)
 # The study CSV readers, then analyze() on every accepted trials file.
 if(TARGET nudge_stats)
-  foreach(t trials likert preferences)
-    nudge_add_fuzzer(stats_${t} fuzz_stats_csv.cpp DEPS nudge::stats
+  foreach(t trials likert preferences design)
+    nudge_add_fuzzer(stats_${t} fuzz_stats_csv.cpp DEPS nudge::stats nudge::config
                      DEFINE NUDGE_FUZZ_STATS_TARGET=nudge_fuzz_stats_${t})
   endforeach()
 endif()

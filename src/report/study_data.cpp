@@ -134,11 +134,13 @@ StudyStats load_stats(const fs::path& stats_json) {
         for (const auto& [cond, t] : sh.items())
           ms.shapiro[cond] = {r.number(t, "W", w + ".shapiro." + cond), r.number(t, "p", w + ".shapiro." + cond)};
       }
-      if (m.contains("anova_2way")) {
-        const json& a2 = m["anova_2way"];
-        if (!a2.is_object()) r.fail(w + ".anova_2way", "expected an object");
+      // "anova" (nudge-stats/2, any design) or "anova_2way" (nudge-stats/1, the paper's 2x2).
+      const char* anova_key = m.contains("anova") ? "anova" : "anova_2way";
+      if (m.contains(anova_key)) {
+        const json& a2 = m[anova_key];
+        if (!a2.is_object()) r.fail(w + "." + anova_key, "expected an object");
         for (const auto& [eff, e] : a2.items()) {
-          const std::string we = w + ".anova_2way." + eff;
+          const std::string we = w + "." + anova_key + "." + eff;
           ms.anova_2way[eff] = {r.number(e, "F", we), r.number(e, "df1", we), r.number(e, "df2", we),
                                 r.number(e, "p", we), r.opt_number(e, "pes", we).value_or(kNaN)};
         }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <vector>
@@ -9,8 +10,10 @@
 #include <Eigen/Dense>
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/fisher_f.hpp>
+#include <boost/math/distributions/non_central_t.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
+#include <boost/math/tools/roots.hpp>
 #include <fmt/format.h>
 
 namespace nudge::stats {
@@ -69,6 +72,19 @@ Scores contrast_scores(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C) {
   return s;
 }
 
+// The noncentrality parameter ncp of a t distribution with df degrees of freedom whose cdf
+// at t equals `target` (cdf falls as ncp grows): the confidence limits of a standardised mean.
+double noncentrality_for(double t, double df, double target) {
+  auto f = [&](double ncp) { return bm::cdf(bm::non_central_t(df, ncp), t) - target; };
+  double lo = t - 2, hi = t + 2, step = 2;
+  for (int i = 0; i < 60 && f(lo) < 0; ++i, step *= 2) lo -= step;
+  step = 2;
+  for (int i = 0; i < 60 && f(hi) > 0; ++i, step *= 2) hi += step;
+  std::uintmax_t iterations = 200;
+  const auto [a, b] = bm::tools::toms748_solve(f, lo, hi, bm::tools::eps_tolerance<double>(45), iterations);
+  return 0.5 * (a + b);
+}
+
 }  // namespace
 
 Descriptives describe(std::span<const double> x) {
@@ -81,7 +97,23 @@ Descriptives describe(std::span<const double> x) {
   const double half = q * d.sd / std::sqrt(static_cast<double>(d.n));
   d.ci95_lower = d.mean - half;
   d.ci95_upper = d.mean + half;
+  d.median = quantile(x, 0.5);
+  d.q1 = quantile(x, 0.25);
+  d.q3 = quantile(x, 0.75);
   return d;
+}
+
+double quantile(std::span<const double> data, double prob) {
+  if (data.empty()) throw std::domain_error("quantile of no values");
+  std::vector<double> x(data.begin(), data.end());
+  std::sort(x.begin(), x.end());
+  // R type 7: index h = (n - 1) p (0-based); (1 - f) x[floor h] + f x[ceil h], f = h - floor h.
+  const double h = (static_cast<double>(x.size()) - 1) * prob;
+  const double lo = std::floor(h);
+  const size_t i = static_cast<size_t>(lo);
+  const double f = h - lo;
+  if (f == 0 || i + 1 >= x.size() || x[i + 1] == x[i]) return x[i];
+  return (1 - f) * x[i] + f * x[i + 1];
 }
 
 ShapiroWilkResult shapiro_wilk(std::span<const double> data) {
@@ -192,6 +224,15 @@ PairedTResult paired_t(std::span<const double> a, std::span<const double> b) {
   r.t = m / se;
   r.df = static_cast<double>(d.size() - 1);
   r.p = t_two_sided_p(r.t, r.df);
+  r.mean_diff = m;
+  r.se = se;
+  const double q = bm::quantile(bm::students_t(r.df), 0.975);
+  r.ci95_lower = m - q * se;
+  r.ci95_upper = m + q * se;
+  r.d_z = m / s;
+  const double root_n = std::sqrt(static_cast<double>(d.size()));
+  r.d_z_ci95_lower = noncentrality_for(r.t, r.df, 0.975) / root_n;
+  r.d_z_ci95_upper = noncentrality_for(r.t, r.df, 0.025) / root_n;
   return r;
 }
 
@@ -318,7 +359,30 @@ FriedmanResult friedman(const Eigen::MatrixXd& Y) {
   return r;
 }
 
-SignedRankResult wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b) {
+double psignrank(double q, int n) {
+  const double total = n * (n + 1) / 2.0;
+  const double x = std::floor(q + 1e-7);
+  if (x < 0) return 0.0;
+  if (x >= total) return 1.0;
+  // counts[s]: subsets of {1..n} with sum s (exact in double below 2^53, i.e. n <= 52).
+  std::vector<double> counts(static_cast<size_t>(total) + 1, 0.0);
+  counts[0] = 1;
+  int top = 0;
+  for (int k = 1; k <= n; ++k) {
+    top += k;
+    for (int s = top; s >= k; --s) counts[static_cast<size_t>(s)] += counts[static_cast<size_t>(s - k)];
+  }
+  const double scale = std::ldexp(1.0, -n);
+  double p = 0;
+  if (x <= total / 2) {
+    for (int s = 0; s <= static_cast<int>(x); ++s) p += counts[static_cast<size_t>(s)];
+    return p * scale;
+  }
+  for (int s = static_cast<int>(x) + 1; s <= static_cast<int>(total); ++s) p += counts[static_cast<size_t>(s)];
+  return 1.0 - p * scale;
+}
+
+SignedRankResult wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b, bool allow_exact) {
   if (a.size() != b.size()) throw std::invalid_argument("wilcoxon: samples differ in size");
   std::vector<double> d, absd;
   for (size_t i = 0; i < a.size(); ++i) {
@@ -333,14 +397,134 @@ SignedRankResult wilcoxon_signed_rank(std::span<const double> a, std::span<const
   const Eigen::VectorXd r = midranks(absd);
   SignedRankResult out;
   out.n = static_cast<int>(d.size());
+  out.n_pairs = static_cast<int>(a.size());
   for (size_t i = 0; i < d.size(); ++i)
     if (d[i] > 0) out.V += r[static_cast<Eigen::Index>(i)];
   const double n = static_cast<double>(d.size());
   const double centred = out.V - n * (n + 1) / 4;
-  const double sigma = std::sqrt(n * (n + 1) * (2 * n + 1) / 24 - tie_term(r) / 48);
+  const double ties = tie_term(r);
+  const double sigma = std::sqrt(n * (n + 1) * (2 * n + 1) / 24 - ties / 48);
   const double correction = centred > 0 ? 0.5 : (centred < 0 ? -0.5 : 0.0);
   out.z = (centred - correction) / sigma;
-  out.p = std::min(1.0, normal_two_sided_p(out.z));
+  out.r = out.z / std::sqrt(static_cast<double>(out.n_pairs));
+  const bool zeros = d.size() != a.size();
+  out.exact = allow_exact && out.n < 50 && ties == 0 && !zeros;
+  if (out.exact) {
+    const double total = n * (n + 1) / 2;
+    out.p = std::min(1.0, 2.0 * psignrank(std::min(out.V, total - out.V), out.n));
+  } else {
+    out.p = std::min(1.0, normal_two_sided_p(out.z));
+  }
+  return out;
+}
+
+Eigen::MatrixXd effect_contrasts(const std::vector<int>& levels, const std::vector<int>& factors) {
+  Eigen::MatrixXd C = Eigen::MatrixXd::Ones(1, 1);
+  for (size_t f = 0; f < levels.size(); ++f) {
+    const int L = levels[f];
+    if (L < 2) throw std::invalid_argument("effect_contrasts: a factor needs 2 levels");
+    Eigen::MatrixXd M;
+    if (std::find(factors.begin(), factors.end(), static_cast<int>(f)) != factors.end()) {
+      M = Eigen::MatrixXd::Zero(L, L - 1);  // Helmert: level j + 1 against the mean of the first j
+      for (int j = 0; j < L - 1; ++j) {
+        for (int i = 0; i <= j; ++i) M(i, j) = 1;
+        M(j + 1, j) = -(j + 1);
+        M.col(j).normalize();
+      }
+    } else {
+      M = Eigen::MatrixXd::Constant(L, 1, 1.0 / std::sqrt(static_cast<double>(L)));
+    }
+    Eigen::MatrixXd K(C.rows() * M.rows(), C.cols() * M.cols());  // Kronecker C (x) M
+    for (Eigen::Index i = 0; i < C.rows(); ++i)
+      for (Eigen::Index j = 0; j < C.cols(); ++j) K.block(i * M.rows(), j * M.cols(), M.rows(), M.cols()) = C(i, j) * M;
+    C = std::move(K);
+  }
+  return C;
+}
+
+std::vector<ArtResult> art_anova(const Eigen::MatrixXd& Y, const std::vector<int>& levels,
+                                 const std::vector<std::vector<int>>& effects) {
+  const Eigen::Index n = Y.rows(), k = Y.cols();
+  int cells = 1;
+  for (int L : levels) cells *= L;
+  if (cells != k) throw std::invalid_argument("art_anova: Y's columns are not the design's cells");
+  if (n < 2) throw std::domain_error("needs at least 2 subjects");
+  if (!Y.allFinite()) throw std::domain_error("data are not finite");
+  const int F = static_cast<int>(levels.size());
+  // Cell index -> level of each factor (row-major, last factor fastest).
+  std::vector<std::vector<int>> lv(static_cast<size_t>(k), std::vector<int>(static_cast<size_t>(F)));
+  for (int c = 0; c < k; ++c)
+    for (int f = F - 1, rest = c; f >= 0; --f) {
+      lv[static_cast<size_t>(c)][static_cast<size_t>(f)] = rest % levels[static_cast<size_t>(f)];
+      rest /= levels[static_cast<size_t>(f)];
+    }
+  // Everything is scaled by n * k and computed from sums, so that integer data (ratings) give
+  // exact integers and their ties stay exact; ranks do not depend on the scale.
+  const Eigen::RowVectorXd cell_sum = Y.colwise().sum();  // n * cell mean
+  const double nk = static_cast<double>(n * k);
+  // n * k * (marginal mean over the factors in S) at cell c: (k / m_S) * sum of the cell sums
+  // in c's margin, m_S = number of cells in a margin.
+  auto margin = [&](const std::vector<int>& S, int c) {
+    double sum = 0;
+    int m = 0;
+    for (int c2 = 0; c2 < k; ++c2) {
+      bool same = true;
+      for (int f : S) same = same && lv[static_cast<size_t>(c2)][static_cast<size_t>(f)] == lv[static_cast<size_t>(c)][static_cast<size_t>(f)];
+      if (same) sum += cell_sum[c2], ++m;
+    }
+    return static_cast<double>(k / m) * sum;
+  };
+  // The pooled ANOVA of ranks uses the orthonormal contrasts of every effect.
+  std::vector<std::vector<int>> all;  // every non-empty subset of factors
+  for (int mask = 1; mask < (1 << F); ++mask) {
+    std::vector<int> s;
+    for (int f = 0; f < F; ++f)
+      if (mask & (1 << f)) s.push_back(f);
+    all.push_back(std::move(s));
+  }
+  Eigen::MatrixXd Q(k, k - 1);
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> span_of;  // columns of each of `all`
+  Eigen::Index col = 0;
+  for (const auto& s : all) {
+    const Eigen::MatrixXd C = effect_contrasts(levels, s);
+    Q.middleCols(col, C.cols()) = C;
+    span_of.emplace_back(col, C.cols());
+    col += C.cols();
+  }
+  std::vector<ArtResult> out;
+  for (const auto& E : effects) {
+    // Effect estimate at each cell by inclusion-exclusion over the subsets of E.
+    Eigen::RowVectorXd est = Eigen::RowVectorXd::Zero(k);
+    const int e = static_cast<int>(E.size());
+    for (int mask = 0; mask < (1 << e); ++mask) {
+      std::vector<int> S;
+      for (int i = 0; i < e; ++i)
+        if (mask & (1 << i)) S.push_back(E[static_cast<size_t>(i)]);
+      const double sign = ((e - static_cast<int>(S.size())) % 2) ? -1.0 : 1.0;
+      for (int c = 0; c < k; ++c) est[c] += sign * margin(S, c);
+    }
+    Eigen::MatrixXd A(n, k);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index c = 0; c < k; ++c) A(i, c) = nk * Y(i, c) - static_cast<double>(k) * cell_sum[c] + est[c];
+    const Eigen::VectorXd ranks = midranks(std::span<const double>(A.data(), static_cast<size_t>(A.size())));
+    const Eigen::MatrixXd R = Eigen::Map<const Eigen::MatrixXd>(ranks.data(), n, k);
+    const Eigen::MatrixXd D = R * Q;
+    const Eigen::RowVectorXd mean = D.colwise().mean();
+    const double ss_res = (D.rowwise() - mean).squaredNorm();
+    auto it = std::find(all.begin(), all.end(), E);
+    if (it == all.end()) throw std::invalid_argument("art_anova: unknown effect");
+    const auto [c0, q] = span_of[static_cast<size_t>(it - all.begin())];
+    const double ss = static_cast<double>(n) * mean.segment(c0, q).squaredNorm();
+    ArtResult r;
+    r.df1 = static_cast<double>(q);
+    r.df2 = static_cast<double>((n - 1) * (k - 1));
+    if (!(ss_res > 1e-12 * (ss + R.squaredNorm())))
+      throw std::domain_error("aligned rank transform ANOVA: zero residual variance");
+    r.F = (ss / r.df1) / (ss_res / r.df2);
+    r.p = f_upper_p(r.F, r.df1, r.df2);
+    r.pes = ss / (ss + ss_res);
+    out.push_back(r);
+  }
   return out;
 }
 

@@ -2,6 +2,7 @@
 // Helpers shared by the stats tests: fixture paths and R-vs-nudge JSON comparison.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -30,9 +31,10 @@ inline bool close(double expected, double actual) {
 }
 
 // Every leaf of `expected` (R) must be present in `actual` (nudge) and agree. Returns the
-// number of numbers (and nulls) compared; failures are reported with their JSON path.
+// number of numbers (and nulls) compared; failures are reported with their JSON path. The
+// largest relative deviation seen (non-zero R values) goes to *max_rel when given.
 inline int compare_json(const nlohmann::json& expected, const nlohmann::json& actual,
-                        const std::string& path) {
+                        const std::string& path, double* max_rel = nullptr) {
   int count = 0;
   if (expected.is_object()) {
     for (auto it = expected.begin(); it != expected.end(); ++it) {
@@ -40,7 +42,7 @@ inline int compare_json(const nlohmann::json& expected, const nlohmann::json& ac
         ADD_FAILURE() << path << "/" << it.key() << " missing in nudge's output";
         continue;
       }
-      count += compare_json(it.value(), actual.at(it.key()), path + "/" + it.key());
+      count += compare_json(it.value(), actual.at(it.key()), path + "/" + it.key(), max_rel);
     }
   } else if (expected.is_array()) {
     if (!actual.is_array() || actual.size() != expected.size()) {
@@ -48,13 +50,14 @@ inline int compare_json(const nlohmann::json& expected, const nlohmann::json& ac
       return count;
     }
     for (size_t i = 0; i < expected.size(); ++i)
-      count += compare_json(expected[i], actual[i], path + "/" + std::to_string(i));
+      count += compare_json(expected[i], actual[i], path + "/" + std::to_string(i), max_rel);
   } else if (expected.is_number()) {
     if (!actual.is_number()) {
       ADD_FAILURE() << path << ": R has " << expected << ", nudge has " << actual;
       return count;
     }
     const double e = expected.get<double>(), a = actual.get<double>();
+    if (max_rel && e != 0.0) *max_rel = std::max(*max_rel, std::fabs(a - e) / std::fabs(e));
     EXPECT_TRUE(close(e, a)) << path << ": R " << std::setprecision(15) << e << " vs nudge " << a
                              << " (rel " << std::fabs(a - e) / std::fabs(e) << ")";
     ++count;

@@ -1,6 +1,8 @@
 // Paper-style sentences (Sect. III-D formatting: 3 decimals, "p < 0.001").
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "nudge/stats/study.hpp"
 
 namespace nudge::stats {
@@ -17,6 +19,19 @@ TEST(Format, PaperSentences) {
   EXPECT_EQ(format_p(0.001), "p = 0.001");
   EXPECT_EQ(format_p(0.000999), "p < 0.001");
   EXPECT_EQ(format_df(27.0), "27");
+}
+
+// APA 7: 2 decimals for statistics, p with 3 and no leading zero, "p < .001".
+TEST(Format, ApaStyle) {
+  const Style apa = Style::kApa;
+  EXPECT_EQ(format_F(25.852, 1, 9, 0.036, apa), "F(1, 9) = 25.85, p = .036");
+  EXPECT_EQ(format_F(14.0724, 1.92889, 17.36011, 2e-4, apa), "F(1.93, 17.36) = 14.07, p < .001");
+  EXPECT_EQ(format_chisq(26.7532, 3, 0.2, apa), "χ²(3) = 26.75, p = .200");
+  EXPECT_EQ(format_t(PairedTResult{-3.2104, 9, 0.0107}, apa), "t(9) = -3.21, p = .011");
+  EXPECT_EQ(format_p(0.99999, apa), "p > .999");
+  EXPECT_EQ(format_p(0.001, apa), "p = .001");
+  EXPECT_EQ(format_p(std::nan(""), apa), "p = n/a");
+  EXPECT_EQ(format_t(PairedTResult{-0.001, 9, 0.99}, apa), "t(9) = 0.00, p = .990");  // no "-0.00"
 }
 
 TEST(Format, OneWayReportsTheChosenCorrection) {

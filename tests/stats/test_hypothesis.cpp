@@ -132,6 +132,99 @@ TEST(Wilcoxon, DropsZerosAndHandlesAllZero) {
   EXPECT_THROW(wilcoxon_signed_rank(a, a), std::domain_error);
 }
 
+TEST(Wilcoxon, MatchesRExactAndApproximate) {
+  int exact = 0;
+  for (const auto& [name, c] : unit()["wilcoxon"].items()) {
+    const auto x = c["x"].get<std::vector<double>>(), y = c["y"].get<std::vector<double>>();
+    const SignedRankResult r = wilcoxon_signed_rank(x, y);
+    EXPECT_EQ(r.exact, c["exact"].get<bool>()) << name;
+    EXPECT_TRUE(close(c["V"].get<double>(), r.V)) << name << " V " << r.V;
+    EXPECT_TRUE(close(c["p"].get<double>(), r.p)) << name << " p " << r.p << " vs R " << c["p"];
+    EXPECT_TRUE(close(c["z"].get<double>(), r.z)) << name << " z " << r.z;
+    EXPECT_NEAR(r.r, r.z / std::sqrt(static_cast<double>(x.size())), 1e-15);
+    exact += r.exact;
+  }
+  EXPECT_EQ(exact, 2);
+}
+
+TEST(Wilcoxon, PsignrankMatchesRAndIsADistribution) {
+  for (const auto& c : unit()["dist"]["psignrank"])
+    EXPECT_TRUE(close(c["p"].get<double>(), psignrank(c["q"].get<double>(), c["n"].get<int>()))) << c;
+  // Closed forms: P(V <= 0) = 2^-n, symmetric about n (n + 1) / 4, P(V <= max) = 1.
+  EXPECT_DOUBLE_EQ(psignrank(0, 10), std::ldexp(1.0, -10));
+  EXPECT_NEAR(psignrank(27, 10) + psignrank(55 - 28, 10), 2 * psignrank(27, 10), 1e-15);
+  EXPECT_NEAR(psignrank(26, 10), 1 - psignrank(28, 10), 1e-15);
+  EXPECT_EQ(psignrank(55, 10), 1.0);
+  EXPECT_EQ(psignrank(-1, 10), 0.0);
+  EXPECT_NEAR(psignrank(612, 49), 0.5, 0.01);
+}
+
+TEST(Descriptives, QuantilesAsRType7) {
+  for (const auto& c : unit()["quantile"]) {
+    const auto x = c["x"].get<std::vector<double>>();
+    EXPECT_TRUE(close(c["q1"].get<double>(), quantile(x, 0.25))) << c;
+    EXPECT_TRUE(close(c["median"].get<double>(), quantile(x, 0.5))) << c;
+    EXPECT_TRUE(close(c["q3"].get<double>(), quantile(x, 0.75))) << c;
+  }
+}
+
+TEST(PairedT, EffectSizeAndIntervalsAgainstRAndClosedForms) {
+  for (const auto& c : unit()["dz_ci"]) {
+    // Differences with a given t: the d_z limits are R's noncentrality limits / sqrt(n).
+    const double t = c["t"].get<double>(), df = c["df"].get<double>();
+    const int n = static_cast<int>(df) + 1;
+    std::vector<double> a(static_cast<size_t>(n)), b(static_cast<size_t>(n), 0.0);
+    for (int i = 0; i < n; ++i) a[static_cast<size_t>(i)] = (i % 2 ? 1.0 : -1.0) * (1 + 0.1 * i);
+    double m = 0;
+    for (double v : a) m += v;
+    m /= n;
+    double ss = 0;
+    for (double v : a) ss += (v - m) * (v - m);
+    const double sd = std::sqrt(ss / df), shift = t * sd / std::sqrt(static_cast<double>(n)) - m;
+    for (double& v : a) v += shift;
+    const PairedTResult r = paired_t(a, b);
+    ASSERT_NEAR(r.t, t, 1e-9 * std::max(1.0, std::fabs(t)));
+    const double root_n = std::sqrt(static_cast<double>(n));
+    EXPECT_TRUE(close(c["lower"].get<double>() / root_n, r.d_z_ci95_lower)) << c << " " << r.d_z_ci95_lower * root_n;
+    EXPECT_TRUE(close(c["upper"].get<double>() / root_n, r.d_z_ci95_upper)) << c << " " << r.d_z_ci95_upper * root_n;
+    EXPECT_NEAR(r.d_z, r.t / root_n, 1e-12);  // d_z = t / sqrt(n)
+    EXPECT_NEAR(r.ci95_upper - r.mean_diff, r.mean_diff - r.ci95_lower, 1e-12);
+  }
+}
+
+TEST(EffectContrasts, OrthonormalAndOrthogonalAcrossEffects) {
+  const std::vector<int> levels{3, 2, 4};
+  Eigen::MatrixXd all(24, 0);
+  for (const auto& f : std::vector<std::vector<int>>{{0}, {1}, {2}, {0, 1}, {0, 2}, {1, 2}, {0, 1, 2}}) {
+    const Eigen::MatrixXd C = effect_contrasts(levels, f);
+    EXPECT_TRUE((C.transpose() * C).isIdentity(1e-12));
+    EXPECT_LT((C.transpose() * Eigen::VectorXd::Ones(24)).norm(), 1e-12);
+    Eigen::MatrixXd next(24, all.cols() + C.cols());
+    next << all, C;
+    all = next;
+  }
+  EXPECT_EQ(all.cols(), 23);  // with the grand mean: a basis of the 24 cells
+  EXPECT_TRUE((all.transpose() * all).isIdentity(1e-12));
+}
+
+TEST(Art, OneContrastMatchesTheRankedPooledAnovaAndIsScaleFree) {
+  // 2 x 2: the ART of every effect is defined; a positive affine change of the data leaves
+  // the aligned ranks, hence the result, unchanged (closed form).
+  Eigen::MatrixXd Y(6, 4);
+  Y << 1.0, 2.5, 2.0, 2.9, 3.0, 4.4, 1.5, 1.7, 2.2, 3.9, 0.7, 1.1, 5.0, 4.1, 3.3, 2.2, 1.9, 2.8,
+      3.6, 0.4, 2.7, 3.1, 1.2, 4.8;
+  const auto r = art_anova(Y, {2, 2}, {{0}, {1}, {0, 1}});
+  const auto s = art_anova(3.0 * Y.array() + 7.0, {2, 2}, {{0}, {1}, {0, 1}});
+  ASSERT_EQ(r.size(), 3u);
+  for (size_t e = 0; e < 3; ++e) {
+    EXPECT_EQ(r[e].df1, 1);
+    EXPECT_EQ(r[e].df2, 15);  // (n - 1)(cells - 1)
+    EXPECT_NEAR(r[e].F, s[e].F, 1e-9 * r[e].F);
+    EXPECT_NEAR(r[e].pes, r[e].F / (r[e].F + r[e].df2), 1e-12);
+  }
+  EXPECT_THROW(art_anova(Y, {3, 2}, {{0}}), std::invalid_argument);
+}
+
 TEST(Descriptives, TIntervalClosedForm) {
   const auto d = describe(std::vector<double>{1, 2, 3});
   EXPECT_DOUBLE_EQ(d.mean, 2.0);

@@ -90,7 +90,7 @@ TEST(TrialsInput, BadCellsNameFileLineAndColumn) {
   EXPECT_THAT(trials_error(with_line(v, 3, "A,S+PV,3,10,,2")),
               AllOf(HasSubstr("trials.csv:4:"), HasSubstr("missing value for 'length'")));
   EXPECT_THAT(trials_error(with_line(v, 5, "A,S+XX,1,10,1,2")),
-              AllOf(HasSubstr("trials.csv:6:"), HasSubstr("not a known condition")));
+              AllOf(HasSubstr("trials.csv:6:"), HasSubstr("not a known condition"), HasSubstr("--design")));
   EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,nan,1,2")),
               AllOf(HasSubstr("trials.csv:3:"), HasSubstr("finite")));
   EXPECT_THAT(trials_error(with_line(v, 2, "A,S+PV,3,10,inf,2")),
@@ -181,8 +181,9 @@ TEST(TrialsAnalysis, TooFewCompleteSubjectsIsAnError) {
   EXPECT_THAT(error_of([&] { analyze(t); }), HasSubstr("trials.csv: fewer than 3 subjects"));
 }
 
-TEST(TrialsAnalysis, UndefinedTestsGiveNullAndWarning) {
-  // All subjects identical in every cell: no error variance; the tests report null, not junk.
+TEST(TrialsAnalysis, ConstantMeasureGivesNullAndOneWarning) {
+  // All subjects identical in every cell: nothing to test; the tests report null, not junk,
+  // and one warning per measure says why.
   std::string v = kHeader;
   for (const char* subj : {"A", "B", "C"})
     for (auto cond : kConditions) v += std::string(subj) + "," + std::string(cond) + ",1,5,1,1\n";
@@ -190,10 +191,33 @@ TEST(TrialsAnalysis, UndefinedTestsGiveNullAndWarning) {
   const StudyStats s = analyze(read_trials(in, "trials.csv"));
   const nlohmann::json j = to_json(s);
   EXPECT_TRUE(j["metrics"]["time"]["anova_1way"]["F"].is_null());
+  EXPECT_TRUE(j["metrics"]["time"]["anova"]["involvement"]["p"].is_null());
   EXPECT_TRUE(j["metrics"]["time"]["shapiro"]["S+PV"]["W"].is_null());
   EXPECT_TRUE(j["metrics"]["time"]["posthoc"][0]["p_bonf"].is_null());
-  EXPECT_FALSE(s.warnings.empty());
-  EXPECT_THAT(s.warnings[0], HasSubstr("not computed"));
+  EXPECT_TRUE(j["metrics"]["time"]["nonparametric"]["friedman"]["p"].is_null());
+  EXPECT_EQ(j["metrics"]["time"]["descriptives"]["S+PV"]["mean"], 5.0);
+  EXPECT_EQ(j["metrics"]["time"]["constant"], true);
+  ASSERT_EQ(s.warnings.size(), 3u) << ::testing::PrintToString(s.warnings);
+  EXPECT_THAT(s.warnings[0], AllOf(HasSubstr("time"), HasSubstr("constant"), HasSubstr("no test computed")));
+  EXPECT_EQ(j.dump().find("nan"), std::string::npos);
+}
+
+TEST(TrialsAnalysis, UndefinedTestsGiveNullAndWarning) {
+  // Constant within each condition but not overall: Shapiro-Wilk is undefined per condition
+  // and the ANOVA has no error variance: null and a warning each.
+  std::string v = kHeader;
+  for (const char* subj : {"A", "B", "C"}) {
+    int c = 0;
+    for (auto cond : kConditions) v += std::string(subj) + "," + std::string(cond) + ",1," + std::to_string(5 + c++) + ",1,1\n";
+  }
+  std::istringstream in(v);
+  const StudyStats s = analyze(read_trials(in, "trials.csv"));
+  const nlohmann::json j = to_json(s);
+  EXPECT_TRUE(j["metrics"]["time"]["anova_1way"]["F"].is_null());
+  EXPECT_TRUE(j["metrics"]["time"]["shapiro"]["S+PV"]["W"].is_null());
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("time S+PV Shapiro-Wilk"), HasSubstr("not computed"))));
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("time one-way ANOVA"), HasSubstr("not computed"))));
+  EXPECT_EQ(j.dump().find("nan"), std::string::npos);
 }
 
 const char* kLikertHeader = "subject,condition,likert\n";
@@ -227,8 +251,8 @@ TEST(LikertAnalysis, SubjectLackingAConditionIsExcluded) {
   std::istringstream in(valid_likert() + "D,S+PV,3\n");
   std::istringstream tin(valid_trials());
   const StudyStats s = analyze(read_trials(tin, "trials.csv"), read_likert(in, "likert.csv"));
-  ASSERT_TRUE(s.likert);
-  EXPECT_EQ(s.likert->subjects.size(), 3u);
+  ASSERT_TRUE(s.find("likert"));
+  EXPECT_EQ(s.find("likert")->subjects.size(), 3u);
   EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("likert.csv"), HasSubstr("subject D"),
                                                     HasSubstr("excluded"))));
 }
@@ -266,7 +290,7 @@ TEST(PreferencesInput, CountsAndErrors) {
   const StudyStats s = analyze(read_trials(tin, "trials.csv"), std::nullopt,
                                read_preferences(ok, "preferences.csv"));
   ASSERT_TRUE(s.preferences);
-  EXPECT_EQ(*s.preferences, (std::array<int, 4>{1, 2, 1, 0}));
+  EXPECT_EQ(*s.preferences, (std::vector<int>{1, 2, 1, 0}));
   EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("preferences.csv:5:"),
                                                     HasSubstr("subject Z"))));
   const nlohmann::json j = to_json(s);

@@ -2,6 +2,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "nudge/stats/study.hpp"
 #include "reference.hpp"
 
@@ -12,11 +14,17 @@ using testing::compare_json;
 using testing::fixtures;
 using testing::load_json;
 
+// A dataset as `nudge analyze DIR` reads it: design.yaml when present, else the design the
+// condition labels imply.
 nlohmann::json run(const std::string& name, StudyStats* out = nullptr) {
   const auto dir = fixtures() / name;
+  std::optional<Design> design;
+  if (std::filesystem::exists(dir / "design.yaml")) design = load_design(dir / "design.yaml");
+  const Trials trials = read_trials(dir / "trials.csv", design);
   std::optional<Preferences> prefs;
-  if (std::filesystem::exists(dir / "preferences.csv")) prefs = read_preferences(dir / "preferences.csv");
-  StudyStats s = analyze(read_trials(dir / "trials.csv"), read_likert(dir / "likert.csv"), prefs);
+  if (std::filesystem::exists(dir / "preferences.csv"))
+    prefs = read_preferences(dir / "preferences.csv", trials.design);
+  StudyStats s = analyze(trials, read_likert(dir / "likert.csv", trials.design), prefs);
   if (out) *out = s;
   return to_json(s);
 }
@@ -26,15 +34,70 @@ class AgainstR : public ::testing::TestWithParam<std::string> {};
 TEST_P(AgainstR, EveryNumberMatches) {
   const nlohmann::json expected = load_json(fixtures() / GetParam() / "expected.json");
   const nlohmann::json actual = run(GetParam());
-  const int compared = compare_json(expected, actual, GetParam());
-  // 3 metrics x (4x5 descriptives + 4x2 Shapiro + 3x5 two-way + 5 + 2 + 4 + 4 + 4 one-way +
-  // 6x4 post hoc) + likert (4x6 + 5 + 6x5) + n_subjects: make sure the walk saw them all.
-  EXPECT_GE(compared, 3 * (20 + 8 + 15 + 19 + 24) + 24 + 5 + 30 + 1);
+  double max_rel = 0;
+  const int compared = compare_json(expected, actual, GetParam(), &max_rel);
+  // The smallest dataset (the paper's 2x2) holds per continuous metric 4x8 descriptives, 4x2
+  // Shapiro-Wilk, 3x8 + 20 ANOVA values, 6x11 post hoc, 5 + 6x8 + 3x5 non-parametric; make
+  // sure the walk saw them all.
+  EXPECT_GE(compared, 3 * (32 + 8 + 24 + 20 + 66 + 5 + 48 + 15)) << GetParam();
+  std::printf("%s: %d values compared with R, largest relative deviation %.2g\n", GetParam().c_str(), compared,
+              max_rel);
 }
 
 INSTANTIATE_TEST_SUITE_P(Datasets, AgainstR,
                          ::testing::Values("paper_like", "sphericity", "ties_odd", "missing",
-                                           "extreme", "three_subjects"));
+                                           "extreme", "three_subjects", "one_factor5", "three_by_two",
+                                           "two_by_two_by_two", "three_by_three"));
+
+// One factor of 5 levels named only by the data: factor `condition`, levels L1..L5 (the
+// expected design is compared above); every effect with 4 df has its sphericity test.
+TEST(AgainstR, OneFactorDesignFromTheData) {
+  StudyStats s;
+  const nlohmann::json j = run("one_factor5", &s);
+  EXPECT_EQ(s.design.origin, "data");
+  ASSERT_EQ(s.design.factors.size(), 1u);
+  EXPECT_EQ(j["metrics"]["time"]["anova"]["condition"]["df1"], 4);
+  EXPECT_TRUE(j["metrics"]["time"]["anova"]["condition"]["mauchly"]["p"].is_number());
+  EXPECT_FALSE(j["metrics"]["time"]["nonparametric"].contains("art")) << "ART is for factorial designs";
+  EXPECT_EQ(j["metrics"]["time"]["posthoc"].size(), 10u);
+}
+
+// The 3 x 2 design file: trials named by factor columns, an ordinal trial measure, two rating
+// items; the colour given for one condition, the default pairs for the others.
+TEST(AgainstR, ThreeByTwoFromADesignFile) {
+  StudyStats s;
+  const nlohmann::json j = run("three_by_two", &s);
+  EXPECT_EQ(s.design.cells.size(), 6u);
+  EXPECT_EQ(s.design.cells[5].label, "auto+VV");
+  EXPECT_EQ(s.design.cells[5].colour, "#222222");
+  EXPECT_EQ(s.design.cells[0].colour, "#2166ac");
+  EXPECT_EQ(j["metrics"]["difficulty"]["kind"], "ordinal");
+  EXPECT_FALSE(j["metrics"]["difficulty"].contains("anova"));
+  EXPECT_TRUE(j["metrics"]["difficulty"]["art"]["autonomy:coupling"]["F"].is_number());
+  EXPECT_EQ(j["metrics"]["trust"]["source"], "ratings");
+  EXPECT_EQ(j["metrics"]["time"]["posthoc_factors"]["autonomy"].size(), 3u);
+  EXPECT_FALSE(j.contains("likert")) << "no rating named likert";
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+}
+
+// Bad data with an explicit treatment, each reported: a missing repetition and an NA value
+// (mean of the rest), an all-NA cell and a missing condition (listwise deletion).
+TEST(AgainstR, ListwiseDeletionAndNaAreReported) {
+  StudyStats s;
+  const nlohmann::json j = run("three_by_three", &s);
+  EXPECT_EQ(j["n_subjects"], 10);
+  EXPECT_THAT(s.excluded, ::testing::UnorderedElementsAre("P09", "P12"));
+  using ::testing::HasSubstr;
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("P12"), HasSubstr("no trials in B3+C1"),
+                                                    HasSubstr("excluded from all trial analyses"))));
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("P09"), HasSubstr("no value (NA) of length in B1+C2"),
+                                                    HasSubstr("excluded"))));
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("P07"), HasSubstr("time is NA in repetition 1"),
+                                                    HasSubstr("mean of the remaining 1"))));
+  EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr("P05"), HasSubstr("B2+C3"),
+                                                    HasSubstr("repetition 2 missing"))));
+  EXPECT_EQ(j["metrics"]["time"]["anova"]["B:C"]["df1"], 4);
+}
 
 TEST(AgainstR, SphericityViolationReportsGreenhouseGeisser) {
   const nlohmann::json j = run("sphericity");
@@ -108,7 +171,7 @@ TEST(AgainstR, TooFewSubjectsForSphericityReportUncorrected) {
     EXPECT_THAT(s.warnings, ::testing::Contains(AllOf(HasSubstr(std::string(m) + " one-way"),
                                                       HasSubstr("uncorrected"))));
     // The two-way effects have 1 df each: defined with 3 subjects and checked against R above.
-    EXPECT_TRUE(j["metrics"][m]["anova_2way"]["involvement"]["p"].is_number());
+    EXPECT_TRUE(j["metrics"][m]["anova"]["involvement"]["p"].is_number());
   }
   // No other warnings: nothing else is undefined here (Friedman, Wilcoxon, Shapiro n = 3).
   EXPECT_EQ(s.warnings.size(), 6u) << ::testing::PrintToString(s.warnings);

@@ -3,6 +3,7 @@
 // Functions throw std::domain_error when a test is undefined for the data (too few values,
 // constant data, zero error variance); analyze() turns that into a warning and null values.
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -11,8 +12,12 @@ namespace nudge::stats {
 struct Descriptives {
   double mean = 0, sd = 0, ci95_lower = 0, ci95_upper = 0;  // t-based 95% CI of the mean
   int n = 0;
+  double median = 0, q1 = 0, q3 = 0;  // quartiles as R's quantile(type = 7); IQR = q3 - q1
 };
 Descriptives describe(std::span<const double> x);  // needs n >= 2
+
+// The p-quantile of x as R's quantile(x, p, type = 7) (linear between order statistics).
+double quantile(std::span<const double> x, double p);
 
 struct ShapiroWilkResult {
   double W = 0, p = 0;
@@ -21,7 +26,11 @@ struct ShapiroWilkResult {
 ShapiroWilkResult shapiro_wilk(std::span<const double> x);
 
 struct PairedTResult {
-  double t = 0, df = 0, p = 0;  // two-sided, on a - b
+  double t = 0, df = 0, p = 0;                                   // two-sided, on a - b
+  double mean_diff = 0, se = 0, ci95_lower = 0, ci95_upper = 0;  // t.test(paired)$conf.int
+  // Cohen's d_z = mean / sd of the differences; its 95% CI from the noncentral t
+  // distribution (the ncp whose upper / lower 2.5% point is t, divided by sqrt(n)).
+  double d_z = 0, d_z_ci95_lower = 0, d_z_ci95_upper = 0;
 };
 PairedTResult paired_t(std::span<const double> a, std::span<const double> b);
 
@@ -55,11 +64,39 @@ struct FriedmanResult {
 };
 FriedmanResult friedman(const Eigen::MatrixXd& Y);  // rows: blocks (subjects), cols: groups
 
+// Wilcoxon signed-rank test of a - b as R's wilcox.test(a, b, paired = TRUE): zero
+// differences dropped; the exact p (psignrank) when fewer than 50 differences remain and
+// there are neither ties nor zeros, else the normal approximation with R's tie and continuity
+// corrections. z is always that approximation's statistic; r = z / sqrt(n_pairs).
 struct SignedRankResult {
-  double V = 0, z = 0, p = 0;  // wilcox.test(a, b, paired=TRUE, exact=FALSE, correct=TRUE)
-  int n = 0;                   // pairs left after dropping zero differences
+  double V = 0, z = 0, p = 0;
+  int n = 0;          // pairs left after dropping zero differences
+  int n_pairs = 0;    // all pairs
+  bool exact = false;
+  double r = 0;
 };
-SignedRankResult wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b);
+SignedRankResult wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b,
+                                      bool allow_exact = true);
+
+// P(V <= q) of the signed-rank statistic of n differences without ties, as R's psignrank.
+double psignrank(double q, int n);
+
+// Orthonormal contrasts (cells x q) of one effect of a fully crossed within design: `levels`
+// holds each factor's number of levels (cells in row-major order, last factor fastest),
+// `factors` the factors of the effect. Kronecker products of normalised Helmert contrasts
+// (factors in the effect) and normalised ones (the others).
+Eigen::MatrixXd effect_contrasts(const std::vector<int>& levels, const std::vector<int>& factors);
+
+// Aligned rank transform ANOVA (Wobbrock et al. 2011, as ARTool's art(y ~ A*B*... +
+// Error(subject))) of a fully crossed within design, Y subjects x cells. For each effect the
+// responses are aligned (cell residual + that effect's estimate from the cell means), ranked
+// over all values (midranks), and the full factorial ANOVA of the ranks tests the effect
+// against the pooled within-subject residual, df2 = (n - 1)(cells - 1). pes = SS / (SS + SSres).
+struct ArtResult {
+  double F = 0, df1 = 0, df2 = 0, p = 0, pes = 0;
+};
+std::vector<ArtResult> art_anova(const Eigen::MatrixXd& Y, const std::vector<int>& levels,
+                                 const std::vector<std::vector<int>>& effects);
 
 // Midranks (ties get the mean of their ranks), as R's rank(ties.method = "average").
 Eigen::VectorXd midranks(std::span<const double> x);
