@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -44,139 +45,32 @@ std::string td(const std::string& s, bool num = true) {
   return fmt::format("<td{}>{}</td>", num ? " class=\"num\"" : "", html_escape(s));
 }
 
-std::string p_cell(double p, double alpha) {
-  const bool sig = std::isfinite(p) && p < alpha;
-  return fmt::format("<td class=\"num{}\">{}</td>", sig ? " sig" : "", html_escape(fmt_p_value(p)));
-}
-
-std::string cond_cell(const std::string& c) {
-  auto it = kConditionColours.find(c);
-  const std::string colour = it != kConditionColours.end() ? it->second : "#888888";
-  return fmt::format("<td><span class=\"swatch\" style=\"background:{}\"></span>{}</td>", colour, html_escape(c));
-}
-
-std::string descriptives_table(const std::map<std::string, Descriptive>& d, const std::string& unit) {
-  std::string h = fmt::format(
-      "<table><caption>Descriptive statistics{}</caption><thead><tr><th>Condition</th><th>n</th><th>Mean</th>"
-      "<th>SD</th><th>95% CI</th></tr></thead><tbody>",
-      unit.empty() ? "" : " [" + html_escape(unit) + "]");
-  for (const auto& c : ordered_conditions(d)) {
-    const auto& x = d.at(c);
-    h += "<tr>" + cond_cell(c) + td(std::to_string(x.n)) + td(fmt3(x.mean)) + td(fmt3(x.sd)) +
-         td(fmt::format("[{}, {}]", fmt3(x.ci95_lower), fmt3(x.ci95_upper))) + "</tr>";
-  }
-  return h + "</tbody></table>";
-}
-
-std::string metric_tables(const MetricStats& s, const std::string& unit, double alpha) {
-  std::string h = "<div class=\"tables\">" + descriptives_table(s.descriptives, unit);
-  if (!s.shapiro.empty()) {
-    h += "<table><caption>Shapiro-Wilk normality test</caption><thead><tr><th>Condition</th><th>W</th><th>p</th>"
-         "</tr></thead><tbody>";
-    for (const auto& c : kConditions)
-      if (auto it = s.shapiro.find(c); it != s.shapiro.end())
-        h += "<tr>" + cond_cell(c) + td(fmt3(it->second.W)) + p_cell(it->second.p, alpha) + "</tr>";
-    for (const auto& [c, t] : s.shapiro)
-      if (std::find(kConditions.begin(), kConditions.end(), c) == kConditions.end())
-        h += "<tr>" + cond_cell(c) + td(fmt3(t.W)) + p_cell(t.p, alpha) + "</tr>";
-    h += "</tbody></table>";
-  }
-  if (!s.anova_2way.empty() || s.anova_1way) {
-    h += "<table><caption>Repeated-measures ANOVA</caption><thead><tr><th>Effect</th><th>F</th><th>df1</th>"
-         "<th>df2</th><th>p</th><th>&eta;<sup>2</sup><sub>p</sub></th></tr></thead><tbody>";
-    const std::pair<const char*, const char*> effects[] = {{"involvement", "Involvement (S vs. T)"},
-                                                           {"coupling", "Coupling (PV vs. VV)"},
-                                                           {"involvement:coupling", "Involvement &times; coupling"}};
-    for (const auto& [key, name] : effects)
-      if (auto it = s.anova_2way.find(key); it != s.anova_2way.end()) {
-        const auto& e = it->second;
-        h += fmt::format("<tr><td>{}</td>", name) + td(fmt3(e.F)) + td(fmt_df(e.df1)) + td(fmt_df(e.df2)) +
-             p_cell(e.p, alpha) + td(fmt3(e.pes)) + "</tr>";
-      }
-    if (s.anova_1way) {
-      const auto& o = *s.anova_1way;
-      h += "<tr><td>Condition (one-way)</td>" + td(fmt3(o.F)) + td(fmt_df(o.df1)) + td(fmt_df(o.df2)) +
-           p_cell(o.p, alpha) + td("") + "</tr>";
-      if (o.gg_epsilon)
-        h += fmt::format("<tr><td>&nbsp;&nbsp;Greenhouse-Geisser (&epsilon; = {})</td>", fmt3(*o.gg_epsilon)) +
-             td(fmt3(o.F)) + td(fmt_df(o.gg_df1.value_or(NAN))) + td(fmt_df(o.gg_df2.value_or(NAN))) +
-             p_cell(o.gg_p.value_or(NAN), alpha) + td("") + "</tr>";
-      if (o.hf_epsilon)
-        h += fmt::format("<tr><td>&nbsp;&nbsp;Huynh-Feldt (&epsilon; = {})</td>", fmt3(*o.hf_epsilon)) +
-             td(fmt3(o.F)) + td("") + td("") + p_cell(o.hf_p.value_or(NAN), alpha) + td("") + "</tr>";
-    }
-    h += "</tbody>";
-    if (s.anova_1way) {
-      const auto& o = *s.anova_1way;
-      std::string foot = fmt::format("Reported: {} ({}).",
-                                     fmt_F(o.reported_F, o.reported_df1, o.reported_df2, o.reported_p),
-                                     o.reported_correction != "none" ? o.reported_correction + " correction"
-                                     : o.mauchly ? "sphericity assumed" : "uncorrected");
-      if (o.mauchly)
-        foot += fmt::format(" Mauchly's test: W = {}, {}.", fmt3(o.mauchly->W), fmt_p(o.mauchly->p));
-      else
-        foot += " Mauchly's test: not available (it needs at least as many subjects as conditions).";
-      h += "<tfoot><tr><td colspan=\"6\">" + html_escape(foot) + "</td></tr></tfoot>";
-    }
-    h += "</table>";
-  }
-  if (!s.posthoc.empty()) {
-    h += "<table><caption>Post hoc paired t tests (Bonferroni)</caption><thead><tr><th>Pair</th><th>t</th>"
-         "<th>df</th><th>p</th><th>p<sub>Bonf</sub></th></tr></thead><tbody>";
-    for (const auto& t : s.posthoc)
-      h += "<tr>" + td(t.a + " vs. " + t.b, false) + td(fmt3(t.statistic)) + td(fmt_df(t.df_or_z)) +
-           td(fmt_p_value(t.p)) + p_cell(t.p_bonf, alpha) + "</tr>";
-    h += "</tbody></table>";
-  }
-  return h + "</div>";
-}
-
-std::string likert_tables(const LikertStats& s, double alpha) {
-  std::string h = "<div class=\"tables\">" + descriptives_table(s.descriptives, "1-9");
-  if (s.friedman) {
-    const auto& f = *s.friedman;
-    h += "<table><caption>Friedman test</caption><thead><tr><th>&chi;<sup>2</sup></th><th>df</th><th>p</th>"
-         "<th>Kendall's W</th></tr></thead><tbody><tr>" +
-         td(fmt3(f.chisq)) + td(fmt_df(f.df)) + p_cell(f.p, alpha) + td(f.kendall_W ? fmt3(*f.kendall_W) : "") +
-         "</tr></tbody></table>";
-  }
-  if (!s.posthoc.empty()) {
-    h += "<table><caption>Post hoc Wilcoxon signed-rank tests (Bonferroni)</caption><thead><tr><th>Pair</th>"
-         "<th>V</th><th>z</th><th>p</th><th>p<sub>Bonf</sub></th></tr></thead><tbody>";
-    for (const auto& t : s.posthoc)
-      h += "<tr>" + td(t.a + " vs. " + t.b, false) + td(fmt3(t.statistic)) + td(fmt3(t.df_or_z)) +
-           td(fmt_p_value(t.p)) + p_cell(t.p_bonf, alpha) + "</tr>";
-    h += "</tbody></table>";
-  }
-  return h + "</div>";
-}
-
-std::string preferences_section(const std::map<std::string, int>& counts, int n_subjects) {
+// The paper's preference sentence needs its design ("a shared-control condition"); any other
+// design names the most chosen condition.
+std::string preferences_section(const std::map<std::string, int>& counts, int n_subjects, const DesignInfo& d,
+                                const Table& table) {
   int total = 0, shared = 0;
   for (const auto& [c, k] : counts) {
     total += k;
     if (c.rfind("S+", 0) == 0) shared += k;
   }
   const int n = n_subjects > 0 ? n_subjects : total;
-  std::string h = "<table><caption>Preferred condition</caption><thead><tr><th>Condition</th><th>Subjects</th>"
-                  "</tr></thead><tbody>";
-  std::vector<std::string> order(kConditions.begin(), kConditions.end());
-  for (const auto& [c, _] : counts)
-    if (std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
   std::string best;
   int best_count = -1;
+  std::vector<std::string> order = d.labels();
+  for (const auto& [c, _] : counts)
+    if (std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
   for (const auto& c : order) {
     const int k = counts.count(c) ? counts.at(c) : 0;
     if (k > best_count) best = c, best_count = k;
-    h += "<tr>" + cond_cell(c) + td(std::to_string(k)) + "</tr>";
   }
-  h += "</tbody></table>";
-  std::string sentence =
-      fmt::format("{} of {} subjects found a shared-control condition (S+PV or S+VV) to be the most effective. ",
-                  shared, n);
+  std::string sentence;
+  if (d.is_paper())
+    sentence = fmt::format("{} of {} subjects found a shared-control condition (S+PV or S+VV) to be the most effective. ",
+                           shared, n);
   if (best_count > 0)
     sentence += fmt::format("{} of {} subjects chose {} as the most effective condition.", best_count, n, best);
-  return "<p class=\"sentences\">" + html_escape(sentence) + "</p>" + h;
+  return "<p class=\"sentences\">" + html_escape(sentence) + "</p>" + table_html(table);
 }
 
 constexpr const char* kCss = R"CSS(
@@ -247,13 +141,54 @@ std::string now_utc() {
 
 }  // namespace
 
+namespace {
+
+std::string files_line(const char* what, const std::vector<fs::path>& files, const fs::path& base) {
+  if (files.empty()) return "";
+  std::string h = fmt::format("<p class=\"files\">{}: ", what);
+  for (const auto& f : files) {
+    const std::string rel = f.lexically_relative(base).string();
+    h += fmt::format("<a href=\"{0}\">{0}</a>", html_escape(rel));
+  }
+  return h + "</p>";
+}
+
+// "(a) completion time, (b) trajectory length, ..., and (d) perceived effectiveness".
+std::string caption_list(const std::vector<Panel>& panels, const DesignInfo& d) {
+  std::vector<std::string> items;
+  for (const auto& p : panels) {
+    const MeasureInfo* m = d.measure(p.metric);
+    std::string label = m && !m->label.empty() ? m->label : p.metric;
+    if (label.size() > 1 && std::isupper(static_cast<unsigned char>(label[0])) &&
+        !std::isupper(static_cast<unsigned char>(label[1])))
+      label[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(label[0])));
+    items.push_back(fmt::format("({}) {}", p.letter, label));
+  }
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i > 0) out += items.size() > 2 ? ", " : " ";
+    if (i + 1 == items.size() && i > 0) out += "and ";
+    out += items[i];
+  }
+  return out;
+}
+
+std::string number_word(std::size_t n) {
+  static const char* const words[] = {"zero", "one", "two", "three", "four", "five", "six",
+                                      "seven", "eight", "nine", "ten", "eleven", "twelve"};
+  return n < 13 ? words[n] : std::to_string(n);
+}
+
+}  // namespace
+
 std::string page_html(const fs::path& study_dir, const Inputs& in, const std::vector<Panel>& panels,
-                      const json& figures, const ReportResult& result, const fs::path& assets,
-                      const ReportOptions& options) {
+                      const json& figures, const PageTables& tables, const ReportResult& result,
+                      const fs::path& assets, const ReportOptions& options) {
   const StudyStats& stats = in.stats;
+  const DesignInfo& d = stats.design;
   const json& protocol = in.protocol;
   const auto& prefs = in.preferences;
-  auto units = in.units;
+  const Style style = options.style;
   const fs::path out_dir = study_dir / "report";
   std::string all_warnings_html;
   for (const auto& w : stats.warnings) all_warnings_html += "<li>stats: " + html_escape(w) + "</li>";
@@ -269,32 +204,38 @@ std::string page_html(const fs::path& study_dir, const Inputs& in, const std::ve
   h += "<style>" + std::string(kCss) + "</style></head><body><main>";
   h += "<header><h1>" + html_escape(options.title) + "</h1><div class=\"meta\">Study <b>" + html_escape(study_name) +
        "</b>";
+  if (!d.is_paper() && !d.name.empty()) h += " &middot; design " + html_escape(d.name);
   if (stats.n_subjects > 0) h += fmt::format(" &middot; {} subjects", stats.n_subjects);
   h += " &middot; generated " + now_utc() + " by <code>nudge report</code></div></header>";
 
-  h += "<h2>Figure 4</h2><figure><div class=\"panels\">";
+  // The figure: Fig. 4 of the paper, or the same panels for another design.
+  const std::string fig = d.is_paper() ? "4" : "1";
+  h += fmt::format("<h2>Figure {}</h2><figure><div class=\"panels\"{}>", fig,
+                   panels.size() == 4 ? "" : fmt::format(" style=\"grid-template-columns: repeat({}, 1fr)\"",
+                                                         std::clamp<std::size_t>(panels.size(), 1, 4)));
   std::set<std::string> drawn;
   for (const auto& f : figures) drawn.insert(f["id"].get<std::string>());
   for (const auto& p : panels)
     h += drawn.count(p.id) ? fmt::format("<div class=\"panel\" id=\"{}\"></div>", p.id)
                            : fmt::format("<div class=\"panel empty\" id=\"{}\"><b>{}</b><br>no data in stats.json</div>",
                                          p.id, html_escape(p.title));
-  h += "</div><figcaption><p><b>Fig. 4.</b> Experimental evaluation. Mean and 95% confidence interval of "
-       "(a) completion time, (b) trajectory length, (c) angular motion, and (d) perceived effectiveness of the "
-       "four feedback conditions";
+  h += fmt::format("</div><figcaption><p><b>Fig. {}.</b> {}Mean and 95% confidence interval of {} of the {} {}", fig,
+                   d.is_paper() ? "Experimental evaluation. " : "", html_escape(caption_list(panels, d)),
+                   number_word(d.conditions.size()), html_escape(d.conditions_noun));
   if (options.subject_points) h += "; faint dots are the means of individual subjects";
   h += ".</p><p class=\"legend\">";
-  h += "<span><span class=\"swatch\" style=\"background:#2166ac\"></span>S+PV shared control, position-velocity</span>"
-       "<span><span class=\"swatch\" style=\"background:#67a9cf\"></span>S+VV shared control, velocity-velocity</span>"
-       "<span><span class=\"swatch\" style=\"background:#b2182b\"></span>T+PV teleoperation, position-velocity</span>"
-       "<span><span class=\"swatch\" style=\"background:#ef8a62\"></span>T+VV teleoperation, velocity-velocity</span>";
-  h += "</p>";
-  if (!result.svgs.empty()) {
-    h += "<p class=\"files\">Figures as SVG: ";
-    for (const auto& s : result.svgs)
-      h += fmt::format("<a href=\"{0}\">{0}</a>", html_escape(s.filename().string()));
-    h += "</p>";
+  for (const auto& c : d.conditions) {
+    std::string levels;
+    for (std::size_t f = 0; f < c.levels.size() && f < d.factors.size(); ++f)
+      for (const auto& l : d.factors[f].levels)
+        if (l.name == c.levels[f]) levels += (levels.empty() ? "" : ", ") + l.label;
+    h += fmt::format("<span><span class=\"swatch\" style=\"background:{}\"></span>{}{}</span>", html_escape(c.colour),
+                     html_escape(c.label), levels.empty() || levels == c.label ? "" : " " + html_escape(levels));
   }
+  h += "</p>";
+  h += files_line("Figures as SVG", result.svgs, out_dir);
+  h += files_line("PNG", result.pngs, out_dir);
+  h += files_line("PDF", result.pdfs, out_dir);
   h += "</figcaption></figure>";
 
   if (const fs::path snap = out_dir / "snapshot.png"; fs::is_regular_file(snap)) {
@@ -303,19 +244,28 @@ std::string page_html(const fs::path& study_dir, const Inputs& in, const std::ve
   }
 
   for (const auto& p : panels) {
-    if (p.metric == "likert") continue;
     auto it = stats.metrics.find(p.metric);
     if (it == stats.metrics.end()) continue;
-    h += fmt::format("<h2 id=\"metric-{}\">{}</h2>", p.metric, html_escape(p.title));
-    h += "<p class=\"sentences\">" + sentence_html(metric_sentences(p.metric, it->second, options.alpha)) + "</p>";
-    h += metric_tables(it->second, units[p.metric], options.alpha);
+    const MetricStats& m = it->second;
+    h += fmt::format("<h2 id=\"metric-{}\">{}</h2>", html_escape(p.metric), html_escape(p.title));
+    const std::string text = m.kind == "ordinal" ? rank_sentences(p.metric, m, options.alpha, d, style)
+                                                 : metric_sentences(p.metric, m, options.alpha, d, style);
+    h += "<p class=\"sentences\">" + sentence_html(text) + "</p>";
+    h += "<div class=\"tables\">";
+    if (auto t = tables.by_metric.find(p.metric); t != tables.by_metric.end())
+      for (const auto& table : t->second) h += table_html(table);
+    h += "</div>";
   }
-  if (stats.likert) {
-    h += "<h2 id=\"metric-likert\">(d) Perceived effectiveness</h2>";
-    h += "<p class=\"sentences\">" + sentence_html(likert_sentences(*stats.likert, options.alpha)) + "</p>";
-    h += likert_tables(*stats.likert, options.alpha);
+  if (!prefs.empty() && tables.preferences)
+    h += "<h2 id=\"preferences\">Preferred condition</h2>" +
+         preferences_section(prefs, stats.n_subjects, d, *tables.preferences);
+  if (!result.tables.empty()) {
+    std::size_t csv = 0;
+    for (const auto& f : result.tables) csv += f.extension() == ".csv";
+    h += fmt::format("<p class=\"files\">Every table as CSV (unrounded numbers) and LaTeX (booktabs): "
+                     "<a href=\"tables/\">tables/</a> ({} tables), all LaTeX tables in "
+                     "<a href=\"tables.tex\">tables.tex</a>.</p>", csv);
   }
-  if (!prefs.empty()) h += "<h2 id=\"preferences\">Preferred condition</h2>" + preferences_section(prefs, stats.n_subjects);
 
   h += "<h2 id=\"warnings\">Warnings</h2>";
   h += all_warnings_html.empty() ? "<p>None.</p>" : "<ul class=\"warnings\">" + all_warnings_html + "</ul>";
@@ -349,9 +299,14 @@ std::string page_html(const fs::path& study_dir, const Inputs& in, const std::ve
     }
     h += "<details><summary>protocol.json</summary><pre>" + html_escape(protocol.dump(2)) + "</pre></details>";
   }
-  h += fmt::format("<footer>Significance level &alpha; = {}. Numbers rounded to 3 decimals; p values below 0.001 "
-                   "shown as p &lt; 0.001. Charts: Vega-Lite, rendered offline from inlined bundles.</footer>",
-                   fmt3(options.alpha));
+  if (style == Style::kApa)
+    h += fmt::format("<footer>Significance level &alpha; = {}. Numbers in APA style: 2 decimals, p values with 3 and "
+                     "no leading zero (p &lt; .001 below .001). Charts: Vega-Lite, rendered offline from inlined "
+                     "bundles.</footer>", fmt_unit(options.alpha, style));
+  else
+    h += fmt::format("<footer>Significance level &alpha; = {}. Numbers rounded to 3 decimals; p values below 0.001 "
+                     "shown as p &lt; 0.001. Charts: Vega-Lite, rendered offline from inlined bundles.</footer>",
+                     fmt3(options.alpha));
   h += "</main>";
 
   for (const char* f : {"vega.min.js", "vega-lite.min.js", "vega-embed.min.js"})

@@ -37,9 +37,12 @@ Inputs load_inputs(const fs::path& study_dir, const ReportOptions& options, std:
   StudyStats& stats = in.stats;
   auto warn = [&](std::string w) { warnings.push_back(std::move(w)); };
 
-  // Units: defaults < stats.json "units" < protocol.json "units" < options.
+  const DesignInfo& design = stats.design;
+
+  // Units: the design's < stats.json "units" < protocol.json "units" < options.
   auto& units = in.units;
-  units = kDefaultUnits;
+  for (const auto& m : design.measures)
+    if (!m.unit.empty()) units[m.name] = m.unit;
   for (const auto& [k, v] : stats.units) units[k] = v;
   json& protocol = in.protocol;
   if (const fs::path pf = study_dir / "protocol.json"; fs::is_regular_file(pf)) {
@@ -55,50 +58,62 @@ Inputs load_inputs(const fs::path& study_dir, const ReportOptions& options, std:
   }
   for (const auto& [k, v] : options.units) units[k] = v;
 
+  // The panels of each source file, for the messages: "(a)-(c)", "(d)".
+  const std::vector<Panel> panels = make_panels(design, units);
+  auto panel_range = [&](const std::string& source) {
+    std::vector<std::string> letters;
+    for (std::size_t i = 0; i < panels.size(); ++i)
+      if (design.measures[i].source == source && stats.metrics.count(design.measures[i].name))
+        letters.push_back(panels[i].letter);
+    if (letters.empty()) return std::string();
+    return letters.size() == 1 ? fmt::format("panel ({})", letters[0])
+                               : fmt::format("panels ({})-({})", letters.front(), letters.back());
+  };
 
   // Per-subject points, cross-checked against the descriptives of stats.json.
   auto& points = in.points;
   if (options.subject_points) {
-    const fs::path trials = study_dir / "trials.csv";
-    for (const auto& m : kMetrics) {
-      if (!stats.metrics.count(m)) continue;
-      if (!fs::is_regular_file(trials)) {
-        warn("trials.csv not found: no per-subject points on panels (a)-(c)");
-        break;
+    const fs::path trials = study_dir / "trials.csv", lf = study_dir / "likert.csv";
+    bool trials_missing = false, likert_missing = false;
+    for (const auto& m : design.measures) {
+      if (!stats.metrics.count(m.name)) continue;
+      const bool rating = m.source == "ratings";
+      const fs::path file = rating ? lf : trials;
+      if (!fs::is_regular_file(file)) {
+        (rating ? likert_missing : trials_missing) = true;
+        continue;
       }
       int skipped = 0;
       try {
-        points[m] = load_trial_subject_means(trials, m, &skipped);
+        points[m.name] = rating ? load_likert(file, &skipped, m.name, m.min.value_or(-1e300), m.max.value_or(1e300), design)
+                                : load_trial_subject_means(file, m.name, &skipped, design);
       } catch (const std::exception& e) {
-        warn(fmt::format("per-subject points of '{}' skipped: {}", m, e.what()));
+        warn(fmt::format("per-subject points of '{}' skipped: {}", m.name, e.what()));
         continue;
       }
-      if (skipped > 0) warn(fmt::format("trials.csv: {} row(s) without a finite '{}' value were ignored", skipped, m));
+      if (skipped > 0 && rating)
+        warn(fmt::format("{}: {} row(s) without a rating of '{}' in {}-{} were ignored", file.filename().string(), skipped,
+                         m.name, m.min ? fmt::format("{}", *m.min) : "?", m.max ? fmt::format("{}", *m.max) : "?"));
+      else if (skipped > 0)
+        warn(fmt::format("{}: {} row(s) without a finite '{}' value were ignored", file.filename().string(), skipped,
+                         m.name));
     }
-    if (stats.likert) {
-      const fs::path lf = study_dir / "likert.csv";
-      if (fs::is_regular_file(lf)) {
-        int skipped = 0;
-        try {
-          points["likert"] = load_likert(lf, &skipped);
-          if (skipped > 0) warn(fmt::format("likert.csv: {} row(s) without a rating in 1-9 were ignored", skipped));
-        } catch (const std::exception& e) {
-          warn(fmt::format("per-subject Likert points skipped: {}", e.what()));
-        }
-      } else {
-        warn("likert.csv not found: no per-subject points on panel (d)");
-      }
-    }
+    if (trials_missing) warn("trials.csv not found: no per-subject points on " + panel_range("trials"));
+    if (likert_missing) warn("likert.csv not found: no per-subject points on " + panel_range("ratings"));
     // Only the subjects that the statistics used (stats.json "subjects"), so dots match the bars.
     auto keep_only = [](std::vector<SubjectPoint>& pts, const std::vector<std::string>& ids) {
       if (ids.empty()) return;
       const std::set<std::string> keep(ids.begin(), ids.end());
       std::erase_if(pts, [&](const SubjectPoint& p) { return !keep.count(p.subject); });
     };
-    for (auto& [metric, pts] : points) keep_only(pts, metric == "likert" ? stats.likert_subjects : stats.subjects);
+    for (auto& [metric, pts] : points) {
+      const MetricStats& ms = stats.metrics[metric];
+      const MeasureInfo* info = design.measure(metric);
+      const bool rating = info && info->source == "ratings";
+      keep_only(pts, rating || !ms.subjects.empty() ? ms.subjects : stats.subjects);
+    }
     for (const auto& [metric, pts] : points) {
-      const auto& desc = metric == "likert" ? stats.likert->descriptives : stats.metrics[metric].descriptives;
-      for (const auto& [cond, d] : desc) {
+      for (const auto& [cond, d] : stats.metrics[metric].descriptives) {
         double sum = 0;
         int n = 0;
         for (const auto& p : pts)
@@ -135,9 +150,10 @@ Inputs load_inputs(const fs::path& study_dir, const ReportOptions& options, std:
     }
   }
 
-  for (const auto& m : kMetrics)
-    if (!stats.metrics.count(m)) warn(fmt::format("stats.json has no metric '{}': panel left empty", m));
-  if (!stats.likert) warn("stats.json has no 'likert' section: panel (d) left empty");
+  for (std::size_t i = 0; i < design.measures.size(); ++i)
+    if (!stats.metrics.count(design.measures[i].name))
+      warn(fmt::format("stats.json has no metric '{}': panel ({}) left empty", design.measures[i].name,
+                       panels[i].letter));
 
   return in;
 }

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "internal.hpp"
 
@@ -280,5 +281,92 @@ void render_svgs(const json& figures, const fs::path& out_dir, const fs::path& a
 }
 
 }  // namespace detail
+
+namespace {
+
+std::optional<fs::path> resolve_rsvg(const ReportOptions& options) {
+  if (!options.rsvg_convert.empty()) return options.rsvg_convert;
+  if (const char* env = std::getenv("NUDGE_RSVG_CONVERT"); env && *env) return fs::path(env);
+  return find_in_path("rsvg-convert");
+}
+
+}  // namespace
+
+std::vector<fs::path> convert_svgs(const std::vector<fs::path>& svgs, const std::string& format,
+                                   const ReportOptions& options, std::vector<std::string>& warnings) {
+  if (svgs.empty()) return {};
+  if (format != "png" && format != "pdf") throw std::invalid_argument("convert_svgs: format must be png or pdf");
+  const std::optional<fs::path> rsvg = resolve_rsvg(options);
+  if (!rsvg || ::access(rsvg->c_str(), X_OK) != 0) {
+    warnings.push_back(fmt::format("rsvg-convert not found{}: no {} figures (apt-get install librsvg2-bin)",
+                                   rsvg ? " at " + rsvg->string() : " on PATH", format));
+    return {};
+  }
+  // One process per figure, all at once; each writes its own file and stderr.
+  struct Job {
+    fs::path out, err;
+    pid_t pid = -1;
+  };
+  std::vector<Job> jobs;
+  for (const auto& svg : svgs) {
+    Job j;
+    j.out = fs::path(svg).replace_extension(format);
+    j.err = fs::path(svg).replace_extension(format + ".stderr");
+    std::error_code ec;
+    fs::remove(j.out, ec);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, j.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // PNG at 3x (about 288 dpi for the 96 dpi of the SVG's pixel sizes); PDF stays vector.
+    std::vector<std::string> args = {rsvg->string(), "--format", format};
+    if (format == "png") args.insert(args.end(), {"--zoom", "3"});
+    args.insert(args.end(), {"--output", j.out.string(), svg.string()});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int rc = posix_spawn(&j.pid, rsvg->c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) {
+      warnings.push_back(fmt::format("cannot start {}: {}", rsvg->string(), std::strerror(rc)));
+      j.pid = -1;
+    }
+    jobs.push_back(std::move(j));
+  }
+  std::vector<fs::path> written;
+  for (const auto& j : jobs) {
+    if (j.pid < 0) continue;
+    const std::string err = node_outcome(j.pid, *rsvg, j.err);
+    if (!err.empty()) warnings.push_back("rsvg-convert failed on " + j.out.filename().string() + ": " + err);
+    else if (fs::is_regular_file(j.out)) written.push_back(j.out);
+    else warnings.push_back(fmt::format("rsvg-convert did not write {}", j.out.string()));
+  }
+  return written;
+}
+
+RenderResult render_figures(const std::vector<FigureJob>& figures, const fs::path& out_dir, const ReportOptions& options) {
+  const fs::path assets = find_asset_dir(options);
+  json jobs = json::array();
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    json spec;
+    try {
+      spec = json::parse(figures[i].vega_lite);
+    } catch (const json::parse_error& e) {
+      throw std::invalid_argument(fmt::format("render_figures: {}: the spec is not valid JSON: {}", figures[i].file, e.what()));
+    }
+    jobs.push_back({{"id", fmt::format("figure{}", i)}, {"file", figures[i].file}, {"spec", std::move(spec)}});
+  }
+  fs::create_directories(out_dir);
+  ReportResult r;
+  if (!jobs.empty()) render_svgs(jobs, out_dir, assets, options, r);
+  RenderResult out;
+  out.svgs = r.svgs;
+  out.from_templates = r.svg_from_templates;
+  out.warnings = r.warnings;
+  if (options.png) out.pngs = convert_svgs(out.svgs, "png", options, out.warnings);
+  if (options.pdf) out.pdfs = convert_svgs(out.svgs, "pdf", options, out.warnings);
+  return out;
+}
 
 }  // namespace nudge::report

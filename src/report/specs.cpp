@@ -1,8 +1,9 @@
-// The Vega-Lite specs of the Fig. 4 panels (one layered spec per panel) and the templates
-// that SvgRenderer::prepare hands to node.
+// The Vega-Lite specs of the panels (one layered spec per measure) and the templates that
+// SvgRenderer::prepare hands to node.
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <set>
 
@@ -10,38 +11,50 @@
 
 namespace nudge::report::detail {
 
-const std::map<std::string, std::string> kConditionColours = {
-    {"S+PV", "#2166ac"}, {"S+VV", "#67a9cf"}, {"T+PV", "#b2182b"}, {"T+VV", "#ef8a62"}};
+namespace {
 
-std::vector<std::string> ordered_conditions(const std::map<std::string, Descriptive>& d) {
-  std::vector<std::string> out;
-  for (const auto& c : kConditions)
-    if (d.count(c)) out.push_back(c);
-  for (const auto& [c, _] : d)
-    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// Integral values as JSON integers (the specs of the paper's panels stay as they were).
+json whole(double v) { return v == std::floor(v) && std::fabs(v) < 1e15 ? json(static_cast<long long>(v)) : json(v); }
+
+std::string scale_text(double v) { return v == std::floor(v) ? fmt::format("{:.0f}", v) : fmt::format("{}", v); }
+
+}  // namespace
+
+std::vector<Panel> make_panels(const DesignInfo& design, const std::map<std::string, std::string>& units) {
+  std::vector<Panel> out;
+  for (std::size_t i = 0; i < design.measures.size(); ++i) {
+    const MeasureInfo& m = design.measures[i];
+    Panel p;
+    p.letter = i < 26 ? std::string(1, static_cast<char>('a' + i)) : fmt::format("{}", i + 1);
+    p.id = "fig4" + p.letter;
+    p.file = fmt::format("fig4{}_{}.svg", p.letter, m.name);
+    p.metric = m.name;
+    const std::string label = m.label.empty() ? m.name : m.label;
+    p.title = fmt::format("({}) {}", p.letter, label);
+    auto u = units.find(m.name);
+    const std::string unit = u != units.end() ? u->second : m.unit;
+    if (m.source == "ratings" || (m.kind == "ordinal" && m.min && m.max)) {
+      p.min = m.min;
+      p.max = m.max;
+    }
+    if (!unit.empty()) p.axis_title = fmt::format("{} [{}]", label, unit);
+    else if (m.min && m.max) p.axis_title = fmt::format("{} [{}-{}]", label, scale_text(*m.min), scale_text(*m.max));
+    else p.axis_title = label;
+    out.push_back(std::move(p));
+  }
   return out;
 }
 
-
-namespace {
-json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-}  // namespace
-
-std::vector<Panel> make_panels(std::map<std::string, std::string> units) {
-  return {
-      {"fig4a", "fig4a_time.svg", "a", "time", "(a) Completion time", "Completion time [" + units["time"] + "]"},
-      {"fig4b", "fig4b_length.svg", "b", "length", "(b) Trajectory length", "Trajectory length [" + units["length"] + "]"},
-      {"fig4c", "fig4c_angle.svg", "c", "angle", "(c) Angular motion", "Angular motion [" + units["angle"] + "]"},
-      {"fig4d", "fig4d_likert.svg", "d", "likert", "(d) Perceived effectiveness", "Perceived effectiveness [1-9]"},
-  };
-}
-
-const std::map<std::string, std::string> kDefaultUnits = {{"time", "s"}, {"length", "m"}, {"angle", "rad"}};
-
-// One Fig. 4 panel: bars = mean, error bars = 95 % CI, faint dots = subject means.
-json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& desc,
-                const std::vector<SubjectPoint>& points, bool likert) {
-  const auto conds = ordered_conditions(desc);
+json panel_spec(const Panel& panel, const DesignInfo& design, const std::map<std::string, Descriptive>& desc,
+                const std::vector<SubjectPoint>& points) {
+  // The design's conditions in its order, then any others stats.json names.
+  std::vector<std::string> conds;
+  for (const auto& c : design.conditions)
+    if (desc.count(c.label)) conds.push_back(c.label);
+  for (const auto& [c, _] : desc)
+    if (std::find(conds.begin(), conds.end(), c) == conds.end()) conds.push_back(c);
   json means = json::array();
   for (const auto& c : conds) {
     const auto& d = desc.at(c);
@@ -49,10 +62,7 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
                      {"hi", finite_or_null(d.ci95_upper)}, {"sd", finite_or_null(d.sd)}, {"n", d.n}});
   }
   json colours = json::array();
-  for (const auto& c : conds) {
-    auto it = kConditionColours.find(c);
-    colours.push_back(it != kConditionColours.end() ? it->second : "#888888");
-  }
+  for (const auto& c : conds) colours.push_back(design.colour(c));
   // x is the condition index on a linear scale, so bars, error bars and the jittered subject dots
   // share one centre per condition (a band scale + xOffset shifts the layers apart).
   std::map<std::string, int> index;
@@ -74,18 +84,31 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
                       {"pos", index[p.condition] + jitter[p.subject]}});
 
   const double n_cond = static_cast<double>(conds.size());
-  const double width_px = 200.0, bar_px = std::round(0.62 * width_px / n_cond);
-  json y_scale = likert ? json{{"domain", {1, 9}}, {"nice", false}} : json{{"zero", true}};
+  // 200 px for up to 4 conditions (the paper's panels), 50 px per condition beyond.
+  const double width_px = std::max(200.0, 50.0 * n_cond), bar_px = std::round(0.62 * width_px / n_cond);
+  const bool scaled = panel.min && panel.max;  // a rating scale: fixed ends, bars from its minimum
+  json y_scale = scaled ? json{{"domain", {whole(*panel.min), whole(*panel.max)}}, {"nice", false}} : json{{"zero", true}};
   json y_axis = {{"title", panel.axis_title}, {"grid", true}, {"tickCount", 6}};
-  if (likert) y_axis["values"] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  if (scaled && *panel.max - *panel.min <= 12 && *panel.min == std::floor(*panel.min)) {
+    json values = json::array();
+    for (double v = *panel.min; v <= *panel.max; v += 1) values.push_back(whole(v));
+    y_axis["values"] = values;
+  }
   json tick_values = json::array();
   for (std::size_t i = 0; i < conds.size(); ++i) tick_values.push_back(i);
   // Vega expression: an array literal of the names (JSON strings are valid expression strings).
   const std::string label_expr = json(conds).dump() + "[datum.value]";
+  json x_axis = {{"title", "Condition"}, {"values", tick_values}, {"labelExpr", label_expr},
+                 {"grid", false}, {"labelFontWeight", "bold"}, {"labelFontSize", 11}};
+  std::size_t longest = 0;
+  for (const auto& c : conds) longest = std::max(longest, c.size());
+  if (conds.size() > 6 || longest > 7) {  // long or many labels: slanted, and every one shown
+    x_axis["labelAngle"] = -35;
+    x_axis["labelOverlap"] = false;
+  }
   const json x = {{"field", "pos"}, {"type", "quantitative"},
                   {"scale", {{"domain", {-0.6, n_cond - 0.4}}, {"nice", false}, {"zero", false}}},
-                  {"axis", {{"title", "Condition"}, {"values", tick_values}, {"labelExpr", label_expr},
-                            {"grid", false}, {"labelFontWeight", "bold"}, {"labelFontSize", 11}}}};
+                  {"axis", x_axis}};
   const json colour = {{"field", "condition"}, {"type", "nominal"},
                        {"scale", {{"domain", conds}, {"range", colours}}}, {"legend", nullptr}};
 
@@ -103,7 +126,7 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
                                          {{"field", "lo"}, {"format", ".3f"}, {"title", "95% CI lower"}},
                                          {{"field", "hi"}, {"format", ".3f"}, {"title", "95% CI upper"}},
                                          {{"field", "n"}, {"title", "n"}}})}}}};
-  if (likert) bar["encoding"]["y2"] = {{"datum", 1}};
+  if (scaled) bar["encoding"]["y2"] = {{"datum", whole(*panel.min)}};
   json err = {{"data", {{"name", "means"}}},
               {"mark", {{"type", "errorbar"}, {"ticks", {{"size", 14}}}, {"color", "#111111"}, {"thickness", 1.5}}},
               {"encoding",
@@ -139,10 +162,33 @@ json panel_spec(const Panel& panel, const std::map<std::string, Descriptive>& de
             {"axisX", {{"grid", false}}}}}};
 }
 
+DesignInfo design_for(const std::vector<std::string>& conditions) {
+  std::vector<std::string> sorted = conditions;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<std::string> paper(kConditions.begin(), kConditions.end());
+  std::sort(paper.begin(), paper.end());
+  if (sorted == paper) return paper_design_info();
+  // One factor with these levels and the paper's measures (as the statistics module infers).
+  DesignInfo d = paper_design_info();
+  d.origin = "data";
+  d.conditions_noun = "conditions";
+  d.factors = {{"condition", "condition", {}}};
+  d.conditions.clear();
+  static const char* const kTableau10[] = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f",
+                                           "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"};
+  for (std::size_t i = 0; i < conditions.size(); ++i) {
+    d.factors[0].levels.push_back({conditions[i], conditions[i]});
+    d.conditions.push_back({conditions[i], {conditions[i]}, kTableau10[i % 10]});
+  }
+  return d;
+}
+
 // write_report's figures for a study of `conditions`, with stand-in data of the same shape
 // (every condition, one subject): the templates that SvgRenderer::prepare hands to node.
 json figure_templates(const std::vector<std::string>& conditions, const ReportOptions& options) {
-  std::map<std::string, std::string> units = kDefaultUnits;
+  const DesignInfo design = design_for(conditions);
+  std::map<std::string, std::string> units;
+  for (const auto& m : design.measures) units[m.name] = m.unit;
   for (const auto& [k, v] : options.units) units[k] = v;
   std::map<std::string, Descriptive> desc;
   std::vector<SubjectPoint> points;
@@ -151,8 +197,8 @@ json figure_templates(const std::vector<std::string>& conditions, const ReportOp
     if (options.subject_points) points.push_back({"S01", c, 1.0});
   }
   json figures = json::array();
-  for (const auto& p : make_panels(units))
-    figures.push_back({{"id", p.id}, {"spec", panel_spec(p, desc, points, p.metric == "likert")}});
+  for (const auto& p : make_panels(design, units))
+    figures.push_back({{"id", p.id}, {"spec", panel_spec(p, design, desc, points)}});
   return figures;
 }
 

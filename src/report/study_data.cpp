@@ -17,9 +17,84 @@ namespace nudge::report {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
+// ------------------------------------------------------------------------------- design
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+std::vector<std::string> DesignInfo::labels() const {
+  std::vector<std::string> out;
+  for (const auto& c : conditions) out.push_back(c.label);
+  return out;
+}
+
+std::vector<std::string> DesignInfo::effects() const {
+  const int k = static_cast<int>(factors.size());
+  std::vector<std::string> out;
+  for (int size = 1; size <= k; ++size) {
+    std::vector<int> pick(static_cast<std::size_t>(size));
+    for (int i = 0; i < size; ++i) pick[static_cast<std::size_t>(i)] = i;
+    while (true) {
+      std::string name;
+      for (int f : pick) name += (name.empty() ? "" : ":") + factors[static_cast<std::size_t>(f)].name;
+      out.push_back(name);
+      int i = size - 1;
+      while (i >= 0 && pick[static_cast<std::size_t>(i)] == k - size + i) --i;
+      if (i < 0) break;
+      ++pick[static_cast<std::size_t>(i)];
+      for (int j = i + 1; j < size; ++j) pick[static_cast<std::size_t>(j)] = pick[static_cast<std::size_t>(j - 1)] + 1;
+    }
+  }
+  return out;
+}
+
+const MeasureInfo* DesignInfo::measure(const std::string& name) const {
+  for (const auto& m : measures)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+const FactorInfo* DesignInfo::factor(const std::string& name) const {
+  for (const auto& f : factors)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::string DesignInfo::colour(const std::string& label) const {
+  for (const auto& c : conditions)
+    if (c.label == label) return c.colour;
+  return "#888888";
+}
+
+const DesignInfo& paper_design_info() {
+  static const DesignInfo d = [] {
+    DesignInfo x;
+    x.name = "paper 2x2 (human involvement x motion control type)";
+    x.factors = {{"involvement", "human involvement in the control", {{"S", "shared control"}, {"T", "teleoperation"}}},
+                 {"coupling", "motion control type", {{"PV", "position-velocity"}, {"VV", "velocity-velocity"}}}};
+    x.conditions = {{"S+PV", {"S", "PV"}, "#2166ac"}, {"S+VV", {"S", "VV"}, "#67a9cf"},
+                    {"T+PV", {"T", "PV"}, "#b2182b"}, {"T+VV", {"T", "VV"}, "#ef8a62"}};
+    auto metric = [](std::string n, std::string l, std::string ph, std::string u) {
+      MeasureInfo m{std::move(n), std::move(l), std::move(ph), std::move(u)};
+      m.better = "lower";
+      m.min = 0.0;
+      return m;
+    };
+    x.measures = {metric("time", "Completion time", "task completion time", "s"),
+                  metric("length", "Trajectory length", "trajectory length", "m"),
+                  metric("angle", "Angular motion", "angular motion", "rad")};
+    MeasureInfo likert{"likert", "Perceived effectiveness", "perceived effectiveness", ""};
+    likert.kind = "ordinal";
+    likert.better = "higher";
+    likert.source = "ratings";
+    likert.min = 1;
+    likert.max = 9;
+    x.measures.push_back(likert);
+    return x;
+  }();
+  return d;
+}
+
+// ------------------------------------------------------------------------------- stats.json
+
+namespace {
 
 struct JsonReader {
   std::string file;
@@ -48,6 +123,9 @@ struct JsonReader {
     if (!obj.is_object() || !obj.contains(key) || obj[key].is_null()) return std::nullopt;
     return number(obj, key, where);
   }
+  double nan_or(const json& obj, const std::string& key, const std::string& where) const {
+    return opt_number(obj, key, where).value_or(kNaN);
+  }
 
   // Subject ids may be written as strings or integers; the CSVs compare them as text.
   std::vector<std::string> ids(const json& obj, const std::string& key, const std::string& where) const {
@@ -68,6 +146,15 @@ struct JsonReader {
     if (!v.is_string()) fail(where + "." + key, fmt::format("expected a string, got {}", v.type_name()));
     return v.get<std::string>();
   }
+  std::string opt_string(const json& obj, const std::string& key, const std::string& where, const std::string& def) const {
+    if (!obj.is_object() || !obj.contains(key) || obj[key].is_null()) return def;
+    return string(obj, key, where);
+  }
+  const json& array(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = member(obj, key, where);
+    if (!v.is_array()) fail(where + "." + key, "expected an array");
+    return v;
+  }
 
   std::map<std::string, Descriptive> descriptives(const json& obj, const std::string& where) const {
     if (!obj.is_object()) fail(where, "expected an object keyed by condition");
@@ -82,27 +169,184 @@ struct JsonReader {
       const double n = number(d, "n", w);
       if (!std::isfinite(n) || n < 0 || n != std::floor(n)) fail(w + ".n", "expected a non-negative integer");
       x.n = static_cast<int>(n);
+      x.median = nan_or(d, "median", w);
+      x.q1 = nan_or(d, "q1", w);
+      x.q3 = nan_or(d, "q3", w);
       out[cond] = x;
     }
     return out;
   }
 
+  // Paired t tests (t, df) or Wilcoxon tests (V, z).
   std::vector<PairwiseTest> posthoc(const json& arr, const std::string& where, const char* stat_key,
                                     const char* second_key) const {
     if (!arr.is_array()) fail(where, "expected an array");
     std::vector<PairwiseTest> out;
     for (std::size_t i = 0; i < arr.size(); ++i) {
       const std::string w = fmt::format("{}[{}]", where, i);
+      const json& x = arr[i];
       PairwiseTest t;
-      t.a = string(arr[i], "a", w);
-      t.b = string(arr[i], "b", w);
-      t.statistic = opt_number(arr[i], stat_key, w).value_or(kNaN);
-      t.df_or_z = opt_number(arr[i], second_key, w).value_or(kNaN);
-      t.p = number(arr[i], "p", w);
-      t.p_bonf = number(arr[i], "p_bonf", w);
+      t.a = string(x, "a", w);
+      t.b = string(x, "b", w);
+      t.statistic = nan_or(x, stat_key, w);
+      t.df_or_z = nan_or(x, second_key, w);
+      t.p = number(x, "p", w);
+      t.p_bonf = number(x, "p_bonf", w);
+      t.mean_diff = nan_or(x, "mean_diff", w);
+      t.ci95_lower = nan_or(x, "ci95_lower", w);
+      t.ci95_upper = nan_or(x, "ci95_upper", w);
+      t.d_z = nan_or(x, "d_z", w);
+      t.d_z_lower = nan_or(x, "d_z_ci95_lower", w);
+      t.d_z_upper = nan_or(x, "d_z_ci95_upper", w);
+      t.r = nan_or(x, "r", w);
+      if (x.is_object() && x.contains("exact")) {
+        if (!x["exact"].is_boolean()) fail(w + ".exact", "expected true or false");
+        t.exact = x["exact"].get<bool>();
+      }
       out.push_back(t);
     }
     return out;
+  }
+
+  AnovaEffect effect(const json& e, const std::string& w) const {
+    AnovaEffect o;
+    o.F = number(e, "F", w);
+    o.df1 = number(e, "df1", w);
+    o.df2 = number(e, "df2", w);
+    o.p = number(e, "p", w);
+    o.pes = nan_or(e, "pes", w);
+    o.ges = nan_or(e, "ges", w);
+    if (e.contains("mauchly") && e["mauchly"].is_object() && e["mauchly"].contains("W") && !e["mauchly"]["W"].is_null())
+      o.mauchly = NormalityTest{number(e["mauchly"], "W", w + ".mauchly"), number(e["mauchly"], "p", w + ".mauchly")};
+    if (e.contains("gg") && !e["gg"].is_null()) {
+      o.gg_epsilon = opt_number(e["gg"], "epsilon", w + ".gg");
+      o.gg_df1 = opt_number(e["gg"], "df1", w + ".gg");
+      o.gg_df2 = opt_number(e["gg"], "df2", w + ".gg");
+      o.gg_p = opt_number(e["gg"], "p", w + ".gg");
+    }
+    if (e.contains("hf") && !e["hf"].is_null()) {
+      o.hf_epsilon = opt_number(e["hf"], "epsilon", w + ".hf");
+      o.hf_df1 = opt_number(e["hf"], "df1", w + ".hf");
+      o.hf_df2 = opt_number(e["hf"], "df2", w + ".hf");
+      o.hf_p = opt_number(e["hf"], "p", w + ".hf");
+    }
+    // "reported" is what the sentence quotes; without it, the uncorrected test.
+    o.reported_F = o.F, o.reported_df1 = o.df1, o.reported_df2 = o.df2, o.reported_p = o.p;
+    if (e.contains("reported")) {
+      const json& rep = e["reported"];
+      const std::string wr = w + ".reported";
+      o.reported_correction = string(rep, "correction", wr);
+      if (o.reported_correction != "GG" && o.reported_correction != "none" && o.reported_correction != "HF")
+        fail(wr + ".correction", fmt::format("unknown correction \"{}\" (expected GG or none)", o.reported_correction));
+      o.reported_F = number(rep, "F", wr);
+      o.reported_df1 = number(rep, "df1", wr);
+      o.reported_df2 = number(rep, "df2", wr);
+      o.reported_p = number(rep, "p", wr);
+    }
+    return o;
+  }
+
+  RankTests ranks(const json& m, const std::string& w) const {
+    RankTests r;
+    if (m.contains("friedman") && !m["friedman"].is_null()) {
+      const json& f = m["friedman"];
+      const std::string wf = w + ".friedman";
+      r.friedman = FriedmanTest{number(f, "chisq", wf), number(f, "df", wf), number(f, "p", wf),
+                                opt_number(f, "kendall_W", wf), static_cast<int>(nan_or(f, "n", wf) >= 0 ? nan_or(f, "n", wf) : 0)};
+    }
+    if (m.contains("posthoc")) r.posthoc = posthoc(m["posthoc"], w + ".posthoc", "V", "z");
+    if (m.contains("art")) {
+      const json& a = m["art"];
+      if (!a.is_object()) fail(w + ".art", "expected an object keyed by effect");
+      for (const auto& [eff, e] : a.items()) {
+        const std::string we = w + ".art." + eff;
+        r.art[eff] = {number(e, "F", we), number(e, "df1", we), number(e, "df2", we), number(e, "p", we),
+                      nan_or(e, "pes", we)};
+      }
+    }
+    return r;
+  }
+
+  MetricStats metric(const json& m, const std::string& w, const std::string& kind) const {
+    MetricStats ms;
+    ms.kind = opt_string(m, "kind", w, kind);
+    if (ms.kind != "continuous" && ms.kind != "ordinal") fail(w + ".kind", "expected continuous or ordinal");
+    ms.descriptives = descriptives(member(m, "descriptives", w), w + ".descriptives");
+    ms.subjects = ids(m, "subjects", w);
+    if (m.contains("constant") && m["constant"].is_boolean()) ms.constant = m["constant"].get<bool>();
+    if (ms.kind == "ordinal") {
+      ms.ranks = ranks(m, w);
+      return ms;
+    }
+    if (m.contains("shapiro")) {
+      const json& sh = m["shapiro"];
+      if (!sh.is_object()) fail(w + ".shapiro", "expected an object");
+      for (const auto& [cond, t] : sh.items())
+        ms.shapiro[cond] = {number(t, "W", w + ".shapiro." + cond), number(t, "p", w + ".shapiro." + cond)};
+    }
+    // "anova" (nudge-stats/2, any design) or "anova_2way" (nudge-stats/1, the paper's 2x2).
+    const char* anova_key = m.contains("anova") ? "anova" : "anova_2way";
+    if (m.contains(anova_key)) {
+      const json& a2 = m[anova_key];
+      if (!a2.is_object()) fail(w + "." + anova_key, "expected an object");
+      for (const auto& [eff, e] : a2.items()) ms.anova[eff] = effect(e, w + "." + anova_key + "." + eff);
+    }
+    if (m.contains("anova_1way")) ms.anova_1way = effect(m["anova_1way"], w + ".anova_1way");
+    if (m.contains("posthoc")) ms.posthoc = posthoc(m["posthoc"], w + ".posthoc", "t", "df");
+    if (m.contains("posthoc_factors")) {
+      const json& pf = m["posthoc_factors"];
+      if (!pf.is_object()) fail(w + ".posthoc_factors", "expected an object keyed by factor");
+      for (const auto& [f, arr] : pf.items()) ms.posthoc_factors[f] = posthoc(arr, w + ".posthoc_factors." + f, "t", "df");
+    }
+    if (m.contains("nonparametric") && m["nonparametric"].is_object()) ms.ranks = ranks(m["nonparametric"], w + ".nonparametric");
+    return ms;
+  }
+
+  DesignInfo design(const json& d) const {
+    DesignInfo x;
+    x.name = opt_string(d, "name", "design", "");
+    x.origin = opt_string(d, "origin", "design", "");
+    x.separator = opt_string(d, "separator", "design", "+");
+    x.conditions_noun = opt_string(d, "conditions_noun", "design", "conditions");
+    const json& factors = array(d, "factors", "design");
+    for (std::size_t i = 0; i < factors.size(); ++i) {
+      const std::string w = fmt::format("design.factors[{}]", i);
+      FactorInfo f{string(factors[i], "name", w), opt_string(factors[i], "label", w, ""), {}};
+      const json& levels = array(factors[i], "levels", w);
+      for (std::size_t j = 0; j < levels.size(); ++j) {
+        const std::string wl = fmt::format("{}.levels[{}]", w, j);
+        f.levels.push_back({string(levels[j], "name", wl), opt_string(levels[j], "label", wl, "")});
+        if (f.levels.back().label.empty()) f.levels.back().label = f.levels.back().name;
+      }
+      if (f.label.empty()) f.label = f.name;
+      x.factors.push_back(std::move(f));
+    }
+    const json& conds = array(d, "conditions", "design");
+    for (std::size_t i = 0; i < conds.size(); ++i) {
+      const std::string w = fmt::format("design.conditions[{}]", i);
+      ConditionInfo c{string(conds[i], "label", w), {}, opt_string(conds[i], "colour", w, "#888888")};
+      if (conds[i].contains("levels") && conds[i]["levels"].is_array())
+        for (const auto& l : conds[i]["levels"])
+          if (l.is_string()) c.levels.push_back(l.get<std::string>());
+      x.conditions.push_back(std::move(c));
+    }
+    const json& measures = array(d, "measures", "design");
+    for (std::size_t i = 0; i < measures.size(); ++i) {
+      const std::string w = fmt::format("design.measures[{}]", i);
+      const json& m = measures[i];
+      MeasureInfo mi;
+      mi.name = string(m, "name", w);
+      mi.label = opt_string(m, "label", w, mi.name);
+      mi.phrase = opt_string(m, "phrase", w, mi.label);
+      mi.unit = opt_string(m, "unit", w, "");
+      mi.kind = opt_string(m, "kind", w, "continuous");
+      mi.better = opt_string(m, "better", w, "none");
+      mi.source = opt_string(m, "source", w, "trials");
+      mi.min = opt_number(m, "min", w);
+      mi.max = opt_number(m, "max", w);
+      x.measures.push_back(std::move(mi));
+    }
+    return x;
   }
 };
 
@@ -120,87 +364,21 @@ StudyStats load_stats(const fs::path& stats_json) {
   const JsonReader r{stats_json.string()};
   StudyStats s;
   if (!root.is_object()) r.fail("(root)", "expected an object");
+  s.design = root.contains("design") ? r.design(root["design"]) : paper_design_info();
 
   if (root.contains("metrics")) {
     const json& metrics = root["metrics"];
     if (!metrics.is_object()) r.fail("metrics", "expected an object");
     for (const auto& [name, m] : metrics.items()) {
-      const std::string w = "metrics." + name;
-      MetricStats ms;
-      ms.descriptives = r.descriptives(r.member(m, "descriptives", w), w + ".descriptives");
-      if (m.contains("shapiro")) {
-        const json& sh = m["shapiro"];
-        if (!sh.is_object()) r.fail(w + ".shapiro", "expected an object");
-        for (const auto& [cond, t] : sh.items())
-          ms.shapiro[cond] = {r.number(t, "W", w + ".shapiro." + cond), r.number(t, "p", w + ".shapiro." + cond)};
-      }
-      // "anova" (nudge-stats/2, any design) or "anova_2way" (nudge-stats/1, the paper's 2x2).
-      const char* anova_key = m.contains("anova") ? "anova" : "anova_2way";
-      if (m.contains(anova_key)) {
-        const json& a2 = m[anova_key];
-        if (!a2.is_object()) r.fail(w + "." + anova_key, "expected an object");
-        for (const auto& [eff, e] : a2.items()) {
-          const std::string we = w + "." + anova_key + "." + eff;
-          ms.anova_2way[eff] = {r.number(e, "F", we), r.number(e, "df1", we), r.number(e, "df2", we),
-                                r.number(e, "p", we), r.opt_number(e, "pes", we).value_or(kNaN)};
-        }
-      }
-      if (m.contains("anova_1way")) {
-        const json& a1 = m["anova_1way"];
-        const std::string wa = w + ".anova_1way";
-        OneWayAnova o;
-        o.F = r.number(a1, "F", wa);
-        o.df1 = r.number(a1, "df1", wa);
-        o.df2 = r.number(a1, "df2", wa);
-        o.p = r.number(a1, "p", wa);
-        if (a1.contains("mauchly") && a1["mauchly"].is_object() && a1["mauchly"].contains("W") &&
-            !a1["mauchly"]["W"].is_null())
-          o.mauchly = NormalityTest{r.number(a1["mauchly"], "W", wa + ".mauchly"),
-                                    r.number(a1["mauchly"], "p", wa + ".mauchly")};
-        if (a1.contains("gg") && !a1["gg"].is_null()) {
-          o.gg_epsilon = r.opt_number(a1["gg"], "epsilon", wa + ".gg");
-          o.gg_df1 = r.opt_number(a1["gg"], "df1", wa + ".gg");
-          o.gg_df2 = r.opt_number(a1["gg"], "df2", wa + ".gg");
-          o.gg_p = r.opt_number(a1["gg"], "p", wa + ".gg");
-        }
-        if (a1.contains("hf") && !a1["hf"].is_null()) {
-          o.hf_epsilon = r.opt_number(a1["hf"], "epsilon", wa + ".hf");
-          o.hf_p = r.opt_number(a1["hf"], "p", wa + ".hf");
-        }
-        // "reported" is what the sentence quotes; without it, fall back to the uncorrected test.
-        o.reported_F = o.F, o.reported_df1 = o.df1, o.reported_df2 = o.df2, o.reported_p = o.p;
-        if (a1.contains("reported")) {
-          const json& rep = a1["reported"];
-          const std::string wr = wa + ".reported";
-          o.reported_correction = r.string(rep, "correction", wr);
-          if (o.reported_correction != "GG" && o.reported_correction != "none" && o.reported_correction != "HF")
-            r.fail(wr + ".correction", fmt::format("unknown correction \"{}\" (expected GG or none)",
-                                                    o.reported_correction));
-          o.reported_F = r.number(rep, "F", wr);
-          o.reported_df1 = r.number(rep, "df1", wr);
-          o.reported_df2 = r.number(rep, "df2", wr);
-          o.reported_p = r.number(rep, "p", wr);
-        }
-        ms.anova_1way = o;
-      }
-      if (m.contains("posthoc")) ms.posthoc = r.posthoc(m["posthoc"], w + ".posthoc", "t", "df");
-      s.metrics[name] = std::move(ms);
+      const MeasureInfo* info = s.design.measure(name);
+      s.metrics[name] = r.metric(m, "metrics." + name, info ? info->kind : "continuous");
     }
   }
-
-  if (root.contains("likert") && !root["likert"].is_null()) {
-    const json& l = root["likert"];
-    LikertStats ls;
-    ls.descriptives = r.descriptives(r.member(l, "descriptives", "likert"), "likert.descriptives");
-    if (l.contains("friedman") && !l["friedman"].is_null()) {
-      const json& f = l["friedman"];
-      ls.friedman = FriedmanTest{r.number(f, "chisq", "likert.friedman"), r.number(f, "df", "likert.friedman"),
-                                 r.number(f, "p", "likert.friedman"),
-                                 r.opt_number(f, "kendall_W", "likert.friedman")};
-    }
-    if (l.contains("posthoc")) ls.posthoc = r.posthoc(l["posthoc"], "likert.posthoc", "V", "z");
-    s.likert_subjects = r.ids(l, "subjects", "likert");
-    s.likert = std::move(ls);
+  // nudge-stats/1 kept the ratings apart, under "likert".
+  if (!s.metrics.count("likert") && root.contains("likert") && !root["likert"].is_null()) {
+    MetricStats ls = r.metric(root["likert"], "likert", "ordinal");
+    ls.subjects = r.ids(root["likert"], "subjects", "likert");
+    s.metrics["likert"] = std::move(ls);
   }
 
   if (root.contains("preferences")) {
@@ -304,20 +482,62 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
   return std::move(collector.rows);
 }
 
+namespace {
+
+// The condition label of each row: the `condition` column, or the design's factor columns
+// (level names) mapped to the label of that combination.
+struct ConditionOf {
+  std::optional<std::size_t> label;
+  std::vector<std::size_t> factors;
+  std::map<std::vector<std::string>, std::string> by_levels;
+  std::size_t max_column = 0;
+
+  ConditionOf(const Table& t, const DesignInfo& d) {
+    auto it = std::find(t.header.begin(), t.header.end(), "condition");
+    if (it != t.header.end() || d.factors.empty()) {
+      label = t.column("condition");
+      max_column = *label;
+      return;
+    }
+    for (const auto& f : d.factors) {
+      factors.push_back(t.column(f.name));
+      max_column = std::max(max_column, factors.back());
+    }
+    for (const auto& c : d.conditions) by_levels[c.levels] = c.label;
+  }
+  // Empty when the row names no known combination.
+  std::string operator()(const std::vector<std::string>& row) const {
+    if (label) return row[*label];
+    std::vector<std::string> levels;
+    for (std::size_t c : factors) levels.push_back(row[c]);
+    auto it = by_levels.find(levels);
+    return it == by_levels.end() ? std::string() : it->second;
+  }
+};
+
+}  // namespace
+
 std::vector<SubjectPoint> load_trial_subject_means(const fs::path& trials_csv, const std::string& metric,
-                                                   int* skipped) {
+                                                   int* skipped, const DesignInfo& design) {
   const Table t = read_table(trials_csv);
-  const std::size_t cs = t.column("subject"), cc = t.column("condition"), cv = t.column(metric);
+  const std::size_t cs = t.column("subject"), cv = t.column(metric);
+  const ConditionOf condition(t, design);
   // Keyed by (condition, subject) so that output order is stable.
   std::map<std::pair<std::string, std::string>, std::pair<double, int>> acc;
   int bad = 0;
   for (const auto& row : t.rows) {
     double v = 0;
-    if (row.size() <= std::max({cs, cc, cv}) || !parse_finite(row[cv], v)) {
+    if (row.size() > cv && row[cv] == "NA") continue;  // a missing value: stats.json reports it
+    if (row.size() <= std::max({cs, cv, condition.max_column}) || !parse_finite(row[cv], v)) {
       ++bad;
       continue;
     }
-    auto& a = acc[{row[cc], row[cs]}];
+    const std::string cond = condition(row);
+    if (cond.empty()) {
+      ++bad;
+      continue;
+    }
+    auto& a = acc[{cond, row[cs]}];
     a.first += v;
     a.second += 1;
   }
@@ -327,18 +547,22 @@ std::vector<SubjectPoint> load_trial_subject_means(const fs::path& trials_csv, c
   return out;
 }
 
-std::vector<SubjectPoint> load_likert(const fs::path& likert_csv, int* skipped) {
+std::vector<SubjectPoint> load_likert(const fs::path& likert_csv, int* skipped, const std::string& item, double min,
+                                      double max, const DesignInfo& design) {
   const Table t = read_table(likert_csv);
-  const std::size_t cs = t.column("subject"), cc = t.column("condition"), cv = t.column("likert");
+  const std::size_t cs = t.column("subject"), cv = t.column(item);
+  const ConditionOf condition(t, design);
   std::vector<SubjectPoint> out;
   int bad = 0;
   for (const auto& row : t.rows) {
     double v = 0;
-    if (row.size() <= std::max({cs, cc, cv}) || !parse_finite(row[cv], v) || v < 1 || v > 9) {
+    if (row.size() > cv && row[cv] == "NA") continue;
+    if (row.size() <= std::max({cs, cv, condition.max_column}) || !parse_finite(row[cv], v) || v < min || v > max ||
+        condition(row).empty()) {
       ++bad;
       continue;
     }
-    out.push_back({row[cs], row[cc], v});
+    out.push_back({row[cs], condition(row), v});
   }
   if (skipped) *skipped = bad;
   return out;

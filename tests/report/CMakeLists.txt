@@ -11,7 +11,7 @@ nudge_add_test(nudge_report_tests
 # Integration with the statistics module (listed before report), when it is in the tree.
 if(TARGET nudge_stats)
   nudge_add_test(nudge_report_stats_tests
-    SOURCES test_with_stats.cpp
+    SOURCES test_with_stats.cpp test_designs.cpp
     DEPS nudge::report nudge::stats
     LABELS report)
 endif()
