@@ -210,9 +210,13 @@ std::string page_html(const fs::path& study_dir, const Inputs& in, const std::ve
 
   // The figure: Fig. 4 of the paper, or the same panels for another design.
   const std::string fig = d.is_paper() ? "4" : "1";
+  // The paper's four panels: four columns (kCss). Others: as many columns as fit panels of
+  // their width (200 px of plot for up to 4 conditions, 45 px per condition beyond, + the axis).
+  const std::size_t plot_px = std::max<std::size_t>(200, 45 * d.conditions.size());
+  const bool paper_grid = panels.size() == 4 && d.conditions.size() <= 4;
   h += fmt::format("<h2>Figure {}</h2><figure><div class=\"panels\"{}>", fig,
-                   panels.size() == 4 ? "" : fmt::format(" style=\"grid-template-columns: repeat({}, 1fr)\"",
-                                                         std::clamp<std::size_t>(panels.size(), 1, 4)));
+                   paper_grid ? "" : fmt::format(" style=\"grid-template-columns: repeat(auto-fill, minmax({}px, 1fr))\"",
+                                                 plot_px + 45));
   std::set<std::string> drawn;
   for (const auto& f : figures) drawn.insert(f["id"].get<std::string>());
   for (const auto& p : panels)

@@ -84,8 +84,8 @@ json panel_spec(const Panel& panel, const DesignInfo& design, const std::map<std
                       {"pos", index[p.condition] + jitter[p.subject]}});
 
   const double n_cond = static_cast<double>(conds.size());
-  // 200 px for up to 4 conditions (the paper's panels), 50 px per condition beyond.
-  const double width_px = std::max(200.0, 50.0 * n_cond), bar_px = std::round(0.62 * width_px / n_cond);
+  // 200 px for up to 4 conditions (the paper's panels), 45 px per condition beyond.
+  const double width_px = std::max(200.0, 45.0 * n_cond), bar_px = std::round(0.62 * width_px / n_cond);
   const bool scaled = panel.min && panel.max;  // a rating scale: fixed ends, bars from its minimum
   json y_scale = scaled ? json{{"domain", {whole(*panel.min), whole(*panel.max)}}, {"nice", false}} : json{{"zero", true}};
   json y_axis = {{"title", panel.axis_title}, {"grid", true}, {"tickCount", 6}};

@@ -74,14 +74,24 @@ Scores contrast_scores(const Eigen::MatrixXd& Y, const Eigen::MatrixXd& C) {
 
 // The noncentrality parameter ncp of a t distribution with df degrees of freedom whose cdf
 // at t equals `target` (cdf falls as ncp grows): the confidence limits of a standardised mean.
+// Computed in double with 12 significant digits (Boost's default promotes to long double, about
+// 20x slower); the limits need far less (the tests compare with R to 1e-6). The bracket starts
+// at the normal approximation ncp = t -+ z sqrt(1 + t^2 / (2 df)).
 double noncentrality_for(double t, double df, double target) {
-  auto f = [&](double ncp) { return bm::cdf(bm::non_central_t(df, ncp), t) - target; };
-  double lo = t - 2, hi = t + 2, step = 2;
-  for (int i = 0; i < 60 && f(lo) < 0; ++i, step *= 2) lo -= step;
-  step = 2;
-  for (int i = 0; i < 60 && f(hi) > 0; ++i, step *= 2) hi += step;
-  std::uintmax_t iterations = 200;
-  const auto [a, b] = bm::tools::toms748_solve(f, lo, hi, bm::tools::eps_tolerance<double>(45), iterations);
+  using Policy = bm::policies::policy<bm::policies::promote_double<false>, bm::policies::digits10<12>>;
+  auto f = [&](double ncp) { return bm::cdf(bm::non_central_t_distribution<double, Policy>(df, ncp), t) - target; };
+  const double z = bm::quantile(bm::normal(), target);
+  const double spread = std::sqrt(1 + t * t / (2 * df));
+  const double guess = t + z * spread;  // z < 0 for the upper limit (target 0.025 -> ncp above t)
+  double lo = guess - 0.25 * spread, hi = guess + 0.25 * spread, step = 0.5 * spread;
+  double f_lo = f(lo), f_hi = f(hi);  // each evaluation costs a few microseconds: none twice
+  for (int i = 0; i < 60 && f_lo < 0; ++i, step *= 2) hi = lo, f_hi = f_lo, lo -= step, f_lo = f(lo);
+  step = 0.5 * spread;
+  for (int i = 0; i < 60 && f_hi > 0; ++i, step *= 2) lo = hi, f_lo = f_hi, hi += step, f_hi = f(hi);
+  if (f_lo == 0) return lo;
+  if (f_hi == 0) return hi;
+  std::uintmax_t iterations = 100;
+  const auto [a, b] = bm::tools::toms748_solve(f, lo, hi, f_lo, f_hi, bm::tools::eps_tolerance<double>(32), iterations);
   return 0.5 * (a + b);
 }
 

@@ -60,6 +60,32 @@ TEST(AnalyzeCli, ExplicitFilesLikertOptional) {
   EXPECT_EQ(j["metrics"]["length"]["anova_1way"]["reported"]["correction"], "GG");
 }
 
+// A folder with design.yaml: the design file is read, the numbers are R's; --style apa.
+TEST(AnalyzeCli, DesignFileInTheFolderAndApaSummary) {
+  const fs::path d = scratch("three_by_two");
+  for (const char* f : {"trials.csv", "likert.csv", "design.yaml"})
+    fs::copy_file(fixtures() / "three_by_two" / f, d / f);
+  const Result r = run(d.string() + " --style apa");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr("design: autonomy x coupling"));
+  EXPECT_THAT(r.output, ::testing::HasSubstr("two-way ANOVA: autonomy F(2, 18) = "));
+  EXPECT_THAT(r.output, ::testing::HasSubstr("p < .001"));
+  EXPECT_THAT(r.output, ::testing::Not(::testing::HasSubstr("p < 0.001")));
+  nudge::stats::testing::compare_json(load_json(fixtures() / "three_by_two" / "expected.json"),
+                                      load_json(d / "stats.json"), "cli");
+  // --design elsewhere; a bad design file is an error naming it and the key.
+  std::ofstream(d / "bad.yaml") << "factors:\n  - {name: autonomy, levels: [manual]}\n";
+  const Result bad = run(d.string() + " --design " + (d / "bad.yaml").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_THAT(bad.output, ::testing::HasSubstr("bad.yaml"));
+  EXPECT_THAT(bad.output, ::testing::HasSubstr("at least 2 levels"));
+  // Without likert.csv the ratings are skipped with a warning, not an error.
+  fs::remove(d / "likert.csv");
+  const Result no_likert = run(d.string() + " -q");
+  EXPECT_EQ(no_likert.code, 0) << no_likert.output;
+  EXPECT_THAT(load_json(d / "stats.json")["warnings"].dump(), ::testing::HasSubstr("ratings were not analysed"));
+}
+
 TEST(AnalyzeCli, BadInputFailsWithFileAndLine) {
   const fs::path d = scratch("bad");
   fs::copy_file(fixtures() / "paper_like" / "likert.csv", d / "likert.csv");
