@@ -35,7 +35,10 @@ int run_analyze(const AnalyzeOptions& o) {
   const st::Trials t = st::read_trials(trials, design);
   std::optional<st::Likert> l;
   std::string note;
-  if (!likert.empty() && !t.design.ratings.empty()) {
+  if (!likert.empty() && t.design.ratings.empty()) {
+    if (!likert_optional || fs::exists(likert))
+      note = likert.string() + " not read: the design has no ratings";
+  } else if (!likert.empty()) {
     if (likert_optional && !fs::exists(likert))
       note = likert.string() + " not found: the ratings were not analysed";
     else

@@ -15,8 +15,8 @@ std::string fmt3(double value) {
 
 namespace {
 std::string drop_leading_zero(std::string s) {
-  if (s.rfind("0.", 0) == 0) return s.substr(1);
-  if (s.rfind("-0.", 0) == 0) return "-" + s.substr(2);
+  if (s.rfind("0.", 0) == 0) s.erase(0, 1);
+  else if (s.rfind("-0.", 0) == 0) s.erase(1, 1);
   return s;
 }
 }  // namespace

@@ -123,6 +123,18 @@ Table descriptives_table(const std::string& metric, const std::map<std::string, 
     }
     t.rows.push_back(std::move(row));
   }
+  // The measure's direction (design "better"): which condition did best.
+  if (const MeasureInfo* m = d.measure(metric); m && (m->better == "lower" || m->better == "higher")) {
+    const bool lower = m->better == "lower";
+    std::string best;
+    double best_mean = kNaN;
+    for (const auto& c : order) {
+      const double v = desc.at(c).mean;
+      if (std::isfinite(v) && (!std::isfinite(best_mean) || (lower ? v < best_mean : v > best_mean))) best = c, best_mean = v;
+    }
+    if (!best.empty())
+      t.note = fmt::format("{} is better; the {} mean: {}.", lower ? "Lower" : "Higher", lower ? "lowest" : "highest", best);
+  }
   return t;
 }
 
@@ -413,7 +425,10 @@ std::string table_csv(const Table& t) {
   std::string out;
   std::string line;
   for (const auto& c : t.columns)
-    for (const auto& name : c.csv) line += (line.empty() ? "" : ",") + csv_field(name);
+    for (const auto& name : c.csv) {
+      if (!line.empty()) line += ',';
+      line += csv_field(name);
+    }
   out += line + "\n";
   for (const auto& row : t.rows) {
     line.clear();
@@ -425,7 +440,8 @@ std::string table_csv(const Table& t) {
         std::string v;
         if (!c.values.empty()) v = k < c.values.size() ? csv_number(c.values[k]) : "";
         else if (k == 0) v = csv_field(c.text);
-        line += (first ? "" : ",") + v;
+        if (!first) line += ',';
+        line += v;
         first = false;
       }
     }

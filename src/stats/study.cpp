@@ -534,8 +534,8 @@ namespace {
 
 // A number below 1 in magnitude without its leading zero (APA: ".74", "-.25").
 std::string drop_leading_zero(std::string s) {
-  if (s.rfind("0.", 0) == 0) return s.substr(1);
-  if (s.rfind("-0.", 0) == 0) return "-" + s.substr(2);
+  if (s.rfind("0.", 0) == 0) s.erase(0, 1);
+  else if (s.rfind("-0.", 0) == 0) s.erase(1, 1);
   return s;
 }
 

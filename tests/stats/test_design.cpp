@@ -164,9 +164,11 @@ TEST(DesignInput, LabelsOfAnotherDesignAreInferred) {
   std::string t = "subject,condition,repetition,time,length,angle\n";
   int k = 0;
   for (const char* s : {"A", "B", "C", "D"})
-    for (const char* c : {"slow", "fast", "medium"})
+    for (const char* c : {"slow", "fast", "medium"}) {
       t += std::string(s) + "," + c + ",1," + std::to_string(10 + (k * 7) % 5) + "," +
-           std::to_string(1 + (k * 3) % 4) + "," + std::to_string(2 + (k++ * 5) % 3) + "\n";
+           std::to_string(1 + (k * 3) % 4) + "," + std::to_string(2 + (k * 5) % 3) + "\n";
+      ++k;
+    }
   std::istringstream in(t);
   const Trials trials = read_trials(in, "trials.csv");
   EXPECT_EQ(trials.design.origin, "data");
