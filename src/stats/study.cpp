@@ -97,7 +97,8 @@ std::vector<PairTest> paired_tests(const Eigen::MatrixXd& Y, const std::vector<s
                                    const std::string& where, std::vector<std::string>& w) {
   const auto ps = pairs(static_cast<int>(Y.cols()));
   std::vector<PairTest> out;
-  for (const auto& [i, j] : ps) {
+  for (const auto& pair : ps) {
+    const int i = pair[0], j = pair[1];  // not bindings: lambdas capture them (clang 14)
     PairTest t;
     t.a = i;
     t.b = j;
@@ -116,7 +117,8 @@ RankTests rank_tests(const Eigen::MatrixXd& Y, const Design& d, const std::strin
   r.friedman = attempt(w, where + " Friedman test", [&] { return friedman(Y); },
                        FriedmanResult{kNaN, static_cast<double>(Y.cols() - 1), kNaN, kNaN, static_cast<int>(Y.rows())});
   const auto ps = pairs(static_cast<int>(Y.cols()));
-  for (const auto& [i, j] : ps) {
+  for (const auto& pair : ps) {
+    const int i = pair[0], j = pair[1];  // not bindings: lambdas capture them (clang 14)
     RankPairTest t;
     t.a = i;
     t.b = j;
