@@ -44,8 +44,8 @@ model::Model anchor_viper() {
 }
 
 JointVec anchor_q() {
-  JointVec q;
-  q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4;  // as BM_SharedControlTick: wrist in the cue band
+  JointVec q = JointVec::Zero();
+  q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4, 0.0;  // as BM_SharedControlTick: wrist in the cue band
   return q;
 }
 
@@ -76,7 +76,7 @@ struct LawAfterKinematics {
     cues.setZero(map.dof);
   }
 
-  void run(const Pose& base_T_tool, const Mat6& j_inv) noexcept {
+  void run(const Pose& base_T_tool, const JointInverse& j_inv) noexcept {
     TaskInput ti;
     ti.base_T_tool = base_T_tool;
     ti.base_T_object = in.base_T_object;
@@ -96,7 +96,7 @@ struct LawAfterKinematics {
   }
 };
 
-void nudge_kinematics(const model::Model& m, const JointVec& q, model::Data& d, Mat6& j_inv) {
+void nudge_kinematics(const model::Model& m, const JointVec& q, model::Data& d, JointInverse& j_inv) {
   model::InverseInfo info;
   model::forward_kinematics(m, q, d);
   model::damped_inverse_local(m, d, model::Frame::kTool, model::DampingParams{}, j_inv, info);
@@ -106,7 +106,7 @@ void BM_AnchorTick_nudge(benchmark::State& state) {
   const model::Model m = anchor_viper();
   LawAfterKinematics law(m);
   model::Data d;
-  Mat6 j_inv;
+  JointInverse j_inv;
   for (auto _ : state) {
     law.in.q[0] += 1e-9;
     nudge_kinematics(m, law.in.q, d, j_inv);
@@ -155,7 +155,7 @@ struct KdlKinematics {
   KDL::Jacobian j{6};
 
   // base_T_tool and the inverse of the tool Jacobian in the tool frame (6x6 LU).
-  void run(const JointVec& qv, Pose& base_T_tool, Mat6& j_inv) {
+  void run(const JointVec& qv, Pose& base_T_tool, JointInverse& j_inv) {
     for (int i = 0; i < 6; ++i) q(i) = qv[i];
     fk.JntToCart(q, f);
     jac.JntToJac(q, j);
@@ -168,14 +168,15 @@ struct KdlKinematics {
     const Eigen::Matrix<double, 6, 6> jb = j.data;
     jl.topRows<3>().noalias() = r.transpose() * jb.topRows<3>();
     jl.bottomRows<3>().noalias() = r.transpose() * jb.bottomRows<3>();
-    j_inv = jl.partialPivLu().inverse();
+    j_inv.setZero();
+    j_inv.topRows<6>() = jl.partialPivLu().inverse();
   }
 };
 
 bool kdl_matches_nudge(benchmark::State& state) {
   const model::Model m = anchor_viper();
   model::Data d;
-  Mat6 ji_n, ji_k;
+  JointInverse ji_n, ji_k;
   nudge_kinematics(m, anchor_q(), d, ji_n);
   KdlKinematics k;
   Pose t;
@@ -195,7 +196,7 @@ void BM_AnchorTick_KDL(benchmark::State& state) {
   LawAfterKinematics law(m);
   KdlKinematics k;
   Pose t = Pose::Identity();
-  Mat6 j_inv;
+  JointInverse j_inv;
   for (auto _ : state) {
     law.in.q[0] += 1e-9;
     k.run(law.in.q, t, j_inv);
@@ -220,18 +221,19 @@ BENCHMARK(BM_AnchorKinematics_KDL);
 #endif
 
 #if defined(NUDGE_BENCH_ANCHOR_VISP)
-void visp_run(const JointVec& q, bool pinv, Pose& t, Mat6& j_inv) {
+void visp_run(const JointVec& q, bool pinv, Pose& t, JointInverse& j_inv) {
   Eigen::Matrix<double, 4, 4, Eigen::RowMajor> m;
   Eigen::Matrix<double, 6, 6, Eigen::RowMajor> ji;
   nudge_bench::visp_tool_kinematics(q.data(), kToolZ, pinv, m.data(), ji.data());
   t.matrix() = m;
-  j_inv = ji;
+  j_inv.setZero();
+  j_inv.topRows<6>() = ji;
 }
 
 bool visp_matches_nudge(benchmark::State& state, bool pinv) {
   const model::Model m = anchor_viper();
   model::Data d;
-  Mat6 ji_n, ji_v;
+  JointInverse ji_n, ji_v;
   nudge_kinematics(m, anchor_q(), d, ji_n);
   Pose t;
   visp_run(anchor_q(), pinv, t, ji_v);
@@ -248,7 +250,7 @@ void BM_AnchorTick_ViSP(benchmark::State& state, bool pinv) {
   const model::Model m = anchor_viper();
   LawAfterKinematics law(m);
   Pose t = Pose::Identity();
-  Mat6 j_inv;
+  JointInverse j_inv;
   for (auto _ : state) {
     law.in.q[0] += 1e-9;
     visp_run(law.in.q, pinv, t, j_inv);

@@ -1,9 +1,12 @@
 // Speed of the 1 kHz shared-control tick on the Viper S850 and of its parts.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "nudge/control/condition.hpp"
 #include "nudge/math/lie.hpp"
 #include "nudge/model/robots.hpp"
+#include "nudge/model/urdf.hpp"
 
 using namespace nudge;
 using namespace nudge::control;
@@ -18,7 +21,7 @@ model::Model viper() {
 
 ControlInput tick_input() {
   ControlInput in;
-  in.q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4;  // wrist inside the cue band: cues are computed
+  in.q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4, 0.0;  // wrist inside the cue band: cues are computed
   in.base_T_object.translation() << 0.6, 0.1, 0.0;
   in.master.x << 0.03, 0.01, -0.02, 0.1, 0.0, 0.0;
   in.master.xd << 0.05, 0.0, 0.01, 0.0, 0.0, 0.0;
@@ -40,6 +43,26 @@ BENCHMARK_CAPTURE(BM_SharedControlTick, S_PV, "S+PV");
 BENCHMARK_CAPTURE(BM_SharedControlTick, S_VV, "S+VV");
 BENCHMARK_CAPTURE(BM_SharedControlTick, T_PV, "T+PV");
 BENCHMARK_CAPTURE(BM_SharedControlTick, T_VV, "T+VV");
+
+// The same tick on a 7-joint arm (Franka Panda, from its URDF): the redundant inverse, its
+// null-space projector and the secondary joint-limit motion; joint 3 in its limit zone, so
+// the cues and the secondary motion are computed.
+void BM_SharedControlTick7(benchmark::State& state, const char* label) {
+  const model::Model m =
+      model::from_urdf_file(std::string(NUDGE_SOURCE_DIR) + "/robots/panda.urdf", "panda_link0", "panda_hand_tcp");
+  Controller c = make_controller(m, default_control_settings(), parse_condition(label));
+  ControlInput in = tick_input();
+  in.q << 0.1, 0.3, 2.75, -1.8, 0.2, 2.0, 0.8;
+  in.base_T_object.translation() << 0.5, 0.1, 0.0;
+  ControlOutput out;
+  for (auto _ : state) {
+    in.q[0] += 1e-9;
+    benchmark::DoNotOptimize(c.step(in, out));
+    benchmark::DoNotOptimize(out.qd_command);
+  }
+}
+BENCHMARK_CAPTURE(BM_SharedControlTick7, S_PV, "S+PV");
+BENCHMARK_CAPTURE(BM_SharedControlTick7, T_VV, "T+VV");
 
 void BM_SharedControlTick_Part_ApproachTask(benchmark::State& state) {
   ApproachAxisTask task;

@@ -23,14 +23,14 @@ using namespace nudge;
 namespace {
 
 JointVec home_q() {
-  JointVec q;
-  q << 0.1, -0.6, 2.3, 0.2, 0.9, -0.3;
+  JointVec q = JointVec::Zero();
+  q << 0.1, -0.6, 2.3, 0.2, 0.9, -0.3, 0.0;
   return q;
 }
 
 JointVec ur5_home_q() {
-  JointVec q;
-  q << 0.3, -1.1, 1.4, -0.6, 1.2, 0.5;
+  JointVec q = JointVec::Zero();
+  q << 0.3, -1.1, 1.4, -0.6, 1.2, 0.5, 0.0;
   return q;
 }
 
@@ -75,7 +75,7 @@ void BM_Viper850_DampedInverse(benchmark::State& state) {
   const model::Model m = model::viper850();
   model::Data d;
   model::forward_kinematics(m, home_q(), d);
-  Mat6 j_inv;
+  JointInverse j_inv;
   model::InverseInfo info;
   for (auto _ : state) {
     model::damped_inverse_local(m, d, model::Frame::kTool, model::DampingParams{}, j_inv, info);
@@ -92,7 +92,7 @@ void BM_Viper850_DampedInverse_NearWristSingularity(benchmark::State& state) {
   JointVec q = home_q();
   q[4] = 0.02;
   model::forward_kinematics(m, q, d);
-  Mat6 j_inv;
+  JointInverse j_inv;
   model::InverseInfo info;
   for (auto _ : state) {
     model::damped_inverse_local(m, d, model::Frame::kTool, model::DampingParams{}, j_inv, info);
@@ -107,7 +107,7 @@ void BM_Viper850_FkJacobianInverse(benchmark::State& state) {
   const model::Model m = model::viper850(gripper());
   model::Data d;
   Jacobian j;
-  Mat6 j_inv;
+  JointInverse j_inv;
   model::InverseInfo info;
   JointVec q = home_q();
   for (auto _ : state) {
@@ -152,7 +152,7 @@ void BM_Ur5Urdf_DampedInverse(benchmark::State& state) {
   const model::Model m = model::from_urdf_file(ur5_path(), "base_link", "tool0", gripper());
   model::Data d;
   model::forward_kinematics(m, ur5_home_q(), d);
-  Mat6 j_inv;
+  JointInverse j_inv;
   model::InverseInfo info;
   for (auto _ : state) {
     model::damped_inverse_local(m, d, model::Frame::kTool, model::DampingParams{}, j_inv, info);

@@ -33,7 +33,7 @@ nudge::net::DdsOptions bench_options() {
 [[noreturn]] void echo_child(const nudge::net::DdsOptions& o) {
   prctl(PR_SET_PDEATHSIG, SIGTERM);
   {
-    const std::array<std::string, nudge::kArmDof> names{"j1", "j2", "j3", "j4", "j5", "j6"};
+    const std::vector<std::string> names{"j1", "j2", "j3", "j4", "j5", "j6"};
     nudge::net::SlaveEndpoint ep(o, names);
     nudge::net::Received<nudge::net::CommandMsg> rc;
     nudge::net::StateMsg st;

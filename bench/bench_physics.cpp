@@ -41,9 +41,9 @@ void ik_top_grasp(const model::Model& m, const Pose& obj, double z, JointVec& q)
     e.tail<3>() = log_so3(goal.linear() * d.base_T_tool.linear().transpose());
     if (e.norm() < 1e-10) return;
     model::jacobian_base(m, d, model::Frame::kTool, j);
-    Vec6 dq = j.partialPivLu().solve(e);
+    Vec6 dq = j.leftCols<6>().partialPivLu().solve(e);  // the 6-joint Viper
     if (dq.norm() > 0.2) dq *= 0.2 / dq.norm();
-    q += dq;
+    q.head<6>() += dq;
   }
   throw std::runtime_error("bench_physics: IK did not converge");
 }

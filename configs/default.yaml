@@ -12,6 +12,7 @@ control:                      # the control core (docs/configuration.md)
   stop_time_s: 0.003          # emergency ramp to rest on a lost link or stale master
   damping: {sigma_arm_threshold_m: 0.05, mu_arm_max_m: 0.04, sigma_wrist_threshold: 0.12, mu_wrist_max: 0.08}
   joint_limit_cost: {k_h: 20.0, q_threshold_rad: 0.35}
+  redundancy: {k_limits: 0.05, k_center: 0.1}  # 7-joint arms only: secondary motion in J's null space
   approach: {k_gain: 1.0, d_min_m: 0.02, hold_distance_m: 0.10,
              aim_offset_m: 0.10}  # s measured 10 cm behind F_G; 0 = eqs. 1-5 exactly at F_G
   shared_task: approach_axis  # approach_axis_roll: 3 operator DoF (then 3-entry axis/sign/k_lambda)

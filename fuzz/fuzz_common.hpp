@@ -16,6 +16,8 @@
 #include "nudge/control/condition.hpp"
 #include "nudge/math/types.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 #define NUDGE_FUZZ_CHECK(cond, what)                                                       \
   do {                                                                                     \
     if (!(cond)) ::nudge::fuzz::fail(#cond, what, __FILE__, __LINE__);                     \
@@ -74,7 +76,7 @@ inline void check_controllers(const model::Model& robot, const control::ControlS
       NUDGE_FUZZ_CHECK(out.qd_command.allFinite(), "controller command not finite");
       NUDGE_FUZZ_CHECK(out.master_wrench.allFinite(), "master wrench not finite");
       NUDGE_FUZZ_CHECK(std::isfinite(out.cost), "cost not finite");
-      for (int j = 0; j < kArmDof; ++j)
+      for (int j = 0; j < kViperDof; ++j)
         NUDGE_FUZZ_CHECK(std::abs(out.qd_command[j]) <= robot.qd_max[j] * (1.0 + 1e-9),
                          "joint velocity above the model's limit");
       NUDGE_FUZZ_CHECK(out.master_wrench.head<3>().norm() <= cp.max_force_N * (1.0 + 1e-9) + 1e-9 &&

@@ -20,7 +20,7 @@ int nudge_fuzz_control_settings(const std::uint8_t* data, std::size_t size) {
     t.translate(Vec3(0, 0, 0.17));
     return model::viper850(t);
   }();
-  JointVec q0;
+  JointVec q0 = JointVec::Zero();
   q0 = model::viper850_home();
   Pose obj = Pose::Identity();
   obj.translation() = Vec3(0.55, 0.10, 0.015);

@@ -105,7 +105,7 @@ struct Types {
     net::StateMsg st;
     st.session = 9;
     st.sequence = 1000;
-    st.q << 0.1, -1.5, 3.4, 0.0, 1.0, 0.2;
+    st.q << 0.1, -1.5, 3.4, 0.0, 1.0, 0.2, 0.0;
     st.cue_dof = 2;
     st.cues << 1.5, -0.5, 0, 0, 0, 0;
     st.cue_wrench << 1.5, 0, -0.5, 0, 0, 0;

@@ -23,6 +23,7 @@
 #include "nudge/net/nodes.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 
+
 namespace {
 
 double value_of(std::uint8_t b) {
@@ -101,7 +102,7 @@ int nudge_fuzz_net_link(const std::uint8_t* data, std::size_t size) {
     NUDGE_FUZZ_CHECK(st.qd_command.allFinite() && st.q.allFinite(), "slave state not finite");
     NUDGE_FUZZ_CHECK(st.cues.allFinite() && st.cue_wrench.allFinite() && st.energy_in_J.allFinite(),
                      "published cues/energy not finite");
-    for (int j = 0; j < kArmDof; ++j)
+    for (int j = 0; j < kViperDof; ++j)
       NUDGE_FUZZ_CHECK(std::abs(st.qd_command[j]) <= robot.qd_max[j] * (1 + 1e-9), "velocity limit");
     NUDGE_FUZZ_CHECK(model::within_limits(robot, st.q), "joint limit");
     if (waiting_ticks >= stop_ticks)

@@ -11,6 +11,7 @@
 #include "nudge/model/inverse.hpp"
 #include "nudge/model/urdf.hpp"
 
+
 int nudge_fuzz_urdf(const std::uint8_t* data, std::size_t size) {
   using namespace nudge;
   std::string text = fuzz::as_string(data, size);
@@ -32,15 +33,17 @@ int nudge_fuzz_urdf(const std::uint8_t* data, std::size_t size) {
     return 0;
   }
   double scale = 0.0;  // largest constant translation: FD checks only for sane sizes
-  for (const auto& j : m.joints) {
+  NUDGE_FUZZ_CHECK(m.nq == 6 || m.nq == 7, "joint count");
+  for (int i = 0; i < m.nq; ++i) {
+    const auto& j = m.joints[static_cast<std::size_t>(i)];
     NUDGE_FUZZ_CHECK(std::isfinite(j.q_min) && std::isfinite(j.q_max) && j.q_min < j.q_max, "joint limits");
     NUDGE_FUZZ_CHECK(j.qd_max > 0 && std::isfinite(j.qd_max) && j.qdd_max > 0, "rate limits");
     NUDGE_FUZZ_CHECK(j.parent_T_joint.matrix().allFinite(), "joint transform not finite");
     scale = std::max(scale, j.parent_T_joint.translation().norm());
   }
   scale = std::max(scale, m.last_T_flange.translation().norm());
-  JointVec q;
-  for (int i = 0; i < kArmDof; ++i) {
+  JointVec q = JointVec::Zero();
+  for (int i = 0; i < m.nq; ++i) {
     const auto& j = m.joints[i];
     q[i] = std::clamp(0.3 + 0.1 * i, j.q_min, j.q_max);
   }
@@ -54,7 +57,7 @@ int nudge_fuzz_urdf(const std::uint8_t* data, std::size_t size) {
   NUDGE_FUZZ_CHECK(jb.allFinite(), "Jacobian not finite");
   if (scale < 100.0) {
     const double h = 1e-6;
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < m.nq; ++i) {
       JointVec qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;
@@ -66,7 +69,7 @@ int nudge_fuzz_urdf(const std::uint8_t* data, std::size_t size) {
                        "Jacobian does not match finite differences of FK");
     }
   }
-  Mat6 inv;
+  JointInverse inv;
   model::InverseInfo info;
   model::damped_inverse_local(m, d, model::Frame::kFlange, model::DampingParams{}, inv, info);
   NUDGE_FUZZ_CHECK(inv.allFinite(), "damped inverse not finite");

@@ -39,7 +39,8 @@ struct Options {
 };
 
 // Parses one line into q; returns an error message, or nothing on success.
-std::optional<std::string> parse_joint_line(std::string_view line, nudge::JointVec& q) {
+std::optional<std::string> parse_joint_line(std::string_view line, int nq, nudge::JointVec& q) {
+  q.setZero();
   int n = 0;
   std::size_t i = 0;
   const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
@@ -67,13 +68,13 @@ std::optional<std::string> parse_joint_line(std::string_view line, nudge::JointV
     if (ec != std::errc() || end != token.data() + token.size())
       return "'" + std::string(token) + "' is not a number";
     if (!std::isfinite(v)) return "'" + std::string(token) + "' is not finite";
-    if (n < nudge::kArmDof) q[n] = v;
+    if (n < nq) q[n] = v;
     ++n;
     expect_value = false;
     i = j;
   }
   if (expect_value && n > 0) return std::string("trailing ','");
-  if (n != nudge::kArmDof) return "expected " + std::to_string(nudge::kArmDof) + " numbers, got " + std::to_string(n);
+  if (n != nq) return "expected " + std::to_string(nq) + " numbers, got " + std::to_string(n);
   return std::nullopt;
 }
 
@@ -112,7 +113,7 @@ int run(const Options& o) {
     ++line_no;
     const auto first = line.find_first_not_of(" \t\r\v\f");
     if (first == std::string::npos || line[first] == '#') continue;
-    if (const auto err = parse_joint_line(line, q)) {
+    if (const auto err = parse_joint_line(line, model.nq, q)) {
       std::cout.flush();
       std::cerr << "nudge kinematics: line " << line_no << ": " << *err << "\n";
       return 2;
@@ -122,11 +123,11 @@ int run(const Options& o) {
     jacobian_local(model, data, Frame::kFlange, jl);
     const nudge::Pose& t = data.base_T_flange;
     const nlohmann::ordered_json out = {  // keys in the documented order
-        {"q", row_major(q.transpose())},
+        {"q", row_major(q.head(model.nq).transpose())},
         {"position", row_major(nudge::Vec3(t.translation()).transpose())},
         {"rotation", row_major(nudge::Mat3(t.linear()))},
-        {"jacobian_base", row_major(jb)},
-        {"jacobian_ee", row_major(jl)},
+        {"jacobian_base", row_major(jb.leftCols(model.nq))},
+        {"jacobian_ee", row_major(jl.leftCols(model.nq))},
     };
     std::cout << out.dump() << '\n';
   }
@@ -145,10 +146,10 @@ nudge::app::Registrar reg{
       sub.add_option("--base", o->base, "Base link of the chain in the URDF")->needs(urdf);
       sub.add_option("--tip", o->tip, "Tip link (the flange F_e) of the chain in the URDF")->needs(urdf);
       sub.footer(
-          "Input: 6 joint values per line (rad; m for prismatic joints), separated by whitespace or commas; blank "
-          "lines and '#' lines are skipped. Output: one JSON object per line with q, position, rotation "
-          "(row-major), jacobian_base and jacobian_ee (6x6 row-major, twist [v; w] of F_e in the base frame / in "
-          "F_e). Stops at the first malformed line with exit code 2, after flushing the lines before it.");
+          "Input: one joint value per joint of the arm (6 or 7) per line (rad; m for prismatic joints), separated "
+          "by whitespace or commas; blank lines and '#' lines are skipped. Output: one JSON object per line with q, "
+          "position, rotation (row-major), jacobian_base and jacobian_ee (6 x n row-major, twist [v; w] of F_e in "
+          "the base frame / in F_e). Stops at the first malformed line with exit code 2, after flushing the lines before it.");
       return [o]() -> int { return run(*o); };
     }};
 

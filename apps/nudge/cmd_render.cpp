@@ -241,8 +241,13 @@ int run(const Options& o) {
 
   JointVec q = scene.q_home;
   if (!o.q.empty() && !o.q_deg.empty()) throw std::invalid_argument("give --q or --q-deg, not both");
-  if (!o.q.empty()) q = Eigen::Map<const JointVec>(parse_numbers(o.q, 6, "--q").data());
-  if (!o.q_deg.empty()) q = Eigen::Map<const JointVec>(parse_numbers(o.q_deg, 6, "--q-deg").data()) * deg;
+  const auto nq = static_cast<std::size_t>(robot.nq);
+  auto set_q = [&](const std::vector<double>& v, double scale) {
+    q.setZero();
+    for (std::size_t i = 0; i < nq; ++i) q[static_cast<int>(i)] = v[i] * scale;
+  };
+  if (!o.q.empty()) set_q(parse_numbers(o.q, nq, "--q"), 1.0);
+  if (!o.q_deg.empty()) set_q(parse_numbers(o.q_deg, nq, "--q-deg"), deg);
   if (!model::within_limits(robot, q)) throw std::invalid_argument("joint vector outside the Viper's limits");
   const Pose object = make_pose(rot_z(scene.object_yaw_rad),
                                 Vec3(scene.object_x_m, scene.object_y_m, 0.5 * scene.object.size_m.z()));

@@ -41,8 +41,8 @@ int run_slave(SlaveOptions& o) {
   nc.passivity = o.common.passivity;
   net::SlaveNode node(controller, slave, nc, net::app::random_session());
   node.set_extra_cost(setup.extra_cost.get());
-  std::array<std::string, kArmDof> names;
-  for (int i = 0; i < kArmDof; ++i) names[i] = robot.joints[i].name;
+  std::vector<std::string> names;
+  for (int i = 0; i < robot.nq; ++i) names.push_back(robot.joints[i].name);
   net::SlaveEndpoint ep(o.common.dds, names, o.common.link);
   std::fprintf(stderr, "nudge slave: %s slave, %s, domain %u, partition '%s'; waiting for a master\n",
                std::string(slave.name()).c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,

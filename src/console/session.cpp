@@ -365,7 +365,7 @@ std::string ConsoleSession::make_state() {
     amap.push_back({map.axis[static_cast<std::size_t>(i)], map.sign[static_cast<std::size_t>(i)]});
   json limits = json::array();
   const double qth = opt_.control.common.cost.q_threshold_rad;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model_.nq; ++i) {
     const double up = (q[i] - (model_.q_max[i] - qth)) / qth, lo = ((model_.q_min[i] + qth) - q[i]) / qth;
     limits.push_back(std::clamp(std::max(up, lo), 0.0, 1.0));
   }
@@ -404,7 +404,7 @@ std::string ConsoleSession::make_state() {
          {"stall", runtime::to_string(s.stall_reason)},
          {"cond", condition()},
          {"shared", shared},
-         {"q", std::vector<double>(q.data(), q.data() + kArmDof)},
+         {"q", std::vector<double>(q.data(), q.data() + model_.nq)},
          {"origins", origins},
          {"axes", axes},
          {"tool", pose_json(fk_.base_T_tool)},

@@ -16,7 +16,7 @@ std::uint32_t CommandGuard::stop(JointVec& command) noexcept {
   }
   // The tick count, not the subtraction, ends the ramp: rounding cannot leave a residue.
   if (--stop_ticks_left_ <= 0) last_.setZero();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const double magnitude = std::max(std::abs(last_[i]) - stop_step_[i], 0.0);
     last_[i] = std::copysign(magnitude, last_[i]);
   }
@@ -36,7 +36,7 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
 
   // Velocity limits: scale the whole vector so the gripper keeps its direction.
   double ratio = 0.0;
-  for (int i = 0; i < kArmDof; ++i) ratio = std::max(ratio, std::abs(target[i]) / lim_.qd_max[i]);
+  for (int i = 0; i < kMaxDof; ++i) ratio = std::max(ratio, std::abs(target[i]) / lim_.qd_max[i]);
   if (ratio > 1.0) {
     target /= ratio;
     flags |= kGuardVelocityScaled;
@@ -46,10 +46,10 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
   // stop before its limit. A joint whose wanted or current velocity exceeds that bound is
   // "braking": it is clipped on its own and changes at its full acceleration, so it is never
   // held back by the common scaling below.
-  bool braking[kArmDof] = {false, false, false, false, false, false};
+  bool braking[kMaxDof] = {};
   if (q.allFinite()) {
     const double dt = lim_.dt_s;
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < kMaxDof; ++i) {
       const double a = lim_.qdd_max[i];
       // A speed v toward a limit is allowed when after this tick (q += v·dt) the joint can
       // still stop within the room left, decelerating by a·dt per tick:
@@ -77,13 +77,13 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
   // non-braking joints, so from rest (or along an unchanged direction) the command stays
   // parallel to the wanted one; braking joints are limited on their own.
   double alpha = 1.0;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const double delta = std::abs(target[i] - last_[i]);
     const double step = lim_.qdd_max[i] * lim_.dt_s;
     if (!braking[i] && delta > step) alpha = std::min(alpha, step / delta);
   }
   if (alpha < 1.0) flags |= kGuardAccelLimited;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const double delta = target[i] - last_[i];
     if (!braking[i]) {
       if (alpha < 1.0) target[i] = last_[i] + alpha * delta;

@@ -123,6 +123,13 @@ ControlSettings read_control_settings(config::Reader& r) {
     j.finish();
   }
   {
+    // 7-DoF arms only (controller.hpp): speeds of the secondary motion in the null space.
+    config::Reader n = r.section("redundancy");
+    c.redundancy.k_limits = n.get_double("k_limits", c.redundancy.k_limits, 0.0, 10.0);
+    c.redundancy.k_center = n.get_double("k_center", c.redundancy.k_center, 0.0, 10.0);
+    n.finish();
+  }
+  {
     config::Reader a = r.section("approach");
     s.approach.k_gain = a.get_positive("k_gain", s.approach.k_gain, 100.0);
     s.approach.d_min_m = a.get_positive("d_min_m", s.approach.d_min_m, 1.0);

@@ -36,6 +36,9 @@ void validate(const ControllerConfig& c, const AxisMap& map, const PrimaryTask* 
   require(d.sigma_arm_threshold_m > 0.0 && d.sigma_wrist_threshold > 0.0 && d.mu_arm_max_m > 0.0 &&
               d.mu_wrist_max > 0.0,
           "damping thresholds and maxima must be positive");
+  const auto& r = c.redundancy;
+  require(std::isfinite(r.k_limits) && r.k_limits >= 0.0 && std::isfinite(r.k_center) && r.k_center >= 0.0,
+          "redundancy gains k_limits and k_center must be >= 0");
 }
 
 }  // namespace
@@ -55,6 +58,10 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
   lim.dt_s = config_.dt_s;
   lim.stop_time_s = config_.stop_time_s;
   guard_ = CommandGuard(lim);
+  for (int i = 0; i < model_.nq; ++i) {
+    q_center_[i] = 0.5 * (model_.q_max[i] + model_.q_min[i]);
+    inv_half_range_[i] = 2.0 / (model_.q_max[i] - model_.q_min[i]);
+  }
 }
 
 void Controller::reset(const JointVec&) noexcept {
@@ -86,7 +93,8 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
     return StepResult::kStopped;
   }
 
-  const bool q_ok = in.q.allFinite();
+  // The padding entries (from nq on) must be zero: anything else is not this arm's state.
+  const bool q_ok = in.q.allFinite() && (model_.nq == kMaxDof || in.q.tail<kMaxDof - 6>().isZero(0.0));
   const bool master_ok = in.master.x.allFinite() && in.master.xd.allFinite();
   const bool object_ok = !in.object_valid || all_finite(in.base_T_object);
   if (!q_ok || !master_ok || !object_ok) {
@@ -100,7 +108,9 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
   }
 
   model::forward_kinematics(model_, in.q, data_);
-  model::damped_inverse_local(model_, data_, model::Frame::kTool, config_.damping, j_inv_, out.inverse);
+  const bool redundant = model_.nq > 6;
+  model::damped_inverse_local(model_, data_, model::Frame::kTool, config_.damping, j_inv_, out.inverse,
+                              redundant ? &null_ : nullptr);
   out.base_T_tool = data_.base_T_tool;
 
   TaskInput task_in;
@@ -122,12 +132,19 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
   bool limited = scale > 1.0;
   if (limited) out.tool_twist /= scale;
 
-  const JointVec qd_request = j_inv_ * out.tool_twist;
-  out.guard_flags = guard_.filter(in.q, qd_request, out.qd_command);
-
-  // Force cues (eqs. 9, 14): f_i = −∇Hᵀ J_G⁻¹ n_i = −(J_G⁻ᵀ ∇H)·n_i.
+  // Force cues (eqs. 9, 14): f_i = −∇Hᵀ J_G⁻¹ n_i = −(J_G⁻ᵀ ∇H)·n_i; ∇H also drives the
+  // secondary motion of a redundant arm.
   out.cost = cost_.value(in.q);
   JointVec grad = cost_.gradient(in.q);
+
+  JointVec qd_request = j_inv_ * out.tool_twist;
+  if (redundant) {
+    JointVec qd0 = -config_.redundancy.k_limits * grad;
+    qd0.array() -= config_.redundancy.k_center * (in.q - q_center_).array() * inv_half_range_.array();
+    qd_request.noalias() += null_ * qd0;
+  }
+  out.guard_flags = guard_.filter(in.q, qd_request, out.qd_command);
+
   if (in.extra_cost != nullptr) {
     JointVec g_extra;
     const double h_extra = in.extra_cost->evaluate(in.q, g_extra);

@@ -4,7 +4,7 @@ namespace nudge::control {
 
 double JointLimitCost::value(const JointVec& q) const noexcept {
   double h = 0.0;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const double hi = q_max[i] - params.q_threshold_rad, lo = q_min[i] + params.q_threshold_rad;
     if (q[i] >= hi) h += (q[i] - hi) * (q[i] - hi);
     else if (q[i] <= lo) h += (lo - q[i]) * (lo - q[i]);
@@ -14,7 +14,7 @@ double JointLimitCost::value(const JointVec& q) const noexcept {
 
 JointVec JointLimitCost::gradient(const JointVec& q) const noexcept {
   JointVec g = JointVec::Zero();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const double hi = q_max[i] - params.q_threshold_rad, lo = q_min[i] + params.q_threshold_rad;
     if (q[i] >= hi) g[i] = 2.0 * params.k_h * (q[i] - hi);
     else if (q[i] <= lo) g[i] = -2.0 * params.k_h * (lo - q[i]);
@@ -23,7 +23,7 @@ JointVec JointLimitCost::gradient(const JointVec& q) const noexcept {
 }
 
 bool JointLimitCost::active(const JointVec& q) const noexcept {
-  for (int i = 0; i < kArmDof; ++i)
+  for (int i = 0; i < kMaxDof; ++i)
     if (q[i] >= q_max[i] - params.q_threshold_rad || q[i] <= q_min[i] + params.q_threshold_rad) return true;
   return false;
 }

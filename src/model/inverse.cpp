@@ -54,8 +54,9 @@ inline Block3 analyse3(const Mat3& a) {
 // common tick's code (BM_SharedControlTick).
 [[gnu::cold, gnu::noinline]] void joint_damped_inverse(const Model& m, const Data& data, Frame frame,
                                                       double mu_arm_scaled, double mu_wrist, Mat6& j_inv) {
-  Jacobian j;
-  jacobian_local(m, data, frame, j);
+  Jacobian jfull;
+  jacobian_local(m, data, frame, jfull);
+  Mat6 j = jfull.leftCols<6>();
   const double inv_l = 1.0 / m.characteristic_length_m;
   j.topRows<3>() *= inv_l;
   Mat6 reg = j.transpose() * j;
@@ -105,8 +106,9 @@ void spherical_inverse(const Model& m, const Data& data, Frame frame, const Damp
 
 void generic_inverse(const Model& m, const Data& data, Frame frame, const DampingParams& p, Mat6& j_inv,
                      InverseInfo& info) {
-  Jacobian j;
-  jacobian_local(m, data, frame, j);
+  Jacobian jfull;
+  jacobian_local(m, data, frame, jfull);
+  Mat6 j = jfull.leftCols<6>();
   const double inv_l = 1.0 / m.characteristic_length_m;
   j.topRows<3>() *= inv_l;  // scaled so both row blocks are dimensionless
   // σ_min from the eigenvalues of JᵀJ (several times cheaper than a 6x6 SVD). The damped
@@ -130,15 +132,87 @@ void generic_inverse(const Model& m, const Data& data, Frame frame, const Dampin
   j_inv.leftCols<3>() *= inv_l;
 }
 
+// 7-DoF: damped pseudo-inverse and null-space projector (header comment).
+void redundant_inverse(const Model& m, const Data& data, Frame frame, const DampingParams& p, JointInverse& j_inv,
+                       InverseInfo& info, JointMat* null_projector) {
+  Jacobian j;
+  jacobian_local(m, data, frame, j);
+  const double inv_l = 1.0 / m.characteristic_length_m;
+  j.topRows<3>() *= inv_l;  // both row blocks dimensionless
+  const Mat6 a = j * j.transpose();
+  const double thr = p.sigma_arm_threshold_m * inv_l, mu_max = p.mu_arm_max_m * inv_l;
+  Eigen::LLT<Mat6> llt(a);
+  double lambda_lb = 0.0;
+  if (llt.info() == Eigen::Success) {
+    const double tr = a.trace();
+    double det_sqrt = 1.0;
+    for (int i = 0; i < 6; ++i) det_sqrt *= llt.matrixLLT()(i, i);
+    const double mean = tr / 5.0;
+    lambda_lb = det_sqrt * det_sqrt / (mean * mean * mean * mean * mean);
+  }
+  info.redundant = true;
+  bool clear = lambda_lb >= thr * thr;
+  if (!clear) {
+    // The bound is loose for a well-conditioned arm; JJᵀ − thr²I is positive definite exactly
+    // when σ_min > thr, and one more Cholesky (not an eigen-solve) tells.
+    Mat6 shifted = a;
+    shifted.diagonal().array() -= thr * thr;
+    clear = Eigen::LLT<Mat6>(shifted).info() == Eigen::Success;
+    if (clear) lambda_lb = std::max(lambda_lb, thr * thr);
+  }
+  if (clear) {
+    info.sigma_min_arm = std::sqrt(lambda_lb);  // a lower bound: σ_min clears the threshold
+    info.mu_arm = 0.0;
+  } else {
+    Eigen::SelfAdjointEigenSolver<Mat6> eig(a, Eigen::EigenvaluesOnly);
+    info.sigma_min_arm = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+    info.mu_arm = damping(info.sigma_min_arm, thr, mu_max);
+  }
+  info.damped = info.mu_arm > 0.0;
+  // J# = Jᵀ (JJᵀ + μ²I)⁻¹ = ((JJᵀ + μ²I)⁻¹ J)ᵀ.
+  if (info.damped) {
+    Mat6 reg = a;
+    reg.diagonal().array() += info.mu_arm * info.mu_arm;
+    llt.compute(reg);
+  }
+  // (JJᵀ + μ²I)⁻¹ J by the two triangular solves, row by row over all 7 columns at once (Eigen's
+  // solve with a 6x7 right-hand side takes its blocked, dynamic-size path: most of a tick).
+  const Mat6& l = llt.matrixLLT();  // lower triangle: L
+  double inv_diag[6];
+  for (int r = 0; r < 6; ++r) inv_diag[r] = 1.0 / l(r, r);
+  Eigen::Matrix<double, 6, kMaxDof, Eigen::RowMajor> x = j;
+  for (int r = 0; r < 6; ++r) {  // L y = J
+    for (int k = 0; k < r; ++k) x.row(r) -= l(r, k) * x.row(k);
+    x.row(r) *= inv_diag[r];
+  }
+  for (int r = 5; r >= 0; --r) {  // Lᵀ z = y
+    for (int k = r + 1; k < 6; ++k) x.row(r) -= l(k, r) * x.row(k);
+    x.row(r) *= inv_diag[r];
+  }
+  j_inv.noalias() = x.transpose();
+  if (null_projector) {
+    null_projector->setIdentity();
+    null_projector->noalias() -= j_inv.lazyProduct(j);  // coefficient-wise: GEMM costs more at 7x6x7
+  }
+  j_inv.leftCols<3>() *= inv_l;
+}
+
 }  // namespace
 
-void damped_inverse_local(const Model& m, const Data& data, Frame frame, const DampingParams& p, Mat6& j_inv,
-                          InverseInfo& info) {
+void damped_inverse_local(const Model& m, const Data& data, Frame frame, const DampingParams& p,
+                          JointInverse& j_inv, InverseInfo& info, JointMat* null_projector) {
   info = InverseInfo{};
+  if (m.nq == 7) {
+    redundant_inverse(m, data, frame, p, j_inv, info, null_projector);
+    return;
+  }
+  Mat6 inv6;
   if (m.spherical_wrist)
-    spherical_inverse(m, data, frame, p, j_inv, info);
+    spherical_inverse(m, data, frame, p, inv6, info);
   else
-    generic_inverse(m, data, frame, p, j_inv, info);
+    generic_inverse(m, data, frame, p, inv6, info);
+  j_inv.topRows<6>() = inv6;
+  j_inv.bottomRows<kMaxDof - 6>().setZero();
 }
 
 }  // namespace nudge::model

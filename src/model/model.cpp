@@ -10,18 +10,19 @@
 namespace nudge::model {
 namespace {
 
-// sin and cos of the kArmDof joint angles without libm: Cody-Waite reduction to
+// sin and cos of the kMaxDof joint angles without libm: Cody-Waite reduction to
 // r ∈ [−π/4, π/4] with a 3-part π/2 (exact products for |k| < 2^20), the Taylor series
 // of sin (to r^15) and cos (to r^16), whose truncation errors there are < 5e-17, then the
 // quadrant k mod 4 from a table. Within ~1 ulp of std::sin/std::cos (max. error 1.1e-16
 // measured over ±600 rad). Written as branch-free loops over the six angles so that the
 // compiler vectorizes them (SSE2): several times cheaper than twelve libm calls on the
-// 1 kHz path. Angles beyond ±1e5 rad (continuous joints only) fall back to libm.
+// 1 kHz path (the padding angles of a 6-DoF arm are zeros). Angles beyond ±1e5 rad
+// (continuous joints only) fall back to libm.
 inline void sincos_joints(const double* x, double* s_out, double* c_out) {
   double max_abs = 0.0;
-  for (int i = 0; i < kArmDof; ++i) max_abs = std::max(max_abs, std::abs(x[i]));
+  for (int i = 0; i < kMaxDof; ++i) max_abs = std::max(max_abs, std::abs(x[i]));
   if (!(max_abs < 1e5)) {
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < kMaxDof; ++i) {
       s_out[i] = std::sin(x[i]);
       c_out[i] = std::cos(x[i]);
     }
@@ -37,8 +38,8 @@ inline void sincos_joints(const double* x, double* s_out, double* c_out) {
                    s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0;
   constexpr double c2 = -0.5, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800,
                    c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0, c16 = 1.0 / 20922789888000.0;
-  double sp[kArmDof], cp[kArmDof], kd[kArmDof];
-  for (int i = 0; i < kArmDof; ++i) {
+  double sp[kMaxDof], cp[kMaxDof], kd[kMaxDof];
+  for (int i = 0; i < kMaxDof; ++i) {
     const double k = (x[i] * kTwoOverPi + kRoundMagic) - kRoundMagic;
     kd[i] = k;
     const double r = ((x[i] - k * kPio2_1) - k * kPio2_2) - k * kPio2_3;
@@ -48,7 +49,7 @@ inline void sincos_joints(const double* x, double* s_out, double* c_out) {
   }
   // sin(r + kπ/2) = sin r cos(kπ/2) + cos r sin(kπ/2), and likewise for cos.
   static constexpr double kSinQuadrant[4] = {0, 1, 0, -1}, kCosQuadrant[4] = {1, 0, -1, 0};
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const int n = static_cast<int>(static_cast<long>(kd[i]) & 3);
     s_out[i] = sp[i] * kCosQuadrant[n] + cp[i] * kSinQuadrant[n];
     c_out[i] = cp[i] * kCosQuadrant[n] - sp[i] * kSinQuadrant[n];
@@ -98,12 +99,13 @@ double distance_to_axis(const Vec3& p, const Vec3& o, const Vec3& z) {
 
 void detect_spherical_wrist(Model& m) {
   m.spherical_wrist = false;
-  for (int i = 3; i < kArmDof; ++i)
+  if (m.nq != 6) return;  // the block inverse is for 6-DoF arms
+  for (int i = 3; i < 6; ++i)
     if (m.joints[i].type != JointType::kRevolute) return;
   // Closest point of axis 4 to axis 5 at a generic configuration, then checked at others.
   Data data;
-  JointVec q;
-  q << 0.3, -0.7, 1.1, 0.4, 0.9, -0.5;
+  JointVec q = JointVec::Zero();
+  q.head<6>() << 0.3, -0.7, 1.1, 0.4, 0.9, -0.5;
   forward_kinematics(m, q, data);
   const Vec3 o4 = data.base_T_joint[3].translation(), z4 = data.base_T_joint[3].linear().col(2);
   const Vec3 o5 = data.base_T_joint[4].translation(), z5 = data.base_T_joint[4].linear().col(2);
@@ -115,11 +117,13 @@ void detect_spherical_wrist(Model& m) {
   const Vec3 p_base = o4 + t4 * z4;
   const Vec3 joint4_p = data.base_T_joint[3].inverse() * p_base;
   const double tol = 1e-9 * std::max(1.0, m.characteristic_length_m);
-  const JointVec probes[] = {q, JointVec::Zero(), (JointVec() << -1.0, 0.4, -0.3, 2.0, -1.2, 1.7).finished()};
+  JointVec q3 = JointVec::Zero();
+  q3.head<6>() << -1.0, 0.4, -0.3, 2.0, -1.2, 1.7;
+  const JointVec probes[] = {q, JointVec::Zero(), q3};
   for (const JointVec& qp : probes) {
     forward_kinematics(m, qp, data);
     const Vec3 p = data.base_T_joint[3] * joint4_p;
-    for (int i = 3; i < kArmDof; ++i) {
+    for (int i = 3; i < 6; ++i) {
       const Pose& f = data.base_T_joint[i];
       if (distance_to_axis(p, f.translation(), f.linear().col(2)) > tol) return;
     }
@@ -134,8 +138,16 @@ void finalize(Model& m) {
   auto fail = [&](const std::string& what) {
     throw std::invalid_argument("robot model '" + m.name + "': " + what);
   };
+  if (m.nq != 6 && m.nq != 7) fail("has " + std::to_string(m.nq) + " joints; nudge drives arms with 6 or 7");
   double reach = m.last_T_flange.translation().norm();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = m.nq; i < kMaxDof; ++i) {  // padding: no joint, benign limits
+    m.joints[i] = Joint{};
+    m.q_min[i] = -1.0;
+    m.q_max[i] = 1.0;
+    m.qd_max[i] = 1.0;
+    m.qdd_max[i] = 1.0;
+  }
+  for (int i = 0; i < m.nq; ++i) {
     const Joint& j = m.joints[i];
     const std::string id = "joint " + std::to_string(i + 1) + (j.name.empty() ? "" : " (" + j.name + ")");
     if (!all_finite(j.parent_T_joint) || !std::isfinite(j.q_offset)) fail(id + " has a non-finite transform");
@@ -153,22 +165,26 @@ void finalize(Model& m) {
   if (!m.q_home.allFinite()) fail("non-finite home pose");
   if (!m.q_home.isZero(0.0) && !within_limits(m, m.q_home)) fail("home pose outside the joint limits");
   m.characteristic_length_m = reach > 1e-6 ? reach : 1.0;
-  for (int i = 0; i < kArmDof; ++i) m.fk_rotation[i] = classify_rotation(m.joints[i].parent_T_joint.linear());
-  m.fk_rotation[kArmDof] = classify_rotation(m.last_T_flange.linear());
+  for (int i = 0; i < m.nq; ++i) m.fk_rotation[i] = classify_rotation(m.joints[i].parent_T_joint.linear());
+  m.fk_rotation[m.nq] = classify_rotation(m.last_T_flange.linear());
   detect_spherical_wrist(m);
 }
 
-void forward_kinematics(const Model& m, const JointVec& q, Data& data) {
+namespace {
+// The chain walk for N joints, so that the loop over the joints has a compile-time bound
+// (unrolled for the 6-DoF arms of the 1 kHz path).
+template <int N>
+void forward_kinematics_n(const Model& m, const JointVec& q, Data& data) {
   // Composed by hand on 3x3 rotations and translations (no 4x4 products): per joint one
   // rotation composition with the constant parent_T_joint (column copies when it is an
   // axis permutation), the translation, and a column mix for the motion about z (or a
   // shift along z for prismatic joints). The sines and cosines are computed together.
-  double angle[kArmDof], c[kArmDof], s[kArmDof];
-  for (int i = 0; i < kArmDof; ++i) angle[i] = q[i] + m.joints[i].q_offset;
+  double angle[kMaxDof] = {}, c[kMaxDof], s[kMaxDof];
+  for (int i = 0; i < N; ++i) angle[i] = q[i] + m.joints[i].q_offset;
   sincos_joints(angle, s, c);
   Mat3 r = Mat3::Identity(), next;
   Vec3 p = Vec3::Zero();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < N; ++i) {
     const Joint& joint = m.joints[i];
     p.noalias() += r * joint.parent_T_joint.translation();
     compose_rotation(r, m.fk_rotation[i], joint.parent_T_joint.linear(), next);
@@ -185,11 +201,19 @@ void forward_kinematics(const Model& m, const JointVec& q, Data& data) {
     out.translation() = p;
   }
   data.base_T_flange.translation() = p + r * m.last_T_flange.translation();
-  compose_rotation(r, m.fk_rotation[kArmDof], m.last_T_flange.linear(), next);
+  compose_rotation(r, m.fk_rotation[N], m.last_T_flange.linear(), next);
   data.base_T_flange.linear() = next;
   data.base_T_tool.translation() = data.base_T_flange.translation() + next * m.flange_T_tool.translation();
   data.base_T_tool.linear().noalias() = next * m.flange_T_tool.linear();
   data.base_p_wrist = data.base_T_joint[3].translation() + data.base_T_joint[3].linear() * m.joint4_p_wrist;
+}
+}  // namespace
+
+void forward_kinematics(const Model& m, const JointVec& q, Data& data) {
+  if (m.nq == 7)
+    forward_kinematics_n<7>(m, q, data);
+  else
+    forward_kinematics_n<6>(m, q, data);
 }
 
 const Pose& frame_pose(const Data& data, Frame frame) {
@@ -198,7 +222,8 @@ const Pose& frame_pose(const Data& data, Frame frame) {
 
 void jacobian_base(const Model& m, const Data& data, Frame frame, Jacobian& j) {
   const Vec3 p = frame_pose(data, frame).translation();
-  for (int i = 0; i < kArmDof; ++i) {
+  if (m.nq < kMaxDof) j.rightCols<kMaxDof - 6>().setZero();
+  for (int i = 0; i < m.nq; ++i) {
     const Vec3 z = data.base_T_joint[i].linear().col(2);
     if (m.joints[i].type == JointType::kRevolute) {
       j.block<3, 1>(0, i) = z.cross(p - data.base_T_joint[i].translation());
@@ -218,7 +243,14 @@ void jacobian_local(const Model& m, const Data& data, Frame frame, Jacobian& j) 
 }
 
 bool within_limits(const Model& m, const JointVec& q) {
-  return (q.array() >= m.q_min.array()).all() && (q.array() <= m.q_max.array()).all();
+  for (int i = 0; i < kMaxDof; ++i) {
+    if (i >= m.nq) {
+      if (q[i] != 0.0) return false;  // the padding is zero
+    } else if (!(q[i] >= m.q_min[i] && q[i] <= m.q_max[i])) {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace nudge::model

@@ -20,11 +20,12 @@ Pose dh_fixed(const DhRow& r) {
 
 }  // namespace
 
-Model from_dh(const std::string& name, const std::array<DhRow, kArmDof>& dh, const Pose& last_T_flange,
+Model from_dh(const std::string& name, const std::array<DhRow, 6>& dh, const Pose& last_T_flange,
               const JointVec& q_min, const JointVec& q_max, const JointVec& qd_max, const JointVec& qdd_max) {
   Model m;
   m.name = name;
-  for (int i = 0; i < kArmDof; ++i) {
+  m.nq = 6;
+  for (int i = 0; i < 6; ++i) {
     Joint& j = m.joints[i];
     j.name = "joint" + std::to_string(i + 1);
     j.type = JointType::kRevolute;
@@ -35,14 +36,14 @@ Model from_dh(const std::string& name, const std::array<DhRow, kArmDof>& dh, con
     j.qd_max = qd_max[i];
     j.qdd_max = qdd_max[i];
   }
-  m.last_T_flange = dh_fixed(dh[kArmDof - 1]) * last_T_flange;
+  m.last_T_flange = dh_fixed(dh[5]) * last_T_flange;
   finalize(m);
   return m;
 }
 
 Model viper850(const Pose& flange_T_tool) {
   const double pi = std::numbers::pi;
-  const std::array<DhRow, kArmDof> dh{{
+  const std::array<DhRow, 6> dh{{
       {0.075, 0.335, -pi / 2, 0.0},
       {0.365, 0.0, 0.0, 0.0},
       {0.090, 0.0, -pi / 2, -pi},
@@ -52,13 +53,13 @@ Model viper850(const Pose& flange_T_tool) {
   }};
   Pose wrist_T_flange = Pose::Identity();
   wrist_T_flange.translate(Vec3(0, 0, 0.1816));
-  JointVec q_min, q_max, qd_max, qdd_max;
-  q_min << -170, -190, -29, -190, -120, -360;
-  q_max << 170, 45, 256, 190, 120, 360;
+  JointVec q_min = JointVec::Zero(), q_max = JointVec::Zero(), qd_max = JointVec::Zero(), qdd_max = JointVec::Zero();
+  q_min.head<6>() << -170, -190, -29, -190, -120, -360;
+  q_max.head<6>() << 170, 45, 256, 190, 120, 360;
   // Rated joint speeds of the Adept Viper s850 (deg/s).
-  qd_max << 328, 300, 375, 375, 375, 600;
+  qd_max.head<6>() << 328, 300, 375, 375, 375, 600;
   // Not published by Adept: a conservative value for teleoperation (deg/s²).
-  qdd_max << 600, 600, 600, 1200, 1200, 1200;
+  qdd_max.head<6>() << 600, 600, 600, 1200, 1200, 1200;
   Model m = from_dh("viper850", dh, wrist_T_flange, q_min * kDeg, q_max * kDeg, qd_max * kDeg, qdd_max * kDeg);
   m.flange_T_tool = flange_T_tool;
   m.q_home = viper850_home();

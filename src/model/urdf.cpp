@@ -96,12 +96,13 @@ Model build(const urdf::ModelInterface& robot, const std::string& source, const 
     }
     if (j->mimic && t != urdf::Joint::FIXED) fail("joint '" + j->name + "' is a mimic joint (not supported)");
   }
-  if (n_actuated != kArmDof)
+  if (n_actuated != 6 && n_actuated != 7)
     fail("has " + std::to_string(n_actuated) + " actuated joints (" + (n_actuated ? actuated_names : "none") +
-         "); nudge needs exactly " + std::to_string(kArmDof) + " (a non-redundant 6-DoF arm)");
+         "); nudge drives arms with 6 or 7 (fix the others in the URDF, or choose another tip link)");
 
   Model m;
   m.name = robot.getName();
+  m.nq = n_actuated;
   // `pending`: constant transform from the last canonical joint frame (after its motion;
   // the base link for the first joint) to the current link frame.
   Pose pending = Pose::Identity();

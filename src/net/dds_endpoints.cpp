@@ -352,11 +352,14 @@ bool MasterEndpoint::wait_for_peer(double timeout_s) const { return impl_->wait_
 
 // The slave also publishes its joints as sensor_msgs/JointState for ROS 2 tools.
 struct SlaveEndpoint::Impl : SlaveBase {
-  Impl(const DdsOptions& o, const std::array<std::string, kArmDof>& names, const LinkParams& l)
+  Impl(const DdsOptions& o, const std::vector<std::string>& names, const LinkParams& l)
       : SlaveBase(o, l, &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, &nudge_msgs_msg_dds__OperatorCommand__desc,
                   kCommandTopic),
         names_(names),
         decimation_(o.joint_states_decimation) {
+    if (names_.empty() || names_.size() > static_cast<std::size_t>(kMaxDof))
+      throw std::invalid_argument("SlaveEndpoint: 1 to " + std::to_string(kMaxDof) + " joint names, got " +
+                                  std::to_string(names_.size()));
     if (decimation_ > 0) {
       std::string topic = "rt/";
       if (!o.ros_namespace.empty()) {
@@ -376,7 +379,7 @@ struct SlaveEndpoint::Impl : SlaveBase {
                         topic);
       js_writer_ = check(dds_create_writer(participant_, js_topic_, q, nullptr), "writer " + topic);
       dds_delete_qos(q);
-      for (int i = 0; i < kArmDof; ++i) name_ptrs_[i] = names_[i].data();
+      for (std::size_t i = 0; i < names_.size(); ++i) name_ptrs_[i] = names_[i].data();
     }
     start_writer_thread();
   }
@@ -389,27 +392,28 @@ struct SlaveEndpoint::Impl : SlaveBase {
     sensor_msgs_msg_dds__JointState_ js{};
     to_ros_time(js.header.stamp);
     js.header.frame_id = wire::kEmptyFrame;
-    double pos[kArmDof], vel[kArmDof];
-    for (int i = 0; i < kArmDof; ++i) {
-      pos[i] = m.q[i];
-      vel[i] = m.qd[i];
+    double pos[kMaxDof], vel[kMaxDof];
+    const auto n = static_cast<std::uint32_t>(names_.size());
+    for (std::uint32_t i = 0; i < n; ++i) {
+      pos[i] = m.q[static_cast<int>(i)];
+      vel[i] = m.qd[static_cast<int>(i)];
     }
-    js.name = {kArmDof, kArmDof, name_ptrs_.data(), false};
-    js.position = {kArmDof, kArmDof, pos, false};
-    js.velocity = {kArmDof, kArmDof, vel, false};
+    js.name = {n, n, name_ptrs_.data(), false};
+    js.position = {n, n, pos, false};
+    js.velocity = {n, n, vel, false};
     js.effort = {0, 0, nullptr, false};
     dds_write(js_writer_, &js);
   }
 
  private:
-  std::array<std::string, kArmDof> names_;
-  std::array<char*, kArmDof> name_ptrs_{};
+  std::vector<std::string> names_;  // the arm's nq joints
+  std::array<char*, kMaxDof> name_ptrs_{};
   int decimation_;
   unsigned count_ = 0;
   dds_entity_t js_topic_ = 0, js_writer_ = 0;
 };
 
-SlaveEndpoint::SlaveEndpoint(const DdsOptions& options, const std::array<std::string, kArmDof>& joint_names,
+SlaveEndpoint::SlaveEndpoint(const DdsOptions& options, const std::vector<std::string>& joint_names,
                              const LinkParams& link)
     : impl_(std::make_unique<Impl>(options, joint_names, link)) {}
 SlaveEndpoint::~SlaveEndpoint() = default;

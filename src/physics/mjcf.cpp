@@ -117,7 +117,7 @@ void validate(const PhysicsOptions& o) {
            g.palm_half_size_m.x() >= 0.5 * g.max_opening_m + 2.0 * g.pad_half_size_m.x(),
        "gripper.palm_half_size_m must be > 0 and cover the open fingers in x");
   need(g.pad_friction > 0.0 && g.torsional_friction >= 0.0, "gripper frictions must be >= 0 (pad > 0)");
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const auto k = static_cast<std::size_t>(i);
     need(o.arm.link_mass_kg[k] > 0.0 && std::isfinite(o.arm.link_mass_kg[k]), "arm.link_mass_kg must be > 0");
     need(o.arm.link_radius_m[k] > 0.0 && std::isfinite(o.arm.link_radius_m[k]), "arm.link_radius_m must be > 0");
@@ -205,7 +205,7 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
 
   // Arm chain. Body i frame = parent_T_joint_i · Motion_z(q_offset_i).
   std::string indent = "    ";
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model.nq; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const model::Joint& j = model.joints[k];
     Pose body = j.parent_T_joint;
@@ -216,7 +216,7 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
     const std::string name = "link" + std::to_string(i + 1);
     x << indent << "<body name=\"" << name << "\" " << pose_attrs(body) << ">\n";
     // Segment to the next joint origin (or the flange), in this body's frame.
-    const Vec3 end = i + 1 < kArmDof ? model.joints[k + 1].parent_T_joint.translation()
+    const Vec3 end = i + 1 < model.nq ? model.joints[k + 1].parent_T_joint.translation()
                                      : model.last_T_flange.translation();
     x << indent << "  " << cylinder_inertial(a.link_mass_kg[k], a.link_radius_m[k], end) << "\n";
     const std::string jname = j.name.empty() ? "joint" + std::to_string(i + 1) : j.name;
@@ -279,7 +279,7 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
     x << indent << "  </body>\n";
   }
   x << indent << "</body>\n";
-  for (int i = kArmDof - 1; i >= 0; --i) {
+  for (int i = model.nq - 1; i >= 0; --i) {
     indent.resize(indent.size() - 2);
     x << indent << "</body>\n";
   }

@@ -71,7 +71,7 @@ MujocoSlave::MujocoSlave(const model::Model& model, const PhysicsOptions& option
     throw std::runtime_error("MuJoCo: cannot allocate mjData");
   }
   try {
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < model_.nq; ++i) {
       const auto& j = model_.joints[static_cast<std::size_t>(i)];
       const std::string jname = j.name.empty() ? "joint" + std::to_string(i + 1) : j.name;
       const int jid = id_or_throw(m_, mjOBJ_JOINT, jname.c_str());
@@ -97,7 +97,7 @@ MujocoSlave::MujocoSlave(const model::Model& model, const PhysicsOptions& option
     // Robot bodies are link1 .. the last finger, contiguous in MuJoCo's depth-first order.
     robot_geom_begin_ = id_or_throw(m_, mjOBJ_BODY, "link1");
     robot_geom_end_ = object_body_;  // [begin, end) body ids of the robot
-    if (m_->nv != kArmDof + 2 + 6) throw std::runtime_error("MuJoCo model has an unexpected number of DoF");
+    if (m_->nv != model_.nq + 2 + 6) throw std::runtime_error("MuJoCo model has an unexpected number of DoF");
   } catch (...) {
     mj_deleteData(d_);
     mj_deleteModel(m_);
@@ -129,7 +129,7 @@ void MujocoSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   qd_cmd_prev_.setZero();
   qdd_ff_.setZero();
   const auto& c = options_.control;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model_.nq; ++i) {
     const int dof = arm_dof_[i];
     const double mii = d_->qM[m_->dof_Madr[dof]];  // diagonal of M at the reset pose
     kp_[i] = c.bandwidth_rad_s * c.bandwidth_rad_s * mii;
@@ -150,7 +150,7 @@ void MujocoSlave::reset(const JointVec& q0, const Pose& base_T_object) {
 
 void MujocoSlave::load_reset_pose() noexcept {
   mj_resetData(m_, d_);
-  for (int i = 0; i < kArmDof; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
+  for (int i = 0; i < model_.nq; ++i) d_->qpos[arm_qpos_[i]] = q_reset_[i];
   for (int s = 0; s < 2; ++s) d_->qpos[finger_qpos_[s]] = 0.0;  // fully open
   const Vec3 p = object_reset_.translation();
   Eigen::Quaterniond qo(object_reset_.linear());
@@ -222,7 +222,7 @@ void MujocoSlave::physics_tick(const hw::SlaveCommand& cmd, double h, bool& clam
   // the step (semi-implicit Euler then lands the arm on it with no lag).
   JointVec qd_ff = cmd.qd, qdd = qdd_ff_;
   JointVec q_next = q_ref_;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model_.nq; ++i) {
     q_next[i] += qd_ff[i] * h;
     if (q_next[i] >= model_.q_max[i]) {
       q_next[i] = model_.q_max[i];
@@ -237,7 +237,7 @@ void MujocoSlave::physics_tick(const hw::SlaveCommand& cmd, double h, bool& clam
 
   const double wn2 = c.bandwidth_rad_s * c.bandwidth_rad_s, two_zw = 2.0 * c.damping_ratio * c.bandwidth_rad_s;
   std::fill(acc_.get(), acc_.get() + m_->nv, 0.0);
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model_.nq; ++i) {
     const double e = q_ref_[i] - d_->qpos[arm_qpos_[i]];
     const double ed = qd_ff[i] - d_->qvel[arm_dof_[i]];
     if (c.inertia_scaling)
@@ -246,7 +246,7 @@ void MujocoSlave::physics_tick(const hw::SlaveCommand& cmd, double h, bool& clam
       tau_[static_cast<std::size_t>(arm_dof_[i])] = kp_[i] * e + kd_[i] * ed;  // plain PD
   }
   if (c.inertia_scaling) mj_mulM(m_, d_, tau_.get(), acc_.get());  // τ = M(q) a
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model_.nq; ++i) {
     const int dof = arm_dof_[i];
     double tau = tau_[static_cast<std::size_t>(dof)];
     // Model-based compensation: gravity + Coriolis (qfrc_bias) and the joints' viscous
@@ -301,7 +301,7 @@ void MujocoSlave::scan_contacts(double h) noexcept {
 void MujocoSlave::update_state() noexcept {
   const GripperSpec& g = options_.gripper;
   state_.t_s = d_->time;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model_.nq; ++i) {
     state_.q[i] = d_->qpos[arm_qpos_[i]];
     state_.qd[i] = d_->qvel[arm_dof_[i]];
   }

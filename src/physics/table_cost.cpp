@@ -48,7 +48,7 @@ JointVec TableCost::gradient(const JointVec& q) const noexcept {
     const double e = params_.h_min_m - (p.z() - table_top_z_m_);
     if (e <= 0.0) continue;
     // ∂h/∂q_i = e_z · (z_i × (p − o_i)) (revolute) or e_z · z_i (prismatic).
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < model_.nq; ++i) {
       const Pose& f = data.base_T_joint[static_cast<std::size_t>(i)];
       const Vec3 z = f.linear().col(2);
       const double dh = model_.joints[static_cast<std::size_t>(i)].type == model::JointType::kRevolute

@@ -14,7 +14,7 @@ CommandCheck::CommandCheck(const JointVec& qd_max, const JointVec& qdd_max, doub
 
 bool CommandCheck::check(JointVec& cmd, bool stopping) noexcept {
   bool ok = cmd.allFinite();
-  for (int i = 0; ok && i < kArmDof; ++i) {
+  for (int i = 0; ok && i < kMaxDof; ++i) {
     const double v_lim = qd_max_[i] * (1.0 + tol_) + 1e-12;
     const double a_lim = dqd_max_[i] * (1.0 + tol_) + 1e-12;
     ok = std::abs(cmd[i]) <= v_lim;
@@ -25,7 +25,7 @@ bool CommandCheck::check(JointVec& cmd, bool stopping) noexcept {
   }
   if (!ok) {
     // Brake: previous command towards zero at the acceleration limit.
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < kMaxDof; ++i) {
       const double v = last_[i];
       const double step = std::min(std::abs(v), dqd_max_[i]);
       cmd[i] = std::clamp(v - std::copysign(step, v), -qd_max_[i], qd_max_[i]);

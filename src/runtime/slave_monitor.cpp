@@ -65,7 +65,7 @@ StallReason SlaveMonitor::update(hw::TimeNs now_ns, const JointVec& qd_cmd, doub
   // so lag and encoder quantisation do not add up; a window older than stall_timeout_s whose
   // following error (commanded minus achieved displacement) exceeds error_rad trips.
   StallReason r = StallReason::kNone;
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kMaxDof; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     if (!(std::abs(qd_cmd[i]) > cfg_.qd_min_rad_s) || !std::isfinite(qd_cmd[i])) {
       active_[k] = false;  // commanded to (near) rest: nothing to follow

@@ -29,7 +29,7 @@ hw::SlaveStatus KinematicSlave::step(const hw::SlaveCommand& cmd, double dt) noe
   if (!(dt > 0.0) || !std::isfinite(dt)) return hw::SlaveStatus::kFault;
   bool clamped = false;
   const bool cmd_ok = cmd.qd.allFinite();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < model_.nq; ++i) {  // the padding stays at rest
     // Follow the command within the rate limits (a non-finite command means stop).
     const double target = cmd_ok ? std::clamp(cmd.qd[i], -model_.qd_max[i], model_.qd_max[i]) : 0.0;
     const double dv_max = model_.qdd_max[i] * dt;

@@ -80,7 +80,7 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     std::array<double, 6> qh;
     for (int i = 0; i < 6; ++i) qh[i] = s.q_home[i] / kDeg;
     qh = r.get_array<6>("q_home_deg", qh, -400.0, 400.0);
-    JointVec q;
+    JointVec q = JointVec::Zero();
     for (int i = 0; i < 6; ++i) q[i] = qh[i] * kDeg;
     const model::Model m = scene_robot(s);
     if (!model::within_limits(m, q)) r.fail("q_home_deg", "outside the robot's joint limits");

@@ -80,6 +80,7 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   const bool logging = log != nullptr && cfg.trial.log_enabled;
   if (logging) {
     log->rows.clear();
+    log->nq = robot.nq;
     log->rows.reserve(static_cast<std::size_t>(max_ticks / cfg.trial.log_decimation + 2));
   }
 
@@ -160,6 +161,8 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
         r.cues[j] = j < out.cues.size() ? out.cues[j] : 0.0;
         r.tau_master[j] = out.master_wrench[j];
         r.tau_hand[j] = act.hand_wrench[j];
+      }
+      for (int j = 0; j < kMaxDof; ++j) {
         r.q[j] = ss.q[j];
         r.qd_cmd[j] = out.qd_command[j];
       }

@@ -1,4 +1,5 @@
 // Trial output: the 1 kHz log as CSV, the summary row, the result as JSON.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -50,8 +51,9 @@ void write_log_csv(const std::string& path, const TrialLog& log) {
   for (int i = 1; i <= 6; ++i) s += ",cue" + std::to_string(i);
   for (auto a : ax) s += std::string(",tau_master_") + a;
   for (auto a : ax) s += std::string(",tau_hand_") + a;
-  for (int i = 1; i <= 6; ++i) s += ",q" + std::to_string(i);
-  for (int i = 1; i <= 6; ++i) s += ",qd_cmd" + std::to_string(i);
+  const int nq = std::clamp(log.nq, 1, kMaxDof);
+  for (int i = 1; i <= nq; ++i) s += ",q" + std::to_string(i);
+  for (int i = 1; i <= nq; ++i) s += ",qd_cmd" + std::to_string(i);
   s += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz,obj_x,obj_y,obj_z,cost_h,opening_m,task_error_rad,"
        "distance_m\n";
   char buf[64];
@@ -78,8 +80,8 @@ void write_log_csv(const std::string& path, const TrialLog& log) {
     for (double v : r.cues) num(v);
     for (double v : r.tau_master) num(v);
     for (double v : r.tau_hand) num(v);
-    for (double v : r.q) num(v);
-    for (double v : r.qd_cmd) num(v);
+    for (int i = 0; i < nq; ++i) num(r.q[i]);
+    for (int i = 0; i < nq; ++i) num(r.qd_cmd[i]);
     for (double v : r.tool_p) num(v);
     for (double v : r.tool_quat) num(v);
     for (double v : r.obj_p) num(v);

@@ -67,6 +67,8 @@ TEST(DefaultYaml, GivesExactlyTheBuiltInDefaults) {
   EXPECT_DOUBLE_EQ(cc.damping.sigma_wrist_threshold, dc.damping.sigma_wrist_threshold);
   EXPECT_DOUBLE_EQ(cc.damping.mu_wrist_max, dc.damping.mu_wrist_max);
   EXPECT_DOUBLE_EQ(cc.cost.k_h, dc.cost.k_h);
+  EXPECT_DOUBLE_EQ(cc.redundancy.k_limits, dc.redundancy.k_limits);
+  EXPECT_DOUBLE_EQ(cc.redundancy.k_center, dc.redundancy.k_center);
   EXPECT_DOUBLE_EQ(cc.cost.q_threshold_rad, dc.cost.q_threshold_rad);
   EXPECT_DOUBLE_EQ(c.control.approach.k_gain, d.control.approach.k_gain);
   EXPECT_DOUBLE_EQ(c.control.approach.d_min_m, d.control.approach.d_min_m);

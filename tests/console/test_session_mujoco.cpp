@@ -19,6 +19,8 @@
 #include "nudge/slaves/physics_scene.hpp"
 #include "scripted_operator.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 using namespace nudge;
 using nlohmann::json;
 
@@ -43,8 +45,8 @@ struct MujocoConsole {
 };
 
 JointVec q_of(const json& s) {
-  JointVec q;
-  for (int i = 0; i < kArmDof; ++i) q[i] = s["q"][i].get<double>();
+  JointVec q = JointVec::Zero();
+  for (int i = 0; i < kViperDof; ++i) q[i] = s["q"][i].get<double>();
   return q;
 }
 

@@ -6,6 +6,8 @@
 #include "nudge/model/robots.hpp"
 #include "test_robot.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 using namespace nudge;
 using namespace nudge::control;
 
@@ -14,8 +16,8 @@ namespace {
 using nudge::test::tool_transform;
 
 JointVec ready_q() {
-  JointVec q;
-  q << 0.2, -1.2, 2.6, 0.3, 1.0, -0.4;
+  JointVec q = JointVec::Zero();
+  q << 0.2, -1.2, 2.6, 0.3, 1.0, -0.4, 0.0;
   return q;
 }
 
@@ -174,7 +176,7 @@ TEST(Controller, SharedVelocityVelocityClutchHoldsTheSlave) {
     c.step(in, out);
     EXPECT_EQ(out.lambda.norm(), 0.0);
     EXPECT_EQ(out.primary_twist.norm(), 0.0);
-    for (int j = 0; j < kArmDof; ++j)
+    for (int j = 0; j < kViperDof; ++j)
       ASSERT_LE(std::abs(out.qd_command[j] - prev[j]), m.qdd_max[j] * 1e-3 + 1e-12) << "tick " << i;
     prev = out.qd_command;
     q += out.qd_command * 1e-3;
@@ -282,8 +284,8 @@ TEST(Controller, StopRequestReachesRestWithinStopTime) {
   s.common.stop_time_s = 0.004;
   Controller c = make_controller(m, s, kPaperConditions[3]);  // T+VV: master ẋ drives the arm
   ControlOutput out;
-  JointVec q;
-  q << 0.1, -0.6, 1.9, 0.2, 0.8, 0.3;
+  JointVec q = JointVec::Zero();
+  q << 0.1, -0.6, 1.9, 0.2, 0.8, 0.3, 0.0;
   model::Data d;
   model::forward_kinematics(m, q, d);
   ControlInput in = input_at(q, d.base_T_tool * Pose(Eigen::Translation3d(0, 0, 0.3)));

@@ -105,7 +105,7 @@ TEST(CommandGuard, KeepsDirectionAndRespectsLimits) {
   GuardLimits lim = uniform_limits(2.0, 1.0, 10.0);
   CommandGuard g(lim);
   JointVec q = JointVec::Zero(), cmd;
-  JointVec req;
+  JointVec req = JointVec::Zero();
   req << 4.0, 2.0, -1.0, 0.0, 0.5, 0.0;
   for (int i = 0; i < 1000; ++i) g.filter(q, req, cmd);
   EXPECT_TRUE(cmd.isApprox(req / 4.0, 1e-12));  // scaled as a whole

@@ -8,6 +8,8 @@
 #include "nudge/control/cost.hpp"
 #include "nudge/model/robots.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 using namespace nudge;
 using namespace nudge::control;
 
@@ -36,7 +38,7 @@ double sine(const JointVec& a, const JointVec& b) {
 
 // One tick's change within q̈max·dt on every joint (the CommandCheck rule).
 ::testing::AssertionResult within_accel(const JointVec& prev, const JointVec& cmd, const GuardLimits& lim) {
-  for (int i = 0; i < kArmDof; ++i)
+  for (int i = 0; i < kViperDof; ++i)
     if (std::abs(cmd[i] - prev[i]) > lim.qdd_max[i] * lim.dt_s + 1e-12)
       return ::testing::AssertionFailure() << "joint " << i << " changed by " << cmd[i] - prev[i];
   return ::testing::AssertionSuccess();
@@ -52,8 +54,8 @@ TEST(CommandGuard, RampFromRestIsParallelToTheWantedCommand) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
-    JointVec wanted;
-    for (int i = 0; i < kArmDof; ++i) wanted[i] = u(rng) * lim.qd_max[i];  // within the velocity limits
+    JointVec wanted = JointVec::Zero();
+    for (int i = 0; i < kViperDof; ++i) wanted[i] = u(rng) * lim.qd_max[i];  // within the velocity limits
     CommandGuard g(lim);
     JointVec prev = JointVec::Zero(), cmd = JointVec::Zero();
     const int ticks = static_cast<int>(std::ceil((wanted.cwiseAbs().array() / (lim.qdd_max.array() * lim.dt_s)).maxCoeff() - 1e-9));
@@ -81,8 +83,8 @@ TEST(CommandGuard, RampFromRestIsParallelToTheWantedCommand) {
 TEST(CommandGuard, MidMotionChangesKeepTheDirection) {
   const GuardLimits lim = viper_limits();
   const JointVec q = mid_range(lim);
-  JointVec d;
-  d << 0.3, -0.9, 0.5, 1.0, -0.2, 0.7;
+  JointVec d = JointVec::Zero();
+  d << 0.3, -0.9, 0.5, 1.0, -0.2, 0.7, 0.0;
   CommandGuard g(lim);
   JointVec prev = JointVec::Zero(), cmd = JointVec::Zero();
   for (double scale : {1.0, 2.5, 0.4, -1.5, -0.1, 6.0, 0.0, 3.0}) {
@@ -105,8 +107,8 @@ TEST(CommandGuard, MidMotionChangesKeepTheDirection) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int turn = 0; turn < 20; ++turn) {
-    JointVec wanted;
-    for (int i = 0; i < kArmDof; ++i) wanted[i] = u(rng) * lim.qd_max[i];
+    JointVec wanted = JointVec::Zero();
+    for (int i = 0; i < kViperDof; ++i) wanted[i] = u(rng) * lim.qd_max[i];
     for (int k = 0; k < 200; ++k) {
       g.filter(q, wanted, cmd);
       ASSERT_TRUE(within_accel(prev, cmd, lim));
@@ -122,8 +124,8 @@ TEST(CommandGuard, MidMotionChangesKeepTheDirection) {
 TEST(CommandGuard, NonFiniteRequestStopsAlongThePath) {
   const GuardLimits lim = viper_limits();
   const JointVec q = mid_range(lim);
-  JointVec w;
-  w << 1.0, -0.5, 0.8, 2.0, -1.5, 0.3;
+  JointVec w = JointVec::Zero();
+  w << 1.0, -0.5, 0.8, 2.0, -1.5, 0.3, 0.0;
   CommandGuard g(lim);
   JointVec cmd = JointVec::Zero(), prev;
   for (int k = 0; k < 2000; ++k) g.filter(q, w, cmd);
@@ -150,8 +152,8 @@ TEST(CommandGuard, BrakingJointStopsAtItsLimitOthersKeepTheirDirection) {
   const GuardLimits lim = viper_limits();
   JointVec q = mid_range(lim);
   q[2] = lim.q_max[2] - 0.05;  // elbow 0.05 rad below its limit
-  JointVec wanted;
-  wanted << 0.4, -0.3, 2.0, 0.6, 0.5, -0.8;
+  JointVec wanted = JointVec::Zero();
+  wanted << 0.4, -0.3, 2.0, 0.6, 0.5, -0.8, 0.0;
   CommandGuard g(lim);
   JointVec prev = JointVec::Zero(), cmd = JointVec::Zero();
   bool braked = false;
@@ -171,7 +173,7 @@ TEST(CommandGuard, BrakingJointStopsAtItsLimitOthersKeepTheirDirection) {
   EXPECT_TRUE(braked);
   EXPECT_GT(q3_peak, lim.q_max[2] - 1e-3);  // it went all the way to its limit
   EXPECT_LT(std::abs(cmd[2]), 1e-9);        // and stopped there
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kViperDof; ++i) {
     if (i == 2) continue;
     EXPECT_NEAR(cmd[i], wanted[i], 1e-12) << "joint " << i;  // the others got there
   }
@@ -208,7 +210,7 @@ TEST(JointLimitCost, BandEdgesClosedForm) {
       const JointLimitCost c = viper_cost(k_h, q_th);
       const JointVec mid = 0.5 * (c.q_min + c.q_max);
       ASSERT_EQ(c.value(mid), 0.0);
-      for (int i = 0; i < kArmDof; ++i) {
+      for (int i = 0; i < kViperDof; ++i) {
         const double hi = c.q_max[i] - q_th, lo = c.q_min[i] + q_th;
         for (double eps : {1e-6, 1e-4, 1e-2, 0.2, 0.5}) {
           JointVec q = mid;
@@ -253,7 +255,7 @@ TEST(JointLimitCost, BandEdgesClosedForm) {
 TEST(JointLimitCost, GrowsQuadraticallyBeyondTheThreshold) {
   const JointLimitCost c = viper_cost();
   const JointVec mid = 0.5 * (c.q_min + c.q_max);
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kViperDof; ++i) {
     for (double eps : {0.01, 0.1, 0.35, 0.6}) {  // 0.6 > q_th: past the joint limit
       JointVec q = mid;
       q[i] = c.q_max[i] - 0.35 + eps;
@@ -271,16 +273,16 @@ TEST(JointLimitCost, SumAndGradientMatchThePaperAndFiniteDifferences) {
   std::mt19937 rng(3);
   int active = 0;
   for (int trial = 0; trial < 2000; ++trial) {
-    JointVec q;
-    for (int i = 0; i < kArmDof; ++i) {
+    JointVec q = JointVec::Zero();
+    for (int i = 0; i < kViperDof; ++i) {
       std::uniform_real_distribution<double> u(c.q_min[i] - 0.1, c.q_max[i] + 0.1);
       q[i] = u(rng);
     }
     double h = 0.0;
-    for (int i = 0; i < kArmDof; ++i) h += paper_h(q[i], c.q_min[i], c.q_max[i], 0.35);
+    for (int i = 0; i < kViperDof; ++i) h += paper_h(q[i], c.q_min[i], c.q_max[i], 0.35);
     EXPECT_NEAR(c.value(q), 20.0 * h, 1e-12 * std::max(1.0, h));
     const JointVec g = c.gradient(q);
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < kViperDof; ++i) {
       const double step = 1e-6;
       const double edge_dist = std::min(std::abs(q[i] - (c.q_max[i] - 0.35)), std::abs(q[i] - (c.q_min[i] + 0.35)));
       if (edge_dist < 2 * step) continue;  // the FD would straddle the kink of the second derivative

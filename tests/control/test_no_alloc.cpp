@@ -5,6 +5,7 @@
 
 #include "alloc_counter.hpp"
 #include "nudge/control/condition.hpp"
+#include "nudge/model/urdf.hpp"
 #include "nudge/control/master_dynamics.hpp"
 #include "nudge/model/robots.hpp"
 #include "test_robot.hpp"
@@ -54,7 +55,7 @@ TEST(RealTime, ControllerTickMakesNoHeapAllocation) {
     Controller c = make_controller(m, s, cond);
     MasterDynamics dev;
     ControlInput in;
-    in.q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4;
+    in.q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4, 0.0;
     in.base_T_object.translation() << 0.6, 0.1, 0.0;
     ControlOutput out;
     Wrench hand = Wrench::Zero();
@@ -71,6 +72,40 @@ TEST(RealTime, ControllerTickMakesNoHeapAllocation) {
     });
     EXPECT_EQ(n.news, 0) << to_string(cond);
     EXPECT_EQ(n.mallocs, 0) << to_string(cond);
+  }
+}
+
+TEST(RealTime, SevenJointControllerTickMakesNoHeapAllocation) {
+  // The Franka Panda: the redundant inverse, its null-space projector and the secondary motion,
+  // through free motion, the limit zones and a stretched (near-singular, damped) elbow.
+  const model::Model m =
+      model::from_urdf_file(std::string(NUDGE_SOURCE_DIR) + "/robots/panda.urdf", "panda_link0", "panda_hand_tcp");
+  const ControlSettings s = default_control_settings();
+  for (const Condition& cond : kPaperConditions) {
+    Controller c = make_controller(m, s, cond);
+    MasterDynamics dev;
+    ControlInput in;
+    ControlOutput out;
+    Wrench hand = Wrench::Zero();
+    hand[0] = 3.0;
+    in.q << 0.1, 0.3, 2.75, -1.8, 0.2, 2.0, 0.8;
+    in.base_T_object.translation() << 0.5, 0.1, 0.0;
+    c.step(in, out);  // warm-up outside the count
+    int damped = 0;
+    const Counts n = count_allocations([&] {
+      for (int i = 0; i < 2000; ++i) {
+        if (i == 1000) in.q << 0.1, 0.3, 0.0, -0.075, 0.0, 1.0, 0.0;  // elbow stretched out
+        in.master = dev.state();
+        in.master.clutch = (i / 500) % 2 == 1;
+        c.step(in, out);
+        damped += out.inverse.damped ? 1 : 0;
+        in.q += out.qd_command * 1e-3;
+        dev.step(out.master_wrench, hand, 1e-3);
+      }
+    });
+    EXPECT_EQ(n.news, 0) << to_string(cond);
+    EXPECT_EQ(n.mallocs, 0) << to_string(cond);
+    EXPECT_GT(damped, 0) << to_string(cond) << ": the near-singular path was not taken";
   }
 }
 
@@ -92,8 +127,8 @@ TEST(RealTime, EveryPathOfAWholeTickMakesNoHeapAllocation) {
       if (s == &shared3 && cond.involvement == Involvement::kTeleop) continue;
       Controller c = make_controller(m, *s, cond);
       MasterDynamics dev;
-      JointVec q;
-      q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4;
+      JointVec q = JointVec::Zero();
+      q << 0.2, -1.2, 2.6, 0.3, 1.9, -0.4, 0.0;
       ControlInput in;
       in.base_T_object.translation() << 0.6, 0.1, 0.0;
       ControlOutput out;

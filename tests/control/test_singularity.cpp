@@ -112,8 +112,8 @@ constexpr int kSettle = 100;  // 0.1 s: the guard's acceleration ramp (q̈ ≤ 1
 // q5 from +0.3 through 0 (axes 4 and 6 aligned) to -0.3 under the twist of joint 5 at 0.5 rad/s.
 TEST(Singularity, ConstantTwistThroughTheWristSingularityKeepsItsSpeed) {
   const model::Model m = model::viper850(tool_transform());
-  JointVec q0;
-  q0 << 0.2, -1.2, 2.6, 0.3, 0.3, -0.4;
+  JointVec q0 = JointVec::Zero();
+  q0 << 0.2, -1.2, 2.6, 0.3, 0.3, -0.4, 0.0;
   const RunStats r = drive(m, q0, column_twist(m, q0, 4, -0.5), 1300, kSettle);
   EXPECT_LT(r.q_min_seen[4], -0.2);       // it went through q5 = 0 ...
   EXPECT_LT(r.min_sigma_wrist, 1e-3);     // ... right through the singular pose
@@ -124,8 +124,8 @@ TEST(Singularity, ConstantTwistThroughTheWristSingularityKeepsItsSpeed) {
 // damped inverse trades joint motion for TCP motion (q2 takes over), the TCP keeps going.
 TEST(Singularity, ConstantTwistIntoTheElbowSingularityKeepsItsSpeed) {
   const model::Model m = model::viper850(tool_transform());
-  JointVec q0;
-  q0 << 0.2, -1.2, 2.04, 0.3, 1.0, -0.4;
+  JointVec q0 = JointVec::Zero();
+  q0 << 0.2, -1.2, 2.04, 0.3, 1.0, -0.4, 0.0;
   const RunStats r = drive(m, q0, column_twist(m, q0, 2, -0.3), 1800, kSettle);
   EXPECT_LT(r.min_sigma_arm, 0.05);  // inside the damping band (sigma_arm_threshold_m)
   expect_healthy(r, 0.95, "elbow");  // measured ≥ 0.990
@@ -134,8 +134,8 @@ TEST(Singularity, ConstantTwistIntoTheElbowSingularityKeepsItsSpeed) {
 // The wrist centre swept across axis 1 (shoulder singularity) by the twist of joint 2.
 TEST(Singularity, ConstantTwistThroughTheShoulderSingularityKeepsItsSpeed) {
   const model::Model m = model::viper850(tool_transform());
-  JointVec q0;
-  q0 << 0.2, -1.858, 2.6, 0.3, 1.0, -0.4;  // wrist centre on axis 1 at q2 ≈ -2.108
+  JointVec q0 = JointVec::Zero();
+  q0 << 0.2, -1.858, 2.6, 0.3, 1.0, -0.4, 0.0;  // wrist centre on axis 1 at q2 ≈ -2.108
   const RunStats r = drive(m, q0, column_twist(m, q0, 1, -0.3), 1800, kSettle);
   EXPECT_LT(r.min_wrist_axis1_m, 1e-3);  // it passed over axis 1
   EXPECT_LT(r.q_min_seen[1], -2.2);      // and beyond
@@ -149,9 +149,9 @@ TEST(Singularity, ConstantTwistThroughTheShoulderSingularityKeepsItsSpeed) {
 // ≥ 15.9 %, for the TCP pushed along the lost direction at the shoulder).
 TEST(Singularity, TranslationsStartedAtEachSingularityNeverStopDead) {
   const model::Model m = model::viper850(tool_transform());
-  const JointVec starts[3] = {(JointVec() << 0.2, -1.2, 2.6, 0.3, 0.02, -0.4).finished(),
-                              (JointVec() << 0.2, -1.2, 1.80, 0.3, 1.0, -0.4).finished(),
-                              (JointVec() << 0.2, -2.108, 2.6, 0.3, 1.0, -0.4).finished()};
+  const JointVec starts[3] = {(JointVec() << 0.2, -1.2, 2.6, 0.3, 0.02, -0.4, 0.0).finished(),
+                              (JointVec() << 0.2, -1.2, 1.80, 0.3, 1.0, -0.4, 0.0).finished(),
+                              (JointVec() << 0.2, -2.108, 2.6, 0.3, 1.0, -0.4, 0.0).finished()};
   const char* names[3] = {"wrist", "elbow", "shoulder"};
   Twist mixed;
   mixed << 0.06, -0.04, 0.08, 0.25, -0.15, 0.3;
@@ -180,8 +180,8 @@ TEST(Singularity, TranslationsStartedAtEachSingularityNeverStopDead) {
 // Floor 0.5 (measured ≥ 0.766).
 TEST(Singularity, PureRotationsStartedAtTheWristSingularityNeverReverse) {
   const model::Model m = model::viper850(tool_transform());
-  JointVec q0;
-  q0 << 0.2, -1.2, 2.6, 0.3, 0.02, -0.4;
+  JointVec q0 = JointVec::Zero();
+  q0 << 0.2, -1.2, 2.6, 0.3, 0.02, -0.4, 0.0;
   for (int axis = 3; axis < 6; ++axis)
     for (double sign : {1.0, -1.0}) {
       Twist u = Twist::Zero();

@@ -73,7 +73,7 @@ inline Pose object_ahead(const model::Model& m, const JointVec& q, double dist =
 // wrist centre's x in the base frame changes sign along q2 for a fixed q3; bisection on it.
 // Returns false when no such q2 exists inside the limits for this q3.
 inline bool shoulder_singular_pose(const model::Model& m, double q3, JointVec& q) {
-  q << 0.0, 0.0, q3, 0.3, 1.0, 0.2;
+  q << 0.0, 0.0, q3, 0.3, 1.0, 0.2, 0.0;
   model::Data d;
   auto wx = [&](double q2) {
     q[1] = q2;

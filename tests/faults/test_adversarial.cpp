@@ -28,6 +28,8 @@
 #include "fault_util.hpp"
 #include "nudge/control/master_dynamics.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 using namespace nudge;
 using namespace nudge::faults;
 
@@ -73,18 +75,18 @@ void run_trial(std::uint64_t seed, double seconds, Totals& tot) {
   const double dt = ctrl.config().dt_s;
 
   // Start: random inside the limits; a third at a joint limit; a third singular.
-  JointVec q0;
-  for (int j = 0; j < kArmDof; ++j) q0[j] = uni(robot.q_min[j] * 0.8, robot.q_max[j] * 0.8);
+  JointVec q0 = JointVec::Zero();
+  for (int j = 0; j < kViperDof; ++j) q0[j] = uni(robot.q_min[j] * 0.8, robot.q_max[j] * 0.8);
   const int start_kind = static_cast<int>(rng() % 3);
   if (start_kind == 1) {
-    const int j = static_cast<int>(rng() % kArmDof);
+    const int j = static_cast<int>(rng() % kViperDof);
     q0[j] = rng() % 2 ? robot.q_max[j] : robot.q_min[j];
   } else if (start_kind == 2) {
     const int s = static_cast<int>(rng() % 3);
     if (s == 0) q0[4] = 0.0;
     if (s == 1) q0[2] = 1.78947;
     if (s == 2) {
-      JointVec qs;
+      JointVec qs = JointVec::Zero();
       if (shoulder_singular_pose(robot, uni(0.5, 3.0), qs)) q0 = qs;
     }
   }
@@ -99,7 +101,7 @@ void run_trial(std::uint64_t seed, double seconds, Totals& tot) {
   control::ControlInput in;
   control::ControlOutput out;
   model::Data d;
-  Mat6 j_inv;
+  JointInverse j_inv;
   model::InverseInfo info;
 
   Strategy strat = kRandom;
@@ -124,14 +126,14 @@ void run_trial(std::uint64_t seed, double seconds, Totals& tot) {
         model::forward_kinematics(robot, q, d);
         model::damped_inverse_local(robot, d, model::Frame::kTool, ctrl.config().damping, j_inv, info);
         // dq/dλ = J# N (N = the operator basis of the last tick)
-        Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> dq_dl = j_inv * out.task.basis;
-        JointVec g;
+        Eigen::Matrix<double, kMaxDof, Eigen::Dynamic, 0, kMaxDof, 6> dq_dl = j_inv * out.task.basis;
+        JointVec g = JointVec::Zero();
         if (strat == kLimits) {
           g = ctrl.cost().gradient(q);
           if (g.norm() < 1e-9) g = q - 0.5 * (robot.q_min + robot.q_max);  // towards the nearest limits
         } else {
           const double l0 = log_abs_det(robot, q, d);
-          for (int j = 0; j < kArmDof; ++j) {
+          for (int j = 0; j < kViperDof; ++j) {
             JointVec qp = q;
             qp[j] += 1e-6;
             g[j] = -(log_abs_det(robot, qp, d) - l0) / 1e-6;  // descend |det J|
@@ -193,7 +195,7 @@ void run_trial(std::uint64_t seed, double seconds, Totals& tot) {
       tot.min_sigma_wrist = std::min(tot.min_sigma_wrist, out.inverse.sigma_min_wrist);
     }
     const JointVec& qa = slave.state().q;
-    for (int j = 0; j < kArmDof; ++j)
+    for (int j = 0; j < kViperDof; ++j)
       tot.min_margin_rad = std::min({tot.min_margin_rad, qa[j] - robot.q_min[j], robot.q_max[j] - qa[j]});
     if (out.cues.size() > 0 && out.cues.allFinite()) tot.max_cue_N = std::max(tot.max_cue_N, out.cues.cwiseAbs().maxCoeff());
   }

@@ -11,6 +11,8 @@
 #include "nudge/runtime/loop.hpp"
 #include "support/fakes.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 using namespace nudge;
 using namespace nudge::faults;
 using control::Condition;
@@ -51,7 +53,7 @@ struct Rig {
   }
   double stop_time_s() const {
     double t = 0;
-    for (int j = 0; j < kArmDof; ++j) t = std::max(t, robot.qd_max[j] / robot.qdd_max[j]);
+    for (int j = 0; j < kViperDof; ++j) t = std::max(t, robot.qd_max[j] / robot.qdd_max[j]);
     return t;
   }
   int ticks(double s) const { return static_cast<int>(std::ceil(s / ctrl.config().dt_s)); }
@@ -357,7 +359,7 @@ TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
       const hw::TimeNs frozen_at = t;
       hw::TimeNs tripped_at = 0;
       double stop_s = 0;
-      for (int j = 0; j < kArmDof; ++j) stop_s = std::max(stop_s, robot.qd_max[j] / robot.qdd_max[j]);
+      for (int j = 0; j < kViperDof; ++j) stop_s = std::max(stop_s, robot.qd_max[j] / robot.qdd_max[j]);
       const int n = static_cast<int>((lc.watchdog_timeout_s + stop_s) / 1e-3) + 5;
       for (int k = 0; k < n; ++k) {
         const runtime::LoopMode mode = loop.step(t += dt);
@@ -390,7 +392,7 @@ TEST(FaultMaster, FrozenOrSilentMasterTripsWatchdog) {
 TEST(FaultStart, AtJointLimits) {
   const sim::Scene scene = sim::default_scene();
   const model::Model robot = sim::scene_robot(scene);
-  for (int j = 0; j < kArmDof; ++j) {
+  for (int j = 0; j < kViperDof; ++j) {
     for (int side = 0; side < 2; ++side) {
       JointVec q0 = scene.q_home;
       q0[j] = side ? robot.q_max[j] : robot.q_min[j];
@@ -426,7 +428,7 @@ TEST(FaultStart, AtSingularities) {
   q[2] = 1.78947;
   q[1] = -0.6;
   poses.emplace_back("elbow q3=1.78947", q);
-  JointVec qs;
+  JointVec qs = JointVec::Zero();
   ASSERT_TRUE(shoulder_singular_pose(robot, 1.2, qs) || shoulder_singular_pose(robot, 2.5, qs));
   {
     model::Data d;

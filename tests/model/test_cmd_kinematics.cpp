@@ -97,7 +97,7 @@ TEST(CmdKinematics, UrdfModelMatchesLoader) {
   const auto out = nlohmann::json::parse(r.out_lines[0]);
   const model::Model m = model::from_urdf_file(urdf, "base_link", "tool0");
   model::Data d;
-  const JointVec q = (JointVec() << 0.3, -1.1, 1.4, -0.6, 1.2, 0.5).finished();
+  const JointVec q = (JointVec() << 0.3, -1.1, 1.4, -0.6, 1.2, 0.5, 0.0).finished();
   model::forward_kinematics(m, q, d);
   const Vec3 p = d.base_T_flange.translation();
   EXPECT_LT(max_diff(out["position"], {p.x(), p.y(), p.z()}), 1e-15);

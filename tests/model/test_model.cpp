@@ -78,13 +78,13 @@ TEST(DampedInverse, EqualsInverseAwayFromSingularities) {
     const JointVec q = random_q(m, rng);
     Data d;
     forward_kinematics(m, q, d);
-    Mat6 j_inv;
+    JointInverse j_inv;
     InverseInfo info;
     damped_inverse_local(m, d, Frame::kTool, DampingParams{}, j_inv, info);
     if (info.damped) continue;
     Jacobian jl;
     jacobian_local(m, d, Frame::kTool, jl);
-    EXPECT_LT((j_inv * jl - Mat6::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(((j_inv * jl).topLeftCorner<6, 6>() - Mat6::Identity()).cwiseAbs().maxCoeff(), 1e-9);
     ++checked;
   }
   EXPECT_GE(checked, 20);
@@ -92,11 +92,11 @@ TEST(DampedInverse, EqualsInverseAwayFromSingularities) {
 
 TEST(DampedInverse, FiniteAndBoundedAtSingularities) {
   const Model m = viper850();
-  JointVec singular[] = {JointVec::Zero(), (JointVec() << 0.2, -0.5, 1.78947, 0.3, 0.0, 0.1).finished()};
+  JointVec singular[] = {JointVec::Zero(), (JointVec() << 0.2, -0.5, 1.78947, 0.3, 0.0, 0.1, 0.0).finished()};
   for (const JointVec& q : singular) {
     Data d;
     forward_kinematics(m, q, d);
-    Mat6 j_inv;
+    JointInverse j_inv;
     InverseInfo info;
     damped_inverse_local(m, d, Frame::kFlange, DampingParams{}, j_inv, info);
     EXPECT_TRUE(j_inv.allFinite());
@@ -128,7 +128,7 @@ TEST(DampedInverse, SigmaEstimateBoundsTheSmallestSingularValue) {
     auto expected = [](const Vec3& v) {
       return v[2] / std::sqrt(1.0 + v[2] * v[2] * (1.0 / (v[0] * v[0]) + 1.0 / (v[1] * v[1])));
     };
-    Mat6 j_inv;
+    JointInverse j_inv;
     InverseInfo info;
     damped_inverse_local(m, d, Frame::kFlange, DampingParams{}, j_inv, info);
     EXPECT_LE(info.sigma_min_arm, sa + 1e-12);

@@ -14,6 +14,7 @@
 #include "nudge/model/urdf.hpp"
 #include "test_helpers.hpp"
 
+
 using namespace nudge;
 using namespace nudge::model;
 using namespace nudge::model::test;
@@ -98,8 +99,9 @@ Pose naive_fk(const std::vector<UJoint>& js, const JointVec& q) {
 
 // A 6-DoF chain exercising every conversion: skewed and negative axes, a prismatic joint,
 // a continuous joint, fixed joints before, between and after the actuated ones.
-std::vector<UJoint> synthetic_chain() {
-  return {
+// With `seven`, a seventh (skewed, revolute) joint before the last fixed one: a redundant arm.
+std::vector<UJoint> synthetic_chain(bool seven = false) {
+  std::vector<UJoint> js{
       {"fixed", {0.1, -0.2, 0.05}, {0.3, 0.0, -0.4}, {}},
       {"revolute", {0, 0, 0.3}, {0, 0, 0.2}, {0, 0, 1}},
       {"revolute", {0.05, 0.1, 0}, {1.5707963267948966, 0, 0}, {0, -1, 0}},
@@ -110,6 +112,8 @@ std::vector<UJoint> synthetic_chain() {
       {"revolute", {0, 0, 0.08}, {0.2, -0.1, 0.0}, {0.2, 0.9, -0.1}},
       {"fixed", {0, 0, 0.05}, {3.14159, 0, 0}, {}},
   };
+  if (seven) js.insert(js.end() - 1, UJoint{"revolute", {0.02, -0.03, 0.07}, {0.3, -0.2, 0.5}, {0.4, -0.3, 0.85}});
+  return js;
 }
 
 }  // namespace
@@ -119,7 +123,7 @@ TEST(Urdf, Ur5LoadsAsIsWithLimitsFromTheFile) {
   EXPECT_EQ(m.name, "ur5");
   const char* names[] = {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
                          "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kViperDof; ++i) {
     EXPECT_EQ(m.joints[i].name, names[i]);
     EXPECT_EQ(m.joints[i].type, JointType::kRevolute);
     EXPECT_DOUBLE_EQ(m.qdd_max[i], UrdfOptions{}.qdd_max);
@@ -132,7 +136,7 @@ TEST(Urdf, Ur5LoadsAsIsWithLimitsFromTheFile) {
   // Same model from the text.
   const Model s = from_urdf_string(read_file(kUr5), "base_link", "tool0");
   Data a, b;
-  const JointVec q = (JointVec() << 0.3, -1.1, 1.4, -0.6, 1.2, 0.5).finished();
+  const JointVec q = (JointVec() << 0.3, -1.1, 1.4, -0.6, 1.2, 0.5, 0.0).finished();
   forward_kinematics(m, q, a);
   forward_kinematics(s, q, b);
   EXPECT_TRUE(a.base_T_flange.isApprox(b.base_T_flange, 1e-15));
@@ -168,11 +172,15 @@ TEST(Urdf, Ur5ForwardKinematicsMatchesNaiveUrdfChain) {
   EXPECT_NEAR(d0.base_T_flange.translation().z(), 0.089159 - 0.09465, 1e-9);
 }
 
-TEST(Urdf, SyntheticChainWithArbitraryAxesMatchesNaiveFk) {
-  const auto js = synthetic_chain();
+class SyntheticChain : public ::testing::TestWithParam<bool> {};
+
+TEST_P(SyntheticChain, ArbitraryAxesMatchNaiveFkAndFiniteDifferences) {
+  const bool seven = GetParam();
+  const auto js = synthetic_chain(seven);
   Pose tool = Pose::Identity();
   tool.translate(Vec3(0.01, 0.02, 0.1));
-  const Model m = from_urdf_string(make_urdf(js), "l0", "l9", tool, UrdfOptions{.qdd_max = 7.0});
+  const Model m = from_urdf_string(make_urdf(js), "l0", seven ? "l10" : "l9", tool, UrdfOptions{.qdd_max = 7.0});
+  EXPECT_EQ(m.nq, seven ? 7 : 6);
   EXPECT_EQ(m.joints[2].type, JointType::kPrismatic);
   EXPECT_DOUBLE_EQ(m.q_min[2], -0.2);
   EXPECT_DOUBLE_EQ(m.q_max[2], 0.4);
@@ -201,14 +209,16 @@ TEST(Urdf, SyntheticChainWithArbitraryAxesMatchesNaiveFk) {
   }
 }
 
+INSTANTIATE_TEST_SUITE_P(SixAndSevenJoints, SyntheticChain, ::testing::Bool());
+
 TEST(Urdf, ContinuousJointFarBeyondOneTurn) {
   // forward_kinematics' own sincos: the reduced range, and the libm fallback beyond 1e5 rad.
   const auto js = synthetic_chain();
   const Model m = from_urdf_string(make_urdf(js), "l0", "l9");
   for (double q3 : {-2.0e5, -9.9e4, -1234.5678, -3.14159265358979, 1e-300, 0.7853981633974483, 2.356194490192345,
                     1e4 + 0.1, 9.99e4, 3.0e5}) {
-    JointVec q;
-    q << 0.2, -0.4, 0.1, q3, 0.5, -0.6;
+    JointVec q = JointVec::Zero();
+    q << 0.2, -0.4, 0.1, q3, 0.5, -0.6, 0.0;
     Data d;
     forward_kinematics(m, q, d);
     EXPECT_LT(max_abs(d.base_T_flange.matrix() - naive_fk(js, q).matrix()), 1e-11) << q3;
@@ -249,21 +259,21 @@ TEST(Urdf, Ur5DampedInverseIsTheInverseAwayFromSingularities) {
     const JointVec q = random_q(m, rng);
     Data d;
     forward_kinematics(m, q, d);
-    Mat6 j_inv;
+    JointInverse j_inv;
     InverseInfo info;
     damped_inverse_local(m, d, Frame::kTool, DampingParams{}, j_inv, info);
     if (info.damped) continue;
     Jacobian jl;
     jacobian_local(m, d, Frame::kTool, jl);
-    EXPECT_LT(max_abs(j_inv * jl - Mat6::Identity()), 1e-9);
-    EXPECT_LT(max_abs(j_inv - jl.inverse()), 1e-9 * std::max(1.0, max_abs(jl.inverse())));
+    EXPECT_LT(max_abs((j_inv * jl).topLeftCorner<6, 6>() - Mat6::Identity()), 1e-9);
+    EXPECT_LT(max_abs(j_inv.topRows<6>() - jl.leftCols<6>().inverse()), 1e-9 * std::max(1.0, max_abs(jl.leftCols<6>().inverse())));
     ++checked;
   }
   EXPECT_GE(checked, 20);
   // Wrist singularity (q5 = 0): damped, finite, bounded.
   Data d;
-  forward_kinematics(m, (JointVec() << 0.3, -1.0, 1.2, -0.5, 0.0, 0.4).finished(), d);
-  Mat6 j_inv;
+  forward_kinematics(m, (JointVec() << 0.3, -1.0, 1.2, -0.5, 0.0, 0.4, 0.0).finished(), d);
+  JointInverse j_inv;
   InverseInfo info;
   damped_inverse_local(m, d, Frame::kTool, DampingParams{}, j_inv, info);
   EXPECT_TRUE(info.damped);
@@ -277,15 +287,15 @@ TEST(Urdf, Ur5DampedInverseNearSingularityEqualsDampedSvd) {
   const double l = m.characteristic_length_m;
   for (double q5 : {0.0, 0.01, 0.05, -0.08}) {
     Data d;
-    forward_kinematics(m, (JointVec() << 0.3, -1.0, 1.2, -0.5, q5, 0.4).finished(), d);
-    Mat6 j_inv;
+    forward_kinematics(m, (JointVec() << 0.3, -1.0, 1.2, -0.5, q5, 0.4, 0.0).finished(), d);
+    JointInverse j_inv;
     InverseInfo info;
     const DampingParams params{};
     damped_inverse_local(m, d, Frame::kFlange, params, j_inv, info);
     Jacobian j;
     jacobian_local(m, d, Frame::kFlange, j);
     j.topRows<3>() /= l;
-    Eigen::JacobiSVD<Mat6> svd(j, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::JacobiSVD<Mat6> svd(j.leftCols<6>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Vec6 sv = svd.singularValues();
     // σ_min comes from the eigenvalues of JᵀJ: absolute error ~√ε·σ_max (1e-8) near zero.
     EXPECT_NEAR(info.sigma_min_arm, sv[5], 3e-8);
@@ -296,7 +306,7 @@ TEST(Urdf, Ur5DampedInverseNearSingularityEqualsDampedSvd) {
     for (int i = 0; i < 6; ++i) s_inv[i] = sv[i] / (sv[i] * sv[i] + mu * mu);
     Mat6 ref = svd.matrixV() * s_inv.asDiagonal() * svd.matrixU().transpose();
     ref.leftCols<3>() /= l;
-    EXPECT_LT(max_abs(j_inv - ref), 1e-8 * std::max(1.0, max_abs(ref))) << "q5 = " << q5;
+    EXPECT_LT(max_abs(j_inv.topRows<6>() - ref), 1e-8 * std::max(1.0, max_abs(ref))) << "q5 = " << q5;
   }
 }
 
@@ -306,15 +316,15 @@ TEST(Urdf, WrongNumberOfActuatedJointsNamesTheCountAndChain) {
     FAIL() << "5-joint chain accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), AllOf(HasSubstr("5 actuated joints"), HasSubstr("'shoulder_link' -> 'tool0'"),
-                                HasSubstr("exactly 6")));
+                                HasSubstr("6 or 7")));
   }
-  auto seven = synthetic_chain();
-  seven.push_back({"revolute", {0, 0, 0.1}, {0, 0, 0}, {0, 0, 1}});
+  auto eight = synthetic_chain(true);
+  eight.push_back({"revolute", {0, 0, 0.1}, {0, 0, 0}, {0, 0, 1}});
   try {
-    from_urdf_string(make_urdf(seven), "l0", "l10");
-    FAIL() << "7-joint chain accepted";
+    from_urdf_string(make_urdf(eight), "l0", "l11");
+    FAIL() << "8-joint chain accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_THAT(e.what(), AllOf(HasSubstr("7 actuated joints"), HasSubstr("'l0' -> 'l10'")));
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("8 actuated joints"), HasSubstr("'l0' -> 'l11'")));
   }
 }
 

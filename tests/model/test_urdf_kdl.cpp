@@ -18,35 +18,40 @@ using namespace nudge::model::test;
 
 namespace {
 
-const std::string kUr5 = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
+const std::string kRobots = std::string(NUDGE_SOURCE_DIR) + "/robots/";
 
-KDL::Chain kdl_chain(const std::string& base, const std::string& tip) {
+KDL::Chain kdl_chain(const std::string& file, const std::string& base, const std::string& tip) {
   KDL::Tree tree;
-  if (!kdl_parser::treeFromFile(kUr5, tree)) throw std::runtime_error("kdl_parser failed on " + kUr5);
+  if (!kdl_parser::treeFromFile(file, tree)) throw std::runtime_error("kdl_parser failed on " + file);
   KDL::Chain chain;
   if (!tree.getChain(base, tip, chain)) throw std::runtime_error("KDL has no chain " + base + " -> " + tip);
   return chain;
 }
 
-}  // namespace
+struct Worst {
+  double fk = 0, jacobian = 0;
+};
 
-TEST(UrdfKdl, Ur5ForwardKinematicsAndBaseJacobianMatchKdl) {
-  const Model m = from_urdf_file(kUr5, "base_link", "tool0");
-  const KDL::Chain chain = kdl_chain("base_link", "tool0");
-  ASSERT_EQ(chain.getNrOfJoints(), 6u);
+// nudge's forward kinematics and base Jacobian of `file` base -> tip against KDL's, at `samples`
+// random q inside the limits.
+Worst compare_with_kdl(const std::string& file, const std::string& base, const std::string& tip, int expected_nq,
+                       unsigned seed, int samples) {
+  const Model m = from_urdf_file(file, base, tip);
+  const KDL::Chain chain = kdl_chain(file, base, tip);
+  EXPECT_EQ(m.nq, expected_nq);
+  EXPECT_EQ(static_cast<int>(chain.getNrOfJoints()), m.nq);
   KDL::ChainFkSolverPos_recursive fk(chain);
   KDL::ChainJntToJacSolver jac(chain);
-  std::mt19937 rng(41);
-  double worst_fk = 0, worst_j = 0;
-  for (int k = 0; k < 300; ++k) {
+  std::mt19937 rng(seed);
+  Worst w;
+  for (int k = 0; k < samples; ++k) {
     const JointVec q = random_q(m, rng);
-    KDL::JntArray qk(6);
-    for (int i = 0; i < 6; ++i) qk(i) = q[i];
+    KDL::JntArray qk(m.nq);
+    for (int i = 0; i < m.nq; ++i) qk(i) = q[i];
     KDL::Frame f;
-    ASSERT_GE(fk.JntToCart(qk, f), 0);
-    KDL::Jacobian jk(6);
-    ASSERT_GE(jac.JntToJac(qk, jk), 0);
-
+    EXPECT_GE(fk.JntToCart(qk, f), 0);
+    KDL::Jacobian jk(m.nq);
+    EXPECT_GE(jac.JntToJac(qk, jk), 0);
     Eigen::Matrix4d ref = Eigen::Matrix4d::Identity();
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) ref(r, c) = f.M(r, c);
@@ -57,39 +62,38 @@ TEST(UrdfKdl, Ur5ForwardKinematicsAndBaseJacobianMatchKdl) {
     Jacobian jb;
     jacobian_base(m, d, Frame::kFlange, jb);
     const double e_fk = max_abs(d.base_T_flange.matrix() - ref);
-    const double e_j = max_abs(jb - jk.data);
-    EXPECT_LT(e_fk, 1e-9) << q.transpose();
-    EXPECT_LT(e_j, 1e-9) << q.transpose();
-    worst_fk = std::max(worst_fk, e_fk);
-    worst_j = std::max(worst_j, e_j);
+    const double e_j = max_abs(jb.leftCols(m.nq) - jk.data);
+    EXPECT_LT(e_fk, 1e-9) << file << " q = " << q.transpose();
+    EXPECT_LT(e_j, 1e-9) << file << " q = " << q.transpose();
+    // Columns past the arm's joints are zero: they drive nothing.
+    if (m.nq < kMaxDof) EXPECT_EQ(max_abs(jb.rightCols(kMaxDof - m.nq)), 0.0);
+    w.fk = std::max(w.fk, e_fk);
+    w.jacobian = std::max(w.jacobian, e_j);
   }
-  RecordProperty("worst_fk", std::to_string(worst_fk));
-  RecordProperty("worst_jacobian_base", std::to_string(worst_j));
+  return w;
+}
+
+}  // namespace
+
+TEST(UrdfKdl, Ur5ForwardKinematicsAndBaseJacobianMatchKdl) {
+  const Worst w = compare_with_kdl(kRobots + "ur5_robot.urdf", "base_link", "tool0", 6, 41, 300);
+  RecordProperty("worst_fk", std::to_string(w.fk));
+  RecordProperty("worst_jacobian_base", std::to_string(w.jacobian));
 }
 
 TEST(UrdfKdl, Ur5OtherTipMatchesKdl) {
   // ee_link hangs off wrist_3_link by another fixed joint (rotated by π/2 about z).
-  const Model m = from_urdf_file(kUr5, "base_link", "ee_link");
-  const KDL::Chain chain = kdl_chain("base_link", "ee_link");
-  KDL::ChainFkSolverPos_recursive fk(chain);
-  KDL::ChainJntToJacSolver jac(chain);
-  std::mt19937 rng(43);
-  for (int k = 0; k < 50; ++k) {
-    const JointVec q = random_q(m, rng);
-    KDL::JntArray qk(6);
-    for (int i = 0; i < 6; ++i) qk(i) = q[i];
-    KDL::Frame f;
-    fk.JntToCart(qk, f);
-    KDL::Jacobian jk(6);
-    jac.JntToJac(qk, jk);
-    Data d;
-    forward_kinematics(m, q, d);
-    Jacobian jb;
-    jacobian_base(m, d, Frame::kFlange, jb);
-    for (int r = 0; r < 3; ++r) {
-      EXPECT_NEAR(d.base_T_flange.translation()[r], f.p(r), 1e-9);
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(d.base_T_flange.linear()(r, c), f.M(r, c), 1e-9);
-    }
-    EXPECT_LT(max_abs(jb - jk.data), 1e-9);
-  }
+  compare_with_kdl(kRobots + "ur5_robot.urdf", "base_link", "ee_link", 6, 43, 50);
+}
+
+TEST(UrdfKdl, Panda7DofMatchesKdl) {
+  // The 7-joint Franka Panda, to its flange (link8) and to the hand's TCP through fixed joints.
+  const Worst w = compare_with_kdl(kRobots + "panda.urdf", "panda_link0", "panda_link8", 7, 47, 300);
+  RecordProperty("worst_fk", std::to_string(w.fk));
+  RecordProperty("worst_jacobian_base", std::to_string(w.jacobian));
+  compare_with_kdl(kRobots + "panda.urdf", "panda_link0", "panda_hand_tcp", 7, 48, 50);
+}
+
+TEST(UrdfKdl, Jaco2MatchesKdl) {
+  compare_with_kdl(kRobots + "kinova_j2s6s200.urdf", "j2s6s200_link_base", "j2s6s200_end_effector", 6, 53, 300);
 }

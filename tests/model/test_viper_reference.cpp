@@ -7,6 +7,8 @@
 
 #include "nudge/model/robots.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 using namespace nudge;
 using namespace nudge::model;
 
@@ -35,7 +37,7 @@ TEST(Viper850Visp, FixtureHasEnoughSamplesAndMatchingLimits) {
   EXPECT_EQ(fx.at("twist_order").get<std::string>(), "[v; w]");
   EXPECT_GE(fx.at("samples").size(), 200u);
   const Model m = viper850();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kViperDof; ++i) {
     EXPECT_NEAR(fx["q_limits_rad"]["min"][i].get<double>(), m.q_min[i], 1e-12) << "joint " << i + 1;
     EXPECT_NEAR(fx["q_limits_rad"]["max"][i].get<double>(), m.q_max[i], 1e-12) << "joint " << i + 1;
   }
@@ -50,8 +52,8 @@ TEST(Viper850Visp, ForwardKinematicsAndJacobiansMatchVisp) {
   const Model m = viper850(tool);
   double worst_fk = 0, worst_jb = 0, worst_jl = 0;
   for (const auto& s : fx.at("samples")) {
-    JointVec q;
-    for (int i = 0; i < kArmDof; ++i) q[i] = s.at("q").at(i).get<double>();
+    JointVec q = JointVec::Zero();
+    for (int i = 0; i < kViperDof; ++i) q[i] = s.at("q").at(i).get<double>();
     const Eigen::Matrix4d f_M_e = row_major<4, 4>(s.at("fMe"));
     const Mat6 f_J_e = row_major<6, 6>(s.at("fJe"));
     const Mat6 e_J_e = row_major<6, 6>(s.at("eJe"));
@@ -61,8 +63,8 @@ TEST(Viper850Visp, ForwardKinematicsAndJacobiansMatchVisp) {
     jacobian_base(m, d, Frame::kFlange, jb);
     jacobian_local(m, d, Frame::kFlange, jl);
     const double e_fk = (d.base_T_flange.matrix() - f_M_e).cwiseAbs().maxCoeff();
-    const double e_jb = (jb - f_J_e).cwiseAbs().maxCoeff();
-    const double e_jl = (jl - e_J_e).cwiseAbs().maxCoeff();
+    const double e_jb = (jb.leftCols<6>() - f_J_e).cwiseAbs().maxCoeff();
+    const double e_jl = (jl.leftCols<6>() - e_J_e).cwiseAbs().maxCoeff();
     EXPECT_LT(e_fk, 1e-9) << "q = " << q.transpose();
     EXPECT_LT(e_jb, 1e-9) << "q = " << q.transpose();
     EXPECT_LT(e_jl, 1e-9) << "q = " << q.transpose();

@@ -6,6 +6,7 @@
 #include "test_helpers.hpp"
 #include "visp_viper850.hpp"
 
+
 using namespace nudge;
 using namespace nudge::model;
 using namespace nudge::model::test;
@@ -14,7 +15,7 @@ TEST(Viper850VispLive, LimitsMatch) {
   double lo[6], hi[6];
   nudge_test::visp_viper850_limits(lo, hi);
   const Model m = viper850();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kViperDof; ++i) {
     EXPECT_NEAR(lo[i], m.q_min[i], 1e-12);
     EXPECT_NEAR(hi[i], m.q_max[i], 1e-12);
   }
@@ -35,7 +36,7 @@ TEST(Viper850VispLive, ForwardKinematicsAndJacobiansMatch) {
     const Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> ref_T(fMe);
     const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> ref_jb(fJe), ref_jl(eJe);
     EXPECT_LT(max_abs(d.base_T_flange.matrix() - ref_T), 1e-9) << q.transpose();
-    EXPECT_LT(max_abs(jb - ref_jb), 1e-9) << q.transpose();
-    EXPECT_LT(max_abs(jl - ref_jl), 1e-9) << q.transpose();
+    EXPECT_LT(max_abs(jb.leftCols<6>() - ref_jb), 1e-9) << q.transpose();
+    EXPECT_LT(max_abs(jl.leftCols<6>() - ref_jl), 1e-9) << q.transpose();
   }
 }

@@ -32,7 +32,7 @@ DdsOptions loopback(const std::string& partition) {
   return o;
 }
 
-const std::array<std::string, kArmDof> kNames{"joint1", "joint2", "joint3", "joint4", "joint5", "joint6"};
+const std::vector<std::string> kNames{"joint1", "joint2", "joint3", "joint4", "joint5", "joint6"};
 
 template <class Pred>
 bool eventually(Pred p, double timeout_s = 5.0) {
@@ -104,7 +104,7 @@ TEST(DdsEndpoints, CommandsAndStatesRoundTripOverLoopback) {
 
   StateMsg s;
   s.session = 77;
-  s.q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
+  s.q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.0;
   s.base_T_tool = Pose(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
   s.base_T_tool.translation() = Vec3(0.4, 0.1, 0.5);
   s.cue_dof = 4;

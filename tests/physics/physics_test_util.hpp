@@ -52,10 +52,9 @@ inline bool solve_ik(const model::Model& m, const Pose& base_T_tool_goal, JointV
     e.tail<3>() = log_so3(base_T_tool_goal.linear() * d.base_T_tool.linear().transpose());
     if (e.norm() < 1e-10) return model::within_limits(m, q);
     model::jacobian_base(m, d, model::Frame::kTool, j);
-    Vec6 dq = j.partialPivLu().solve(e);
-    const double n = dq.norm();
-    if (n > 0.2) dq *= 0.2 / n;
-    q += dq;
+    const Vec6 dq6 = j.leftCols<6>().partialPivLu().solve(e);  // the 6-joint arms these tests use
+    const double n = dq6.norm();
+    q.head<6>() += n > 0.2 ? Vec6(dq6 * (0.2 / n)) : dq6;
   }
   return false;
 }

@@ -10,6 +10,8 @@
 #include "nudge/slaves/physics_scene.hpp"
 #include "physics_test_util.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 namespace nudge::physics {
 namespace {
 
@@ -33,17 +35,17 @@ TEST(Mjcf, SitesMatchNudgeForwardKinematicsAtRandomConfigurations) {
   model::Data fk;
   double worst = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
-    JointVec q;
-    for (int i = 0; i < kArmDof; ++i)
+    JointVec q = JointVec::Zero();
+    for (int i = 0; i < kViperDof; ++i)
       q[i] = std::uniform_real_distribution<double>(robot.q_min[i], robot.q_max[i])(rng);
-    for (int i = 0; i < kArmDof; ++i) d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, robot.joints[i].name.c_str())]] = q[i];
+    for (int i = 0; i < kViperDof; ++i) d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, robot.joints[i].name.c_str())]] = q[i];
     mj_kinematics(m, d);
     model::forward_kinematics(robot, q, fk);
     const Pose flange = site_pose(m, d, mjcf_names::kFlangeSite), tool = site_pose(m, d, mjcf_names::kToolSite);
     worst = std::max({worst, (flange.matrix() - fk.base_T_flange.matrix()).cwiseAbs().maxCoeff(),
                       (tool.matrix() - fk.base_T_tool.matrix()).cwiseAbs().maxCoeff()});
     // Joint frames too: body i's frame is joint i's frame after its motion.
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < kViperDof; ++i) {
       const int b = mj_name2id(m, mjOBJ_BODY, ("link" + std::to_string(i + 1)).c_str());
       const Vec3 p(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
       const Vec3 z(d->xmat[9 * b + 2], d->xmat[9 * b + 5], d->xmat[9 * b + 8]);
@@ -54,7 +56,7 @@ TEST(Mjcf, SitesMatchNudgeForwardKinematicsAtRandomConfigurations) {
   EXPECT_LT(worst, 1e-9);
   // The ViSP fact from platform.md: at q = 0 the flange is at (0.350, 0, 0.9216) with identity rotation.
   for (int i = 0; i < m->nq; ++i) d->qpos[i] = m->qpos0[i];
-  for (int i = 0; i < kArmDof; ++i) d->qpos[i] = 0.0;
+  for (int i = 0; i < kViperDof; ++i) d->qpos[i] = 0.0;
   mj_kinematics(m, d);
   const Pose f0 = site_pose(m, d, mjcf_names::kFlangeSite);
   EXPECT_NEAR((f0.translation() - Vec3(0.350, 0.0, 0.9216)).norm(), 0.0, 1e-12);
@@ -68,7 +70,7 @@ TEST(Mjcf, JointRangesMassesAndContactFiltering) {
   const PhysicsOptions opt = slaves::physics_options(s);
   MujocoSlave slave(robot, opt);
   const mjModel* m = slave.mj_model();
-  for (int i = 0; i < kArmDof; ++i) {
+  for (int i = 0; i < kViperDof; ++i) {
     const int j = mj_name2id(m, mjOBJ_JOINT, robot.joints[i].name.c_str());
     ASSERT_GE(j, 0);
     EXPECT_TRUE(m->jnt_limited[j]);
@@ -85,7 +87,7 @@ TEST(Mjcf, JointRangesMassesAndContactFiltering) {
   for (int b = 1; b < obj; ++b) robot_mass += m->body_mass[b];
   const double expected = [&] {
     double sum = opt.gripper.palm_mass_kg + 2 * opt.gripper.finger_mass_kg;
-    for (double l : opt.arm.link_mass_kg) sum += l;
+    for (int k = 0; k < robot.nq; ++k) sum += opt.arm.link_mass_kg[k];  // the arm's own links
     return sum;
   }();
   EXPECT_NEAR(robot_mass, expected, 1e-9);

@@ -54,7 +54,7 @@ TEST(MujocoSlave, TracksJointVelocityCommands) {
   const auto s = scene();
   MujocoSlave slave(robot(s), slaves::physics_options(s));
   slave.reset(s.q_home, object_rest(s));
-  const JointVec amp = (JointVec() << 0.4, 0.3, 0.4, 0.8, 0.8, 1.0).finished();
+  const JointVec amp = (JointVec() << 0.4, 0.3, 0.4, 0.8, 0.8, 1.0, 0.0).finished();
   const double f_hz = 0.5, dt = 1e-3;
   JointVec q_int = slave.state().q;
   double sq_err = 0.0, pos_err = 0.0;

@@ -10,6 +10,8 @@
 #include "nudge/slaves/physics_scene.hpp"
 #include "physics_test_util.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 namespace nudge::physics {
 namespace {
 
@@ -51,7 +53,7 @@ TEST(TableCost, GradientMatchesFiniteDifferences) {
     ++active;
     const JointVec g = cost.gradient(q);
     const double h = 1e-6;
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < kViperDof; ++i) {
       JointVec qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;

@@ -8,6 +8,8 @@
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/scene.hpp"
 
+inline constexpr int kViperDof = 6;  // the 6-joint Viper S850 these tests drive
+
 namespace nudge::sim {
 namespace {
 
@@ -31,7 +33,7 @@ TEST(Scene, HomePoseIsRegularAndAwayFromTheBlock) {
   EXPECT_LT(to_obj.norm(), 0.4);
   const double off_axis = std::acos(d.base_T_tool.linear().col(2).dot(to_obj.normalized()));
   EXPECT_GT(off_axis, 0.3);  // not pointing at the block
-  Mat6 j_inv;
+  JointInverse j_inv;
   model::InverseInfo info;
   model::damped_inverse_local(m, d, model::Frame::kTool, {}, j_inv, info);
   EXPECT_FALSE(info.damped);
@@ -86,7 +88,7 @@ TEST(KinematicSlave, RespectsRateAndPositionLimits) {
   for (int k = 0; k < 5000; ++k) {
     slave.step(cmd, 1e-3);
     const hw::SlaveState& st = slave.state();
-    for (int i = 0; i < kArmDof; ++i) {
+    for (int i = 0; i < kViperDof; ++i) {
       EXPECT_LE(std::abs(st.qd[i]), m.qd_max[i] + 1e-12);
       if (st.qd[i] != 0.0) {
         EXPECT_LE(std::abs(st.qd[i] - prev_qd[i]), m.qdd_max[i] * 1e-3 + 1e-12);

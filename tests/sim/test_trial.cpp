@@ -178,7 +178,7 @@ TEST(Metrics, PathMetricsClosedForms) {
 TEST(Trial, PushingIntoAJointLimitFeelsAnOpposingCueAndTheJointHolds) {
   // Teleoperation T+PV from a pose with the wrist (q5) just below its cue band near +120°.
   TrialConfig cfg = quick_config();
-  cfg.scene.q_home << -0.20, -1.58, 3.50, 0.0, 1.70, 0.0;  // just outside the band (from 1.744)
+  cfg.scene.q_home << -0.20, -1.58, 3.50, 0.0, 1.70, 0.0, 0.0;  // just outside the band (from 1.744)
   const control::Condition cond{control::Involvement::kTeleop, control::CouplingMode::kPositionVelocity};
   const model::Model robot = scene_robot(cfg.scene);
   control::Controller ctl = control::make_controller(robot, cfg.control, cond);
@@ -187,7 +187,7 @@ TEST(Trial, PushingIntoAJointLimitFeelsAnOpposingCueAndTheJointHolds) {
   // Which rotation axis of the handle drives q5 up, from the inverse Jacobian.
   model::Data d;
   model::forward_kinematics(robot, cfg.scene.q_home, d);
-  Mat6 j_inv;
+  JointInverse j_inv;
   model::InverseInfo info;
   model::damped_inverse_local(robot, d, model::Frame::kTool, cfg.control.common.damping, j_inv, info);
   int axis = 3;

@@ -25,6 +25,19 @@
 
 namespace nudge::control {
 
+// 7-DoF (redundant) arms: the joint velocity is q̇ = J# u + P q̇₀ (J# the damped
+// pseudo-inverse, P = I − J#J its null-space projector, model/inverse.hpp), so the secondary
+// motion q̇₀ never moves the gripper. q̇₀ = −k_limits ∇H(q) − k_center ∇H_c(q): the gradient
+// of the joint-limit cost H of the cues (eqs. 9, 14: the arm moves its redundant joint away
+// from a limit before the operator has to), and joint-range centring (Liégeois 1977):
+// −k_center (q_i − q̄_i)/(½ range_i), the negative gradient of H_c = ½ Σ ((q_i − q̄_i)/h_i)²
+// (h_i = ½ range_i) scaled by h_i so that k_center is the speed at the end of a range; it
+// keeps the self-motion from drifting while no limit is near. Unused for 6-DoF arms.
+struct RedundancyParams {
+  double k_limits = 0.05;  // rad²/s per unit of H (0.2 rad/s 0.1 rad into the 0.35 rad band)
+  double k_center = 0.1;   // rad/s at the end of a joint's range (assumption: weak, a posture tie)
+};
+
 struct ControllerConfig {
   double dt_s = 1e-3;
   double velocity_scale = 0.5;  // fraction of the model's joint velocity limits allowed
@@ -34,6 +47,7 @@ struct ControllerConfig {
   model::DampingParams damping;
   JointLimitCostParams cost;
   CouplingParams coupling;
+  RedundancyParams redundancy;
 };
 
 struct ControlInput {
@@ -101,7 +115,10 @@ class Controller {
   JointLimitCost cost_;
   CommandGuard guard_;
   model::Data data_;
-  Mat6 j_inv_ = Mat6::Zero();
+  JointInverse j_inv_ = JointInverse::Zero();
+  JointMat null_ = JointMat::Zero();      // null-space projector (7-DoF)
+  JointVec q_center_ = JointVec::Zero();  // joint-range centres and 1/(½ range) (7-DoF)
+  JointVec inv_half_range_ = JointVec::Zero();
 };
 
 }  // namespace nudge::control

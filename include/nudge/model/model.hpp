@@ -5,8 +5,9 @@
 //
 // Canonical chain: every joint moves about (revolute) or along (prismatic) the local z
 // axis of its joint frame, so that
-//   base_T_flange = Π_i [ parent_T_joint_i · Motion_z(q_i + q_offset_i) ] · last_T_flange
+//   base_T_flange = Π_{i<nq} [ parent_T_joint_i · Motion_z(q_i + q_offset_i) ] · last_T_flange
 // A DH table or a URDF chain with arbitrary axes is brought to this form when loaded.
+// nq is 6 (a non-redundant arm) or 7 (a redundant one); joints from nq on are padding.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -35,22 +36,25 @@ enum class Frame {
 
 struct Model {
   std::string name;
-  std::array<Joint, kArmDof> joints;
+  int nq = 6;  // joints of the arm: 6 or 7 (finalize() checks)
+  std::array<Joint, kMaxDof> joints;
   Pose last_T_flange = Pose::Identity();  // last joint frame (after its motion) -> flange F_e
   Pose flange_T_tool = Pose::Identity();  // F_e -> gripper frame F_G
   // The robot's start pose (rad): inside the limits, away from singularities, tool over the
   // workspace. Checked by finalize() when nonzero.
   JointVec q_home = JointVec::Zero();
 
-  // Derived in finalize(): limits as vectors and the wrist structure.
+  // Derived in finalize(): limits as vectors and the wrist structure. The padding entries
+  // (from nq on) get benign limits (±1, 1, 1) so that per-joint code over kMaxDof entries
+  // leaves a padding joint at rest without dividing by zero.
   JointVec q_min = JointVec::Zero(), q_max = JointVec::Zero();
   JointVec qd_max = JointVec::Zero(), qdd_max = JointVec::Zero();
-  bool spherical_wrist = false;  // axes 4, 5, 6 revolute and meeting in one point
+  bool spherical_wrist = false;  // 6-DoF, axes 4, 5, 6 revolute and meeting in one point
   Vec3 joint4_p_wrist = Vec3::Zero();  // that point, in joint 4's frame (constant there)
   double characteristic_length_m = 1.0;  // scales linear vs. angular parts (reach of the arm)
 
   // Filled by finalize() for forward_kinematics: the rotation of each parent_T_joint
-  // (entries 0-5) and of last_T_flange (entry 6) as a signed axis permutation when it is
+  // (entries 0..nq-1) and of last_T_flange (entry nq) as a signed axis permutation when it is
   // one within 1e-15 (DH rows with α ∈ {0, ±π/2}, most URDFs), so composing it needs no
   // multiplication. The default (index[0] = -1) means "general rotation": a Model that
   // was not finalized still gets correct kinematics. Call finalize() again after editing
@@ -59,33 +63,34 @@ struct Model {
     std::int8_t index[3] = {-1, -1, -1};  // column j of the rotation is sign[j] · e_index[j]
     double sign[3] = {1.0, 1.0, 1.0};
   };
-  std::array<AxisPermutation, kArmDof + 1> fk_rotation;
+  std::array<AxisPermutation, kMaxDof + 1> fk_rotation;
 };
 
-// Checks the joints (finite transforms, q_min < q_max, positive rate limits), fills the
-// derived fields and detects a spherical wrist. Throws std::invalid_argument on bad input.
+// Checks nq and the joints (finite transforms, q_min < q_max, positive rate limits), fills
+// the derived fields and detects a spherical wrist. Throws std::invalid_argument on bad input.
 void finalize(Model& model);
 
 struct Data {
-  std::array<Pose, kArmDof> base_T_joint;  // joint frames after their motion; z = joint axis
+  std::array<Pose, kMaxDof> base_T_joint;  // joint frames after their motion; z = joint axis (first nq)
   Pose base_T_flange = Pose::Identity();
   Pose base_T_tool = Pose::Identity();
   Vec3 base_p_wrist = Vec3::Zero();  // wrist centre (valid when model.spherical_wrist)
 };
 
-// Fills data for joint positions q. No allocation; q must be finite.
+// Fills data for joint positions q (the first nq entries are used). No allocation; q must
+// be finite.
 void forward_kinematics(const Model& model, const JointVec& q, Data& data);
 
 const Pose& frame_pose(const Data& data, Frame frame);
 
 // Geometric Jacobian mapping q̇ to the twist [v; ω] of the frame's origin, expressed in
-// the base frame. Requires forward_kinematics for the same q.
+// the base frame (columns from nq on are zero). Requires forward_kinematics for the same q.
 void jacobian_base(const Model& model, const Data& data, Frame frame, Jacobian& j);
 
 // Same twist expressed in the frame itself (body coordinates).
 void jacobian_local(const Model& model, const Data& data, Frame frame, Jacobian& j);
 
-// True when every q_i lies inside [q_min, q_max].
+// True when every q_i (i < nq) lies inside [q_min, q_max] and the padding is zero.
 bool within_limits(const Model& model, const JointVec& q);
 
 }  // namespace nudge::model

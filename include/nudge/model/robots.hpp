@@ -20,11 +20,11 @@ Model viper850(const Pose& flange_T_tool = Pose::Identity());
 // 0.296) m with the scene's 17 cm gripper, Z_G pointing down; wrist (q5 = 1.02, σ ≈ 0.7),
 // elbow (q3 far from 1.789) and shoulder away from singularities; every joint outside its
 // cue band.
-inline JointVec viper850_home() { return (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0).finished(); }
+inline JointVec viper850_home() { return (JointVec() << -0.20, -1.58, 3.50, 0.0, 1.02, 0.0, 0.0).finished(); }
 
-// Builds a canonical model from a standard DH table (6 rows), then a fixed
-// last_T_flange after row 6. Limits are given per joint.
-Model from_dh(const std::string& name, const std::array<DhRow, kArmDof>& dh,
+// Builds a canonical 6-DoF model from a standard DH table (6 rows), then a fixed
+// last_T_flange after row 6. Limits are given per joint (the first 6 entries).
+Model from_dh(const std::string& name, const std::array<DhRow, 6>& dh,
               const Pose& last_T_flange, const JointVec& q_min, const JointVec& q_max,
               const JointVec& qd_max, const JointVec& qdd_max);
 

@@ -8,9 +8,9 @@
 // - revolute, continuous and prismatic joints are actuated; floating, planar and mimic
 //   joints in the chain are rejected.
 // - The tip link's frame is the flange F_e; flange_T_tool places the gripper frame F_G.
-// - Exactly kArmDof (6) actuated joints are required: nudge's control laws are for
-//   non-redundant 6-DoF arms. Any other count throws std::invalid_argument naming the
-//   count and the chain.
+// - 6 actuated joints (a non-redundant arm) or 7 (a redundant one: the controller uses the
+//   redundancy in the null space of J, docs/robots.md). Any other count throws
+//   std::invalid_argument naming the count and the chain.
 //
 // Limits: position limits and velocity limits come from <limit lower upper velocity>.
 // URDF has no acceleration limits, so every joint gets UrdfOptions::qdd_max. Continuous

@@ -68,7 +68,7 @@ class MasterEndpoint {
 
 class SlaveEndpoint {
  public:
-  SlaveEndpoint(const DdsOptions& options, const std::array<std::string, kArmDof>& joint_names,
+  SlaveEndpoint(const DdsOptions& options, const std::vector<std::string>& joint_names,
                 const LinkParams& link = {});
   ~SlaveEndpoint();
   SlaveEndpoint(const SlaveEndpoint&) = delete;

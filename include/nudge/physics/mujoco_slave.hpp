@@ -92,7 +92,7 @@ class MujocoSlave final : public hw::Slave {
   mjData_* d_ = nullptr;
 
   // Indices into the MuJoCo model.
-  int arm_qpos_[kArmDof]{}, arm_dof_[kArmDof]{};
+  int arm_qpos_[kMaxDof]{}, arm_dof_[kMaxDof]{};
   int finger_qpos_[2]{}, finger_dof_[2]{}, finger_act_[2]{};
   int object_body_ = -1, object_qpos_ = -1, object_geom_ = -1, table_geom_ = -1;
   int pad_geom_[2]{};

@@ -56,13 +56,14 @@ struct GripperSpec {
 // (joint origin to the next joint origin, or to the flange for the last link), with masses
 // chosen so the arm weighs ~28 kg with its base, as in the Viper S850 data sheet.
 struct ArmDynamicsSpec {
-  std::array<double, kArmDof> link_mass_kg{6.5, 6.0, 3.5, 2.6, 1.2, 0.35};
-  std::array<double, kArmDof> link_radius_m{0.08, 0.065, 0.06, 0.045, 0.04, 0.035};
+  // Per joint (the first nq are used; the 7th entry is for 7-DoF arms).
+  std::array<double, kMaxDof> link_mass_kg{6.5, 6.0, 3.5, 2.6, 1.2, 0.35, 0.35};
+  std::array<double, kMaxDof> link_radius_m{0.08, 0.065, 0.06, 0.045, 0.04, 0.035, 0.035};
   double base_mass_kg = 7.5;  // static, for the record only
   // Reflected rotor inertia of the gear motors (kg·m²): dominates the wrist.
-  std::array<double, kArmDof> armature{0.4, 0.4, 0.15, 0.03, 0.03, 0.015};
-  std::array<double, kArmDof> joint_damping{0.5, 0.5, 0.3, 0.05, 0.05, 0.03};  // N·m·s/rad
-  std::array<double, kArmDof> torque_limit_Nm{250, 250, 120, 40, 40, 25};
+  std::array<double, kMaxDof> armature{0.4, 0.4, 0.15, 0.03, 0.03, 0.015, 0.015};
+  std::array<double, kMaxDof> joint_damping{0.5, 0.5, 0.3, 0.05, 0.05, 0.03, 0.03};  // N·m·s/rad
+  std::array<double, kMaxDof> torque_limit_Nm{250, 250, 120, 40, 40, 25, 25};
 };
 
 // Low-level joint controller of the slave, tracking the velocity command:

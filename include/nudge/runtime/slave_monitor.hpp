@@ -48,8 +48,8 @@ class SlaveMonitor {
   bool have_t_ = false;
   double last_t_s_ = 0.0;
   hw::TimeNs last_advance_ns_ = 0;
-  std::array<bool, kArmDof> active_{};
-  std::array<double, kArmDof> cmd_disp_{}, window_s_{}, q0_{};
+  std::array<bool, kMaxDof> active_{};
+  std::array<double, kMaxDof> cmd_disp_{}, window_s_{}, q0_{};
   int joint_ = -1;
 };
 

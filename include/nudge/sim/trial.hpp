@@ -83,7 +83,7 @@ struct LogRow {
   double x_m[6], xd_m[6];
   std::int32_t clutch, close_cmd, grasped;
   double lambda[6], cues[6], tau_master[6], tau_hand[6];
-  double q[6], qd_cmd[6];
+  double q[kMaxDof], qd_cmd[kMaxDof];  // the arm's nq joints are logged
   double tool_p[3], tool_quat[4];  // w x y z
   double obj_p[3];
   double cost_h, opening_m, task_error_rad, distance_m;
@@ -98,6 +98,7 @@ const char* event_name(std::int32_t ev);
 
 struct TrialLog {
   std::vector<LogRow> rows;  // reserved before the trial: the tick does not allocate
+  int nq = 6;                // joints of the arm (columns q1..q_nq, qd_cmd1..qd_cmd_nq)
 };
 
 // Watches a trial tick by tick (e.g. `nudge render --trial` writes frames). Its work runs
