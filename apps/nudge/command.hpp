@@ -1,15 +1,33 @@
 #pragma once
 // Registry of `nudge` subcommands. Each cmd_*.cpp defines one static Registrar:
 //
-//   static nudge::app::Registrar reg{"name", "one-line help", [](CLI::App& sub) {
+//   static nudge::app::Registrar reg{"name", "One-line help", [](CLI::App& sub) {
 //     auto opts = std::make_shared<Options>();
 //     sub.add_option(...);
 //     return [opts]() -> int { ...; return 0; };   // runs when the subcommand is chosen
 //   }};
+//
+// main.cpp gives every command the same conventions (checked for each command by
+// tests/app/cli_conventions.sh): the help formatter (every default shown, choices listed, no
+// CLI11 internals), -q/--quiet and -v/--verbose (log level, read with verbosity()/quiet()),
+// usage errors exit with 2 as `nudge <cmd>: error: ...` on stderr, other errors with 1,
+// logs on stderr (no colour with NO_COLOR). The helpers below keep the options alike:
+// device_help()/device_validator() for every --device, condition_help()/
+// condition_validator() for every --condition, deprecated_alias() for a renamed option.
 #include <CLI/CLI.hpp>
+
+#include <cstdio>
 #include <functional>
+#include <iostream>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "nudge/control/condition.hpp"
+#if defined(NUDGE_HAVE_DEVICES)
+#include "nudge/devices/master_device.hpp"
+#endif
 
 namespace nudge::app {
 
@@ -31,5 +49,135 @@ struct Registrar {
     commands().push_back({std::move(name), std::move(help), std::move(setup)});
   }
 };
+
+// --- Conventions shared by every command (set by main.cpp) -----------------------------
+
+// -q/--quiet: -1; default 0; each -v/--verbose adds 1. Commands print their progress and
+// chatter only when !quiet(); results (JSON, tables, paths) are printed regardless.
+inline int& verbosity() {
+  static int v = 0;
+  return v;
+}
+inline bool quiet() { return verbosity() < 0; }
+
+// The subcommand being run ("study"), for messages.
+inline std::string& command_name() {
+  static std::string name;
+  return name;
+}
+
+// "nudge <cmd>: error: <what>" / "nudge <cmd>: warning: <what>" on stderr.
+inline void print_error(std::string_view what) {
+  std::cerr << "nudge" << (command_name().empty() ? "" : " ") << command_name() << ": error: " << what << "\n";
+}
+inline void print_warning(std::string_view what) {
+  std::cerr << "nudge" << (command_name().empty() ? "" : " ") << command_name() << ": warning: " << what << "\n";
+}
+
+// A wrong command line found only when the command runs (a combination of options CLI11
+// cannot express): main prints it as a usage error and exits with 2.
+struct UsageError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+// Exit codes of every command.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitError = 1;
+inline constexpr int kExitUsage = 2;
+
+// --- Option helpers ----------------------------------------------------------------------
+
+inline std::string join(const std::vector<std::string>& v, std::string_view sep) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : std::string(sep)) + x;
+  return s;
+}
+
+// Every master-device backend devices::make_master_device knows (tests/app checks this list
+// against the library's), whether or not it was compiled in.
+inline const std::vector<std::string>& master_device_names() {
+  static const std::vector<std::string> names{"sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd"};
+  return names;
+}
+
+inline bool device_built(const std::string& name) {
+#if defined(NUDGE_HAVE_DEVICES)
+  for (const auto& b : nudge::devices::available_backends())
+    if (b == name) return true;
+  return false;
+#else
+  return name == "sim";
+#endif
+}
+
+// Help text of a --device option: every backend, those not in this build marked.
+// `first`: names the command adds in front (the console's "browser").
+inline std::string device_help(const std::vector<std::string>& first = {}) {
+  std::vector<std::string> parts = first;
+  std::vector<std::string> missing;
+  for (const auto& n : master_device_names()) {
+    parts.push_back(n);
+    if (!device_built(n)) missing.push_back(n);
+  }
+  std::string s = "Master device: " + join(parts, ", ");
+  if (!missing.empty()) s += " (not in this build: " + join(missing, ", ") + ")";
+  return s;
+}
+
+// Accepts exactly the names device_help() lists (a backend not compiled in is accepted here
+// and refused, with the reason, when the command creates it).
+inline CLI::Validator device_validator(const std::vector<std::string>& first = {}) {
+  std::vector<std::string> all = first;
+  all.insert(all.end(), master_device_names().begin(), master_device_names().end());
+  return CLI::Validator(
+      [all](std::string& v) -> std::string {
+        for (const auto& n : all)
+          if (v == n) return {};
+        return "unknown master device '" + v + "' (known: " + join(all, ", ") + ")";
+      },
+      "{" + join(all, ",") + "}");
+}
+
+inline std::vector<std::string> condition_names() {
+  std::vector<std::string> v;
+  for (const auto& c : nudge::control::kPaperConditions) v.push_back(nudge::control::to_string(c));
+  return v;
+}
+
+// Help text and check of a --condition option, from control::parse_condition.
+inline std::string condition_help() {
+  return "Condition: " + join(condition_names(), ", ") + " (S shared control, T teleoperation; PV, VV coupling)";
+}
+inline CLI::Validator condition_validator() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        try {
+          (void)nudge::control::parse_condition(v);
+        } catch (const std::exception& e) {
+          return e.what();
+        }
+        return {};
+      },
+      "{" + join(condition_names(), ",") + "}");
+}
+
+// `old_name` (e.g. "--seconds") as a hidden, deprecated spelling of `current`: the value goes
+// through `current`'s checks into its variable, with a warning on stderr.
+inline CLI::Option* deprecated_alias(CLI::App& sub, const std::string& old_name, CLI::Option* current) {
+  auto* alias = sub.add_option(
+      old_name,
+      [current, old_name](const CLI::results_t& r) {
+        print_warning(old_name + " is deprecated; use " + current->get_name());
+        current->clear();
+        for (const auto& s : r) current->add_result(s);
+        current->run_callback();
+        return true;
+      },
+      "Deprecated: " + current->get_name());
+  alias->group("");  // hidden from help, man pages and completion
+  alias->type_size(current->get_type_size_min(), current->get_type_size_max());
+  alias->excludes(current);
+  return alias;
+}
 
 }  // namespace nudge::app
