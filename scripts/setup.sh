@@ -1,10 +1,34 @@
 #!/usr/bin/env bash
-# Installs every Debian package nudge needs on a fresh Debian 12 machine, then the npm
+# Installs the Debian packages nudge needs on a fresh Debian 12 machine, then the npm
 # packages of the web front ends (npm ci, from the lock files).
+#   bash scripts/setup.sh          everything: runtime, build and test packages (scripts/test.sh, CI)
+#   bash scripts/setup.sh --main   only what building and running the nudge program needs
+#                                  (scripts/main.sh): the [runtime] and [build] sections of
+#                                  apt-packages.txt, and no npm devDependencies
+#   add --list to print the Debian packages of the profile and do nothing else
 # Idempotent and non-interactive; run as root (or as a user with sudo).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-mapfile -t pkgs < <(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' "$here/apt-packages.txt")
+profile=all list=0
+for a in "$@"; do
+  case "$a" in
+    --main) profile=main ;;
+    --all) profile=all ;;
+    --list) list=1 ;;
+    *) echo "usage: setup.sh [--main|--all] [--list]" >&2; exit 2 ;;
+  esac
+done
+
+# The packages of the chosen sections ([runtime], [build], [test]; lines after the last
+# header are [test]).
+sections="runtime build test"
+[ "$profile" = main ] && sections="runtime build"
+mapfile -t pkgs < <(awk -v want=" $sections " '
+  { sub(/#.*/, ""); gsub(/^[ \t]+|[ \t]+$/, "") }
+  /^\[[a-z]+\]$/ { section = substr($0, 2, length($0) - 2); next }
+  $0 != "" && index(want, " " (section == "" ? "test" : section) " ") { print }
+' "$here/apt-packages.txt")
+if [ "$list" = 1 ]; then printf '%s\n' "${pkgs[@]}"; exit 0; fi
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then
@@ -38,7 +62,7 @@ if [ "${#missing[@]}" -gt 0 ]; then
   echo "setup: installing ${#missing[@]} package(s): ${missing[*]}"
   apt_install "${missing[@]}"
 else
-  echo "setup: all ${#pkgs[@]} Debian packages present"
+  echo "setup: all ${#pkgs[@]} Debian packages present ($profile)"
 fi
 
 # node and npm. An image may carry a node that bundles npm (NodeSource's nodejs, which
@@ -59,15 +83,22 @@ if [ "$node_major" -lt 20 ]; then
   echo "setup: warning: node $(node --version 2>/dev/null) < 20: the headless-browser tests need node >= 20 (playwright-core)" >&2
 fi
 
-# Front-end packages (npm registry only), for each folder listed in npm-dirs.txt.
+# Front-end packages (npm registry only), for each folder listed in npm-dirs.txt. The main
+# profile leaves out devDependencies (playwright-core: browser tests only); a marker in
+# node_modules records which profile installed them, so a later full setup completes them.
 if [ -f "$here/npm-dirs.txt" ]; then
   root="$(cd "$here/.." && pwd)"
+  npm_flags=(--no-audit --no-fund --loglevel=error)
+  [ "$profile" = main ] && npm_flags+=(--omit=dev)
   while read -r d; do
     d="${d%%#*}"; d="$(echo "$d" | xargs)"; [ -n "$d" ] || continue
     if [ -f "$root/$d/package.json" ]; then
-      if [ ! -d "$root/$d/node_modules" ] || [ "$root/$d/package-lock.json" -nt "$root/$d/node_modules" ]; then
-        echo "setup: npm ci in $d"
-        (cd "$root/$d" && npm ci --no-audit --no-fund --loglevel=error && touch node_modules)
+      nm="$root/$d/node_modules"
+      have="$(cat "$nm/.nudge-setup" 2>/dev/null || echo none)"
+      if [ ! -d "$nm" ] || [ "$root/$d/package-lock.json" -nt "$nm" ] ||
+         { [ "$profile" = all ] && [ "$have" != all ]; }; then
+        echo "setup: npm ci in $d ($profile)"
+        (cd "$root/$d" && npm ci "${npm_flags[@]}" && echo "$profile" > node_modules/.nudge-setup && touch node_modules)
       fi
     fi
   done < "$here/npm-dirs.txt"

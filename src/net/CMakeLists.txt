@@ -20,5 +20,7 @@ nudge_add_module(net
 target_include_directories(nudge_net PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 add_dependencies(nudge_net nudge_net_idl_generate)
 
-# The packet-delay helper of tests/netns (lives in tools/, built from here).
-add_subdirectory(${PROJECT_SOURCE_DIR}/tools/netdelay ${PROJECT_BINARY_DIR}/tools/netdelay)
+# The packet-delay helper of tests/netns (lives in tools/, built from here; tests only).
+if(NUDGE_BUILD_TESTS)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tools/netdelay ${PROJECT_BINARY_DIR}/tools/netdelay)
+endif()
