@@ -4,7 +4,7 @@ include(GNUInstallDirs)
 add_library(nudge_warnings INTERFACE)
 target_compile_options(nudge_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor>)
-install(TARGETS nudge_warnings EXPORT nudgeTargets)
+install(TARGETS nudge_warnings EXPORT nudgeTargets COMPONENT dev)
 
 if(NUDGE_SANITIZE)
   add_compile_options(-fsanitize=${NUDGE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -24,8 +24,8 @@ function(nudge_add_module name)
   target_compile_features(nudge_${name} PUBLIC cxx_std_20)
   target_link_libraries(nudge_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS} nudge_warnings)
   install(TARGETS nudge_${name} EXPORT nudgeTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 endfunction()
 
 # nudge_add_test(NAME SOURCES ... DEPS ... [LABELS ...])

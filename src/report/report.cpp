@@ -530,11 +530,12 @@ fs::path find_asset_dir(const ReportOptions& options) {
     candidates.push_back(options.asset_dir);
   } else {
     if (const char* env = std::getenv("NUDGE_REPORT_ASSETS"); env && *env) candidates.emplace_back(env);
+    // An installed program (bin/../share) uses its own assets, even where the build tree exists.
+    if (const fs::path exe = executable_dir(); !exe.empty())
+      candidates.push_back(exe.parent_path() / "share" / "nudge" / "report");
 #ifdef NUDGE_REPORT_ASSETS_BUILD
     candidates.emplace_back(NUDGE_REPORT_ASSETS_BUILD);
 #endif
-    if (const fs::path exe = executable_dir(); !exe.empty())
-      candidates.push_back(exe.parent_path() / "share" / "nudge" / "report");
 #ifdef NUDGE_REPORT_ASSETS_INSTALL
     candidates.emplace_back(NUDGE_REPORT_ASSETS_INSTALL);
 #endif
