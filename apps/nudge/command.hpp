@@ -11,9 +11,11 @@
 // tests/app/cli_conventions.sh): the help formatter (every default shown, choices listed, no
 // CLI11 internals), -q/--quiet and -v/--verbose (log level, read with verbosity()/quiet()),
 // usage errors exit with 2 as `nudge <cmd>: error: ...` on stderr, other errors with 1,
-// logs on stderr (no colour with NO_COLOR). The helpers below keep the options alike:
-// device_help()/device_validator() for every --device, condition_help()/
-// condition_validator() for every --condition, deprecated_alias() for a renamed option.
+// logs on stderr (no colour with NO_COLOR). The same option name means the same thing in
+// every command: main gives --condition, --device and --config their shared check and help
+// (shared_options()) unless a command declares its own check (the console's --device adds
+// "browser": device_validator({"browser"})). deprecated_alias() keeps an
+// old spelling of a renamed option working, hidden.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -110,22 +112,20 @@ inline bool device_built(const std::string& name) {
 #endif
 }
 
-// Help text of a --device option: every backend, those not in this build marked.
-// `first`: names the command adds in front (the console's "browser").
-inline std::string device_help(const std::vector<std::string>& first = {}) {
-  std::vector<std::string> parts = first;
+// Help text of a --device option (its {choices}, from device_validator(), list the names):
+// the backends not in this build are named.
+inline std::string device_help() {
   std::vector<std::string> missing;
-  for (const auto& n : master_device_names()) {
-    parts.push_back(n);
+  for (const auto& n : master_device_names())
     if (!device_built(n)) missing.push_back(n);
-  }
-  std::string s = "Master device: " + join(parts, ", ");
+  std::string s = "Master device";
   if (!missing.empty()) s += " (not in this build: " + join(missing, ", ") + ")";
   return s;
 }
 
-// Accepts exactly the names device_help() lists (a backend not compiled in is accepted here
-// and refused, with the reason, when the command creates it).
+// Accepts every backend name (one not compiled in is accepted here and refused, with the
+// reason, when the command creates it). `first`: names the command adds in front (the
+// console's "browser").
 inline CLI::Validator device_validator(const std::vector<std::string>& first = {}) {
   std::vector<std::string> all = first;
   all.insert(all.end(), master_device_names().begin(), master_device_names().end());
@@ -146,7 +146,7 @@ inline std::vector<std::string> condition_names() {
 
 // Help text and check of a --condition option, from control::parse_condition.
 inline std::string condition_help() {
-  return "Condition: " + join(condition_names(), ", ") + " (S shared control, T teleoperation; PV, VV coupling)";
+  return "Condition (S: shared control, T: teleoperation; PV: position-velocity, VV: velocity-velocity coupling)";
 }
 inline CLI::Validator condition_validator() {
   return CLI::Validator(
@@ -159,6 +159,21 @@ inline CLI::Validator condition_validator() {
         return {};
       },
       "{" + join(condition_names(), ",") + "}");
+}
+
+// The shared meaning of a few option names, applied by main after each command's setup to an
+// option of that name that has no check of its own: --condition (a condition, from
+// control::parse_condition), --device (a master device: every backend listed), --config (an
+// existing YAML file).
+inline void shared_options(CLI::App& sub) {
+  const auto unchecked = [&](const char* name) -> CLI::Option* {
+    CLI::Option* o = sub.get_option_no_throw(name);
+    // get_type_name() is "TYPE" plus ":description" per check.
+    return o && o->get_type_name().find(':') == std::string::npos ? o : nullptr;
+  };
+  if (auto* o = unchecked("--condition")) o->check(condition_validator())->description(condition_help());
+  if (auto* o = unchecked("--device")) o->check(device_validator())->description(device_help());
+  if (auto* o = unchecked("--config")) o->check(CLI::ExistingFile);
 }
 
 // `old_name` (e.g. "--seconds") as a hidden, deprecated spelling of `current`: the value goes

@@ -322,7 +322,7 @@ void setup_logging(const std::string& command) {
 void add_common_options(CLI::App& sub, int& verbose, bool& quiet) {
   const std::string group = "Common options";
   CLI::Option* q = sub.get_option_no_throw("--quiet");
-  if (!q) q = sub.add_flag("-q,--quiet", quiet, "Only warnings and errors, no progress")->group(group);
+  if (!q) q = sub.add_flag("-q,--quiet", quiet, "Less output: no progress or summaries; warnings and errors only")->group(group);
   CLI::Option* v = sub.get_option_no_throw("--verbose");
   if (!v) v = sub.add_flag("-v,--verbose", verbose, "More log output (-vv: all of it)")->group(group);
   if (q->get_group() == group && v->get_group() == group) q->excludes(v);
@@ -352,6 +352,7 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(spec.name, spec.help);
     sub->option_defaults()->always_capture_default();  // every default shown in the help
     runners[sub] = spec.setup(*sub);
+    nudge::app::shared_options(*sub);
     add_common_options(*sub, verbose, quiet);
   }
   CLI::App* chosen = nullptr;
