@@ -8,7 +8,7 @@
 //   }};
 //
 // main.cpp gives every command the same conventions (checked for each command by
-// tests/app/cli_conventions.sh): the help formatter (every default shown, choices listed, no
+// tests/app/test_cli_conventions.cpp): the help formatter (every default shown, choices listed, no
 // CLI11 internals), -q/--quiet and -v/--verbose (log level, read with verbosity()/quiet()),
 // usage errors exit with 2 as `nudge <cmd>: error: ...` on stderr, other errors with 1,
 // logs on stderr (no colour with NO_COLOR). The same option name means the same thing in
@@ -181,8 +181,9 @@ inline void shared_options(CLI::App& sub) {
 inline CLI::Option* deprecated_alias(CLI::App& sub, const std::string& old_name, CLI::Option* current) {
   auto* alias = sub.add_option(
       old_name,
-      [current, old_name](const CLI::results_t& r) {
-        print_warning(old_name + " is deprecated; use " + current->get_name());
+      [current, old_name, command = sub.get_name()](const CLI::results_t& r) {
+        std::cerr << "nudge " << command << ": warning: " << old_name << " is deprecated; use " << current->get_name()
+                  << "\n";
         current->clear();
         for (const auto& s : r) current->add_result(s);
         current->run_callback();
@@ -191,7 +192,6 @@ inline CLI::Option* deprecated_alias(CLI::App& sub, const std::string& old_name,
       "Deprecated: " + current->get_name());
   alias->group("");  // hidden from help, man pages and completion
   alias->type_size(current->get_type_size_min(), current->get_type_size_max());
-  alias->excludes(current);
   return alias;
 }
 

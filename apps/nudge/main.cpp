@@ -8,7 +8,7 @@
 //   - logs (spdlog) on stderr as `nudge <cmd>: <level>: ...`, coloured only on a terminal
 //     and never when NO_COLOR is set (https://no-color.org);
 //   - `nudge completion` prints the bash completion, generated from the same command tree.
-// tests/app/cli_conventions.sh checks all of it for every command it finds.
+// tests/app/test_cli_conventions.cpp checks all of it for every command it finds.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -19,6 +19,7 @@
 #include <exception>
 #include <iostream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -137,6 +138,19 @@ std::string capitalised(std::string d) {
     return d;
   d[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(d[0])));
   return d;
+}
+
+// CLI11 writes a range's bounds with std::to_string ("0.000000 to 600.000000"): as numbers.
+std::string tidy_numbers(const std::string& message) {
+  std::string out;
+  const std::regex six_decimals("(-?[0-9]+\\.[0-9]{6})(?![0-9])");
+  auto it = std::sregex_iterator(message.begin(), message.end(), six_decimals);
+  std::size_t last = 0;
+  for (; it != std::sregex_iterator(); ++it) {
+    out += message.substr(last, static_cast<std::size_t>(it->position()) - last) + trim_number(it->str());
+    last = static_cast<std::size_t>(it->position() + it->length());
+  }
+  return out + message.substr(last);
 }
 
 class HelpFormatter : public CLI::Formatter {
@@ -371,7 +385,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     find_chosen();
     nudge::app::command_name() = chosen ? chosen->get_name() : "";
-    nudge::app::print_error(e.what());
+    nudge::app::print_error(tidy_numbers(e.what()));
     std::cerr << "Run 'nudge" << (chosen ? " " + chosen->get_name() : "") << " --help' for usage.\n";
     return nudge::app::kExitUsage;
   }
