@@ -57,8 +57,7 @@ nudge::app::Registrar reg{
       sub.add_option("--likert", o->likert, "likert.csv (subject,condition,likert)");
       sub.add_option("--preferences", o->preferences, "preferences.csv (subject,preferred)");
       sub.add_option("--json", o->json, "Where to write stats.json");
-      sub.add_flag("-q,--quiet", o->quiet, "Do not print the summary");
-      return [o]() { return run_analyze(*o); };
+      return [o]() { o->quiet = nudge::app::quiet(); return run_analyze(*o); };
     }};
 
 }  // namespace

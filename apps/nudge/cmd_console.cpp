@@ -137,9 +137,7 @@ static nudge::app::Registrar reg{
     "console", "Operator console in the browser (3D view, keyboard/mouse master, study protocol)",
     [](CLI::App& sub) -> nudge::app::Runner {
       auto o = std::make_shared<ConsoleOptions>();
-      sub.add_option("--device", o->device, "Master device")
-          ->check(CLI::IsMember({"browser", "sim", "spacemouse", "gamepad"}))
-          ->capture_default_str();
+      sub.add_option("--device", o->device, nudge::app::device_help())->check(nudge::app::device_validator({"browser"}));
       sub.add_option("--slave", o->slave, "Slave arm")->check(CLI::IsMember({"kinematic", "mujoco"}))->capture_default_str();
       sub.add_option("--port", o->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
       sub.add_option("--bind", o->bind, "Address to listen on (non-loopback needs --token)")->capture_default_str();

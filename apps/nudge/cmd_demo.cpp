@@ -52,7 +52,7 @@ int run_demo(const DemoOptions& o) {
 nudge::app::Registrar reg{"demo", "Run the control core alone: autonomy plus a constant operator command, as a table",
                           [](CLI::App& sub) -> nudge::app::Runner {
                             auto o = std::make_shared<DemoOptions>();
-                            sub.add_option("--seconds", o->seconds, "Simulated time")->check(CLI::Range(0.0, 600.0));
+                            nudge::app::deprecated_alias(sub, "--seconds", sub.add_option("--duration", o->seconds, "Simulated time (s)")->check(CLI::Range(0.0, 600.0)));
                             sub.add_option("--handle", o->handle_m, "Handle displacement along x (m)")
                                 ->check(CLI::Range(-0.2, 0.2));
                             sub.add_option("--condition", o->condition, "S+PV, S+VV, T+PV or T+VV");

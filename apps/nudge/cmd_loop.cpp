@@ -1,7 +1,7 @@
 // `nudge loop`: runs the real-time control loop headless for a while with a master device
 // and prints the loop's jitter and counters (docs/runtime.md).
 //
-//   nudge loop --seconds 30 --device sim [--condition S+PV] [--json out.json]
+//   nudge loop --duration 30 --device sim [--condition S+PV] [--json out.json]
 //   nudge loop --operator [--subject-seed N] [--trial-seed N] [--config trial.yaml]
 //              [--slave kinematic|mujoco] [--true-pose]
 //
@@ -85,7 +85,7 @@ nlohmann::json to_json(const nudge::runtime::TimingSummary& s) {
 
 int run_loop(const LoopOptions& o) {
   namespace rt = nudge::runtime;
-  if (!(o.seconds > 0.0) || o.seconds > 24 * 3600) throw std::invalid_argument("--seconds must be in (0, 86400]");
+  if (!(o.seconds > 0.0) || o.seconds > 24 * 3600) throw std::invalid_argument("--duration must be in (0, 86400]");
   const auto condition = nudge::control::parse_condition(o.condition);
   if (o.op && o.device != "sim") throw std::invalid_argument("--operator drives the simulated master: use --device sim");
 
@@ -295,7 +295,7 @@ int run_loop(const LoopOptions& o) {
 
 nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print its jitter", [](CLI::App& sub) {
                             auto o = std::make_shared<LoopOptions>();
-                            sub.add_option("--seconds", o->seconds, "How long to run (s)");
+                            nudge::app::deprecated_alias(sub, "--seconds", sub.add_option("--duration", o->seconds, "How long to run (s)"));
                             sub.add_option("--device", o->device, "Master device: sim, remote, spacemouse, gamepad");
                             sub.add_option("--condition", o->condition, "S+PV, S+VV, T+PV or T+VV");
                             sub.add_option("--json", o->json, "Write the timing report to this file");
@@ -304,9 +304,8 @@ nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print
                             sub.add_flag("--fifo", o->fifo, "SCHED_FIFO for the loop thread (off: measured worse here)");
                             sub.add_option("--priority", o->priority, "SCHED_FIFO priority");
                             sub.add_option("--cpu", o->cpu, "Pin the loop thread to this CPU");
-                            sub.add_flag("--mlock", o->mlock, "mlockall the process");
+                            sub.add_flag("--mlock", o->mlock, "Lock the process's memory (mlockall)");
                             sub.add_option("--watchdog-ms", o->watchdog_ms, "Master input timeout (ms)");
-                            sub.add_flag("--quiet", o->quiet, "Only the final report");
                             sub.add_flag("--operator", o->op,
                                          "sim device: the simulated operator performs a trial (ends at lift-off)");
                             sub.add_option("--subject-seed", o->subject_seed, "--operator: subject (0: the mean subject)")->check(nudge::app::seed_validator());
@@ -314,7 +313,7 @@ nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print
                             sub.add_option("--config", o->config, "Trial YAML (control, scene, operator, master, trial)");
                             sub.add_option("--slave", o->slave, "kinematic or mujoco");
                             sub.add_flag("--true-pose", o->true_pose, "--operator: the controller sees the true object pose");
-                            return [o]() -> int { return run_loop(*o); };
+                            return [o]() -> int { o->quiet = nudge::app::quiet(); return run_loop(*o); };
                           }};
 
 }  // namespace

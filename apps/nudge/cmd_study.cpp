@@ -67,7 +67,7 @@ nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects:
                             sub.add_flag("!--no-snapshot", o->snapshot,
                                          "With --slave mujoco: no rendered grasp in the report");
                             sub.add_flag("--progress,!--no-progress", o->progress, "Progress bar on stderr");
-                            return [o] { return run(*o); };
+                            return [o] { if (nudge::app::quiet()) o->progress = false; return run(*o); };
                           }};
 
 }  // namespace
