@@ -161,7 +161,7 @@ static nudge::app::Registrar reg{
 static nudge::app::Registrar reg{"console", "Operator console in the browser (not built: needs sim, runtime, devices)",
                                  [](CLI::App&) -> nudge::app::Runner {
                                    return []() -> int {
-                                     std::cerr << "nudge console: not available in this build\n";
+                                     std::cerr << "nudge console: error: not available in this build\n";
                                      return 1;
                                    };
                                  }};

@@ -90,15 +90,15 @@ int run(const Options& o) {
   Model model;
   if (!o.urdf.empty()) {
     if (o.base.empty() || o.tip.empty()) {
-      std::cerr << "nudge kinematics: --urdf needs --base LINK and --tip LINK\n";
-      return 1;
+      std::cerr << "nudge kinematics: error: --urdf needs --base LINK and --tip LINK\n";
+      return 2;
     }
     model = from_urdf_file(o.urdf, o.base, o.tip);
   } else {
     const std::string name = o.robot.empty() ? "viper850" : o.robot;
     if (name != "viper850") {
-      std::cerr << "nudge kinematics: unknown robot '" << name << "' (built-in: viper850; or use --urdf)\n";
-      return 1;
+      std::cerr << "nudge kinematics: error: unknown robot '" << name << "' (built-in: viper850; or use --urdf)\n";
+      return 2;
     }
     model = viper850();
   }
@@ -114,7 +114,7 @@ int run(const Options& o) {
     if (first == std::string::npos || line[first] == '#') continue;
     if (const auto err = parse_joint_line(line, q)) {
       std::cout.flush();
-      std::cerr << "nudge kinematics: line " << line_no << ": " << *err << "\n";
+      std::cerr << "nudge kinematics: error: line " << line_no << ": " << *err << "\n";
       return 2;
     }
     forward_kinematics(model, q, data);

@@ -98,7 +98,7 @@ int run_master(MasterOptions& o) {
                o.device.c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
                o.common.dds.partition.c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
-    std::fprintf(stderr, "nudge master: no slave discovered within %.1f s\n", o.common.wait_peer_s);
+    std::fprintf(stderr, "nudge master: error: no slave discovered within %.1f s\n", o.common.wait_peer_s);
     device->deactivate();
     return 2;
   }
@@ -173,7 +173,7 @@ static nudge::app::Registrar reg{"master", "operator side over DDS: master devic
 static nudge::app::Registrar reg{"master", "operator side over DDS (not built: needs Cyclone DDS, sim and devices)",
                                  [](CLI::App&) -> nudge::app::Runner {
                                    return []() {
-                                     std::cerr << "nudge master: built without DDS (NUDGE_WITH_DDS / cyclonedds-dev)\n";
+                                     std::cerr << "nudge master: error: built without DDS (NUDGE_WITH_DDS / cyclonedds-dev)\n";
                                      return 1;
                                    };
                                  }};

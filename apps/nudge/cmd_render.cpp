@@ -295,7 +295,7 @@ static nudge::app::Registrar reg{
         try {
           return run(*o);
         } catch (const std::exception& e) {
-          std::cerr << "nudge render: " << e.what() << "\n";
+          std::cerr << "nudge render: error: " << e.what() << "\n";
           return 1;
         }
       };
@@ -306,7 +306,7 @@ static nudge::app::Registrar reg{
 static nudge::app::Registrar reg{"render", "PNG snapshot of the MuJoCo scene (needs the physics module)",
                                  [](CLI::App&) {
                                    return []() -> int {
-                                     std::cerr << "nudge render: this nudge was built without MuJoCo (module physics)\n";
+                                     std::cerr << "nudge render: error: this nudge was built without MuJoCo (module physics)\n";
                                      return 1;
                                    };
                                  }};

@@ -60,7 +60,7 @@ int run_slave(SlaveOptions& o) {
                std::string(slave->name()).c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
                o.common.dds.partition.c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
-    std::fprintf(stderr, "nudge slave: no master discovered within %.1f s\n", o.common.wait_peer_s);
+    std::fprintf(stderr, "nudge slave: error: no master discovered within %.1f s\n", o.common.wait_peer_s);
     return 2;
   }
 
@@ -167,7 +167,7 @@ static nudge::app::Registrar reg{"slave", "robot side over DDS: shared-control l
 static nudge::app::Registrar reg{"slave", "robot side over DDS (not built: needs Cyclone DDS and the sim module)",
                                  [](CLI::App&) -> nudge::app::Runner {
                                    return []() {
-                                     std::cerr << "nudge slave: built without DDS (NUDGE_WITH_DDS / cyclonedds-dev)\n";
+                                     std::cerr << "nudge slave: error: built without DDS (NUDGE_WITH_DDS / cyclonedds-dev)\n";
                                      return 1;
                                    };
                                  }};

@@ -62,7 +62,7 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
       cond = control::parse_condition(o->condition);
       cfg = o->config.empty() ? sim::default_trial_config() : sim::load_trial_config(o->config);
     } catch (const std::exception& e) {
-      std::cerr << "nudge trial: " << e.what() << "\n";
+      std::cerr << "nudge trial: error: " << e.what() << "\n";
       return 2;
     }
     try {
@@ -77,7 +77,7 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
         table_cue = std::make_unique<physics::TableCostTerm>(
             physics::TableCost(sim::scene_robot(cfg.scene), popt.scene, popt.gripper));
 #else
-        std::cerr << "nudge trial: --slave mujoco: built without MuJoCo (module physics)\n";
+        std::cerr << "nudge trial: error: --slave mujoco: built without MuJoCo (module physics)\n";
         return 1;
 #endif
       }
@@ -99,7 +99,7 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
       std::cout << sim::result_json(r) << "\n";
       return r.success ? 0 : 3;
     } catch (const std::exception& e) {
-      std::cerr << "nudge trial: " << e.what() << "\n";
+      std::cerr << "nudge trial: error: " << e.what() << "\n";
       return 1;
     }
   };
