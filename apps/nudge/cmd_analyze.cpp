@@ -77,8 +77,7 @@ nudge::app::Registrar reg{
       sub.add_option("--json", o->json, "Where to write stats.json");
       sub.add_option("--style", o->style, "Number style of the summary: paper (default) or apa")
           ->check(CLI::IsMember({"paper", "apa"}));
-      sub.add_flag("-q,--quiet", o->quiet, "Do not print the summary");
-      return [o]() { return run_analyze(*o); };
+      return [o]() { o->quiet = nudge::app::quiet(); return run_analyze(*o); };
     }};
 
 }  // namespace

@@ -57,7 +57,7 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
       cond = control::parse_condition(o->condition);
       cfg = o->config.empty() ? sim::default_trial_config() : sim::load_trial_config(o->config);
     } catch (const std::exception& e) {
-      std::cerr << "nudge trial: " << e.what() << "\n";
+      std::cerr << "nudge trial: error: " << e.what() << "\n";
       return 2;
     }
     try {
@@ -80,7 +80,7 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
       std::cout << sim::result_json(r) << "\n";
       return r.success ? 0 : 3;
     } catch (const std::exception& e) {
-      std::cerr << "nudge trial: " << e.what() << "\n";
+      std::cerr << "nudge trial: error: " << e.what() << "\n";
       return 1;
     }
   };
