@@ -14,8 +14,11 @@ control:                      # the control core (docs/configuration.md)
   joint_limit_cost: {k_h: 20.0, q_threshold_rad: 0.35}
   approach: {k_gain: 1.0, d_min_m: 0.02, hold_distance_m: 0.10,
              aim_offset_m: 0.10}  # s measured 10 cm behind F_G; 0 = eqs. 1-5 exactly at F_G
-  shared_task: approach_axis  # approach_axis_roll: 3 operator DoF (then 3-entry axis/sign/k_lambda)
+  shared_task: approach_axis  # approach_axis_roll: 3 operator DoF (then 3-entry axis/sign/k_lambda),
+                              # approach_line: 1, autonomous_grasp: 0 (docs/configuration.md)
   roll_gain: 1.0
+  autonomy: {sphere_gain: 1.0, distance_gain: 2.0, pregrasp_height_m: 0.06, descend_angle_rad: 0.1,
+             grasp_depth_m: 0.004, lift_height_m: 0.09, lift_speed_m_s: 0.05}  # approach_line, autonomous_grasp
   teleop_frame: tool
   shared_axes: {axis: [0, 3, 1, 2], sign: [1, 1, 1, 1]}              # master x, rx, y, z -> λ1..λ4
   teleop_axes: {axis: [0, 1, 2, 3, 4, 5], sign: [1, 1, 1, 1, 1, 1]}

@@ -66,7 +66,7 @@ void read_coupling(config::Reader r, CouplingParams& p, int dof) {
   r.finish();
 }
 
-int shared_dof(TaskKind k) { return k == TaskKind::kApproachAxisRoll ? 3 : 4; }
+int shared_dof(TaskKind k) { return task_operator_dof(k); }
 
 }  // namespace
 
@@ -130,9 +130,26 @@ ControlSettings read_control_settings(config::Reader& r) {
     s.approach.aim_offset_m = a.get_double("aim_offset_m", s.approach.aim_offset_m, 0.0, 1.0);
     a.finish();
   }
-  const std::string task = r.get_string("shared_task", "approach_axis", {"approach_axis", "approach_axis_roll"});
-  s.shared_task = task == "approach_axis_roll" ? TaskKind::kApproachAxisRoll : TaskKind::kApproachAxis;
+  const std::string task = r.get_string("shared_task", "approach_axis",
+                                        {"approach_axis", "approach_axis_roll", "approach_line", "autonomous_grasp"});
+  for (const TaskKind k : {TaskKind::kApproachAxis, TaskKind::kApproachAxisRoll, TaskKind::kApproachLine,
+                           TaskKind::kAutonomousGrasp})
+    if (task == task_name(k)) s.shared_task = k;
   s.roll_gain = r.get_positive("roll_gain", s.roll_gain, 100.0);
+  {
+    AutonomyParams& a = s.autonomy;
+    config::Reader au = r.section("autonomy");
+    a.sphere_gain = au.get_positive("sphere_gain", a.sphere_gain, 100.0);
+    a.distance_gain = au.get_positive("distance_gain", a.distance_gain, 100.0);
+    a.pregrasp_height_m = au.get_double("pregrasp_height_m", a.pregrasp_height_m, 0.0, 0.5);
+    a.descend_angle_rad = au.get_positive("descend_angle_rad", a.descend_angle_rad, 3.14159);
+    a.grasp_depth_m = au.get_double("grasp_depth_m", a.grasp_depth_m, 0.0, 0.1);
+    a.lift_height_m = au.get_double("lift_height_m", a.lift_height_m, 0.0, 0.5);
+    a.lift_speed_m_s = au.get_positive("lift_speed_m_s", a.lift_speed_m_s, 1.0);
+    au.finish();
+    if (s.shared_task == TaskKind::kAutonomousGrasp && !(s.approach.aim_offset_m - a.grasp_depth_m >= s.approach.d_min_m))
+      r.fail("shared_task", "autonomous_grasp needs approach.aim_offset_m >= approach.d_min_m + autonomy.grasp_depth_m");
+  }
   s.teleop_frame = r.get_string("teleop_frame", "tool", {"tool", "base"}) == "base" ? TeleopTask::CommandFrame::kBase
                                                                                      : TeleopTask::CommandFrame::kTool;
   const int k = shared_dof(s.shared_task);
@@ -140,6 +157,7 @@ ControlSettings read_control_settings(config::Reader& r) {
     s.shared_map.dof = 3;
     s.shared_map.axis = {0, 1, 2, 3, 4, 5};
   }
+  if (k < 3) s.shared_map.dof = k;  // approach_line: n1 <- x; autonomous_grasp: no operator direction
   read_axis_map(r.section("shared_axes"), s.shared_map, k);
   read_axis_map(r.section("teleop_axes"), s.teleop_map, 6);
   {
@@ -161,7 +179,13 @@ AxisMap axis_map_for(const ControlSettings& s, const Condition& c) {
 std::unique_ptr<PrimaryTask> task_for(const ControlSettings& s, const Condition& c) {
   if (c.involvement == Involvement::kTeleop) return std::make_unique<TeleopTask>(s.teleop_frame);
   if (s.shared_task == TaskKind::kApproachAxisRoll) return std::make_unique<ApproachAxisRollTask>(s.approach, s.roll_gain);
+  if (s.shared_task == TaskKind::kApproachLine || s.shared_task == TaskKind::kAutonomousGrasp)
+    return make_task(s.shared_task, s.approach, s.roll_gain, s.autonomy);
   return std::make_unique<ApproachAxisTask>(s.approach);
+}
+
+int autonomous_dof(const ControlSettings& s, const Condition& c) {
+  return c.involvement == Involvement::kTeleop ? 0 : 6 - task_operator_dof(s.shared_task);
 }
 
 Controller make_controller(const model::Model& model, const ControlSettings& s, const Condition& c) {

@@ -23,7 +23,7 @@ AxisMap AxisMap::identity(int dof) {
 }
 
 bool AxisMap::valid() const noexcept {
-  if (dof < 1 || dof > 6) return false;
+  if (dof < 0 || dof > 6) return false;  // 0: the autonomy has every DoF (autonomous_grasp)
   bool used[6] = {false, false, false, false, false, false};
   for (int i = 0; i < dof; ++i) {
     if (axis[i] < 0 || axis[i] > 5 || used[axis[i]]) return false;

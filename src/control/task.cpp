@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "nudge/math/lie.hpp"
 
@@ -91,6 +92,47 @@ void evaluate_bearing_at(const TaskInput& in, const ApproachParams& p, bool hold
   write_bearing_basis(out.s, d, out.basis);
 }
 
+// Roll about s that turns the finger axis X_G (projected on the plane normal to s) onto the
+// object's Y axis (its 9 cm side), modulo π (the grasp is symmetric); 0 when undefined.
+double roll_to_object(const TaskInput& in, const Vec3& s) noexcept {
+  const Mat3 p_s = Mat3::Identity() - s * s.transpose();
+  const Vec3 w = p_s * (in.base_T_tool.linear().transpose() * in.base_T_object.linear().col(1));
+  const Vec3 x = p_s * Vec3::UnitX();
+  if (w.norm() <= 1e-6 || x.norm() <= 1e-6) return 0.0;
+  double theta = std::atan2(s.dot(x.cross(w)), x.dot(w));
+  if (theta > std::numbers::pi / 2) theta -= std::numbers::pi;
+  if (theta < -std::numbers::pi / 2) theta += std::numbers::pi;
+  return theta;
+}
+
+// The 5-DoF part shared by ApproachLineTask and AutonomousGraspTask, after evaluate_bearing
+// (basis: the 4 shifted columns n1..n4): the roll, and the motion of the aim point F_V over
+// the sphere of radius d towards the top of the object (where the bearing s is −Z_O), along
+// n3 and n4, which keep the bearing. Returns the angle between s and −Z_O.
+double add_line_autonomy(const TaskInput& in, double k_roll, double sphere_gain, double d, TaskOutput& out) noexcept {
+  const Vec3& s = out.s;
+  const double theta_roll = roll_to_object(in, s);
+  out.primary += k_roll * theta_roll * out.basis.col(1);
+  const Vec3 s_goal = -(in.base_T_tool.linear().transpose() * in.base_T_object.linear().col(2));
+  const Vec3 t = s_goal - s * s.dot(s_goal);  // towards s_goal, normal to s
+  const double t_norm = t.norm();
+  const double line_angle = std::atan2(t_norm, s.dot(s_goal));
+  out.error = std::sqrt(out.error * out.error + theta_roll * theta_roll + line_angle * line_angle);
+  if (t_norm < 1e-9) return line_angle;  // on the line (antipodal: below the object, out of reach)
+  // ds/dt = −P_s v / d for a velocity v of F_V: v = −k d θ t̂ turns s towards s_goal at rate k θ.
+  const Vec3 v = (-sphere_gain * d * line_angle / t_norm) * t;
+  // Translational parts of n3, n4 at F_V (eq. 5); least squares for their coefficients.
+  Eigen::Matrix<double, 3, 2> tr;
+  tr.col(0) << s.z(), 0.0, -s.x();
+  tr.col(1) << 0.0, s.z(), -s.y();
+  const Eigen::Matrix2d a = tr.transpose() * tr;
+  const double det = a.determinant();
+  if (!(det > 1e-6)) return line_angle;  // s far from Z_G: the bearing is regulated first
+  const Eigen::Vector2d mu = a.inverse() * (tr.transpose() * v);
+  out.primary += mu[0] * out.basis.col(2) + mu[1] * out.basis.col(3);
+  return line_angle;
+}
+
 }  // namespace
 
 Eigen::Matrix<double, 3, 6> interaction_matrix(const Vec3& s, double d) {
@@ -163,6 +205,86 @@ void ApproachAxisRollTask::evaluate(const TaskInput& in, TaskOutput& out) const 
   out.basis.col(2) = n.col(3);
 }
 
+void ApproachLineTask::evaluate(const TaskInput& in, TaskOutput& out) const noexcept {
+  evaluate_bearing(in, p_, hold_, out);
+  if (!hold_ && out.status == TaskStatus::kOk) add_line_autonomy(in, k_roll_, a_.sphere_gain, out.distance_m, out);
+  out.basis.conservativeResize(6, 1);  // n1 (fixed maximum size: no allocation)
+}
+
+AutonomousGraspTask::AutonomousGraspTask(ApproachParams p, double k_roll, AutonomyParams a)
+    : p_(p), k_roll_(k_roll), a_(a) {
+  if (!(p_.aim_offset_m - a_.grasp_depth_m >= p_.d_min_m))
+    throw std::invalid_argument(
+        "autonomous_grasp: approach.aim_offset_m must be at least approach.d_min_m + autonomy.grasp_depth_m (the "
+        "distance at the grasp, aim_offset_m - grasp_depth_m, must be one the task regulates)");
+}
+
+void AutonomousGraspTask::evaluate(const TaskInput& in, TaskOutput& out) const noexcept {
+  evaluate_bearing(in, p_, hold_, out);
+  if (hold_) {
+    // The block is held: lift it straight up (base Z), orientation held, by lift_height_m.
+    const double z = in.base_T_tool.translation().z();
+    if (!lift_started_) {
+      lift_started_ = true;
+      lift_z0_m_ = z;
+    }
+    const double rest = lift_z0_m_ + a_.lift_height_m - z;
+    const double vz = std::clamp(a_.distance_gain * rest, 0.0, a_.lift_speed_m_s);
+    out.primary.setZero();
+    out.primary.head<3>() = in.base_T_tool.linear().transpose() * Vec3(0.0, 0.0, vz);
+    out.error = std::max(0.0, rest);
+  } else if (out.status == TaskStatus::kOk) {
+    const double d = out.distance_m;
+    const double line_angle = add_line_autonomy(in, k_roll_, a_.sphere_gain, d, out);
+    // Distance along the line: stay pregrasp_height_m above the grasp point while the bearing
+    // is more than descend_angle_rad off the vertical, all the way down once it is within a
+    // quarter of that, linearly in between.
+    const double d_grasp = p_.aim_offset_m - a_.grasp_depth_m;
+    const double up = std::clamp((line_angle / a_.descend_angle_rad - 0.25) / 0.75, 0.0, 1.0);
+    const double d_goal = d_grasp + a_.pregrasp_height_m * up;
+    out.primary += (a_.distance_gain * (d - d_goal)) * out.basis.col(0);  // n1 = [s; 0]: d decreases
+  }
+  out.basis.conservativeResize(6, 0);
+}
+
+std::string_view task_name(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kTeleop: return "teleop";
+    case TaskKind::kApproachAxis: return "approach_axis";
+    case TaskKind::kApproachAxisRoll: return "approach_axis_roll";
+    case TaskKind::kApproachLine: return "approach_line";
+    case TaskKind::kAutonomousGrasp: return "autonomous_grasp";
+  }
+  return "?";
+}
+
+int task_operator_dof(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kTeleop: return 6;
+    case TaskKind::kApproachAxis: return 4;
+    case TaskKind::kApproachAxisRoll: return 3;
+    case TaskKind::kApproachLine: return 1;
+    case TaskKind::kAutonomousGrasp: return 0;
+  }
+  return 6;
+}
+
+std::unique_ptr<PrimaryTask> make_task(TaskKind kind, const ApproachParams& p, double k_roll, const AutonomyParams& a) {
+  switch (kind) {
+    case TaskKind::kTeleop:
+      return std::make_unique<TeleopTask>();
+    case TaskKind::kApproachAxis:
+      return std::make_unique<ApproachAxisTask>(p);
+    case TaskKind::kApproachAxisRoll:
+      return std::make_unique<ApproachAxisRollTask>(p, k_roll);
+    case TaskKind::kApproachLine:
+      return std::make_unique<ApproachLineTask>(p, k_roll, a);
+    case TaskKind::kAutonomousGrasp:
+      return std::make_unique<AutonomousGraspTask>(p, k_roll, a);
+  }
+  return nullptr;
+}
+
 std::unique_ptr<PrimaryTask> make_task(TaskKind kind, const ApproachParams& p) {
   switch (kind) {
     case TaskKind::kTeleop:
@@ -171,6 +293,10 @@ std::unique_ptr<PrimaryTask> make_task(TaskKind kind, const ApproachParams& p) {
       return std::make_unique<ApproachAxisTask>(p);
     case TaskKind::kApproachAxisRoll:
       return std::make_unique<ApproachAxisRollTask>(p);
+    case TaskKind::kApproachLine:
+      return std::make_unique<ApproachLineTask>(p);
+    case TaskKind::kAutonomousGrasp:
+      return std::make_unique<AutonomousGraspTask>(p);
   }
   return nullptr;
 }

@@ -32,8 +32,9 @@ inline constexpr std::array<Condition, 4> kPaperConditions{{
 struct ControlSettings {
   ControllerConfig common;  // dt, limits, damping, cost (coupling field unused here)
   ApproachParams approach;
-  TaskKind shared_task = TaskKind::kApproachAxis;  // or kApproachAxisRoll (3 operator DoF)
-  double roll_gain = 1.0;                          // for kApproachAxisRoll
+  TaskKind shared_task = TaskKind::kApproachAxis;  // or kApproachAxisRoll, kApproachLine, kAutonomousGrasp
+  double roll_gain = 1.0;                          // for kApproachAxisRoll, kApproachLine, kAutonomousGrasp
+  AutonomyParams autonomy;                         // for kApproachLine, kAutonomousGrasp
   TeleopTask::CommandFrame teleop_frame = TeleopTask::CommandFrame::kTool;
   AxisMap shared_map = AxisMap::shared_default();
   AxisMap teleop_map = AxisMap::identity(6);
@@ -52,6 +53,8 @@ ControlSettings read_control_settings(config::Reader& section);
 // The axis map used for a condition (depends on the task's operator DoF).
 AxisMap axis_map_for(const ControlSettings& s, const Condition& c);
 std::unique_ptr<PrimaryTask> task_for(const ControlSettings& s, const Condition& c);
+// DoF the autonomy controls in a condition: 6 − the task's operator DoF (teleoperation: 0).
+int autonomous_dof(const ControlSettings& s, const Condition& c);
 Controller make_controller(const model::Model& model, const ControlSettings& s, const Condition& c);
 
 }  // namespace nudge::control

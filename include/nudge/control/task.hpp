@@ -105,13 +105,77 @@ class ApproachAxisRollTask final : public PrimaryTask {
   double k_roll_;
 };
 
+// Parameters of the autonomy of the 5- and 6-DoF tasks below (`control.autonomy`,
+// docs/configuration.md). The roll gain is ControlSettings::roll_gain, as for the 3-DoF task.
+struct AutonomyParams {
+  double sphere_gain = 1.0;          // 1/s: rate of the motion over the sphere to the top of the object
+  double distance_gain = 2.0;        // 1/s: 6 DoF: rate of the approach along the line (and of the lift)
+  double pregrasp_height_m = 0.06;   // 6 DoF: the TCP waits this far above the grasp point while the
+  double descend_angle_rad = 0.1;    // bearing is more than this off the vertical; down within a quarter of it
+  double grasp_depth_m = 0.004;      // TCP this far below the block centre at the grasp
+  double lift_height_m = 0.09;       // 6 DoF: after the grasp the autonomy lifts the TCP this far ...
+  double lift_speed_m_s = 0.05;      // ... at most this fast
+};
+
+// A 5-DoF autonomy: the approach axis and the roll as ApproachAxisRollTask, plus the position
+// over the sphere around the object: the gripper is moved (along n3, n4, so the bearing is
+// kept) to the vertical line above the block, so that it looks straight down on it. The
+// operator keeps one direction, n1: towards or away from the object along that line (and,
+// after the grasp, the lift along the frozen n1).
+class ApproachLineTask final : public PrimaryTask {
+ public:
+  ApproachLineTask(ApproachParams p = {}, double k_roll = 1.0, AutonomyParams a = {}) : p_(p), k_roll_(k_roll), a_(a) {}
+  std::string_view name() const override { return "approach_line"; }
+  int operator_dof() const override { return 1; }
+  void evaluate(const TaskInput& in, TaskOutput& out) const noexcept override;
+
+ private:
+  ApproachParams p_;
+  double k_roll_;
+  AutonomyParams a_;
+};
+
+// The 6-DoF autonomy: the approach line as above plus the distance along it: the TCP is held
+// pregrasp_height_m above the grasp point until the gripper is over the block, then brought
+// down to the grasp pose. The operator commands no motion (basis 6 x 0): it supervises, closes
+// the gripper when it judges the pose right, and the autonomy lifts the block after the grasp
+// (lift_height_m, straight up, orientation held). Needs approach.aim_offset_m >= d_min_m +
+// grasp_depth_m (the distance at the grasp must be a regulated one); throws otherwise.
+class AutonomousGraspTask final : public PrimaryTask {
+ public:
+  AutonomousGraspTask(ApproachParams p = {}, double k_roll = 1.0, AutonomyParams a = {});
+  std::string_view name() const override { return "autonomous_grasp"; }
+  int operator_dof() const override { return 0; }
+  void evaluate(const TaskInput& in, TaskOutput& out) const noexcept override;
+  // The lift starts from the height the gripper has when the hold begins.
+  void set_hold(bool hold) noexcept override {
+    if (hold != hold_) lift_started_ = false;
+    hold_ = hold;
+  }
+
+ private:
+  ApproachParams p_;
+  double k_roll_;
+  AutonomyParams a_;
+  // Latched at the first evaluation in hold (the height the lift starts from): a
+  // fixed-size member written inside the tick, no allocation.
+  mutable bool lift_started_ = false;
+  mutable double lift_z0_m_ = 0.0;
+};
+
 // Bearing-task building blocks (eqs. 1, 3, 5), exposed for tests and new tasks.
 // All in the tool frame; s must be a unit vector and d > 0.
 Eigen::Matrix<double, 3, 6> interaction_matrix(const Vec3& s, double d);            // L_s (eq. 3)
 Eigen::Matrix<double, 6, 3> interaction_pseudo_inverse(const Vec3& s, double d);    // L_s⁺ (closed form)
 Eigen::Matrix<double, 6, 4> bearing_null_basis(const Vec3& s, double d);           // n1..n4 (eq. 5)
 
-enum class TaskKind { kTeleop, kApproachAxis, kApproachAxisRoll };
+// Autonomous DoF of the shared tasks: kApproachAxis 2, kApproachAxisRoll 3, kApproachLine 5,
+// kAutonomousGrasp 6 (teleoperation: 0).
+enum class TaskKind { kTeleop, kApproachAxis, kApproachAxisRoll, kApproachLine, kAutonomousGrasp };
 std::unique_ptr<PrimaryTask> make_task(TaskKind kind, const ApproachParams& p = {});
+std::unique_ptr<PrimaryTask> make_task(TaskKind kind, const ApproachParams& p, double k_roll, const AutonomyParams& a);
+// "teleop", "approach_axis", "approach_axis_roll", "approach_line", "autonomous_grasp".
+std::string_view task_name(TaskKind kind);
+int task_operator_dof(TaskKind kind);  // 6, 4, 3, 1, 0
 
 }  // namespace nudge::control
