@@ -227,6 +227,26 @@ bool VirtualOperator::plan_towards(const OperatorObservation& obs, const Percept
   Twist du;
   du << r_est.transpose() * dp, r_est.transpose() * dth;
 
+  // An operator left with fewer than three directions (approach_line, autonomous_grasp) cannot
+  // correct the pose by itself: it judges the whole pose error, acts where its directions
+  // help, and otherwise waits for the autonomy (docs/operator_model.md, "Few operator DoF").
+  if (k < 3) {
+    DirVec lam0 = DirVec::Zero(k);
+    if (k > 0) {
+      Vec6 w0;
+      w0 << 1, 1, 1, kRotLength_m * kRotLength_m, kRotLength_m * kRotLength_m, kRotLength_m * kRotLength_m;
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> a0 = n.transpose() * w0.asDiagonal() * n;
+      a0.diagonal().array() += 1e-9;
+      lam0 = a0.ldlt().solve(DirVec(n.transpose() * w0.asDiagonal() * du));
+    }
+    if (dp.norm() < tol_p && dth.norm() < tol_r) return false;
+    const Twist reach = n * lam0;  // what its own directions can do about the error
+    if (reach.head<3>().norm() < tol_p && reach.tail<3>().norm() < tol_r) {
+      next_decision_t_ = obs.t_s + p_.refractory_s;  // watch, decide again
+      return true;
+    }
+  }
+
   // λ-displacement that best produces du (weighted least squares in the operator basis).
   Vec6 wts;
   wts << 1, 1, 1, kRotLength_m * kRotLength_m, kRotLength_m * kRotLength_m, kRotLength_m * kRotLength_m;
@@ -242,7 +262,7 @@ bool VirtualOperator::plan_towards(const OperatorObservation& obs, const Percept
     is_trans[i] = n.col(i).head<3>().norm() > 1e-6;
     if (!is_trans[i]) rot_part += lam[i] * n.col(i).tail<3>();
   }
-  const double e_t = dp.norm() / tol_p, e_r = rot_part.norm() / tol_r;
+  const double e_t = dp.norm() / tol_p, e_r = (k < 3 ? dth.norm() : rot_part.norm()) / tol_r;
   if (e_t < 1.0 && e_r < 1.0) return false;
   const bool trans_first = e_t >= e_r;
   for (int i = 0; i < k; ++i)
@@ -356,9 +376,13 @@ void VirtualOperator::decide(const OperatorObservation& obs) noexcept {
       phase_ = OperatorPhase::kAlign;
       [[fallthrough]];
     case OperatorPhase::kAlign: {
-      const Mat3 r = grasp_orientation(pc);
-      const Vec3 pre = grasp_p + p_.pregrasp_height_m * o_z;
-      if (plan_towards(obs, pc, pre, r, 2.0 * p_.accept_position_m, 1.5 * p_.accept_angle_rad)) return;
+      // With no direction of its own (autonomous_grasp) the operator has no approach to plan:
+      // it only judges the grasp pose the autonomy brings the gripper to.
+      if (map_.dof > 0) {
+        const Mat3 r = grasp_orientation(pc);
+        const Vec3 pre = grasp_p + p_.pregrasp_height_m * o_z;
+        if (plan_towards(obs, pc, pre, r, 2.0 * p_.accept_position_m, 1.5 * p_.accept_angle_rad)) return;
+      }
       phase_ = OperatorPhase::kDescend;
       [[fallthrough]];
     }
@@ -393,6 +417,11 @@ void VirtualOperator::decide(const OperatorObservation& obs) noexcept {
       // aside, and a goal fixed to the old TCP position is then out of reach in shared
       // control (the autonomy keeps the approach axis on the block, so only poses that
       // look at it are reachable). A person who cannot get there starts over.
+      if (map_.dof == 0) {  // nothing to back off with: judge the pose again once open
+        phase_ = OperatorPhase::kDescend;
+        next_decision_t_ = obs.t_s + p_.refractory_s;
+        return;
+      }
       if (obs.t_s - retreat_start_t_ > kRetreatGiveUp_s) {
         phase_ = OperatorPhase::kAlign;
         next_decision_t_ = obs.t_s + p_.refractory_s;
