@@ -1,6 +1,6 @@
 find_package(Threads REQUIRED)
 nudge_add_module(study
-  SOURCES protocol.cpp ratings.cpp runner.cpp
+  SOURCES protocol.cpp ratings.cpp runner.cpp options.cpp
   PUBLIC_DEPS nudge::sim nlohmann_json::nlohmann_json
   PRIVATE_DEPS nudge::stats nudge::report Threads::Threads)
 if(TARGET nudge_physics)

@@ -151,17 +151,21 @@ StudySummary run_study(const StudyOptions& o) {
   config.trial.log_decimation = o.log_decimation;
 
   const Protocol protocol = make_protocol(o.subjects, o.repetitions, o.seed, o.order);
+  const bool mem = o.in_memory;
+  // In memory: the records stay here instead of trials/ (per subject, per planned trial).
+  std::vector<std::vector<nlohmann::json>> records(protocol.subjects.size());
+  for (std::size_t i = 0; i < protocol.subjects.size(); ++i) records[i].resize(protocol.subjects[i].trials.size());
   const fs::path protocol_path = out / "protocol.json";
   nlohmann::json pj = to_json(protocol);
   pj["slave"] = o.slave;
   pj["config"] = o.config_path.empty() ? "defaults" : fs::path(o.config_path).filename().string();
-  if (o.overwrite && !o.resume && fs::exists(protocol_path)) {
+  if (!mem && o.overwrite && !o.resume && fs::exists(protocol_path)) {
     // Only what a study writes is removed: never an arbitrary folder.
     for (const char* f : {"trials", "logs", "report"}) fs::remove_all(out / f);
     for (const char* f : {"protocol.json", "config.yaml", "trials.csv", "likert.csv", "preferences.csv", "stats.json"})
       fs::remove(out / f);
   }
-  if (fs::exists(protocol_path)) {
+  if (!mem && fs::exists(protocol_path)) {
     if (!o.resume)
       throw std::runtime_error(out.string() + " already holds a study (protocol.json): use --resume or another --out");
     nlohmann::json old;
@@ -174,14 +178,18 @@ StudySummary run_study(const StudyOptions& o) {
       throw std::runtime_error(protocol_path.string() +
                                ": the folder was made with another protocol (subjects, repetitions, seed, order or slave)");
   }
-  fs::create_directories(out / "trials");
-  if (o.write_logs) fs::create_directories(out / "logs");
-  sim::write_file_atomic(protocol_path.string(), pj.dump(2) + "\n");
-  if (!o.config_path.empty()) sim::write_file_atomic((out / "config.yaml").string(), read_text(o.config_path));
+  if (!mem) {
+    fs::create_directories(out / "trials");
+    if (o.write_logs) fs::create_directories(out / "logs");
+    sim::write_file_atomic(protocol_path.string(), pj.dump(2) + "\n");
+    if (!o.config_path.empty()) sim::write_file_atomic((out / "config.yaml").string(), read_text(o.config_path));
+  }
+  const bool logs = o.write_logs && !mem;
+  config.trial.log_enabled = logs;
 
   // The report's node process starts now: its start-up and warm-up overlap the trials.
   std::shared_ptr<report::SvgRenderer> renderer;
-  if (o.analyze && o.report) renderer = report::SvgRenderer::start({});  // null: write_report starts node itself
+  if (!mem && o.analyze && o.report) renderer = report::SvgRenderer::start({});  // null: write_report starts node itself
   if (renderer) {
     // Every study has the paper's four conditions: node compiles their figures now.
     std::vector<std::string> conditions;
@@ -198,7 +206,7 @@ StudySummary run_study(const StudyOptions& o) {
   for (const SubjectPlan& s : protocol.subjects)
     for (const PlannedTrial& t : s.trials) {
       ++summary.trials_total;
-      if (load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t).is_null()) jobs.push_back({&s, &t});
+      if (mem || load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t).is_null()) jobs.push_back({&s, &t});
       else ++summary.trials_resumed;
     }
 
@@ -225,10 +233,17 @@ StudySummary run_study(const StudyOptions& o) {
         const PlannedTrial& t = *jobs[i].trial;
         const sim::Subject subject = sim::draw_subject(config.population, s.subject_seed);
         const sim::TrialResult r =
-            sim::run_trial(config, t.condition, subject, *slave, o.write_logs ? &log : nullptr, t.trial_seed,
+            sim::run_trial(config, t.condition, subject, *slave, logs ? &log : nullptr, t.trial_seed,
                            table_cue.get());
         const std::string stem = trial_stem(s, t);
-        if (o.write_logs) sim::write_log_csv((out / "logs" / (stem + ".csv")).string(), log);
+        if (mem) {
+          // The record as a folder would give it back (a JSON round trip is exact for doubles).
+          records[static_cast<std::size_t>(&s - protocol.subjects.data())]
+                 [static_cast<std::size_t>(&t - s.trials.data())] = trial_record(s, t, r);
+          ++done;
+          continue;
+        }
+        if (logs) sim::write_log_csv((out / "logs" / (stem + ".csv")).string(), log);
         // The record is written last: its presence means the trial is complete.
         sim::write_file_atomic((out / "trials" / (stem + ".json")).string(), trial_record(s, t, r).dump() + "\n");
         ++done;
@@ -267,7 +282,10 @@ StudySummary run_study(const StudyOptions& o) {
   for (const SubjectPlan& s : protocol.subjects) {
     std::array<ConditionExperience, 4> exp{};
     for (const PlannedTrial& t : s.trials) {
-      const nlohmann::json r = load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t);
+      const nlohmann::json r =
+          mem ? records[static_cast<std::size_t>(&s - protocol.subjects.data())]
+                       [static_cast<std::size_t>(&t - s.trials.data())]
+              : load_record(out / "trials" / (trial_stem(s, t) + ".json"), s, t);
       if (r.is_null()) throw std::runtime_error("record of " + trial_stem(s, t) + " missing after the run");
       const bool ok = r.at("success").get<bool>();
       if (!ok) ++summary.trials_failed;
@@ -302,12 +320,17 @@ StudySummary run_study(const StudyOptions& o) {
     summary.warnings.push_back(std::to_string(summary.trials_failed) +
                                " trial(s) were not completed within the time limit; their time, length and angle "
                                "run to the limit (success = 0 in trials.csv)");
-  sim::write_file_atomic((out / "trials.csv").string(), trials_csv.str());
-  sim::write_file_atomic((out / "likert.csv").string(), likert_csv.str());
-  sim::write_file_atomic((out / "preferences.csv").string(), prefs_csv.str());
+  summary.trials_csv = trials_csv.str();
+  summary.likert_csv = likert_csv.str();
+  summary.preferences_csv = prefs_csv.str();
+  if (!mem) {
+    sim::write_file_atomic((out / "trials.csv").string(), summary.trials_csv);
+    sim::write_file_atomic((out / "likert.csv").string(), summary.likert_csv);
+    sim::write_file_atomic((out / "preferences.csv").string(), summary.preferences_csv);
+  }
 
 #ifdef NUDGE_STUDY_HAVE_PHYSICS
-  if (o.slave == "mujoco" && o.snapshot && o.report) {
+  if (!mem && o.slave == "mujoco" && o.snapshot && o.report) {
     try {
       if (write_grasp_snapshot(config, protocol, out)) summary.warnings.push_back("snapshot: no successful trial");
     } catch (const std::exception& e) {
@@ -317,14 +340,17 @@ StudySummary run_study(const StudyOptions& o) {
 #endif
 
   if (o.analyze) {
-    const stats::Trials trials = stats::read_trials(out / "trials.csv");
-    const stats::Likert likert = stats::read_likert(out / "likert.csv");
-    const stats::Preferences prefs = stats::read_preferences(out / "preferences.csv");
+    // The tables as written (the same text in memory), read back as `nudge analyze` would.
+    std::istringstream trials_in(summary.trials_csv), likert_in(summary.likert_csv), prefs_in(summary.preferences_csv);
+    const stats::Trials trials = stats::read_trials(trials_in, (out / "trials.csv").string());
+    const stats::Likert likert = stats::read_likert(likert_in, (out / "likert.csv").string());
+    const stats::Preferences prefs = stats::read_preferences(prefs_in, (out / "preferences.csv").string());
     const stats::StudyStats st = stats::analyze(trials, likert, prefs);
-    sim::write_file_atomic((out / "stats.json").string(), stats::to_json(st).dump(2) + "\n");
+    summary.stats_json = stats::to_json(st);
+    if (!mem) sim::write_file_atomic((out / "stats.json").string(), summary.stats_json.dump(2) + "\n");
     summary.stats_text = stats::summary_text(st);
     for (const auto& w : st.warnings) summary.warnings.push_back(w);
-    if (o.report) {
+    if (!mem && o.report) {
       try {
         report::ReportOptions ropt;
         ropt.renderer = std::move(renderer);

@@ -41,6 +41,10 @@ struct StudyOptions {
   // no offscreen GL context can be made.
   bool snapshot = true;
   bool progress = false;     // progress bar on stderr
+  // Nothing is written (out_dir, resume and overwrite are ignored): the trials run, the
+  // tables and the statistics are made exactly as for a folder, and returned in the summary
+  // (trials_csv, likert_csv, preferences_csv, stats_json). For sweeps of many studies.
+  bool in_memory = false;
   RatingModel ratings;
 };
 
@@ -51,6 +55,10 @@ struct StudySummary {
   std::string stats_text;    // paper-style summary, when analysed
   std::string report_path;   // when written
   std::vector<std::string> warnings;
+  // The study's tables (the text of trials.csv, likert.csv, preferences.csv) and, when
+  // analysed, stats.json's content; filled in both modes.
+  std::string trials_csv, likert_csv, preferences_csv;
+  nlohmann::json stats_json;
 };
 
 // Makes a fresh slave for a worker thread. Throws on an unknown name.
