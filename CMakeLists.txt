@@ -35,7 +35,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 
 # Modules in dependency order: each may use only the ones listed before it.
-set(NUDGE_MODULES math config model control sim physics stats report study runtime devices net console)
+set(NUDGE_MODULES math config model control sim physics stats report study sweep runtime devices net console)
 foreach(m IN LISTS NUDGE_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})

@@ -2,7 +2,7 @@
 file(GLOB NUDGE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 add_executable(nudge_benchmarks ${NUDGE_BENCH_SOURCES})
 target_link_libraries(nudge_benchmarks PRIVATE benchmark::benchmark benchmark::benchmark_main nudge_warnings)
-foreach(m IN ITEMS config model control sim physics stats report study runtime devices net console)
+foreach(m IN ITEMS config model control sim physics stats report study sweep runtime devices net console)
   if(TARGET nudge_${m})
     target_link_libraries(nudge_benchmarks PRIVATE nudge::${m})
     string(TOUPPER ${m} M)

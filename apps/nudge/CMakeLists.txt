@@ -3,7 +3,7 @@
 file(GLOB NUDGE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(nudge main.cpp ${NUDGE_COMMAND_SOURCES})
 target_link_libraries(nudge PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json nudge_warnings)
-foreach(m IN ITEMS config model control sim physics stats report study runtime devices net console)
+foreach(m IN ITEMS config model control sim physics stats report study sweep runtime devices net console)
   if(TARGET nudge_${m})
     target_link_libraries(nudge PRIVATE nudge::${m})
     string(TOUPPER ${m} M)
