@@ -213,7 +213,7 @@ SweepReportResult write_sweep_report(const fs::path& dir, const Analysis& analys
     json spec = base_spec(curves ? "Power to detect the paper's effects" : "Power per point");
     spec["data"] = {{"values", values}};
     const json colour = {{"field", "effect"}, {"type", "nominal"}, {"title", "effect (paper's direction)"},
-                         {"scale", {{"scheme", "tableau10"}}}};
+                         {"scale", {{"scheme", "tableau10"}}}, {"legend", {{"labelLimit", 400}}}};
     json layers = json::array();
     if (curves) {
       const json x = {{"field", "subjects"}, {"type", "quantitative"}, {"title", "subjects"},
@@ -348,7 +348,9 @@ SweepReportResult write_sweep_report(const fs::path& dir, const Analysis& analys
     figures.push_back({"fig-autonomy", "autonomy.svg", "Level of autonomy",
                        "Means over the studies (95% CI across studies) of the per-condition means, against the number "
                        "of DoF the autonomy controls: 0 is teleoperation (T+PV, T+VV), the others the shared "
-                       "conditions (S+PV, S+VV) with each shared task of the sweep.",
+                       "conditions (S+PV, S+VV) with each shared task of the sweep. Teleoperation does not depend on "
+                       "the shared task, so its values are those of the first point of each panel row (its ratings "
+                       "do, a little: subjects rate each condition against the others they tried).",
                        {data_cmd, report_cmd, one_study}, spec});
   }
 

@@ -101,7 +101,12 @@ class Journal {
     if (fd_ < 0) throw std::runtime_error(path.string() + ": cannot open the journal: " + errno_text());
     struct stat st {};
     ::fstat(fd_, &st);
-    if (st.st_size == 0) {
+    if (st.st_size < static_cast<off_t>(header.size())) {
+      // New, or killed while its header was being written: (re)start it.
+      std::string head(static_cast<std::size_t>(st.st_size), '\0');
+      if (::pread(fd_, head.data(), head.size(), 0) != st.st_size || header.compare(0, head.size(), head) != 0)
+        throw std::runtime_error(path.string() + ": its header is not this sweep's (another sweep's journal?)");
+      if (::ftruncate(fd_, 0) != 0) throw std::runtime_error(path.string() + ": cannot truncate: " + errno_text());
       append(header);
       return;
     }
