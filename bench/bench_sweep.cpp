@@ -38,7 +38,8 @@ void BM_SweepStudy80(benchmark::State& state) {
   state.SetItemsProcessed(s);
   state.counters["trials_per_study"] = 80;
 }
-BENCHMARK(BM_SweepStudy80)->Unit(benchmark::kMillisecond)->Iterations(6)->UseRealTime();
+// The study runs on a worker thread of its own: count the CPU time of every thread.
+BENCHMARK(BM_SweepStudy80)->Unit(benchmark::kMillisecond)->Iterations(6)->MeasureProcessCPUTime();
 
 void BM_SweepSyntheticStudy(benchmark::State& state) {
   const sweep::SweepPlan plan = sweep::make_plan(

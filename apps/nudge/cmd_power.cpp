@@ -78,7 +78,7 @@ int run(const Options& o) {
               o.replicates);
   std::map<std::string, std::string> lines;
   std::printf("%-50s", "effect \\ subjects");
-  for (const sw::PointPlan& p : plan.points) std::printf("%16s", p.labels[0].c_str());
+  for (const sw::PointPlan& p : plan.points) std::printf("%20s", p.labels[0].c_str());
   std::printf("\n");
   for (const sw::PaperEffect& e : sw::paper_effects()) {
     if (synthetic && e.id == "likert.friedman") continue;
@@ -87,13 +87,13 @@ int run(const Options& o) {
       if (r.effect == e.id) {
         char cell[64];
         std::snprintf(cell, sizeof cell, "%.2f [%.2f,%.2f]", r.power_dir, r.ci_dir.lo, r.ci_dir.hi);
-        std::printf("%16s", cell);
+        std::printf("%20s", cell);
       }
     std::printf("\n");
     if (synthetic && e.id == "time.involvement") {
       std::printf("%-50s", "  analytic (paired t test)");
       for (const sw::PowerRow& r : an.power)
-        if (r.effect == e.id) std::printf("%16.2f", r.analytic);
+        if (r.effect == e.id) std::printf("%20.2f", r.analytic);
       std::printf("\n");
     }
   }
