@@ -28,7 +28,7 @@
 
 #include "nudge/control/condition.hpp"
 #if defined(NUDGE_HAVE_DEVICES)
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
 #endif
 
 namespace nudge::app {

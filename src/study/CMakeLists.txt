@@ -1,6 +1,6 @@
 find_package(Threads REQUIRED)
 nudge_add_module(study
-  SOURCES folder.cpp protocol.cpp ratings.cpp runner.cpp
+  SOURCES folder.cpp options.cpp protocol.cpp ratings.cpp runner.cpp
   PUBLIC_DEPS nudge::sim nlohmann_json::nlohmann_json
   PRIVATE_DEPS nudge::util nudge::slaves nudge::stats nudge::report Threads::Threads)
 if(TARGET nudge_physics)

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "command.hpp"
-#include "nudge/devices/master_device.hpp"
+#include "nudge/devices/backends.hpp"
 
 using ::testing::HasSubstr;
 using ::testing::Not;
