@@ -61,8 +61,8 @@ void read_coupling(config::Reader r, CouplingParams& p, int dof) {
   p.b_block_Ns_per_m = r.get_double("b_block_Ns_per_m", p.b_block_Ns_per_m, 0.0, 1e4);
   p.b_block_Nms_per_rad = r.get_double("b_block_Nms_per_rad", p.b_block_Nms_per_rad, 0.0, 1e3);
   p.cue_gain = r.get_double("cue_gain", p.cue_gain, 0.0, 1e3);
-  p.max_force_N = r.get_double_exclusive_min("max_force_N", p.max_force_N, 0.0);
-  p.max_torque_Nm = r.get_double_exclusive_min("max_torque_Nm", p.max_torque_Nm, 0.0);
+  p.max_force_N = r.get_double_exclusive_min("max_force_N", p.max_force_N, 0.0, 1000.0);
+  p.max_torque_Nm = r.get_double_exclusive_min("max_torque_Nm", p.max_torque_Nm, 0.0, 100.0);
   r.finish();
 }
 
@@ -100,11 +100,11 @@ ControlSettings read_control_settings(config::Reader& r) {
   ControlSettings s = default_control_settings();
   ControllerConfig& c = s.common;
   c.dt_s = r.get_double("dt_s", c.dt_s, 1e-5, 0.1);
-  c.velocity_scale = r.get_double_exclusive_min("velocity_scale", c.velocity_scale, 0.0);
+  c.velocity_scale = r.get_double_exclusive_min("velocity_scale", c.velocity_scale, 0.0, 1.0);
   if (c.velocity_scale > 1.0) r.fail("velocity_scale", "must be in (0, 1]");
-  c.max_tool_speed_m_s = r.get_double_exclusive_min("max_tool_speed_m_s", c.max_tool_speed_m_s, 0.0);
-  c.max_tool_rate_rad_s = r.get_double_exclusive_min("max_tool_rate_rad_s", c.max_tool_rate_rad_s, 0.0);
-  c.stop_time_s = r.get_double_exclusive_min("stop_time_s", c.stop_time_s, 0.0);
+  c.max_tool_speed_m_s = r.get_double_exclusive_min("max_tool_speed_m_s", c.max_tool_speed_m_s, 0.0, 10.0);
+  c.max_tool_rate_rad_s = r.get_double_exclusive_min("max_tool_rate_rad_s", c.max_tool_rate_rad_s, 0.0, 100.0);
+  c.stop_time_s = r.get_double_exclusive_min("stop_time_s", c.stop_time_s, 0.0, 1.0);
   if (c.stop_time_s > 1.0) r.fail("stop_time_s", "must be in (0, 1] s");
   {
     // Upper bounds: a σ or μ above 1 (m/rad for the arm block, dimensionless for the wrist,

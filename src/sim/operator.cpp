@@ -135,7 +135,7 @@ PopulationParams read_population(config::Reader& r, double dt_s) {
   PopulationParams pop;
 #define NUDGE_X(name, m_, s_, l_, h_)                                                                     \
   {                                                                                                         \
-    const auto v = r.get_list(#name, {pop.name.mean, pop.name.sd, pop.name.min, pop.name.max}, 4, 4);      \
+    const auto v = r.get_list(#name, {pop.name.mean, pop.name.sd, pop.name.min, pop.name.max}, 4, 4, -1e4, 1e4);\
     HardBound b = hard_bound(#name);                                                                        \
     if (std::string_view(#name) == "visuomotor_delay_s") {                                                  \
       /* The operator sees the sample closest to t - delay among the last kHistory ticks;     */          \

@@ -33,8 +33,8 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     std::array<double, 3> size{s.object.size_m.x(), s.object.size_m.y(), s.object.size_m.z()};
     size = o.get_array<3>("size_m", size, 1e-3, 2.0);
     s.object.size_m = Vec3(size[0], size[1], size[2]);
-    s.object.mass_kg = o.get_positive("mass_kg", s.object.mass_kg);
-    s.object.friction = o.get_positive("friction", s.object.friction);
+    s.object.mass_kg = o.get_positive("mass_kg", s.object.mass_kg, 100.0);
+    s.object.friction = o.get_positive("friction", s.object.friction, 10.0);
     s.object_x_m = o.get_double("x_m", s.object_x_m, -1.2, 1.2);
     s.object_y_m = o.get_double("y_m", s.object_y_m, -1.2, 1.2);
     s.object_yaw_rad = o.get_double("yaw_deg", s.object_yaw_rad / kDeg, -360.0, 360.0) * kDeg;
@@ -44,15 +44,15 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     config::Reader g = r.section("gripper");
     auto& gr = s.gripper;
     gr.tcp_offset_m = g.get_double("tcp_offset_m", gr.tcp_offset_m, 0.0, 1.0);
-    gr.max_opening_m = g.get_positive("max_opening_m", gr.max_opening_m);
+    gr.max_opening_m = g.get_positive("max_opening_m", gr.max_opening_m, 1.0);
     gr.min_opening_m = g.get_double("min_opening_m", gr.min_opening_m, 0.0, 1.0);
     if (gr.min_opening_m >= gr.max_opening_m) g.fail("min_opening_m", "must be < max_opening_m");
-    gr.close_time_s = g.get_positive("close_time_s", gr.close_time_s);
-    gr.open_time_s = g.get_positive("open_time_s", gr.open_time_s);
-    gr.finger_length_m = g.get_positive("finger_length_m", gr.finger_length_m);
-    gr.finger_width_m = g.get_positive("finger_width_m", gr.finger_width_m);
-    gr.finger_thickness_m = g.get_positive("finger_thickness_m", gr.finger_thickness_m);
-    gr.grip_force_N = g.get_positive("grip_force_N", gr.grip_force_N);
+    gr.close_time_s = g.get_positive("close_time_s", gr.close_time_s, 60.0);
+    gr.open_time_s = g.get_positive("open_time_s", gr.open_time_s, 60.0);
+    gr.finger_length_m = g.get_positive("finger_length_m", gr.finger_length_m, 1.0);
+    gr.finger_width_m = g.get_positive("finger_width_m", gr.finger_width_m, 1.0);
+    gr.finger_thickness_m = g.get_positive("finger_thickness_m", gr.finger_thickness_m, 1.0);
+    gr.grip_force_N = g.get_positive("grip_force_N", gr.grip_force_N, 10000.0);
     g.finish();
   }
   if (s.gripper.max_opening_m <= s.object.size_m.y())
@@ -69,7 +69,7 @@ Scene read_scene(config::Reader& r, const Scene& base) {
   {
     config::Reader c = r.section("sensor");
     auto& n = s.sensor;
-    n.rate_hz = c.get_positive("rate_hz", n.rate_hz);
+    n.rate_hz = c.get_positive("rate_hz", n.rate_hz, 10000.0);
     n.bias_position_m = c.get_double("bias_position_m", n.bias_position_m, 0.0, 0.5);
     n.bias_angle_rad = c.get_double("bias_angle_deg", n.bias_angle_rad / kDeg, 0.0, 90.0) * kDeg;
     n.noise_position_m = c.get_double("noise_position_m", n.noise_position_m, 0.0, 0.5);
@@ -86,7 +86,7 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     if (!model::within_limits(m, q)) r.fail("q_home_deg", "outside the robot's joint limits");
     s.q_home = q;
   }
-  s.lift_height_m = r.get_positive("lift_height_m", s.lift_height_m);
+  s.lift_height_m = r.get_positive("lift_height_m", s.lift_height_m, 2.0);
   s.lift_hold_s = r.get_double("lift_hold_s", s.lift_hold_s, 0.0, 10.0);
   s.brake_decel_scale = r.get_double("brake_decel_scale", s.brake_decel_scale, 1.0, 1000.0);
   r.finish();

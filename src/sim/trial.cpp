@@ -27,10 +27,10 @@ control::MasterDynamicsParams read_master(config::Reader& r, control::MasterDyna
   m = r.get_array<6>("mass", m, 1e-6, 1e3);
   c = r.get_array<6>("viscous", c, 0.0, 1e3);
   for (int j = 0; j < 6; ++j) p.mass[j] = m[j], p.viscous[j] = c[j];
-  p.workspace_radius_m = r.get_positive("workspace_radius_m", p.workspace_radius_m);
-  p.rotation_limit_rad = r.get_positive("rotation_limit_rad", p.rotation_limit_rad);
-  p.wall_stiffness_N_per_m = r.get_positive("wall_stiffness_N_per_m", p.wall_stiffness_N_per_m);
-  p.wall_stiffness_Nm_per_rad = r.get_positive("wall_stiffness_Nm_per_rad", p.wall_stiffness_Nm_per_rad);
+  p.workspace_radius_m = r.get_positive("workspace_radius_m", p.workspace_radius_m, 10.0);
+  p.rotation_limit_rad = r.get_positive("rotation_limit_rad", p.rotation_limit_rad, 6.3);
+  p.wall_stiffness_N_per_m = r.get_positive("wall_stiffness_N_per_m", p.wall_stiffness_N_per_m, 1e6);
+  p.wall_stiffness_Nm_per_rad = r.get_positive("wall_stiffness_Nm_per_rad", p.wall_stiffness_Nm_per_rad, 1e4);
   r.finish();
   return p;
 }
@@ -56,9 +56,9 @@ TrialConfig read_config(config::Reader& root) {
   {
     config::Reader s = root.section("trial");
     auto& t = c.trial;
-    t.time_limit_s = s.get_positive("time_limit_s", t.time_limit_s);
-    t.motion_threshold_m_s = s.get_positive("motion_threshold_m_s", t.motion_threshold_m_s);
-    t.motion_threshold_rad_s = s.get_positive("motion_threshold_rad_s", t.motion_threshold_rad_s);
+    t.time_limit_s = s.get_positive("time_limit_s", t.time_limit_s, 3600.0);
+    t.motion_threshold_m_s = s.get_positive("motion_threshold_m_s", t.motion_threshold_m_s, 1.0);
+    t.motion_threshold_rad_s = s.get_positive("motion_threshold_rad_s", t.motion_threshold_rad_s, 10.0);
     t.log_decimation = s.get_int("log_decimation", t.log_decimation, 1, 1000000);
     t.log_enabled = s.get_bool("log_enabled", t.log_enabled);
     s.finish();
