@@ -37,23 +37,61 @@ void check_duplicates(const YAML::Node& n, const std::string& path) {
   }
 }
 
-// The whole document, every map at any depth (also maps inside lists).
-void check_duplicates_deep(const YAML::Node& n, const std::string& path) {
+// The whole document, every map at any depth (also maps inside lists), walked with aliases
+// expanded: a node that contains itself (through an alias) is refused, and so is a document
+// that expands to more than kMaxDocumentNodes nodes or nests deeper than kMaxDocumentDepth
+// (yaml-cpp shares aliased nodes, so a 400-byte "billion laughs" file is small in memory but
+// 10^9 nodes to any walk).
+struct Walk {
+  std::size_t nodes = 0;
+  std::vector<YAML::Node> path;  // the maps and lists from the root to the current node
+};
+
+void check_duplicates_deep(const YAML::Node& n, const std::string& path, Walk& w) {
+  if (++w.nodes > kMaxDocumentNodes)
+    throw ConfigError((path.empty() ? std::string("document") : path) + ": expands to more than " +
+                      std::to_string(kMaxDocumentNodes) + " nodes (YAML aliases?)");
+  if (!n.IsMap() && !n.IsSequence()) return;
+  for (const YAML::Node& p : w.path)
+    if (p.is(n))
+      throw ConfigError((path.empty() ? std::string("document") : path) + ": a YAML alias refers to a node that contains it" +
+                        where(n));
+  if (w.path.size() >= kMaxDocumentDepth)
+    throw ConfigError(path + ": nested deeper than " + std::to_string(kMaxDocumentDepth) + " levels" + where(n));
+  w.path.push_back(n);
   if (n.IsMap()) {
     check_duplicates(n, path);
-    for (const auto& kv : n)
-      if (kv.first.IsScalar()) check_duplicates_deep(kv.second, join(path, kv.first.Scalar()));
-  } else if (n.IsSequence()) {
-    for (std::size_t i = 0; i < n.size(); ++i) check_duplicates_deep(n[i], path + "[" + std::to_string(i) + "]");
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) {
+        check_duplicates_deep(kv.first, join(path, "<key>"), w);  // finish() reports the key itself
+        continue;
+      }
+      check_duplicates_deep(kv.second, join(path, kv.first.Scalar()), w);
+    }
+  } else {
+    for (std::size_t i = 0; i < n.size(); ++i) check_duplicates_deep(n[i], path + "[" + std::to_string(i) + "]", w);
   }
+  w.path.pop_back();
 }
 
 thread_local AbsentKeyRecorder* t_recorder = nullptr;
+thread_local NumericBoundRecorder* t_bounds = nullptr;
+
+void check_bounds(const std::string& key, double min, double max) {
+  if (!std::isfinite(min) || !std::isfinite(max) || min > max)
+    throw std::logic_error("config::Reader: the range of " + key + " must be finite and ordered");
+}
 
 }  // namespace
 
 AbsentKeyRecorder::AbsentKeyRecorder() : previous_(t_recorder) { t_recorder = this; }
 AbsentKeyRecorder::~AbsentKeyRecorder() { t_recorder = previous_; }
+NumericBoundRecorder::NumericBoundRecorder() : previous_(t_bounds) { t_bounds = this; }
+NumericBoundRecorder::~NumericBoundRecorder() { t_bounds = previous_; }
+
+void Reader::record(const std::string& key, double min, double max, bool exclusive_min, bool integer, bool list) const {
+  if (t_bounds != nullptr) t_bounds->entries_.push_back({key_path(key), min, max, exclusive_min, integer, list});
+}
 
 Reader::Reader(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)) {
   if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
@@ -63,6 +101,9 @@ Reader::Reader(YAML::Node node, std::string path) : node_(std::move(node)), path
 }
 
 Reader Reader::from_string(const std::string& text, const std::string& origin) {
+  if (text.size() > kMaxDocumentBytes)
+    throw ConfigError(origin + ": " + std::to_string(text.size()) + " bytes, more than a configuration may have (" +
+                      std::to_string(kMaxDocumentBytes) + ")");
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -70,7 +111,8 @@ Reader Reader::from_string(const std::string& text, const std::string& origin) {
     throw ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   try {
-    check_duplicates_deep(root, "");
+    Walk w;
+    check_duplicates_deep(root, "", w);
   } catch (const ConfigError& e) {
     throw ConfigError(origin + ": " + e.what());
   }
@@ -78,11 +120,12 @@ Reader Reader::from_string(const std::string& text, const std::string& origin) {
 }
 
 Reader Reader::from_file(const std::string& file) {
-  std::ifstream in(file);
+  std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file + ": cannot open configuration file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return from_string(ss.str(), file);
+  std::string text(kMaxDocumentBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));  // at most one byte over the limit
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return from_string(text, file);
 }
 
 std::string Reader::key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
@@ -107,6 +150,8 @@ Reader Reader::section(const std::string& key) {
 }
 
 double Reader::get_double(const std::string& key, double def, double min, double max) {
+  check_bounds(key_path(key), min, max);
+  record(key, min, max, false, false, false);
   YAML::Node n = child(key);
   if (!n.IsDefined() || n.IsNull()) return def;
   double v = 0.0;
@@ -121,19 +166,24 @@ double Reader::get_double(const std::string& key, double def, double min, double
 }
 
 double Reader::get_double_exclusive_min(const std::string& key, double def, double exclusive_min, double max) {
-  const double v = get_double(key, def);
+  check_bounds(key_path(key), exclusive_min, max);
+  record(key, exclusive_min, max, true, false, false);
+  YAML::Node n = child(key);
+  if (!n.IsDefined() || n.IsNull()) return def;
+  double v = 0.0;
+  if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(key, "expected a number" + where(n));
+  if (!std::isfinite(v)) fail(key, "must be finite" + where(n));
   if (!(v > exclusive_min) || v > max) {
     std::ostringstream ss;
-    if (max >= 1e300)  // unbounded above
-      ss << "value " << v << " must be > " << exclusive_min;
-    else
-      ss << "value " << v << " out of range (" << exclusive_min << ", " << max << "]";
+    ss << "value " << v << " out of range (" << exclusive_min << ", " << max << "]" << where(n);
     fail(key, ss.str());
   }
   return v;
 }
 
 int Reader::get_int(const std::string& key, int def, int min, int max) {
+  check_bounds(key_path(key), min, max);
+  record(key, min, max, false, true, false);
   YAML::Node n = child(key);
   if (!n.IsDefined() || n.IsNull()) return def;
   int v = 0;
@@ -166,6 +216,8 @@ std::string Reader::get_string(const std::string& key, const std::string& def, c
 }
 
 void Reader::read_list(const std::string& key, double* out, std::size_t count, double min, double max) {
+  check_bounds(key_path(key), min, max);
+  record(key, min, max, false, false, true);
   YAML::Node n = child(key);
   if (!n.IsDefined() || n.IsNull()) return;
   auto check = [&](const YAML::Node& item, std::size_t i) {
@@ -191,6 +243,8 @@ void Reader::read_list(const std::string& key, double* out, std::size_t count, d
 
 std::vector<double> Reader::get_list(const std::string& key, const std::vector<double>& def, std::size_t min_len,
                                      std::size_t max_len, double min, double max) {
+  check_bounds(key_path(key), min, max);
+  record(key, min, max, false, false, true);
   YAML::Node n = child(key);
   if (!n.IsDefined() || n.IsNull()) return def;
   if (!n.IsSequence() || n.size() < min_len || n.size() > max_len)

@@ -167,8 +167,11 @@ TEST(Population, DelayBeyondThePerceptHistoryIsRejected) {
 }
 
 TEST(Population, HumanBoundsRejectAbsurdValuesNamingTheKey) {
+  EXPECT_THAT(population_error("hand_stiffness_N_per_m: [300, 80, 150, 9000]"),
+              HasSubstr("hand_stiffness_N_per_m: max (4th entry) 9000 is above the bound 5000"));
+  // Beyond any parameter's bound, the reader's own range answers first.
   EXPECT_THAT(population_error("hand_stiffness_N_per_m: [300, 80, 150, 1e300]"),
-              HasSubstr("hand_stiffness_N_per_m: max (4th entry) 1e+300 is above the bound 5000"));
+              HasSubstr("hand_stiffness_N_per_m[3]: value 1e+300 out of range [-10000, 10000]"));
   EXPECT_THAT(population_error("reaction_time_s: [0.35, 0.08, 0.2, 30]"), HasSubstr("reaction_time_s"));
   EXPECT_THAT(population_error("comfort_radius_m: [0.16, 0.03, 0.10, 2.0]"), HasSubstr("comfort_radius_m"));
   // Zero durations / tolerances would divide by zero in the model.

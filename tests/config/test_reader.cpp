@@ -1,6 +1,13 @@
-// The strict YAML reader: duplicate keys, list forms, the absent-key recorder.
+// The strict YAML reader: duplicate keys, list forms, the absent-key recorder, hostile
+// documents (self-referencing aliases, alias expansion bombs, deep nesting, huge files),
+// non-finite values and the bounds every number has.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
 
 #include "nudge/config/reader.hpp"
 
@@ -42,8 +49,8 @@ TEST(Reader, DuplicateNestedKeysBlockAndFlowStyle) {
 TEST(Reader, SameKeyInDifferentMapsIsFine) {
   EXPECT_EQ(load_error("a: {k: 1}\nb: {k: 2}\nc: [{k: 1}, {k: 2}]\n"), "");
   Reader r = Reader::from_string("a: {k: 1}\nb: {k: 2}\n");
-  EXPECT_DOUBLE_EQ(r.section("a").get_double("k", 0.0), 1.0);
-  EXPECT_DOUBLE_EQ(r.section("b").get_double("k", 0.0), 2.0);
+  EXPECT_DOUBLE_EQ(r.section("a").get_double("k", 0.0, 0.0, 10.0), 1.0);
+  EXPECT_DOUBLE_EQ(r.section("b").get_double("k", 0.0, 0.0, 10.0), 2.0);
 }
 
 TEST(Reader, ConstructorChecksTheMapItIsGiven) {
@@ -59,23 +66,23 @@ TEST(Reader, ConstructorChecksTheMapItIsGiven) {
 
 TEST(Reader, FixedArrayBroadcastsAScalarButAListDoesNot) {
   Reader r = Reader::from_string("a: 2\nb: 2\nc: [1, 2, 3]\n");
-  const auto a = r.get_array<3>("a", {0, 0, 0});
+  const auto a = r.get_array<3>("a", {0, 0, 0}, 0.0, 10.0);
   EXPECT_THAT(a, ElementsAre(2.0, 2.0, 2.0));
   try {
-    r.get_list("b", {1, 1, 1, 1}, 4, 4);
+    r.get_list("b", {1, 1, 1, 1}, 4, 4, 0.0, 10.0);
     FAIL() << "a scalar was accepted as a list";
   } catch (const ConfigError& e) {
     EXPECT_THAT(std::string(e.what()), HasSubstr("b: expected a list of 4 numbers (a single number is not broadcast"));
   }
-  EXPECT_THAT(r.get_list("c", {}, 3, 3), ElementsAre(1.0, 2.0, 3.0));
+  EXPECT_THAT(r.get_list("c", {}, 3, 3, 0.0, 10.0), ElementsAre(1.0, 2.0, 3.0));
 }
 
 TEST(Reader, AbsentKeyRecorderSeesEveryMissingLookupWithItsPath) {
   Reader r = Reader::from_string("s: {present: 1}\n");
   AbsentKeyRecorder rec;
   Reader s = r.section("s");
-  s.get_double("present", 0.0);
-  s.get_double("missing", 0.0);
+  s.get_double("present", 0.0, 0.0, 10.0);
+  s.get_double("missing", 0.0, 0.0, 10.0);
   r.section("gone").get_int("inner", 0, 0, 1);
   EXPECT_THAT(rec.keys(), ElementsAre("s.missing", "gone", "gone.inner"));
 }
@@ -95,6 +102,98 @@ TEST(Reader, PositiveWithAnUpperBound) {
   EXPECT_THROW(r.get_positive("b", 1.0, 10.0), nudge::config::ConfigError);
   EXPECT_DOUBLE_EQ(r.get_positive("c", 1.0, 10.0), 0.5);
   EXPECT_DOUBLE_EQ(r.get_positive("absent", 2.0, 10.0), 2.0);
+}
+
+}  // namespace
+
+namespace {
+
+using nudge::config::ConfigError;
+using nudge::config::Reader;
+using ::testing::HasSubstr;
+
+std::string error_of(const std::string& yaml) {
+  try {
+    Reader::from_string(yaml, "cfg.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The alias of issue 17 that crashed trial, study, loop and slave (SIGSEGV in the duplicate
+// check, which recursed into the list that contains itself).
+TEST(ReaderHostile, SelfReferencingAliasIsAConfigErrorNotACrash) {
+  EXPECT_THAT(error_of("a: &a [*a]\n"), HasSubstr("a[0]: a YAML alias refers to a node that contains it (line 1)"));
+  EXPECT_THAT(error_of("control: &c {approach: *c}\n"), HasSubstr("alias refers to a node that contains it"));
+  EXPECT_THAT(error_of("x: &m {k: [1, {deeper: *m}]}\n"), HasSubstr("alias refers to a node that contains it"));
+}
+
+// 9 levels of 9 aliases: 9^9 = 3.9e8 nodes to any walk, from 396 bytes. Refused by the node
+// count, long before a walk would finish (it took more than 15 s before).
+TEST(ReaderHostile, BillionLaughsIsRefusedByTheNodeCount) {
+  std::string y = "a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
+  const std::string names = "abcdefghi";
+  for (std::size_t i = 1; i < names.size(); ++i) {
+    y += std::string(1, names[i]) + ": &" + names[i] + " [";
+    for (int k = 0; k < 9; ++k) y += std::string(k ? ", " : "") + "*" + names[i - 1];
+    y += "]\n";
+  }
+  EXPECT_LE(y.size(), 400u) << y;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string e = error_of(y);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_THAT(e, HasSubstr("expands to more than 100000 nodes"));
+  EXPECT_LT(s, 5.0) << "the expansion bound must stop the walk early";
+}
+
+TEST(ReaderHostile, AliasesWithinTheBoundsStillWork) {
+  Reader r = Reader::from_string("gain: &g 1.5\na: {k: *g}\nb: &m {k: 2}\nc: *m\n");
+  EXPECT_DOUBLE_EQ(r.get_double("gain", 0.0, 0.0, 10.0), 1.5);
+  EXPECT_DOUBLE_EQ(r.section("a").get_double("k", 0.0, 0.0, 10.0), 1.5);
+  EXPECT_DOUBLE_EQ(r.section("c").get_double("k", 0.0, 0.0, 10.0), 2.0);
+}
+
+TEST(ReaderHostile, DeepNestingAndHugeDocumentsAreRefused) {
+  EXPECT_THAT(error_of(std::string(100, '[') + std::string(100, ']')), HasSubstr("nested deeper than 64 levels"));
+  // Far deeper: yaml-cpp's own parser depth guard (DeepRecursion) answers first.
+  EXPECT_NE(error_of(std::string(100000, '[') + std::string(100000, ']')), "");
+  EXPECT_THAT(error_of("a: 1\n" + std::string(2u << 20, '#')), HasSubstr("more than a configuration may have"));
+}
+
+TEST(ReaderHostile, NonFiniteNumbersAreRefusedWherever) {
+  for (const char* v : {".nan", ".NaN", ".inf", "-.inf", "1e999"}) {
+    SCOPED_TRACE(v);
+    Reader r = Reader::from_string(std::string("a: ") + v + "\nb: [1, " + v + "]\nc: " + v + "\n");
+    EXPECT_THROW(r.get_double("a", 0.0, -10.0, 10.0), ConfigError);
+    EXPECT_THROW(r.get_list("b", {}, 2, 2, -10.0, 10.0), ConfigError);
+    EXPECT_THROW(r.get_positive("c", 1.0, 10.0), ConfigError);
+  }
+}
+
+TEST(ReaderBounds, EveryReadNeedsAFiniteRangeAndTheErrorNamesIt) {
+  Reader r = Reader::from_string("a: 11\nb: -1\nc: [1, 20]\nd: 7\n");
+  try {
+    r.get_double("a", 0.0, 0.0, 10.0);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("a: value 11 out of range [0, 10] (line 1)"));
+  }
+  try {
+    r.get_double_exclusive_min("b", 1.0, 0.0, 5.0);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("b: value -1 out of range (0, 5] (line 2)"));
+  }
+  try {
+    r.get_array<2>("c", {0, 0}, 0.0, 10.0);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("c[1]: value 20 out of range [0, 10]"));
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(r.get_double("d", 0.0, 0.0, inf), std::logic_error) << "an unbounded read is a programming error";
+  EXPECT_THROW(r.get_double("d", 0.0, 0.0, std::nan("")), std::logic_error);
 }
 
 }  // namespace
