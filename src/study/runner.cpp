@@ -67,6 +67,29 @@ nlohmann::json trial_record(const SubjectPlan& s, const PlannedTrial& t, const s
           {"sim_time", r.sim_time_s}};
 }
 
+// The numbers of a record must be finite and within what a trial can produce (a record
+// edited to 1e308 or one whose count does not fit its type is refused, and the trial rerun).
+void check_record_numbers(const nlohmann::json& j, const fs::path& p) {
+  static const struct { const char* key; double max; bool integer; } kFields[] = {
+      {"time", 1e5, false},         {"length", 1e4, false},     {"angle", 1e6, false},
+      {"cue_time", 1e5, false},     {"peak_cue", 1e6, false},   {"sim_time", 1e5, false},
+      {"clutches", 1e9, true},      {"clamps", 1e12, true},     {"grasp_attempts", 1e9, true},
+      {"submovements", 1e9, true},  {"table_contact_ticks", 1e12, true}, {"limited_ticks", 1e12, true},
+      {"stopped_ticks", 1e12, true}};
+  for (const auto& f : kFields) {
+    const auto it = j.find(f.key);
+    if (it == j.end()) continue;  // a missing field fails where it is read
+    const bool ok_type = f.integer ? (it->is_number_unsigned() || (it->is_number_integer() && it->get<std::int64_t>() >= 0))
+                                   : it->is_number();
+    const double v = ok_type ? it->get<double>() : 0.0;
+    if (!ok_type || !std::isfinite(v) || v < 0.0 || v > f.max) {
+      std::fprintf(stderr, "nudge study: %s: '%s' = %s is not %s in [0, %g]: the trial is run again\n", p.string().c_str(),
+                   f.key, it->dump().c_str(), f.integer ? "an integer" : "a finite number", f.max);
+      throw std::runtime_error("record out of range");
+    }
+  }
+}
+
 // A finished trial's record, or null if absent or unreadable (then the trial is rerun).
 nlohmann::json load_record(const fs::path& p, const SubjectPlan& s, const PlannedTrial& t) {
   if (!fs::exists(p)) return nullptr;
@@ -74,6 +97,7 @@ nlohmann::json load_record(const fs::path& p, const SubjectPlan& s, const Planne
     nlohmann::json j = nlohmann::json::parse(read_text(p));
     if (j.at("subject") != s.id || j.at("index") != t.index || j.at("trial_seed").get<std::uint64_t>() != t.trial_seed)
       return nullptr;
+    check_record_numbers(j, p);
     return j;
   } catch (const std::exception&) {
     return nullptr;
