@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   for (auto& spec : specs) {
     CLI::App* sub = app.add_subcommand(spec.name, spec.help);
     runners[sub] = spec.setup(*sub);
+    nudge::app::refuse_non_finite(*sub);
   }
   try {
     app.parse(argc, argv);

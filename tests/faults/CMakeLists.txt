@@ -31,6 +31,13 @@ if(TARGET nudge)
   set_tests_properties(cli_seed_checks PROPERTIES LABELS faults TIMEOUT 120)
 endif()
 
+# Hostile inputs through the real commands (issue 17): self-referencing YAML aliases, a
+# billion-laughs file, settings of 1e9, NaN/Inf options, a study record edited to 1e308.
+if(TARGET nudge)
+  add_test(NAME cli_hostile_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile_inputs.sh $<TARGET_FILE:nudge>)
+  set_tests_properties(cli_hostile_inputs PROPERTIES LABELS faults TIMEOUT 180)
+endif()
+
 # The fuzz targets' entry functions, without libFuzzer, over the committed inputs.
 set(_fuzz ${PROJECT_SOURCE_DIR}/fuzz)
 set(_replay_sources test_fuzz_replay.cpp ${_fuzz}/fuzz_trial_config.cpp ${_fuzz}/fuzz_control_settings.cpp
