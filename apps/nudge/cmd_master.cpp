@@ -27,6 +27,7 @@ struct MasterOptions {
   std::uint64_t subject_seed = 0;  // 0: the mean subject
   std::uint64_t trial_seed = 1;
   bool exit_on_success = true;
+  bool take_over = false;
 };
 
 // The simulated operator's hand on the simulated master, looking at the remote slave.
@@ -93,10 +94,11 @@ int run_master(MasterOptions& o) {
   mc.coupling = cfg.control.coupling(cfg.condition);
   mc.map = control::axis_map_for(cfg.control, cfg.condition);
   net::MasterNode node(*device, mc, net::app::random_session());
-  net::MasterEndpoint ep(o.common.dds, o.common.link);
-  std::fprintf(stderr, "nudge master: device %s, %s, domain %u, partition '%s'; waiting for a slave\n",
-               o.device.c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
-               o.common.dds.partition.c_str());
+  if (o.take_over) node.set_handover(net::Handover::kTakeOver);
+  net::MasterEndpoint ep(o.common.dds, o.common.link, node.session());
+  std::fprintf(stderr, "nudge master: device %s, %s, %s, session %s; waiting for a slave\n", o.device.c_str(),
+               control::to_string(cfg.condition).c_str(), o.common.dds.describe().c_str(),
+               net::app::hex_session(node.session()).c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
     std::fprintf(stderr, "nudge master: no slave discovered within %.1f s\n", o.common.wait_peer_s);
     device->deactivate();
@@ -110,6 +112,7 @@ int run_master(MasterOptions& o) {
   net::CommandMsg cmd;
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "master");
+  net::app::AlarmMonitor alarms(ep, "master");
   const std::uint64_t ticks = net::app::run_periodic(dt, o.common.duration_s, [&](std::int64_t now) {
     if (t_start == 0) t_start = now;
     if (ep.latest(rs)) have = true;
@@ -123,6 +126,7 @@ int run_master(MasterOptions& o) {
     }
     return !(success && o.exit_on_success);
   });
+  net::app::release_link(node, ep);  // the slave stops at once and is free for another master
   device->deactivate();
 
   const auto status = ep.status();
@@ -134,9 +138,11 @@ int run_master(MasterOptions& o) {
   j["ticks"] = ticks;
   j["success"] = success;
   j["time_to_lift_s"] = success ? (t_success - t_start) * 1e-9 : -1.0;
-  j["states"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
-                 {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
-                 {"fresh_ticks", node.counters().fresh_ticks}, {"invalid", status.invalid}};
+  j["states"] = net::app::link_json(status);
+  j["states"]["fresh_ticks"] = node.counters().fresh_ticks;
+  j["session"] = net::app::hex_session(node.session());
+  j["security"] = status.secured;
+  j["alarms"] = {{"lines", alarms.alarm_lines()}, {"from_slave", alarms.peer_alarms_seen()}};
   j["rtt_transport_us"] = {{"n", rtt.count}, {"median", rtt.median_us}, {"p99", rtt.p99_us}, {"max", rtt.max_us}};
   j["rtt_end_to_end_us"] = {{"n", e2e.count}, {"median", e2e.median_us}, {"p99", e2e.p99_us}, {"max", e2e.max_us}};
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()},
@@ -166,6 +172,8 @@ static nudge::app::Registrar reg{"master", "operator side over DDS: master devic
                                    sub.add_option("--trial-seed", o->trial_seed, "simulated operator's trial seed")->check(nudge::app::seed_validator());
                                    sub.add_flag("!--keep-running", o->exit_on_success,
                                                 "do not exit when the block is lifted");
+                                   sub.add_flag("--take-over", o->take_over,
+                                                "take over a slave whose master went silent (>= 0.5 s; check the robot first)");
                                    return [o]() { return run_master(*o); };
                                  }};
 

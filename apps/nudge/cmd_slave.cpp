@@ -56,9 +56,8 @@ int run_slave(SlaveOptions& o) {
   std::array<std::string, kArmDof> names;
   for (int i = 0; i < kArmDof; ++i) names[i] = robot.joints[i].name;
   net::SlaveEndpoint ep(o.common.dds, names, o.common.link);
-  std::fprintf(stderr, "nudge slave: %s slave, %s, domain %u, partition '%s'; waiting for a master\n",
-               std::string(slave->name()).c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
-               o.common.dds.partition.c_str());
+  std::fprintf(stderr, "nudge slave: %s slave, %s, %s; waiting for a master\n", std::string(slave->name()).c_str(),
+               control::to_string(cfg.condition).c_str(), o.common.dds.describe().c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
     std::fprintf(stderr, "nudge slave: no master discovered within %.1f s\n", o.common.wait_peer_s);
     return 2;
@@ -82,6 +81,7 @@ int run_slave(SlaveOptions& o) {
   double gap_since_command_ms = 0;  // longest tick interval since the last accepted command
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "slave");
+  net::app::AlarmMonitor alarms(ep, "slave");
   const std::uint64_t ticks = net::app::run_periodic(controller.config().dt_s, o.common.duration_s, [&](std::int64_t now) {
     const double gap_ms = prev_tick_ns > 0 ? (now - prev_tick_ns) * 1e-6 : 0.0;
     prev_tick_ns = now;
@@ -126,10 +126,9 @@ int run_slave(SlaveOptions& o) {
   j["resumes"] = c.resumes;
   j["short_gap_resumes"] = c.short_gap_resumes;
   j["controller_stops"] = c.controller_stops;
-  j["commands"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
-                   {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
-                   {"foreign", status.incoming.foreign}, {"sessions", status.incoming.sessions},
-                   {"invalid", status.invalid}};
+  j["commands"] = net::app::link_json(status);
+  j["security"] = status.secured;
+  j["alarms"] = {{"lines", alarms.alarm_lines()}, {"from_master", alarms.peer_alarms_seen()}};
   j["stop_events"] = nlohmann::json::array();
   for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_command_ms", s.zero_command_ms},
                                                     {"zero_ms", s.zero_ms}, {"qd_max_rad_s", s.qd_at_stop},

@@ -4,8 +4,13 @@ if(NOT NUDGE_WITH_DDS)
   return()
 endif()
 find_package(CycloneDDS QUIET)
+find_package(OpenSSL QUIET)
 if(NOT CycloneDDS_FOUND)
   message(STATUS "nudge: Cyclone DDS not found (apt install cyclonedds-dev cyclonedds-tools), module 'net' skipped")
+  return()
+endif()
+if(NOT OpenSSL_FOUND)
+  message(STATUS "nudge: OpenSSL not found (apt install libssl-dev; DDS Security keys), module 'net' skipped")
   return()
 endif()
 
@@ -14,11 +19,14 @@ idlc_generate(TARGET nudge_net_idl FILES ${PROJECT_SOURCE_DIR}/idl/nudge_msgs.id
 get_target_property(NUDGE_NET_IDL_SOURCES nudge_net_idl INTERFACE_SOURCES)
 
 nudge_add_module(net
-  SOURCES link.cpp passivity.cpp nodes.cpp messages.cpp wire.cpp dds_endpoints.cpp ${NUDGE_NET_IDL_SOURCES}
+  SOURCES link.cpp passivity.cpp nodes.cpp messages.cpp wire.cpp dds_config.cpp dds_endpoints.cpp keys.cpp
+          ${NUDGE_NET_IDL_SOURCES}
   PUBLIC_DEPS nudge::runtime nudge::control Eigen3::Eigen
-  PRIVATE_DEPS CycloneDDS::ddsc)
+  PRIVATE_DEPS CycloneDDS::ddsc OpenSSL::Crypto)
 target_include_directories(nudge_net PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 add_dependencies(nudge_net nudge_net_idl_generate)
 
-# The packet-delay helper of tests/netns (lives in tools/, built from here).
+# The packet-delay helper of tests/netns and the DDS peer of the security tests (in tools/,
+# built from here).
 add_subdirectory(${PROJECT_SOURCE_DIR}/tools/netdelay ${PROJECT_BINARY_DIR}/tools/netdelay)
+add_subdirectory(${PROJECT_SOURCE_DIR}/tools/ddspeer ${PROJECT_BINARY_DIR}/tools/ddspeer)

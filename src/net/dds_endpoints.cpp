@@ -10,6 +10,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 
 #include "nudge/net/mailbox.hpp"
 #include "nudge/net/transport.hpp"
@@ -35,25 +36,6 @@ namespace {
 dds_entity_t check(dds_entity_t e, const std::string& what) {
   if (e < 0) fail(what, e);
   return e;
-}
-
-bool looks_like_address(const std::string& s) {
-  return !s.empty() && s.find_first_not_of("0123456789.:abcdefABCDEF") == std::string::npos &&
-         s.find_first_of(".:") != std::string::npos;
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // One Cyclone domain per domain id and process, shared by the endpoints living in it (a
@@ -118,9 +100,11 @@ template <class OutMsg, class OutWire, class InMsg, class InWire>
 class Endpoint {
  public:
   Endpoint(const DdsOptions& opt, const LinkParams& link, const dds_topic_descriptor_t* out_desc,
-           const char* out_topic, const dds_topic_descriptor_t* in_desc, const char* in_topic)
-      : opt_(opt), desc_(in_desc), receiver_(link) {
+           const char* out_topic, const dds_topic_descriptor_t* in_desc, const char* in_topic,
+           std::uint64_t own_session = 0)
+      : opt_(opt), link_(link), desc_(in_desc), own_session_(own_session), receiver_(link) {
     opt.validate();
+    secured_ = opt.secured();
     config_ = opt.cyclone_config();
     DomainRegistry::get().acquire(opt.domain_id, config_);
     try {
@@ -132,12 +116,12 @@ class Endpoint {
       subscriber_ = check(dds_create_subscriber(participant_, pq, nullptr), "create subscriber");
       dds_delete_qos(pq);
       dds_qos_t* q = stream_qos();
-      out_topic_ = check(dds_create_topic(participant_, out_desc, out_topic, q, nullptr), out_topic);
-      in_topic_ = check(dds_create_topic(participant_, in_desc, in_topic, q, nullptr), in_topic);
-      writer_ = check(dds_create_writer(publisher_, out_topic_, q, nullptr), std::string("writer ") + out_topic);
+      out_topic_ = check_permitted(dds_create_topic(participant_, out_desc, out_topic, q, nullptr), std::string("topic ") + out_topic);
+      in_topic_ = check_permitted(dds_create_topic(participant_, in_desc, in_topic, q, nullptr), std::string("topic ") + in_topic);
+      writer_ = check_permitted(dds_create_writer(publisher_, out_topic_, q, nullptr), std::string("writer ") + out_topic);
       dds_listener_t* l = dds_create_listener(this);
       dds_lset_data_available(l, &Endpoint::on_data);
-      reader_ = check(dds_create_reader(subscriber_, in_topic_, q, l), std::string("reader ") + in_topic);
+      reader_ = check_permitted(dds_create_reader(subscriber_, in_topic_, q, l), std::string("reader ") + in_topic);
       dds_delete_listener(l);
       dds_delete_qos(q);
     } catch (...) {
@@ -179,7 +163,28 @@ class Endpoint {
     s.published = published_.load();
     s.write_errors = write_errors_.load();
     s.invalid = invalid_.load();
+    s.not_commander = not_commander_.load();
+    s.unacknowledged = unacknowledged_.load();
+    s.other_commander = other_commander_.load();
+    s.alarms = alarms_now(steady_now_ns());
+    s.peer_alarms = peer_alarms_.load();
+    s.secured = secured_;
     return s;
+  }
+
+  // LinkAlarm bits of this side at now_ns (any thread, lock-free).
+  std::uint32_t alarms_now(std::int64_t now_ns) const noexcept {
+    const std::int64_t hold = static_cast<std::int64_t>(link_.alarm_hold_s * 1e9);
+    auto recent = [&](const std::atomic<std::int64_t>& t) {
+      const std::int64_t v = t.load(std::memory_order_relaxed);
+      return v != 0 && now_ns - v <= hold;
+    };
+    std::uint32_t a = 0;
+    if (recent(last_foreign_ns_)) a |= kAlarmForeignSender;
+    if (recent(last_jump_ns_)) a |= kAlarmSequenceJump;
+    if (recent(last_not_commander_ns_)) a |= kAlarmNotCommander;
+    if (recent(last_takeover_ns_)) a |= kAlarmTakenOver;
+    return a;
   }
 
   bool wait_for_peer(double timeout_s) const {
@@ -197,6 +202,7 @@ class Endpoint {
   virtual void write_now(const OutMsg& m) noexcept {
     OutWire w{};
     to_wire(m, w);
+    w.link_alarms |= alarms_now(steady_now_ns());  // the other side sees this side's alarms
     if (dds_write(writer_, &w) < 0)
       write_errors_.fetch_add(1, std::memory_order_relaxed);
     else
@@ -224,6 +230,14 @@ class Endpoint {
 
   dds_entity_t participant_ = 0, publisher_ = 0;
 
+  // A writer or reader the permissions of --security do not allow gets a message that says so.
+  dds_entity_t check_permitted(dds_entity_t e, const std::string& what) const {
+    if (e == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+      throw std::runtime_error("DDS: " + what + ": not allowed by the permissions in " + opt_.security_dir +
+                               " (a node folder of another role? see `nudge keys`)");
+    return check(e, what);
+  }
+
  private:
   static void on_data(dds_entity_t reader, void* arg) {
     auto* self = static_cast<Endpoint*>(arg);
@@ -236,13 +250,30 @@ class Endpoint {
       if (n <= 0) break;
       const std::int64_t now = steady_now_ns();
       for (int i = 0; i < n; ++i) {
-        if (infos[i].valid_data) self->on_sample(samples[i], now);
+        if (infos[i].valid_data) self->on_sample(samples[i], self->source_of(infos[i].publication_handle), now);
         ddsi_serdata_unref(samples[i]);
       }
     }
   }
 
-  void on_sample(const ddsi_serdata* sd, std::int64_t now) {
+  // The sending writer, as a hash of its GUID (stable across rediscovery, unlike the
+  // instance handle). Listener thread only; the lookup runs once per new writer.
+  std::uint64_t source_of(dds_instance_handle_t h) {
+    if (h == last_handle_ && h != 0) return last_source_;
+    std::uint64_t id = 0;
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, h)) {
+      id = 1469598103934665603ull;  // FNV-1a over the 16 GUID bytes
+      for (unsigned char b : ep->key.v) id = (id ^ b) * 1099511628211ull;
+      dds_builtintopic_free_endpoint(ep);
+    } else {
+      id = 0x8000000000000000ull | h;  // unknown writer (not matched any more): its handle
+    }
+    last_handle_ = h;
+    last_source_ = id;
+    return id;
+  }
+
+  void on_sample(const ddsi_serdata* sd, std::uint64_t source, std::int64_t now) {
     InWire w;
     if (wire::to_sample(sd, desc_, &w, sizeof w) != nullptr) {
       invalid_.fetch_add(1, std::memory_order_relaxed);
@@ -255,13 +286,40 @@ class Endpoint {
       invalid_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
+    SampleMeta meta{r.msg.session, r.msg.sequence, source, Handover::kNone};
+    if constexpr (std::is_same_v<InMsg, CommandMsg>) {
+      meta.handover = r.msg.handover;
+    } else if (own_session_ != 0) {
+      // A master uses only the states of a slave that follows it. A slave that names
+      // another master is an alarm (two masters on one link); one that names none has not
+      // bound to a master yet (or was released).
+      if (r.msg.commander_session != own_session_) {
+        if (r.msg.commander_session == 0) {
+          unacknowledged_.fetch_add(1, std::memory_order_relaxed);
+        } else {
+          not_commander_.fetch_add(1, std::memory_order_relaxed);
+          other_commander_.store(r.msg.commander_session, std::memory_order_relaxed);
+          last_not_commander_ns_.store(now, std::memory_order_relaxed);
+        }
+        return;
+      }
+      // The slave acknowledges this master: a restarted slave (new session) may replace a
+      // bound one that has been silent for handover_quiet_s.
+      meta.handover = Handover::kTakeOver;
+    }
     SampleVerdict v;
     {
       std::lock_guard lock(stats_mutex_);  // listener thread vs status(); never the tick
-      v = receiver_.on_sample(r.msg.session, r.msg.sequence, now, r.arrival);
+      v = receiver_.on_sample(meta, now, r.arrival);
       stats_ = receiver_.stats();
     }
-    if (accepted(v)) in_box_.write(r);
+    if (v == SampleVerdict::kForeign) last_foreign_ns_.store(now, std::memory_order_relaxed);
+    if (v == SampleVerdict::kJump) last_jump_ns_.store(now, std::memory_order_relaxed);
+    if (v == SampleVerdict::kTakenOver) last_takeover_ns_.store(now, std::memory_order_relaxed);
+    if (accepted(v)) {
+      peer_alarms_.store(r.msg.link_alarms, std::memory_order_relaxed);
+      in_box_.write(r);
+    }
   }
 
   void writer_loop() {
@@ -276,8 +334,16 @@ class Endpoint {
   }
 
   DdsOptions opt_;
+  LinkParams link_;
   const dds_topic_descriptor_t* desc_;
+  std::uint64_t own_session_;
+  bool secured_ = false;
   std::string config_;
+  dds_instance_handle_t last_handle_ = 0;
+  std::uint64_t last_source_ = 0;
+  std::atomic<std::int64_t> last_foreign_ns_{0}, last_jump_ns_{0}, last_not_commander_ns_{0}, last_takeover_ns_{0};
+  std::atomic<std::uint64_t> not_commander_{0}, unacknowledged_{0}, other_commander_{0};
+  std::atomic<std::uint32_t> peer_alarms_{0};
   dds_entity_t subscriber_ = 0, out_topic_ = 0, in_topic_ = 0, writer_ = 0, reader_ = 0;
   StreamReceiver receiver_;
   mutable std::mutex stats_mutex_;
@@ -296,54 +362,20 @@ class Endpoint {
 
 // ---------------------------------------------------------------------------------------
 
-void DdsOptions::validate() const {
-  if (domain_id > 232) throw std::invalid_argument("dds: domain id must be in [0, 232], got " + std::to_string(domain_id));
-  if (partition.empty()) throw std::invalid_argument("dds: partition must not be empty");
-  if (partition.find_first_of("*?[]\\") != std::string::npos)
-    throw std::invalid_argument("dds: partition '" + partition + "' must not contain wildcards");
-  if (joint_states_decimation < 0) throw std::invalid_argument("dds: joint_states_decimation must be >= 0");
-  for (const auto& p : peers)
-    if (p.empty()) throw std::invalid_argument("dds: empty peer address");
-  if (!ros_namespace.empty() &&
-      ros_namespace.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/") !=
-          std::string::npos)
-    throw std::invalid_argument("dds: ros_namespace '" + ros_namespace + "' has characters ROS 2 does not allow");
-}
-
-std::string DdsOptions::cyclone_config() const {
-  if (network_interface.empty() && peers.empty()) return "";
-  std::string x = "<CycloneDDS><Domain Id=\"any\"><General>";
-  if (!network_interface.empty()) {
-    x += "<Interfaces><NetworkInterface ";
-    x += looks_like_address(network_interface) ? "address=\"" : "name=\"";
-    x += xml_escape(network_interface) + "\"/></Interfaces>";
-  }
-  if (!peers.empty()) x += "<AllowMulticast>false</AllowMulticast>";
-  x += "</General>";
-  if (!peers.empty()) {
-    // Unicast discovery: every participant needs a well-known port (participant index).
-    x += "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers>";
-    for (const auto& p : peers) x += "<Peer address=\"" + xml_escape(p) + "\"/>";
-    x += "</Peers></Discovery>";
-  }
-  x += "</Domain></CycloneDDS>";
-  return x;
-}
-
 using MasterBase = Endpoint<CommandMsg, nudge_msgs_msg_dds__OperatorCommand_, StateMsg, nudge_msgs_msg_dds__SlaveState_>;
 using SlaveBase = Endpoint<StateMsg, nudge_msgs_msg_dds__SlaveState_, CommandMsg, nudge_msgs_msg_dds__OperatorCommand_>;
 
 struct MasterEndpoint::Impl : MasterBase {
-  Impl(const DdsOptions& o, const LinkParams& l)
+  Impl(const DdsOptions& o, const LinkParams& l, std::uint64_t session)
       : MasterBase(o, l, &nudge_msgs_msg_dds__OperatorCommand__desc, kCommandTopic,
-                   &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic) {
+                   &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, session) {
     start_writer_thread();
   }
   ~Impl() override { teardown(); }
 };
 
-MasterEndpoint::MasterEndpoint(const DdsOptions& options, const LinkParams& link)
-    : impl_(std::make_unique<Impl>(options, link)) {}
+MasterEndpoint::MasterEndpoint(const DdsOptions& options, const LinkParams& link, std::uint64_t session)
+    : impl_(std::make_unique<Impl>(options, link, session)) {}
 MasterEndpoint::~MasterEndpoint() = default;
 void MasterEndpoint::publish(const CommandMsg& msg) noexcept { impl_->publish(msg); }
 bool MasterEndpoint::latest(Received<StateMsg>& out) noexcept { return impl_->latest(out); }
@@ -372,9 +404,9 @@ struct SlaveEndpoint::Impl : SlaveBase {
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(1));
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-      js_topic_ = check(dds_create_topic(participant_, &sensor_msgs_msg_dds__JointState__desc, topic.c_str(), q, nullptr),
+      js_topic_ = check_permitted(dds_create_topic(participant_, &sensor_msgs_msg_dds__JointState__desc, topic.c_str(), q, nullptr),
                         topic);
-      js_writer_ = check(dds_create_writer(participant_, js_topic_, q, nullptr), "writer " + topic);
+      js_writer_ = check_permitted(dds_create_writer(participant_, js_topic_, q, nullptr), "writer " + topic);
       dds_delete_qos(q);
       for (int i = 0; i < kArmDof; ++i) name_ptrs_[i] = names_[i].data();
     }

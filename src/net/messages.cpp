@@ -18,6 +18,7 @@ const char* invalid_reason(const CommandMsg& m) noexcept {
   if (!m.lambda.allFinite()) return "non-finite lambda";
   if (m.lambda_dof < 0 || m.lambda_dof > 6) return "lambda_dof out of range";
   if (!energy_ok(m.energy_in_J)) return "invalid passivity energy";
+  if (static_cast<std::uint8_t>(m.handover) > static_cast<std::uint8_t>(Handover::kTakeOver)) return "unknown handover request";
   return nullptr;
 }
 

@@ -163,6 +163,9 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
   st.step_result = static_cast<std::uint8_t>(r);
   st.guard_flags = out_.guard_flags;
   st.energy_in_J = pc_.energy().in;
+  // The acknowledgement: the master whose commands this slave accepts (the receiver's bound
+  // sender; none after a release).
+  st.commander_session = have && !cmd.arrival.released ? cmd.arrival.session : 0;
 }
 
 // ------------------------------------------------------------------------------ master
@@ -225,9 +228,23 @@ bool MasterNode::step(std::int64_t now_ns, bool have, const Received<StateMsg>& 
   for (int i = 0; i < lambda.size(); ++i) cmd.lambda[i] = lambda[i];
   cmd.energy_in_J = pc_.energy().in;
   cmd.state_sequence_echo = last_state_seq_;
+  // A take-over request stands until the slave names this master as its commander.
+  if (handover_ == Handover::kTakeOver && have && st.msg.commander_session == session_) handover_ = Handover::kNone;
+  cmd.handover = handover_;
   // Without a usable device reading nothing is sent: the slave sees the stream go stale and
   // stops (a neutral command would leave the autonomy running without an operator).
   return sample_ok;
+}
+
+void MasterNode::release_command(std::int64_t now_ns, CommandMsg& cmd) noexcept {
+  cmd = CommandMsg{};
+  cmd.session = session_;
+  cmd.sequence = ++seq_;
+  cmd.stamp_ns = now_ns;
+  cmd.lambda_dof = cfg_.map.dof;
+  cmd.energy_in_J = pc_.energy().in;
+  cmd.state_sequence_echo = last_state_seq_;
+  cmd.handover = Handover::kRelease;
 }
 
 }  // namespace nudge::net

@@ -88,6 +88,8 @@ void to_wire(const CommandMsg& m, nudge_msgs_msg_dds__OperatorCommand_& w) {
   w.close_gripper = m.close_gripper;
   copy_out(m.energy_in_J, w.energy_in_J);
   w.state_sequence_echo = m.state_sequence_echo;
+  w.handover = static_cast<std::uint8_t>(m.handover);
+  w.link_alarms = m.link_alarms;
 }
 void from_wire(const nudge_msgs_msg_dds__OperatorCommand_& w, CommandMsg& m) {
   m.stamp_ns = w.send_steady_ns;
@@ -101,6 +103,8 @@ void from_wire(const nudge_msgs_msg_dds__OperatorCommand_& w, CommandMsg& m) {
   m.close_gripper = w.close_gripper;
   copy_in(w.energy_in_J, m.energy_in_J);
   m.state_sequence_echo = w.state_sequence_echo;
+  m.handover = static_cast<Handover>(w.handover);  // out-of-range values: invalid_reason()
+  m.link_alarms = w.link_alarms;
 }
 void to_wire(const StateMsg& m, nudge_msgs_msg_dds__SlaveState_& w) {
   to_ros_time(w.header.stamp);
@@ -128,6 +132,8 @@ void to_wire(const StateMsg& m, nudge_msgs_msg_dds__SlaveState_& w) {
   w.step_result = m.step_result;
   w.guard_flags = m.guard_flags;
   copy_out(m.energy_in_J, w.energy_in_J);
+  w.commander_session = m.commander_session;
+  w.link_alarms = m.link_alarms;
 }
 void from_wire(const nudge_msgs_msg_dds__SlaveState_& w, StateMsg& m) {
   m.stamp_ns = w.send_steady_ns;
@@ -153,6 +159,8 @@ void from_wire(const nudge_msgs_msg_dds__SlaveState_& w, StateMsg& m) {
   m.step_result = w.step_result;
   m.guard_flags = w.guard_flags;
   copy_in(w.energy_in_J, m.energy_in_J);
+  m.commander_session = w.commander_session;
+  m.link_alarms = w.link_alarms;
 }
 
 }  // namespace nudge::net::wire

@@ -2,13 +2,17 @@ if(NOT TARGET nudge_net)
   return()
 endif()
 find_package(CycloneDDS REQUIRED)  # imported targets are directory-scoped
-set(_net_test_sources test_link.cpp test_passivity.cpp test_dds.cpp)
+set(_net_test_sources test_link.cpp test_passivity.cpp test_dds.cpp test_security.cpp)
 set(_net_test_deps nudge::net)
 if(TARGET nudge_sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_nodes.cpp)
   list(APPEND _net_test_sources test_nodes.cpp)
   list(APPEND _net_test_deps nudge::sim)
 endif()
-nudge_add_test(nudge_net_tests SOURCES ${_net_test_sources} DEPS ${_net_test_deps} CycloneDDS::ddsc LABELS net)
+nudge_add_test(nudge_net_tests SOURCES ${_net_test_sources} DEPS ${_net_test_deps} CycloneDDS::ddsc
+               nlohmann_json::nlohmann_json LABELS net)
+# test_security.cpp runs the peers of a secured link as processes (tools/ddspeer).
+add_dependencies(nudge_net_tests ddspeer)
+target_compile_definitions(nudge_net_tests PRIVATE NUDGE_DDSPEER="$<TARGET_FILE:ddspeer>")
 # test_dds.cpp writes raw CDR through the internal wire conversion of src/net.
 target_include_directories(nudge_net_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/net ${PROJECT_BINARY_DIR}/src/net)
 

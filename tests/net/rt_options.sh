@@ -11,12 +11,12 @@ fail() { echo "FAIL: $*"; for f in "$TMP"/*.log; do echo "--- $f"; cat "$f"; don
 DOMAIN=$(( $$ % 200 + 20 ))
 PART=rt_options_$$
 
-"$NUDGE" slave --domain $DOMAIN --partition $PART --duration 3 --wait-peer 10 --fifo --mlock \
+"$NUDGE" slave --domain $DOMAIN --partition $PART --iface lo --peer 127.0.0.1 --duration 3 --wait-peer 10 --fifo --mlock \
   --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
 SLAVE=$!
 sleep 0.3
 # CPU 1023 does not exist here: the run goes on without pinning, with a warning.
-"$NUDGE" master --domain $DOMAIN --partition $PART --device sim --duration 2 --wait-peer 10 --fifo --priority 70 \
+"$NUDGE" master --domain $DOMAIN --partition $PART --iface lo --peer 127.0.0.1 --device sim --duration 2 --wait-peer 10 --fifo --priority 70 \
   --cpu 1023 --summary "$TMP/master.json" >"$TMP/master.log" 2>&1
 rc=$?  # 0: the block was lifted, 1: not (2 s is too short for a trial): both are a clean run
 [ $rc -le 1 ] || fail "master exited with $rc"

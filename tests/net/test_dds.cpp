@@ -248,3 +248,138 @@ TEST(DdsEndpoints, RefusesSamplesWithAnXcdr2EncapsulationAndCountsThem) {
   EXPECT_EQ(r.msg.sequence, 3u);
   dds_delete(pp);
 }
+
+// ---------------------------------------------------------------------------- one commander
+
+namespace {
+// Publishes commands of `session` until the slave has taken one (or the timeout).
+bool feed(MasterEndpoint& m, CommandMsg& c, SlaveEndpoint& s, Received<CommandMsg>& r, int max_ms = 5000) {
+  for (int i = 0; i < max_ms; ++i) {
+    ++c.sequence;
+    c.stamp_ns = steady_now_ns();
+    m.publish(c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (s.latest(r)) return true;
+  }
+  return false;
+}
+}  // namespace
+
+// Issue 17: two masters on one domain and partition; the slave switched between them at every
+// stall. Now it follows the first, refuses the second (counted, an alarm in its states) and
+// keeps refusing it after the first goes quiet; the second master sees a slave that names
+// another commander.
+TEST(DdsEndpoints, ASlaveFollowsOneMasterAndRefusesASecond) {
+  const DdsOptions o = loopback("two_masters");
+  SlaveEndpoint slave(o, kNames);
+  MasterEndpoint a(o, LinkParams{}, 0xA), b(o, LinkParams{}, 0xB);
+  ASSERT_TRUE(slave.wait_for_peer(10.0));
+  CommandMsg ca, cb;
+  ca.session = 0xA;
+  cb.session = 0xB;
+  Received<CommandMsg> r;
+  ASSERT_TRUE(feed(a, ca, slave, r));
+  EXPECT_EQ(r.msg.session, 0xAu);
+  StateMsg st;
+  st.session = 0x51;
+  Received<StateMsg> rs;
+  std::uint64_t got_b = 0;
+  for (int i = 0; i < 400; ++i) {
+    ++cb.sequence;
+    b.publish(cb);
+    if (i % 2 == 0) {  // A keeps commanding, at half rate
+      ++ca.sequence;
+      a.publish(ca);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (slave.latest(r)) got_b += r.msg.session == 0xB;
+    st.sequence = static_cast<std::uint64_t>(i + 1);
+    st.commander_session = 0xA;  // what SlaveNode puts in: the bound master
+    slave.publish(st);
+  }
+  EXPECT_EQ(got_b, 0u) << "a command of the second master reached the slave";
+  const EndpointStatus s = slave.status();
+  EXPECT_GT(s.incoming.foreign, 100u);
+  EXPECT_EQ(s.incoming.foreign_session, 0xBu);
+  EXPECT_EQ(s.incoming.sessions, 1u);
+  EXPECT_TRUE(s.alarms & kAlarmForeignSender);
+  // The second master: every state names A as commander, so B uses none of them and alarms.
+  EXPECT_FALSE(b.latest(rs));
+  EXPECT_GT(b.status().not_commander, 100u);
+  EXPECT_EQ(b.status().other_commander, 0xAu);
+  EXPECT_TRUE(b.status().alarms & kAlarmNotCommander);
+  // A uses them, and sees the slave's alarm (states carry the slave's alarm bits).
+  ASSERT_TRUE(eventually([&] { return a.latest(rs); }));
+  EXPECT_TRUE(eventually([&] { return (a.status().peer_alarms & kAlarmForeignSender) != 0; }));
+  // A goes quiet (a crash): B still cannot take the slave without asking.
+  for (int i = 0; i < 100; ++i) {
+    ++cb.sequence;
+    b.publish(cb);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_FALSE(slave.latest(r) && r.msg.session == 0xB);
+}
+
+// The hijack of issue 17 over DDS: a peer copies the master's session and sends with the
+// sequence number jumped by 10^9. Through its own writer: foreign. Through the master's
+// writer (a sender that skipped numbers by mistake): a jump. The real master continues.
+TEST(DdsEndpoints, ACopiedSessionOrASequenceJumpIsRefusedAndTheMasterContinues) {
+  const DdsOptions o = loopback("hijack");
+  SlaveEndpoint slave(o, kNames);
+  MasterEndpoint master(o), rogue(o);
+  ASSERT_TRUE(slave.wait_for_peer(10.0));
+  ASSERT_TRUE(eventually([&] { return slave.status().matched_writers == 2; }));
+  CommandMsg c;
+  c.session = 0xC0FFEE;
+  Received<CommandMsg> r;
+  ASSERT_TRUE(feed(master, c, slave, r));
+  CommandMsg evil = c;
+  evil.master.x[0] = 0.1;
+  for (int i = 0; i < 200; ++i) {
+    evil.sequence = c.sequence + 1000000000ull + static_cast<std::uint64_t>(i);
+    rogue.publish(evil);
+    if (i >= 100 && i < 105) {  // several, as best effort may lose one
+      CommandMsg jumped = c;
+      jumped.sequence = c.sequence + 1000000000ull + static_cast<std::uint64_t>(i);
+      master.publish(jumped);
+    } else {
+      ++c.sequence;
+      master.publish(c);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (slave.latest(r)) ASSERT_EQ(r.msg.master.x[0], 0.0) << "a hijacked command was accepted";
+  }
+  const EndpointStatus s = slave.status();
+  EXPECT_GT(s.incoming.foreign, 100u) << "the copied session through another writer";
+  EXPECT_GE(s.incoming.jumps, 1u) << "the jumps through the master's own writer";
+  ++c.sequence;
+  EXPECT_TRUE(feed(master, c, slave, r)) << "the real master is not locked out";
+  EXPECT_EQ(r.msg.session, 0xC0FFEEu);
+}
+
+// The master side: states of a slave that has no commander yet are not used (and are no
+// alarm); states that name this master are.
+TEST(DdsEndpoints, AMasterUsesOnlyStatesOfASlaveThatNamesIt) {
+  const DdsOptions o = loopback("ack");
+  SlaveEndpoint slave(o, kNames);
+  MasterEndpoint master(o, LinkParams{}, 0x77);
+  ASSERT_TRUE(master.wait_for_peer(10.0));
+  StateMsg st;
+  st.session = 3;
+  Received<StateMsg> rs;
+  for (int i = 1; i <= 100; ++i) {
+    st.sequence = static_cast<std::uint64_t>(i);
+    slave.publish(st);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_FALSE(master.latest(rs));
+  EXPECT_GT(master.status().unacknowledged, 50u);
+  EXPECT_EQ(master.status().alarms, 0u);
+  st.commander_session = 0x77;
+  ASSERT_TRUE(eventually([&] {
+    ++st.sequence;
+    slave.publish(st);
+    return master.latest(rs);
+  }));
+  EXPECT_EQ(rs.msg.commander_session, 0x77u);
+}

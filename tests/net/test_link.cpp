@@ -1,7 +1,9 @@
 // Sequence filtering, staleness, resume rules and cue fading with a fake clock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "nudge/net/channel_model.hpp"
 #include "nudge/net/link.hpp"
@@ -31,7 +33,7 @@ TEST(StreamReceiver, DropsDuplicatesAndReorderedSamples) {
   EXPECT_EQ(r.stats().accepted, 3u);
 }
 
-TEST(StreamReceiver, AnotherSessionCannotTakeOverALiveStream) {
+TEST(StreamReceiver, AnotherSessionIsRefusedEvenAfterTheFirstWentQuiet) {
   LinkParams p;
   p.stale_after_s = 0.008;
   StreamReceiver r(p);
@@ -39,11 +41,16 @@ TEST(StreamReceiver, AnotherSessionCannotTakeOverALiveStream) {
   ASSERT_TRUE(accepted(r.on_sample(1, 10, 0, a)));
   EXPECT_EQ(r.on_sample(2, 1, 1 * kMs, a), SampleVerdict::kForeign);
   EXPECT_TRUE(accepted(r.on_sample(1, 11, 2 * kMs, a)));
-  // After the first sender has been silent longer than the staleness limit, a restarted
-  // sender (new session, sequence from 1) is adopted.
-  EXPECT_EQ(r.on_sample(2, 1, 2 * kMs + 9 * kMs, a), SampleVerdict::kNewSession);
-  EXPECT_EQ(a.session, 2u);
-  EXPECT_EQ(a.run, 1u);
+  // A gap of a few ms (a stall) or even seconds: no take-over without an explicit request.
+  EXPECT_EQ(r.on_sample(2, 1, 2 * kMs + 9 * kMs, a), SampleVerdict::kForeign);
+  EXPECT_EQ(r.on_sample(2, 2, 5000 * kMs, a), SampleVerdict::kForeign);
+  EXPECT_EQ(a.session, 1u) << "a refused sample leaves the last accepted arrival untouched";
+  EXPECT_EQ(r.stats().foreign, 3u);
+  EXPECT_EQ(r.stats().foreign_session, 2u);
+  EXPECT_EQ(r.stats().sessions, 1u);
+  EXPECT_EQ(r.stats().bound_session, 1u);
+  // The first sender comes back after its gap: it is still the commander.
+  EXPECT_TRUE(accepted(r.on_sample(1, 5000, 5001 * kMs, a)));
 }
 
 TEST(StreamReceiver, APauseBreaksTheRunEvenWithoutASequenceGap) {
@@ -207,4 +214,208 @@ TEST(InvalidReason, NonFiniteOrOutOfRangeMessagesAreRejectedWithAReason) {
   sb = s;
   sb.cue_dof = 7;
   EXPECT_NE(invalid_reason(sb), nullptr);
+}
+
+// ---------------------------------------------------------------------------- one commander
+
+namespace {
+SampleMeta from(std::uint64_t session, std::uint64_t seq, std::uint64_t source = 0, Handover h = Handover::kNone) {
+  return SampleMeta{session, seq, source, h};
+}
+}  // namespace
+
+// Issue 17's hijack: a peer copies the master's session (it read the commands) and sends with
+// the sequence number jumped by 10^9. It comes through another DDS writer, so it is foreign;
+// even from the same writer the jump is impossible. Either way the real master continues.
+TEST(StreamReceiver, SessionCopyWithASequenceJumpIsRefusedAndTheRealMasterContinues) {
+  StreamReceiver r;
+  Arrival a;
+  const std::uint64_t master_writer = 0xAAAA, rogue_writer = 0xBBBB;
+  std::int64_t t = 0;
+  for (std::uint64_t k = 1; k <= 50; ++k, t += kMs) ASSERT_TRUE(accepted(r.on_sample(from(7, k, master_writer), t, a)));
+  EXPECT_EQ(r.on_sample(from(7, 50 + 1000000000ull, rogue_writer), t, a), SampleVerdict::kForeign);
+  EXPECT_EQ(r.on_sample(from(7, 50 + 1000000000ull, master_writer), t, a), SampleVerdict::kJump);
+  EXPECT_EQ(r.stats().jumps, 1u);
+  EXPECT_EQ(r.stats().foreign, 1u);
+  EXPECT_EQ(a.sequence, 50u);
+  // The real master is not locked out ("reordered" before the fix): its next sample is taken.
+  EXPECT_EQ(r.on_sample(from(7, 51, master_writer), t + kMs, a), SampleVerdict::kAccepted);
+  EXPECT_EQ(a.sequence, 51u);
+  EXPECT_EQ(a.run, 51u) << "the refused samples do not break the run";
+  const std::uint32_t alarms = link_alarms(r.stats(), t + kMs, LinkParams{});
+  EXPECT_TRUE(alarms & kAlarmForeignSender);
+  EXPECT_TRUE(alarms & kAlarmSequenceJump);
+  EXPECT_EQ(link_alarms(r.stats(), t + 2000 * kMs, LinkParams{}), 0u) << "alarm bits clear after alarm_hold_s";
+}
+
+// A sender that was silent (a cut link) has counted on meanwhile: its jump is within what
+// its tick rate allows over the elapsed time, so it is taken.
+TEST(StreamReceiver, AfterAGapTheSequenceMayAdvanceByTheElapsedTime) {
+  LinkParams p;
+  StreamReceiver r(p);
+  Arrival a;
+  ASSERT_TRUE(accepted(r.on_sample(from(3, 100), 0, a)));
+  // 2 s later, 2000 ticks on: accepted (a gap, the run restarts).
+  EXPECT_EQ(r.on_sample(from(3, 2100), 2000 * kMs, a), SampleVerdict::kAccepted);
+  EXPECT_EQ(a.run, 1u);
+  // The window: max_sequence_jump plus twice the elapsed ticks, no more.
+  const std::uint64_t window = p.max_sequence_jump;
+  EXPECT_EQ(r.on_sample(from(3, 2100 + window + 2 * 10 + 1), 2010 * kMs, a), SampleVerdict::kJump);
+  EXPECT_EQ(r.on_sample(from(3, 2100 + window + 2 * 10), 2010 * kMs, a), SampleVerdict::kAccepted);
+}
+
+TEST(StreamReceiver, ReleaseFreesTheLinkForTheNextMasterAndStopsTheGate) {
+  LinkParams p;
+  p.resume_samples = 5;
+  StreamReceiver r(p);
+  CommandGate g(p);
+  Arrival a;
+  std::int64_t t = 0;
+  for (std::uint64_t k = 1; k <= 10; ++k, t += kMs) {
+    r.on_sample(from(1, k), t, a);
+    g.update(true, a, t);
+  }
+  ASSERT_TRUE(g.following());
+  EXPECT_EQ(r.on_sample(from(2, 1), t, a), SampleVerdict::kForeign) << "B waits while A commands";
+  EXPECT_EQ(r.on_sample(from(1, 11, 0, Handover::kRelease), t, a), SampleVerdict::kReleased);
+  EXPECT_TRUE(a.released);
+  EXPECT_FALSE(g.update(true, a, t)) << "a release stops the slave at once, not after the staleness limit";
+  EXPECT_EQ(g.stops(), 1u);
+  EXPECT_FALSE(r.bound());
+  // A's remaining release samples bind nothing; B binds, and needs N consecutive samples.
+  EXPECT_EQ(r.on_sample(from(1, 12, 0, Handover::kRelease), t + kMs, a), SampleVerdict::kIgnored);
+  int resumed_at = -1;
+  for (std::uint64_t k = 2; k <= 10; ++k) {
+    t += kMs;
+    const SampleVerdict v = r.on_sample(from(2, k), t, a);
+    EXPECT_EQ(v, k == 2 ? SampleVerdict::kNewSession : SampleVerdict::kAccepted);
+    if (g.update(true, a, t) && resumed_at < 0) resumed_at = static_cast<int>(k);
+  }
+  EXPECT_EQ(resumed_at, 6);
+  EXPECT_EQ(r.stats().releases, 1u);
+  EXPECT_EQ(r.stats().sessions, 2u);
+  EXPECT_EQ(r.on_sample(from(1, 13), t, a), SampleVerdict::kForeign) << "now A is the other sender";
+}
+
+TEST(StreamReceiver, TakeOverOnlyWhenAskedAndOnlyAfterTheBoundSenderWasQuiet) {
+  LinkParams p;  // handover_quiet_s = 0.5
+  StreamReceiver r(p);
+  Arrival a;
+  std::int64_t t = 0;
+  for (std::uint64_t k = 1; k <= 10; ++k, t += kMs) r.on_sample(from(1, k), t, a);
+  const std::int64_t last = t - kMs;
+  // B asks while A is live, and after a stall far longer than the staleness limit.
+  EXPECT_EQ(r.on_sample(from(2, 1, 0, Handover::kTakeOver), t, a), SampleVerdict::kForeign);
+  EXPECT_EQ(r.on_sample(from(2, 2, 0, Handover::kTakeOver), last + 100 * kMs, a), SampleVerdict::kForeign);
+  EXPECT_EQ(r.on_sample(from(2, 3, 0, Handover::kTakeOver), last + 499 * kMs, a), SampleVerdict::kForeign);
+  // Without asking, never.
+  EXPECT_EQ(r.on_sample(from(2, 4), last + 600 * kMs, a), SampleVerdict::kForeign);
+  // Asked, and A silent for 0.5 s: taken over.
+  EXPECT_EQ(r.on_sample(from(2, 5, 0, Handover::kTakeOver), last + 500 * kMs, a), SampleVerdict::kTakenOver);
+  EXPECT_EQ(a.session, 2u);
+  EXPECT_EQ(a.run, 1u);
+  EXPECT_EQ(r.stats().takeovers, 1u);
+  EXPECT_TRUE(link_alarms(r.stats(), last + 600 * kMs, p) & kAlarmTakenOver);
+  // A comes back: now A is the foreign one.
+  EXPECT_EQ(r.on_sample(from(1, 600), last + 600 * kMs, a), SampleVerdict::kForeign);
+}
+
+// Property test of the session and sequence logic: random streams from four senders (two
+// sessions sharing a writer, a copied session through another writer), random sequence
+// steps from -3 to 10^9, random arrival gaps, random release and take-over requests. Each
+// verdict is checked against the rules stated in link.hpp, from the receiver's own history.
+TEST(StreamReceiverProperty, OneSenderAtATimeAndOnlyPossibleSequenceSteps) {
+  struct Sender {
+    std::uint64_t session, source, seq;
+  };
+  std::uint64_t total = 0, accepted_n = 0, handovers = 0, jumps_refused = 0;
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    std::mt19937_64 rng(seed);
+    LinkParams p;
+    p.handover_quiet_s = 0.05;
+    StreamReceiver r(p);
+    Sender senders[4] = {{1, 10, 0}, {2, 10, 0}, {1, 20, 0}, {3, 30, 0}};  // #2 copies #0's session
+    bool bound = false;
+    std::uint64_t b_session = 0, b_source = 0, b_seq = 0;
+    std::int64_t b_arrival = 0, t = 0;
+    for (int e = 0; e < 4000; ++e) {
+      const int i = static_cast<int>(rng() % 4);
+      const std::uint64_t kind = rng() % 100;
+      std::int64_t step = static_cast<std::int64_t>(rng() % 4);
+      if (kind < 3) step = -static_cast<std::int64_t>(rng() % 3);
+      if (kind >= 97) step = 1000000000;
+      senders[i].seq = static_cast<std::uint64_t>(std::max<std::int64_t>(1, static_cast<std::int64_t>(senders[i].seq) + step));
+      const Handover h = kind % 37 == 0 ? Handover::kRelease : (kind % 11 == 0 ? Handover::kTakeOver : Handover::kNone);
+      t += static_cast<std::int64_t>(rng() % 3000) * 1000;  // 0..3 ms
+      if (rng() % 200 == 0) t += 80 * kMs;                  // now and then a long silence
+      const SampleMeta m{senders[i].session, senders[i].seq, senders[i].source, h};
+      Arrival a;
+      const SampleVerdict v = r.on_sample(m, t, a);
+      ++total;
+      const bool same = bound && m.session == b_session && m.source == b_source;
+      switch (v) {
+        case SampleVerdict::kNewSession:
+          ASSERT_FALSE(bound) << "bound on a link that was not free";
+          ASSERT_NE(h, Handover::kRelease);
+          break;
+        case SampleVerdict::kTakenOver:
+          ASSERT_TRUE(bound && !same && h == Handover::kTakeOver) << "take-over without a request";
+          ASSERT_GE(t - b_arrival, static_cast<std::int64_t>(p.handover_quiet_s * 1e9)) << "take-over of a live sender";
+          ++handovers;
+          break;
+        case SampleVerdict::kAccepted:
+        case SampleVerdict::kReleased: {
+          ASSERT_TRUE(same) << "accepted a sample of another sender";
+          ASSERT_GT(m.sequence, b_seq);
+          const std::uint64_t allowed = p.max_sequence_jump + 2 * static_cast<std::uint64_t>((t - b_arrival) / 1000000);
+          ASSERT_LE(m.sequence - b_seq, allowed) << "accepted an impossible jump";
+          ASSERT_EQ(v == SampleVerdict::kReleased, h == Handover::kRelease);
+          break;
+        }
+        case SampleVerdict::kForeign:
+          ASSERT_TRUE(bound && !same);
+          ASSERT_FALSE(h == Handover::kTakeOver && t - b_arrival >= static_cast<std::int64_t>(p.handover_quiet_s * 1e9))
+              << "a due take-over was refused";
+          break;
+        case SampleVerdict::kJump:
+          ASSERT_TRUE(same && m.sequence > b_seq);
+          ASSERT_GT(m.sequence - b_seq, p.max_sequence_jump + 2 * static_cast<std::uint64_t>((t - b_arrival) / 1000000))
+              << "refused a possible step";
+          ++jumps_refused;
+          break;
+        case SampleVerdict::kDuplicate: ASSERT_TRUE(same && m.sequence == b_seq); break;
+        case SampleVerdict::kReordered: ASSERT_TRUE(same && m.sequence < b_seq); break;
+        case SampleVerdict::kIgnored: ASSERT_TRUE(!bound && h == Handover::kRelease); break;
+      }
+      if (accepted(v)) {
+        ++accepted_n;
+        ASSERT_EQ(a.session, m.session);
+        ASSERT_EQ(a.sequence, m.sequence);
+        ASSERT_EQ(a.arrival_ns, t);
+        bound = v != SampleVerdict::kReleased;
+        b_session = m.session;
+        b_source = m.source;
+        b_seq = m.sequence;
+        b_arrival = t;
+      }
+      ASSERT_EQ(r.bound(), bound);
+    }
+    const StreamStats& s = r.stats();
+    ASSERT_EQ(s.accepted + s.duplicates + s.reordered + s.foreign + s.jumps + s.ignored, 4000u) << "every sample counted once";
+  }
+  // The generator reaches every branch (otherwise the test proves little).
+  EXPECT_GT(accepted_n, total / 10);
+  EXPECT_GT(handovers, 10u);
+  EXPECT_GT(jumps_refused, 100u);
+}
+
+TEST(CommandGate, NeverStartsOnAReleasedCommand) {
+  LinkParams p;
+  p.resume_samples = 1;
+  CommandGate g(p);
+  Arrival a;
+  a.run = 100;
+  a.session = 1;
+  a.released = true;
+  EXPECT_FALSE(g.update(true, a, 0));
 }

@@ -387,3 +387,59 @@ TEST(PassivityEndToEnd, PvChannelStaysPassiveWithLargeCuesUnderDelayAndLoss) {
     EXPECT_EQ(r.stops, 0u);
   }
 }
+
+// ------------------------------------------------------------------------------------------
+// One commander at the nodes: the slave names the master it follows in its states (the
+// master's acknowledgement), a release stops it at once, and a master's take-over request
+// stands until the slave names it.
+
+TEST(SlaveNodeLink, StatesNameTheCommanderAndAReleaseStopsAtOnce) {
+  SlaveRig<> rig(control::parse_condition("T+PV"), SlaveNodeConfig{}, sim::default_scene().q_home);
+  StreamReceiver rx(LinkParams{});
+  Received<CommandMsg> latest;
+  StateMsg st;
+  bool have = false;
+  for (int k = 1; k <= 200; ++k) {
+    const std::int64_t t = static_cast<std::int64_t>(k) * kMs;
+    if (accepted(rx.on_sample(5, k, t, latest.arrival))) {
+      latest.msg = command(k, Vec6::Zero());
+      have = true;
+    }
+    rig.node.step(t, have, latest, st);
+  }
+  ASSERT_TRUE(rig.node.following());
+  EXPECT_EQ(st.commander_session, 5u);
+  const std::int64_t t = 201 * kMs;
+  SampleMeta rel{5, 201, 0, Handover::kRelease};
+  ASSERT_EQ(rx.on_sample(rel, t, latest.arrival), SampleVerdict::kReleased);
+  rig.node.step(t, true, latest, st);
+  EXPECT_FALSE(rig.node.following()) << "stopped in the tick of the release, not 5 ms later";
+  EXPECT_EQ(st.commander_session, 0u) << "released: no commander";
+  EXPECT_EQ(st.link_state, LinkState::kWaiting);
+}
+
+TEST(MasterNodeLink, ATakeOverRequestStandsUntilTheSlaveNamesThisMaster) {
+  HandHeldHandle handle(0.0);
+  handle.configure({});
+  handle.activate();
+  MasterNodeConfig mc;
+  mc.coupling = control::default_control_settings().coupling(control::parse_condition("S+PV"));
+  mc.map = control::axis_map_for(control::default_control_settings(), control::parse_condition("S+PV"));
+  MasterNode node(handle, mc, 0xB);
+  node.set_handover(Handover::kTakeOver);
+  Received<StateMsg> st;
+  CommandMsg cmd;
+  st.msg.commander_session = 0xA;  // the slave still names the old master
+  st.msg.sequence = 1;
+  ASSERT_TRUE(node.step(kMs, true, st, cmd));
+  EXPECT_EQ(cmd.handover, Handover::kTakeOver);
+  st.msg.commander_session = 0xB;  // acknowledged
+  st.msg.sequence = 2;
+  node.step(2 * kMs, true, st, cmd);
+  EXPECT_EQ(cmd.handover, Handover::kNone);
+  node.release_command(3 * kMs, cmd);
+  EXPECT_EQ(cmd.handover, Handover::kRelease);
+  EXPECT_EQ(cmd.session, 0xBu);
+  EXPECT_EQ(cmd.sequence, 3u) << "the release continues the sequence";
+  EXPECT_TRUE(cmd.master.x.isZero());
+}

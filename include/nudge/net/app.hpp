@@ -6,10 +6,12 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdio>
 #include <chrono>
 #include <csignal>
 #include <functional>
+#include <mutex>
 #include <random>
 #include <string>
 #include <thread>
@@ -42,6 +44,10 @@ inline void add_common_options(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--partition", o.dds.partition, "DDS partition of the nudge topics");
   sub.add_option("--iface", o.dds.network_interface, "network interface name or address for DDS (default: Cyclone's choice)");
   sub.add_option("--peer", o.dds.peers, "unicast discovery peer (repeatable); disables multicast");
+  sub.add_option("--security", o.dds.security_dir,
+                 "DDS Security: this node's folder made by `nudge keys` (identity, permissions, CA); docs/security.md");
+  sub.add_flag("--insecure", o.dds.insecure,
+               "run without DDS Security on a network other than loopback (anyone on it can command the robot)");
   sub.add_option("--config", o.config_file, "YAML configuration (control: and scene: sections)")->check(CLI::ExistingFile);
   sub.add_option("--condition", o.condition, "S+PV, S+VV, T+PV or T+VV");
   sub.add_option("--duration", o.duration_s, "run time in s (0: until interrupted)")->check(CLI::NonNegativeNumber);
@@ -82,7 +88,8 @@ struct Config {
   control::Condition condition;
 };
 
-inline Config read_config(const CommonOptions& o) {
+// Also sets the link's sender period to the control period (both sides tick at it).
+inline Config read_config(CommonOptions& o) {
   Config c;
   c.condition = control::parse_condition(o.condition);
   if (!o.config_file.empty()) {
@@ -98,8 +105,119 @@ inline Config read_config(const CommonOptions& o) {
       s.finish();
     }
   }
+  o.link.sender_period_s = c.control.common.dt_s;
+  o.link.validate();
   return c;
 }
+
+inline std::string hex_session(std::uint64_t s) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(s));
+  return b;
+}
+
+inline std::string alarm_text(std::uint32_t a) {
+  std::string t;
+  auto add = [&](std::uint32_t bit, const char* what) {
+    if (a & bit) t += (t.empty() ? "" : ", ") + std::string(what);
+  };
+  add(kAlarmForeignSender, "samples from another sender refused");
+  add(kAlarmSequenceJump, "impossible sequence jumps refused");
+  add(kAlarmNotCommander, "the slave follows another master");
+  add(kAlarmTakenOver, "commander taken over");
+  return t;
+}
+
+// The link's counters for --summary (both sides).
+inline nlohmann::json link_json(const EndpointStatus& s) {
+  const StreamStats& in = s.incoming;
+  return {{"accepted", in.accepted}, {"lost", in.lost}, {"duplicates", in.duplicates}, {"reordered", in.reordered},
+          {"foreign", in.foreign}, {"jumps", in.jumps}, {"sessions", in.sessions}, {"takeovers", in.takeovers},
+          {"releases", in.releases}, {"invalid", s.invalid}, {"not_commander", s.not_commander},
+          {"unacknowledged", s.unacknowledged}, {"matched_writers", s.matched_writers},
+          {"matched_readers", s.matched_readers}};
+}
+
+// Releases the link at the end of a master's run: a few release commands, 1 ms apart (best
+// effort: a lost one leaves the slave stopped by staleness and bound, so that another
+// master then needs --take-over).
+template <class Node, class Endpoint>
+void release_link(Node& node, Endpoint& ep, int count = 20) {
+  CommandMsg cmd;
+  for (int i = 0; i < count; ++i) {
+    node.release_command(steady_now_ns(), cmd);
+    ep.publish(cmd);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let the writer thread send them
+}
+
+// Prints the link's alarms on stderr while the loop runs (its own thread, never the 1 kHz
+// tick): refused senders and sequence jumps on this side, a slave that follows another
+// master, take-overs, and the alarms the other side reports. At most one line per kind and
+// second; the counts go to --summary.
+template <class Endpoint>
+class AlarmMonitor {
+ public:
+  AlarmMonitor(const Endpoint& ep, const char* role) : ep_(ep), role_(role), thread_([this] { run(); }) {}
+  ~AlarmMonitor() {
+    {
+      std::lock_guard l(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  AlarmMonitor(const AlarmMonitor&) = delete;
+  AlarmMonitor& operator=(const AlarmMonitor&) = delete;
+  std::uint64_t alarm_lines() const { return lines_.load(); }
+  std::uint32_t peer_alarms_seen() const { return peer_seen_.load(); }
+
+ private:
+  void run() {
+    using clock = std::chrono::steady_clock;
+    std::uint64_t foreign = 0, jumps = 0, not_cmd = 0, takeovers = 0;
+    clock::time_point last[5] = {};
+    std::unique_lock l(m_);
+    while (!cv_.wait_for(l, std::chrono::milliseconds(100), [this] { return stop_; })) {
+      const EndpointStatus s = ep_.status();
+      const auto now = clock::now();
+      auto report = [&](int kind, std::uint64_t& seen, std::uint64_t count, const std::string& text) {
+        if (count <= seen) return;
+        if (last[kind] != clock::time_point{} && now - last[kind] < std::chrono::seconds(1)) return;
+        seen = count;
+        last[kind] = now;
+        ++lines_;
+        std::fprintf(stderr, "nudge %s: ALARM: %s\n", role_, text.c_str());
+      };
+      const StreamStats& in = s.incoming;
+      report(0, foreign, in.foreign,
+             std::to_string(in.foreign) + " samples from another sender (session " + hex_session(in.foreign_session) +
+                 ") refused; bound to session " + hex_session(in.bound_session));
+      report(1, jumps, in.jumps, std::to_string(in.jumps) + " samples with an impossible sequence jump refused");
+      report(2, not_cmd, s.not_commander,
+             "the slave follows another master (session " + hex_session(s.other_commander) + "), not this one (" +
+                 std::to_string(s.not_commander) + " states refused); a stopped slave is taken over with --take-over");
+      report(3, takeovers, in.takeovers, "link taken over by session " + hex_session(in.bound_session));
+      if (s.peer_alarms != 0) {
+        peer_seen_.fetch_or(s.peer_alarms);
+        if (last[4] == clock::time_point{} || now - last[4] >= std::chrono::seconds(1)) {
+          last[4] = now;
+          ++lines_;
+          std::fprintf(stderr, "nudge %s: ALARM: the other side reports: %s\n", role_, alarm_text(s.peer_alarms).c_str());
+        }
+      }
+    }
+  }
+  const Endpoint& ep_;
+  const char* role_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::atomic<std::uint64_t> lines_{0};
+  std::atomic<std::uint32_t> peer_seen_{0};
+  std::thread thread_;
+};
 
 inline std::uint64_t random_session() {
   std::random_device rd;

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "nudge/control/coupling.hpp"
+#include "nudge/net/link.hpp"
 #include "nudge/math/types.hpp"
 
 namespace nudge::net {
@@ -21,6 +22,8 @@ struct CommandMsg {
   bool close_gripper = false;
   Vec6 energy_in_J = Vec6::Zero();  // TDPA, per master axis: energy into the channel at the master port
   std::uint64_t state_sequence_echo = 0;
+  Handover handover = Handover::kNone;  // release the link at exit, or take over a silent one
+  std::uint32_t link_alarms = 0;        // LinkAlarm bits of the master's side
 };
 
 enum class LinkState : std::uint8_t {
@@ -53,6 +56,10 @@ struct StateMsg {
   std::uint8_t step_result = 0;
   std::uint32_t guard_flags = 0;
   Vec6 energy_in_J = Vec6::Zero();  // TDPA, per master axis: energy into the channel at the slave port
+  // The master session whose commands the slave accepts (0: none): a master uses only the
+  // states of a slave that names it here (the slave's acknowledgement of its commander).
+  std::uint64_t commander_session = 0;
+  std::uint32_t link_alarms = 0;    // LinkAlarm bits of the slave's side
 };
 
 // Why a received message cannot be used, or nullptr if it can. The receiving endpoint drops

@@ -104,6 +104,16 @@ class MasterNode {
   // publish nothing, so that the slave stops.
   bool step(std::int64_t now_ns, bool have, const Received<StateMsg>& state, CommandMsg& cmd) noexcept;
 
+  // Handover::kTakeOver: ask a slave bound to a master that went silent to follow this one
+  // (kept until the slave acknowledges); kRelease: release the link (the last commands at
+  // exit). Non-real-time callers, between ticks.
+  void set_handover(Handover h) noexcept { handover_ = h; }
+  Handover handover() const noexcept { return handover_; }
+  // A command that releases the link (neutral handle, the next sequence number): the slave
+  // stops at once and is free for another master. Send a few at exit (best effort).
+  void release_command(std::int64_t now_ns, CommandMsg& cmd) noexcept;
+  std::uint64_t session() const noexcept { return session_; }
+
   const runtime::MasterSample& sample() const noexcept { return sample_; }
   const Wrench& wrench() const noexcept { return tau_; }
   // The channel's part of it in the last tick: the cues after fader and passivity controller.
@@ -121,6 +131,7 @@ class MasterNode {
   MasterNodeConfig cfg_;
   std::uint64_t session_;
   std::uint64_t seq_ = 0, last_state_seq_ = 0;
+  Handover handover_ = Handover::kNone;
   CueFader fader_;
   MasterPassivity pc_;
   runtime::MasterSample sample_;

@@ -9,6 +9,15 @@
 // StreamReceiver (duplicates, reordering, foreign sessions) and left in a triple buffer
 // that latest() reads. Construction and destruction are not real-time and throw
 // std::runtime_error with Cyclone's message on failure.
+//
+// One sender per stream: the receiver binds to the first sender (its session and its DDS
+// writer) and refuses every other one (link.hpp). The master uses only the states of a
+// slave that acknowledges it (StateMsg::commander_session == its own session).
+//
+// DDS Security (docs/security.md): DdsOptions::security_dir names a node folder made by
+// `nudge keys` (identity, permissions, governance, CA); the endpoints then authenticate,
+// check permissions and encrypt. Without it the endpoints refuse any network but loopback
+// unless DdsOptions::insecure is set.
 #include <array>
 #include <memory>
 #include <string>
@@ -27,10 +36,30 @@ struct DdsOptions {
   std::string ros_namespace;          // joint states go to rt/<ns>/joint_states (default partition)
   int joint_states_decimation = 10;   // rt/joint_states at 1 kHz / N (0: not published)
   bool writer_thread = true;          // false: publish() writes directly (for comparison)
-  void validate() const;              // throws std::invalid_argument
-  // The Cyclone XML configuration these options stand for ("" = Cyclone's defaults).
+  // A node folder of `nudge keys` (ca_cert.pem, identity_cert.pem, identity_key.pem,
+  // governance.p7s, permissions.p7s): DDS Security on. Empty: off.
+  std::string security_dir;
+  // Run without DDS Security on a network other than loopback (anyone on it can then
+  // command the robot or fake its state).
+  bool insecure = false;
+  // Throws std::invalid_argument: bad values, a security folder that is incomplete, a
+  // CYCLONEDDS_URI that sets what these options also set (the network interface, DDS
+  // Security), or a non-loopback network without DDS Security and without `insecure`.
+  void validate() const;
+  // The Cyclone configuration these options stand for, for dds_create_domain: the
+  // CYCLONEDDS_URI of the environment (if set) followed by nudge's own XML (interface,
+  // peers, security), so both apply. "" = nothing of nudge's own: Cyclone reads
+  // CYCLONEDDS_URI itself (or uses its defaults).
   std::string cyclone_config() const;
+  // Whether DDS Security is configured (security_dir, or a <Security> element in CYCLONEDDS_URI).
+  bool secured() const;
+  // One line for the log: what the configuration combines.
+  std::string describe() const;
 };
+
+// CYCLONEDDS_URI's text (its inline XML and the files it names), for the checks above;
+// "" when unset. Throws std::invalid_argument for a file it names that cannot be read.
+std::string environment_cyclone_config_text();
 
 template <class Msg>
 struct Received {
@@ -44,11 +73,20 @@ struct EndpointStatus {
   StreamStats incoming;
   std::uint64_t invalid = 0;  // incoming samples dropped by invalid_reason() (messages.hpp)
   std::uint64_t published = 0, write_errors = 0;
+  // Master: states of a slave that follows another master (commander_session names another
+  // session: alarm) or no master yet (0: waiting, no alarm). Never used.
+  std::uint64_t not_commander = 0, unacknowledged = 0;
+  std::uint64_t other_commander = 0;  // the session such a slave follows
+  std::uint32_t alarms = 0;           // LinkAlarm bits of this side now
+  std::uint32_t peer_alarms = 0;      // LinkAlarm bits in the bound peer's latest sample
+  bool secured = false;               // DDS Security configured
 };
 
 class MasterEndpoint {
  public:
-  MasterEndpoint(const DdsOptions& options, const LinkParams& link = {});
+  // session: this master's session (its commands carry it): only states of a slave that
+  // names it as commander are used. 0: states are used whatever their commander (tests).
+  MasterEndpoint(const DdsOptions& options, const LinkParams& link = {}, std::uint64_t session = 0);
   ~MasterEndpoint();
   MasterEndpoint(const MasterEndpoint&) = delete;
   MasterEndpoint& operator=(const MasterEndpoint&) = delete;
