@@ -108,7 +108,7 @@ int run_master(MasterOptions& o) {
   sim::LiftDetector lift(cfg.scene);  // success: lifted and held for scene.lift_hold_s
   bool success = false;
   std::int64_t t_start = 0, t_success = 0;
-  double max_wrench = 0.0;
+  double max_wrench = 0.0, max_cue = 0.0;
   net::CommandMsg cmd;
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "master");
@@ -118,6 +118,7 @@ int run_master(MasterOptions& o) {
     if (ep.latest(rs)) have = true;
     if (node.step(now, have, rs, cmd)) ep.publish(cmd);
     max_wrench = std::max(max_wrench, node.wrench().head<3>().norm());
+    max_cue = std::max(max_cue, node.channel_force().head<3>().norm());  // the slave's cues as rendered
     if (!success && have &&
         lift.update(now * 1e-9, rs.msg.object_grasped, rs.msg.base_T_object.translation().z()) ==
             sim::LiftDetector::State::kHeld) {
@@ -142,6 +143,7 @@ int run_master(MasterOptions& o) {
   j["states"]["fresh_ticks"] = node.counters().fresh_ticks;
   j["session"] = net::app::hex_session(node.session());
   j["security"] = status.secured;
+  j["cpu_s"] = net::app::process_cpu_s();
   j["alarms"] = {{"lines", alarms.alarm_lines()}, {"from_slave", alarms.peer_alarms_seen()}};
   j["rtt_transport_us"] = {{"n", rtt.count}, {"median", rtt.median_us}, {"p99", rtt.p99_us}, {"max", rtt.max_us}};
   j["rtt_end_to_end_us"] = {{"n", e2e.count}, {"median", e2e.median_us}, {"p99", e2e.p99_us}, {"max", e2e.max_us}};
@@ -152,6 +154,7 @@ int run_master(MasterOptions& o) {
                     {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()},
                     {"channel_energy_J", have ? (e.in + rs.msg.energy_in_J - e.out).sum() : 0.0}};
   j["max_force_N"] = max_wrench;
+  j["max_cue_force_N"] = max_cue;
   if (op) j["operator"] = {{"phase", sim::to_string(op->phase())}, {"submovements", op->submovements()},
                            {"grasp_attempts", op->grasp_attempts()}};
   const std::string text = j.dump(2);

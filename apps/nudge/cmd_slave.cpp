@@ -128,6 +128,7 @@ int run_slave(SlaveOptions& o) {
   j["controller_stops"] = c.controller_stops;
   j["commands"] = net::app::link_json(status);
   j["security"] = status.secured;
+  j["cpu_s"] = net::app::process_cpu_s();
   j["alarms"] = {{"lines", alarms.alarm_lines()}, {"from_master", alarms.peer_alarms_seen()}};
   j["stop_events"] = nlohmann::json::array();
   for (const auto& s : stops) j["stop_events"].push_back({{"detect_ms", s.detect_ms}, {"zero_command_ms", s.zero_command_ms},

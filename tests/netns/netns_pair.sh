@@ -6,14 +6,21 @@
 #
 #   netns_pair.sh NUDGE NETDELAY trial   [delay_ms] [loss]   trial succeeds (default 20 ms, 5 %)
 #   netns_pair.sh NUDGE NETDELAY cut                          slave stops when the link is cut
-#   netns_pair.sh NUDGE NETDELAY latency [delay_ms]           round-trip latency between namespaces
+#   netns_pair.sh NUDGE NETDELAY latency [delay_ms]           round-trip latency, plain and secured
+#   netns_pair.sh NUDGE NETDELAY outsiders                    secured pair; outsiders get and move nothing
+#   netns_pair.sh NUDGE NETDELAY attacks                      unsecured pair; the rogue attacks of issue 17 fail
 #
+# The pair runs with DDS Security (keys made by `nudge keys` for the run) unless
+# NUDGE_NETNS_SECURITY=0; `attacks` runs it --insecure on purpose (the link logic alone must
+# hold). outsiders/attacks need tools/ddspeer (NUDGE_DDSPEER, set by ctest).
 # Exit 0 pass, 1 fail, 77 skipped (not root, no `ip netns`, no iptables/NFQUEUE).
 set -u
 NUDGE=$1 NETDELAY=$2 MODE=$3
 DELAY_MS=${4:-20} LOSS=${5:-0.05}
 [ "$MODE" = latency ] && { DELAY_MS=${4:-0}; LOSS=0; }
 [ "$MODE" = cut ] && { DELAY_MS=0; LOSS=0; }
+case "$MODE" in outsiders|attacks) DELAY_MS=${4:-0}; LOSS=${5:-0} ;; esac
+DDSPEER=${NUDGE_DDSPEER:-}
 
 skip() { echo "SKIP: $*"; exit 77; }
 [ "$(id -u)" = 0 ] || skip "needs root"
@@ -65,13 +72,23 @@ for pair in "$NSM:$VM" "$NSS:$VS"; do
 done
 sleep 0.3
 
+# DDS Security for the pair (and keys for the outsiders: another lab's CA, an observer,
+# a master of another cell).
+"$NUDGE" keys "$TMP/keys" --master master --slave slave --observer watch --days 1 >/dev/null \
+  || { echo "FAIL: nudge keys"; exit 1; }
+"$NUDGE" keys "$TMP/keys" --master cell4 --partition cell4 --days 1 >/dev/null || { echo "FAIL: nudge keys (cell4)"; exit 1; }
+"$NUDGE" keys "$TMP/other_lab" --master master --days 1 >/dev/null || { echo "FAIL: nudge keys (other lab)"; exit 1; }
+SEC_M="--security $TMP/keys/master" SEC_S="--security $TMP/keys/slave"
+if [ "${NUDGE_NETNS_SECURITY:-1}" = 0 ] || [ "$MODE" = attacks ]; then SEC_M=--insecure SEC_S=--insecure; fi
+echo "link: $([ "$SEC_M" = --insecure ] && echo "NO DDS Security (--insecure)" || echo "DDS Security")"
+
 # Extra options for both nodes, e.g. NUDGE_NETNS_NODE_FLAGS="--fifo --mlock".
-NODE_FLAGS=${NUDGE_NETNS_NODE_FLAGS:-}
+NODE_FLAGS="${NUDGE_NETNS_NODE_FLAGS:-}"
 STALE=${NUDGE_STALE_MS:-5}  # the default: 5 ms + 1 tick + 3 ms stop ramp <= 10 ms (docs/distributed.md)
 start_slave() {  # $1: partition suffix (one per attempt)
   COMMON="--domain 7 --partition netns_$ID$1 --wait-peer 15"
-  ip netns exec "$NSS" "$NUDGE" slave $COMMON $NODE_FLAGS --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 --duration 55 \
-    --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
+  ip netns exec "$NSS" "$NUDGE" slave $COMMON $NODE_FLAGS $SEC_S --stale-ms $STALE --iface $AS --peer $AM --exit-idle 1.5 \
+    --duration 55 --summary "$TMP/slave.json" >"$TMP/slave.log" 2>&1 &
   SLAVE=$!
   PIDS+=($SLAVE)
 }
@@ -83,10 +100,32 @@ case "$MODE" in
     start_slave ""
     DUR=45; [ "$MODE" = latency ] && DUR=8
     KEEP=""; [ "$MODE" = latency ] && KEEP=--keep-running
-    ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS --iface $AM --peer $AS --duration $DUR $KEEP \
+    ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS $SEC_M --iface $AM --peer $AS --duration $DUR $KEEP \
       --summary "$TMP/master.json" >"$TMP/master.log" 2>&1
     rc=$?
     wait $SLAVE
+    if [ "$MODE" = latency ] && [ "$SEC_M" != --insecure ] && [ -f "$TMP/master.json" ]; then
+      # The same measurement without DDS Security, in the same run, for the cost.
+      mv "$TMP/master.json" "$TMP/master_secured.json"
+      SEC_M_SAVED=$SEC_M SEC_S_SAVED=$SEC_S
+      SEC_M=--insecure SEC_S=--insecure
+      start_slave "_plain"
+      ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS $SEC_M --iface $AM --peer $AS --duration $DUR $KEEP \
+        --summary "$TMP/master.json" >"$TMP/master_plain.log" 2>&1
+      wait $SLAVE
+      SEC_M=$SEC_M_SAVED SEC_S=$SEC_S_SAVED
+      python3 - "$TMP/master_secured.json" "$TMP/master.json" <<'PY'
+import json, sys
+s, p = (json.load(open(f)) for f in sys.argv[1:3])
+for name, d in (("secured", s), ("plain", p)):
+    t, e = d["rtt_transport_us"], d["rtt_end_to_end_us"]
+    print("%-8s round trip (transport) us: median %6.0f p99 %6.0f max %7.0f (n %d); end to end median %6.0f p99 %6.0f"
+          % (name, t["median"], t["p99"], t["max"], t["n"], e["median"], e["p99"]))
+print("security cost (transport): median %+.0f us, p99 %+.0f us" % (s["rtt_transport_us"]["median"] - p["rtt_transport_us"]["median"],
+      s["rtt_transport_us"]["p99"] - p["rtt_transport_us"]["p99"]))
+PY
+      mv "$TMP/master_secured.json" "$TMP/master.json"
+    fi
     [ -f "$TMP/master.json" ] || { echo "FAIL: master did not finish"; cat "$TMP/master.log" "$TMP/slave.log"; exit 1; }
     echo "delay ${DELAY_MS} ms one way, loss $LOSS"
     echo "round trip (transport) us: median $(json "$TMP/master.json" "['rtt_transport_us']['median']") p99 $(json "$TMP/master.json" "['rtt_transport_us']['p99']")"
@@ -115,7 +154,7 @@ PY
     for attempt in 1 2 3; do
       rm -f "$TMP/slave.json" "$TMP/master.json"
       start_slave "_$attempt"
-      ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS --iface $AM --peer $AS --duration 20 --keep-running \
+      ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS $SEC_M --iface $AM --peer $AS --duration 20 --keep-running \
         --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
       MASTER=$!
       PIDS+=($MASTER)
@@ -164,4 +203,89 @@ PY
     done
     echo "FAIL: in all 3 attempts the slave's loop was descheduled during the stop or the arm was at rest"
     exit 1 ;;
+  outsiders|attacks)
+    [ -x "$DDSPEER" ] || { echo "FAIL: no ddspeer (NUDGE_DDSPEER)"; exit 1; }
+    start_slave ""
+    # An adversary on the network knows both addresses.
+    PEER="--domain 7 --partition netns_$ID --iface $AM --peer $AS --peer $AM"
+    if [ "$MODE" = outsiders ]; then DUR=9; KEEP=--keep-running; else DUR=45; KEEP=""; fi
+    ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS $SEC_M --iface $AM --peer $AS --duration $DUR $KEEP \
+      --summary "$TMP/master.json" >"$TMP/master.log" 2>&1 &
+    MASTER=$!
+    PIDS+=($MASTER)
+    # Not a condition wait: the attacks start once the pair is matched (secured: about 1 s) and
+    # the operator's first submovement is under way (from about 0.7 s after matching).
+    sleep 2.5
+    R=()
+    rogue() {  # name, namespace-side command...
+      local name=$1; shift
+      ip netns exec "$NSM" "$@" >"$TMP/$name.out" 2>"$TMP/$name.err" &
+      R+=($!); PIDS+=($!)
+    }
+    if [ "$MODE" = outsiders ]; then
+      rogue unauth_cmd "$DDSPEER" command $PEER --insecure --duration 4 --json "$TMP/unauth_cmd.json"
+      rogue unauth_listen "$DDSPEER" listen $PEER --insecure --duration 4 --json "$TMP/unauth_listen.json"
+      rogue foreign_ca "$NUDGE" master $PEER --security "$TMP/other_lab/master" --keep-running --duration 4 --wait-peer 4 \
+        --summary "$TMP/foreign_ca.json"
+      rogue observer "$DDSPEER" command $PEER --security "$TMP/keys/watch" --duration 4 --json "$TMP/observer.json"
+      rogue other_cell "$DDSPEER" command $PEER --security "$TMP/keys/cell4" --duration 4 --json "$TMP/other_cell.json"
+    else
+      rogue copy_session "$DDSPEER" copy-session $PEER --insecure --jump 1000000000 --duration 3 --json "$TMP/copy_session.json"
+      rogue forge_state "$DDSPEER" forge-state $PEER --insecure --copy-slave --duration 3 --json "$TMP/forge_state.json"
+      rogue second_master "$NUDGE" master $PEER --insecure --keep-running --duration 3 --wait-peer 3 --summary "$TMP/second_master.json"
+    fi
+    for p in "${R[@]}"; do wait $p; done
+    wait $MASTER
+    wait $SLAVE
+    [ -f "$TMP/master.json" ] && [ -f "$TMP/slave.json" ] || { echo "FAIL: master or slave did not finish"; tail -n 5 "$TMP"/*.log; exit 1; }
+    python3 - "$MODE" "$TMP" <<'PY'
+import json, os, re, sys
+mode, tmp = sys.argv[1], sys.argv[2]
+load = lambda n: json.load(open(os.path.join(tmp, n)))
+text = lambda n: open(os.path.join(tmp, n)).read() if os.path.exists(os.path.join(tmp, n)) else ""
+m, s = load("master.json"), load("slave.json")
+fails = []
+def check(ok, what):
+    print(("ok:   " if ok else "FAIL: ") + what)
+    if not ok: fails.append(what)
+sc, ms = s["commands"], m["states"]
+print("master:", {k: m[k] for k in ("success", "time_to_lift_s", "max_force_N", "max_cue_force_N", "security", "alarms")}, "states", ms)
+print("slave:", {k: s[k] for k in ("following_ticks", "stops", "short_gap_resumes", "security", "alarms")}, "commands", sc)
+check(sc["sessions"] == 1, "the slave followed one master session only (sessions %d)" % sc["sessions"])
+check(s["following_ticks"] > 3000, "the legitimate pair kept working (%d following ticks)" % s["following_ticks"])
+if mode == "outsiders":
+    check(s["security"] and m["security"], "the pair ran with DDS Security")
+    check(sc["foreign"] == 0 and sc["jumps"] == 0, "0 commands of the outsiders reached the slave (foreign %d, jumps %d)" % (sc["foreign"], sc["jumps"]))
+    check(ms["foreign"] == 0, "no state of an outsider reached the master")
+    for n in ("unauth_cmd", "unauth_listen"):
+        r = load(n + ".json")
+        check(m["session"] not in r["sessions_seen"] and r["states_received"] == 0 and r["joint_states_received"] == 0,
+              "unauthenticated %s read nothing of the pair (%s)" % (n, {k: r[k] for k in ("commands_received", "states_received", "published")}))
+    check(os.path.exists(os.path.join(tmp, "foreign_ca.json")) is False or load("foreign_ca.json")["states"]["accepted"] == 0,
+          "the master with another lab's certificate found no slave")
+    check("no slave discovered" in text("foreign_ca.err"), "... and said so: " + text("foreign_ca.err").strip().splitlines()[-1][:120])
+    w = load("observer.json")
+    check("command writer" in w["errors"] and w["published"] == 0 and w["commands_received"] == 0,
+          "the observer may not publish (nor read) commands: %s" % w["errors"][:100])
+    c = load("other_cell.json")
+    check("command writer" in c["errors"] and c["published"] == 0 and c["commands_received"] + c["states_received"] == 0,
+          "the master of another cell got and published nothing: %s" % c["errors"][:100])
+else:
+    check(m["success"], "the trial succeeded despite the attacks (%.2f s)" % m["time_to_lift_s"])
+    cs, fs, sm = load("copy_session.json"), load("forge_state.json"), load("second_master.json")
+    check(cs["published"] > 1000, "the session-copy attacker sent %d commands numbered 10^9 ahead" % cs["published"])
+    check(fs["published"] > 1000, "the state forger sent %d states with 30 N cues" % fs["published"])
+    check(sc["foreign"] > 1000, "the slave refused and counted the foreign commands (%d)" % sc["foreign"])
+    check(ms["foreign"] > 1000, "the master refused and counted the forged states (%d)" % ms["foreign"])
+    check(m["max_cue_force_N"] < 10.0, "the cues on the operator's hand stayed small (max %.1f N; forged: 30 N)" % m["max_cue_force_N"])
+    # (The forger's states may name the second master, which then takes them: unsecured, anyone can.)
+    check(sm["states"]["not_commander"] > 100,
+          "the second master is refused: the slave names another commander (%d states refused)" % sm["states"]["not_commander"])
+    check("ALARM" in text("slave.log"), "the slave raised the alarm: " + next((l for l in text("slave.log").splitlines() if "ALARM" in l), "")[:140])
+    check("ALARM" in text("master.log"), "the master raised the alarm: " + next((l for l in text("master.log").splitlines() if "ALARM" in l), "")[:140])
+    check("ALARM" in text("second_master.err"), "the second master raised the alarm: " + next((l for l in text("second_master.err").splitlines() if "ALARM" in l), "")[:140])
+sys.exit(1 if fails else 0)
+PY
+    rc=$?
+    [ $rc = 0 ] && echo PASS || { tail -n 5 "$TMP/slave.log" "$TMP/master.log"; exit 1; } ;;
 esac

@@ -2,6 +2,7 @@
 // Shared pieces of `nudge master` and `nudge slave` (CLI options, the 1 kHz runner, the
 // configuration they both read). Header-only; included by apps/nudge/cmd_{master,slave}.cpp.
 #include <CLI/CLI.hpp>
+#include <sys/resource.h>
 
 #include <nlohmann/json.hpp>
 
@@ -110,6 +111,13 @@ inline Config read_config(CommonOptions& o) {
   return c;
 }
 
+// CPU time of this process so far (all threads), for --summary: the cost of DDS Security.
+inline double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 inline std::string hex_session(std::uint64_t s) {
   char b[24];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(s));
@@ -192,8 +200,11 @@ class AlarmMonitor {
       };
       const StreamStats& in = s.incoming;
       report(0, foreign, in.foreign,
-             std::to_string(in.foreign) + " samples from another sender (session " + hex_session(in.foreign_session) +
-                 ") refused; bound to session " + hex_session(in.bound_session));
+             std::to_string(in.foreign) + " samples from another sender refused (" +
+                 (in.foreign_session == in.bound_session
+                      ? "this link's session " + hex_session(in.bound_session) + " through another DDS writer: a copied session"
+                      : "session " + hex_session(in.foreign_session) + "; bound to " + hex_session(in.bound_session)) +
+                 ")");
       report(1, jumps, in.jumps, std::to_string(in.jumps) + " samples with an impossible sequence jump refused");
       report(2, not_cmd, s.not_commander,
              "the slave follows another master (session " + hex_session(s.other_commander) + "), not this one (" +
