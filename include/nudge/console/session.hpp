@@ -4,6 +4,11 @@
 // thread, plus the study protocol. All methods are called from the server thread only; they
 // never wait on the loop (the loop hands over snapshots and log records lock-free), except
 // when a trial or condition change restarts it.
+//
+// One job per file: this one runs the session (devices, loop, the operator's input, the
+// study messages); state_view.hpp builds what the page shows; trial_recorder.hpp records
+// a trial's log and metrics.
+
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -12,8 +17,9 @@
 #include <string_view>
 
 #include "nudge/console/protocol.hpp"
+#include "nudge/console/state_view.hpp"
 #include "nudge/console/study.hpp"
-#include "nudge/console/trial_meter.hpp"
+#include "nudge/console/trial_recorder.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/control/cost.hpp"
 #include "nudge/devices/master_device.hpp"
@@ -69,6 +75,7 @@ class ConsoleSession {
 
   std::string condition() const { return control::to_string(cond_); }
   const StudySession* study() const { return study_.get(); }
+  const TrialRecorder& recorder() const { return recorder_; }
   runtime::LoopSnapshot last_snapshot() const { return snap_; }
   runtime::LoopTimingReport timing() const;
   std::string_view slave_name() const { return slave_->name(); }
@@ -82,8 +89,8 @@ class ConsoleSession {
   void restart_home();                        // same condition, robot home
   void push_browser_input(const InputMsg& m);
   void poll_log();
-  void begin_log(const std::string& name);
   void end_log(bool keep);
+  void abort_recording();                     // a running trial aborted / training stopped
   std::string study_error(const std::string& e);
 
   SessionOptions opt_;
@@ -96,23 +103,15 @@ class ConsoleSession {
   devices::SimMasterDevice* sim_master_ = nullptr;
   control::Condition cond_;
   std::unique_ptr<control::Controller> controller_;
-  std::unique_ptr<control::PrimaryTask> view_task_;  // same task, evaluated for the view's n_i
   std::unique_ptr<runtime::ControlLoop> loop_;
   runtime::LoopConfig loop_cfg_;
   runtime::LoopSnapshot snap_;
-  model::Data fk_;
-
+  StateView view_;
+  TrialRecorder recorder_;
   // Browser handle integration.
   Vec6 x_ = Vec6::Zero(), x_prev_ = Vec6::Zero();
   runtime::TimeNs last_input_ns_ = 0;
-
   std::unique_ptr<StudySession> study_;
-  TrialMeter meter_;
-  TrialMeter meter_at_lift_;  // the metrics as they were at lift-off (used once the hold is complete)
-  sim::LiftDetector lift_{sim::default_scene()};  // replaced by opt_.scene's in the constructor
-  bool recording_ = false, lifted_ = false;
-  std::string log_name_, log_buf_;
-  std::uint64_t seq_ = 0;
   std::string last_error_;
 };
 
