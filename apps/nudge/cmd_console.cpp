@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "command.hpp"
 #include "seed.hpp"
@@ -13,6 +14,7 @@
 #if defined(NUDGE_HAVE_CONSOLE) && defined(NUDGE_CONSOLE_HAS_SESSION)
 #include <nlohmann/json.hpp>
 
+#include "nudge/console/access.hpp"
 #include "nudge/console/server.hpp"
 #include "nudge/console/session.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
@@ -29,6 +31,8 @@ extern "C" void console_on_signal(int) { g_stop = true; }
 
 struct ConsoleOptions {
   std::string device = "browser", slave = "kinematic", bind = "127.0.0.1", token, condition = "S+VV";
+  bool no_token = false;
+  std::vector<std::string> allow_hosts;
   int port = 8080;
   std::string out, web_root;
   std::uint64_t seed = 2018;
@@ -87,7 +91,13 @@ int run_console(const ConsoleOptions& o) {
   console::ServerOptions srv;
   srv.bind_address = o.bind;
   srv.port = static_cast<std::uint16_t>(o.port);
-  srv.token = o.token;
+  // A token by default (128 bits), also on loopback: another user or program on this host
+  // could otherwise command the robot. --no-token: loopback only.
+  if (o.no_token && !o.token.empty()) throw std::invalid_argument("console: --token and --no-token contradict each other");
+  if (o.no_token && !console::is_loopback_address(o.bind))
+    throw std::invalid_argument("console: --no-token is for a loopback bind only");
+  srv.token = o.no_token ? std::string() : (o.token.empty() ? console::generate_token() : o.token);
+  srv.allowed_hosts = o.allow_hosts;
   srv.web_root = o.web_root.empty() ? default_web_root() : std::filesystem::path(o.web_root);
   srv.state_rate_hz = o.rate_hz;
   if (!std::filesystem::exists(srv.web_root / "index.html"))
@@ -98,7 +108,7 @@ int run_console(const ConsoleOptions& o) {
   hooks.on_message = [&](console::ClientId id, const console::ClientMessage& m) {
     std::string err;
     try {
-      err = session.handle(m);
+      err = session.handle(m, id);
     } catch (const std::exception& e) {
       err = e.what();
     }
@@ -114,7 +124,7 @@ int run_console(const ConsoleOptions& o) {
   std::signal(SIGINT, console_on_signal);
   std::signal(SIGTERM, console_on_signal);
   std::cout << "nudge console: serving http://" << (o.bind == "0.0.0.0" ? "127.0.0.1" : o.bind) << ":" << server.port()
-            << "/" << (o.token.empty() ? "" : "?token=" + o.token) << "  (device " << o.device << ", slave " << o.slave
+            << "/" << (srv.token.empty() ? "" : "?token=" + srv.token) << "  (device " << o.device << ", slave " << o.slave
             << (o.out.empty() ? "" : ", study " + o.out) << ")" << std::endl;
   const auto t0 = std::chrono::steady_clock::now();
   while (!g_stop) {
@@ -143,7 +153,11 @@ static nudge::app::Registrar reg{
       sub.add_option("--slave", o->slave, "Slave arm")->check(CLI::IsMember({"kinematic", "mujoco"}))->capture_default_str();
       sub.add_option("--port", o->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
       sub.add_option("--bind", o->bind, "Address to listen on (non-loopback needs --token)")->capture_default_str();
-      sub.add_option("--token", o->token, "Access token required on every request (?token=T)");
+      sub.add_option("--token", o->token, "Access token required on every request (?token=T), >= 16 characters "
+                                          "(default: a generated 128-bit one, printed with the address)");
+      sub.add_flag("--no-token", o->no_token, "No access token (loopback bind only: any local user can then command)");
+      sub.add_option("--allow-host", o->allow_hosts,
+                     "A host name the page may be opened by (Host header; loopback names and the bind address always)");
       sub.add_option("--out", o->out, "Study folder (protocol.json, trials.csv, likert.csv, preferences.csv, logs/)");
       sub.add_option("--seed", o->seed, "Seed of the counterbalanced condition order")->check(nudge::app::seed_validator())->capture_default_str();
       sub.add_option("--repetitions", o->repetitions, "Recorded trials per condition (paper: 2)")

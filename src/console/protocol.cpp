@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <set>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "nudge/control/condition.hpp"
@@ -19,6 +22,7 @@ std::string_view to_string(RejectReason r) {
     case RejectReason::kBadField: return "bad_field";
     case RejectReason::kNonFinite: return "non_finite";
     case RejectReason::kOutOfRange: return "out_of_range";
+    case RejectReason::kDuplicateKey: return "duplicate_key";
     case RejectReason::kCount: break;
   }
   return "?";
@@ -129,6 +133,9 @@ ClientMessage decode(const json& j) {
   if (type == "trial_stop") { only_keys(j, {}); return TrialStopMsg{}; }
   if (type == "reset_robot") { only_keys(j, {}); return ResetRobotMsg{}; }
   if (type == "acknowledge") { only_keys(j, {}); return AcknowledgeMsg{}; }
+  if (type == "stop") { only_keys(j, {}); return StopMsg{}; }
+  if (type == "resume") { only_keys(j, {}); return ResumeMsg{}; }
+  if (type == "take_control") { only_keys(j, {}); return TakeControlMsg{}; }
   if (type == "likert") {
     only_keys(j, {"condition", "value"});
     LikertMsg m;
@@ -163,10 +170,29 @@ ParseResult parse_client_message(std::string_view text) {
     r.detail = "message of " + std::to_string(text.size()) + " bytes";
     return r;
   }
-  json j = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
+  // A key given twice in one object: nlohmann keeps the last, other parsers the first, so
+  // what a page meant and what the server reads could differ. Refused.
+  std::vector<std::set<std::string>> keys;
+  bool duplicate = false;
+  const json::parser_callback_t cb = [&](int, json::parse_event_t e, json& parsed) {
+    if (e == json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (e == json::parse_event_t::object_end) {
+      if (!keys.empty()) keys.pop_back();
+    } else if (e == json::parse_event_t::key && !keys.empty()) {
+      if (!keys.back().insert(parsed.get<std::string>()).second) duplicate = true;
+    }
+    return true;
+  };
+  json j = json::parse(text.begin(), text.end(), cb, /*allow_exceptions=*/false);
   if (j.is_discarded()) {
     r.reason = RejectReason::kBadJson;
     r.detail = "not valid JSON";
+    return r;
+  }
+  if (duplicate) {
+    r.reason = RejectReason::kDuplicateKey;
+    r.detail = "a key given twice in one object";
     return r;
   }
   try {

@@ -76,6 +76,7 @@ struct ConsoleServer::Impl {
   TokenCheck token;
   ControlArbiter arbiter;
   DropCounters drops;
+  std::unique_ptr<AttemptLimiter> limiter;
 
   asio::io_context io;
   WsServer ws;
@@ -103,6 +104,50 @@ struct ConsoleServer::Impl {
     return c && token.allows(*c);
   }
 
+  static std::string client_address(WsServer::connection_ptr con) {
+    std::error_code ec;
+    const auto ep = con->get_raw_socket().remote_endpoint(ec);
+    return ec ? std::string("?") : ep.address().to_string();
+  }
+
+  // The access checks of every HTTP request and WebSocket upgrade, in order: the Host header
+  // names this server (DNS rebinding), the client's attempt budget is not spent, the token.
+  // Sets the refusal's status; returns whether the request may go on.
+  bool admit(WsServer::connection_ptr con, const char* what) {
+    const std::string host = con->get_request_header("Host");
+    if (!host_allowed(host, opt.bind_address, opt.allowed_hosts)) {
+      con->set_status(websocketpp::http::status_code::forbidden);
+      con->set_body("forbidden: Host '" + host.substr(0, 64) + "' is not this console (DNS rebinding?)\n");
+      spdlog::warn("console: {} with Host '{}' refused (not a name of this console)", what, host.substr(0, 64));
+      std::lock_guard l(stats_m);
+      ++st.rejected_host;
+      ++st.rejected_connections;
+      return false;
+    }
+    if (!token.required()) return true;
+    const std::string client = client_address(con);
+    const auto now = AttemptLimiter::Clock::now();
+    if (!limiter->allow(client, now)) {
+      con->set_status(websocketpp::http::status_code::too_many_requests);
+      con->append_header("Retry-After", "1");
+      con->set_body("too many failed attempts: wait\n");
+      std::lock_guard l(stats_m);
+      ++st.rate_limited;
+      ++st.rejected_connections;
+      return false;
+    }
+    if (!token_ok(con)) {
+      limiter->failed(client, now);
+      con->set_status(websocketpp::http::status_code::forbidden);
+      con->set_body("forbidden: access token required (?token=...)\n");
+      std::lock_guard l(stats_m);
+      ++st.token_failures;
+      ++st.rejected_connections;
+      return false;
+    }
+    return true;
+  }
+
   void send_role(ClientId id) {
     const auto cmd = arbiter.commander();
     nlohmann::json j{{"type", "role"}, {"you", id}, {"commander", cmd == id}, {"commander_id", cmd}};
@@ -126,13 +171,7 @@ struct ConsoleServer::Impl {
       con->set_status(websocketpp::http::status_code::method_not_allowed);
       return;
     }
-    if (!token_ok(con)) {
-      con->set_status(websocketpp::http::status_code::forbidden);
-      con->set_body("forbidden: access token required (?token=...)\n");
-      std::lock_guard l(stats_m);
-      ++st.rejected_connections;
-      return;
-    }
+    if (!admit(con, "HTTP request")) return;
     const auto file = resolve_static(opt.web_root, target_path(target));
     std::error_code ec;
     if (!file || !fs::is_regular_file(*file, ec) || fs::file_size(*file, ec) > (32u << 20)) {
@@ -156,16 +195,22 @@ struct ConsoleServer::Impl {
 
   bool on_validate(connection_hdl h) {
     auto con = ws.get_con_from_hdl(h);
-    bool ok = token_ok(con);
-    // Cross-site WebSocket hijacking guard: a browser always sends Origin; it must be this host.
+    if (!admit(con, "WebSocket upgrade")) return false;
+    // Cross-site WebSocket hijacking guard: a browser always sends Origin; it must be this
+    // host (which admit() has checked is a name of this console).
     const std::string& origin = con->get_request_header("Origin");
-    if (ok && !origin.empty() && origin_host(origin) != con->get_request_header("Host")) ok = false;
-    if (!ok) {
+    if (!origin.empty() && origin_host(origin) != con->get_request_header("Host")) {
       con->set_status(websocketpp::http::status_code::forbidden);
       std::lock_guard l(stats_m);
       ++st.rejected_connections;
+      return false;
     }
-    return ok;
+    return true;
+  }
+
+  void broadcast_event(const std::string& text) {
+    const std::string j = nlohmann::json{{"type", "event"}, {"text", text}}.dump();
+    for (auto& [id, h] : by_id) send(id, j);
   }
 
   void on_open(connection_hdl h) {
@@ -236,7 +281,35 @@ struct ConsoleServer::Impl {
       send_roles();
       return;
     }
-    if (!arbiter.is_commander(id)) {  // input and study commands: commander only
+    if (std::holds_alternative<TakeControlMsg>(m)) {
+      // An explicit pre-emption (the experimenter takes over from a subject): logged, and
+      // the old commander is treated as having left (neutral input, trial aborted).
+      const ClientId prev = arbiter.take(id);
+      if (prev != id) {
+        if (prev != ControlArbiter::kNobody) {
+          spdlog::warn("console: client {} took control from client {}", id, prev);
+          {
+            std::lock_guard l(stats_m);
+            ++st.takeovers;
+          }
+          if (hooks.on_commander_left) hooks.on_commander_left(prev);
+          broadcast_event("client " + std::to_string(id) + " took control from client " + std::to_string(prev));
+        }
+        send_roles();
+      }
+      return;
+    }
+    if (std::holds_alternative<StopMsg>(m)) {  // anyone may stop the robot
+      spdlog::warn("console: stop pressed by client {}{}", id, arbiter.is_commander(id) ? " (the commander)" : "");
+      {
+        std::lock_guard l(stats_m);
+        ++st.stops;
+      }
+      if (hooks.on_message) hooks.on_message(id, m);
+      broadcast_event("robot stopped by client " + std::to_string(id));
+      return;
+    }
+    if (!arbiter.is_commander(id)) {  // input, study commands, resume: commander only
       std::lock_guard l(stats_m);
       ++st.from_watchers;
       return;
@@ -282,11 +355,15 @@ ConsoleServer::ConsoleServer(ServerOptions options, ServerHooks hooks) : impl_(s
   if (!is_loopback_address(options.bind_address) && options.token.empty())
     throw std::invalid_argument("console: binding to " + options.bind_address +
                                 " (not loopback) requires an access token (--token)");
+  if (!options.token.empty() && options.token.size() < kMinTokenChars)
+    throw std::invalid_argument("console: an access token needs at least " + std::to_string(kMinTokenChars) +
+                                " characters (the generated ones have 32 hex digits, 128 bits)");
   if (!(options.state_rate_hz >= 1.0 && options.state_rate_hz <= 1000.0))
     throw std::invalid_argument("console: state rate must be within 1..1000 Hz");
   impl_->opt = std::move(options);
   impl_->hooks = std::move(hooks);
   impl_->token = TokenCheck(impl_->opt.token);
+  impl_->limiter = std::make_unique<AttemptLimiter>(impl_->opt.attempt_limits);
   impl_->period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / impl_->opt.state_rate_hz));
 }
 

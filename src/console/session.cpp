@@ -59,9 +59,12 @@ ConsoleSession::ConsoleSession(SessionOptions options, std::unique_ptr<sim::Slav
       break;
     }
     case InputKind::kSim: {
-      auto d = std::make_unique<devices::SimMasterDevice>();
-      sim_master_ = d.get();
+      // The page's hand forces age like the page's handle samples: the same watchdog.
+      auto d = std::make_unique<PushedHandDevice>();
+      pushed_ = d.get();
+      sim_master_ = &d->sim();
       device_ = std::move(d);
+      loop_cfg_.watchdog_timeout_s = opt_.browser_watchdog_s;
       break;
     }
     case InputKind::kHardware:
@@ -123,6 +126,8 @@ void ConsoleSession::restart_home() {
   x_.setZero();
   x_prev_.setZero();
   loop_->drain_log([](const runtime::LogRecord&) {});
+  // A robot stopped from a page stays stopped across a restart, until the commander resumes.
+  loop_->submit(runtime::LoopCommand{stopped_by_ != 0});
   loop_->start();
 }
 
@@ -138,7 +143,7 @@ void ConsoleSession::push_browser_input(const InputMsg& m) {
   const Vec6 range = (Vec6() << Vec3::Constant(opt_.range_m), Vec3::Constant(opt_.range_rad)).finished();
   const Vec6 rate = (Vec6() << Vec3::Constant(opt_.rate_m_s), Vec3::Constant(opt_.rate_rad_s)).finished();
 
-  if (sim_master_) {
+  if (pushed_) {
     // Hand wrench that would hold the simulated handle at the same deflection (PV, against
     // the centring spring) or move it at the same rate (VV, against the damping).
     const control::CouplingParams& p = opt_.control.coupling(cond_);
@@ -148,7 +153,7 @@ void ConsoleSession::push_browser_input(const InputMsg& m) {
       h.tau_h[i] = vv ? a[i] * rate[i] * (p.b_damping[i] + dp.viscous[i]) : a[i] * range[i] * p.k_spring[i];
     h.clutch = m.clutch;
     h.gripper = m.gripper_close;
-    sim_master_->push_hand_input(h);
+    pushed_->push(h);
     return;
   }
   if (!remote_) return;  // hardware device: the browser only runs the protocol
@@ -189,17 +194,33 @@ void ConsoleSession::commander_left() {
   if (running) restart_home();
 }
 
+void ConsoleSession::stop(std::uint64_t client) {
+  stopped_by_ = client == 0 ? ~std::uint64_t{0} : client;
+  loop_->submit(runtime::LoopCommand{true});  // brakes to rest, resume rules apply on release
+  abort_recording();                           // the robot stays where it stopped
+}
+
 std::string ConsoleSession::study_error(const std::string& e) {
   if (!e.empty()) last_error_ = e;
   return e;
 }
 
-std::string ConsoleSession::handle(const ClientMessage& msg) {
+std::string ConsoleSession::handle(const ClientMessage& msg, std::uint64_t from) {
   if (const auto* in = std::get_if<InputMsg>(&msg)) {
     push_browser_input(*in);
     return "";
   }
+  if (std::holds_alternative<StopMsg>(msg)) {
+    stop(from);
+    return "";
+  }
   last_error_.clear();
+  if (std::holds_alternative<ResumeMsg>(msg)) {
+    if (stopped_by_ == 0) return "nothing to resume: the robot was not stopped from a page";
+    stopped_by_ = 0;
+    loop_->submit(runtime::LoopCommand{false});  // then the usual resume rules (PV: neutral handle, ramp)
+    return "";
+  }
   if (std::holds_alternative<AcknowledgeMsg>(msg)) {
     // The loop takes it on its next tick and refuses it while the slave's heartbeat is stale;
     // then the usual resume rules apply (PV: handle back near neutral, then the ramp).
@@ -216,6 +237,9 @@ std::string ConsoleSession::handle(const ClientMessage& msg) {
   }
   if (!study_) return "no study folder: start `nudge console --out DIR` to run the protocol";
   StudySession& st = *study_;
+  const bool starts_motion = std::holds_alternative<TrialStartMsg>(msg) ||
+                             (std::holds_alternative<TrainingMsg>(msg) && std::get<TrainingMsg>(msg).start);
+  if (starts_motion && stopped_by_ != 0) return study_error("the robot was stopped from a page: resume first");
   if (const auto* b = std::get_if<StudyBeginMsg>(&msg)) {
     if (auto e = st.begin(b->subject); !e.empty()) return study_error(e);
     rebuild(control::parse_condition(st.current_condition()));
@@ -278,6 +302,7 @@ std::string ConsoleSession::make_state() {
   in.recording = recorder_.recording();
   in.extra_cost = extra_cost_.get();
   in.error = last_error_;
+  in.stopped_by = stopped_by_;
   return view_.state_json(snap_, in);
 }
 

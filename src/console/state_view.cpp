@@ -109,6 +109,7 @@ std::string StateView::state_json(const runtime::LoopSnapshot& s, const ViewInpu
          {"tick", s.tick},
          {"mode", runtime::to_string(s.mode)},
          {"stall", runtime::to_string(s.stall_reason)},
+         {"stopped_by", in.stopped_by},
          {"cond", cond_label},
          {"shared", shared},
          {"q", std::vector<double>(q.data(), q.data() + kArmDof)},

@@ -18,7 +18,7 @@ struct LiveConsole::Impl {
 
 LiveConsole::LiveConsole(const LiveConsoleOptions& o) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
-  s.so.input = InputKind::kBrowser;
+  s.so.input = o.sim_device ? InputKind::kSim : InputKind::kBrowser;
   s.so.condition = o.condition;
   s.session = std::make_unique<ConsoleSession>(s.so, std::make_unique<sim::KinematicSlave>(s.so.scene));
   ServerOptions srv;
@@ -27,9 +27,10 @@ LiveConsole::LiveConsole(const LiveConsoleOptions& o) : impl_(std::make_unique<I
   srv.token = o.token;
   srv.web_root = o.web_root;
   srv.state_rate_hz = o.state_rate_hz;
+  srv.allowed_hosts = o.allowed_hosts;
   ServerHooks hooks;
   hooks.on_message = [&s](ClientId id, const ClientMessage& msg) {
-    const std::string err = s.session->handle(msg);
+    const std::string err = s.session->handle(msg, id);
     if (!err.empty()) s.server->send_to(id, nlohmann::json{{"type", "error"}, {"message", err}}.dump());
   };
   hooks.make_state = [&s] {
@@ -42,6 +43,7 @@ LiveConsole::LiveConsole(const LiveConsoleOptions& o) : impl_(std::make_unique<I
     }
     s.view.mode = runtime::to_string(snap.mode);
     s.view.watchdog_trips = snap.counters.watchdog_trips;
+    s.view.stopped_by = s.session->stopped_by();
     ++s.view.states;
     return text;
   };

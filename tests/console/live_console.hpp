@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "nudge/console/protocol.hpp"
 #include "nudge/console/server.hpp"
@@ -20,6 +21,8 @@ struct LiveConsoleOptions {
   double state_rate_hz = 100.0;
   // Teleoperation by default: no autonomous motion, so the robot moves only on input.
   std::string condition = "T+VV";
+  bool sim_device = false;  // --device sim: the page's axes push hand forces on the simulated master
+  std::vector<std::string> allowed_hosts;
 };
 
 // What the server thread last saw of the loop (copied under a lock in the state hook).
@@ -28,6 +31,7 @@ struct LoopView {
   std::array<double, 6> master_x{};
   std::string mode;
   std::uint64_t watchdog_trips = 0, states = 0;
+  std::uint64_t stopped_by = 0;
 };
 
 class LiveConsole {

@@ -106,3 +106,24 @@ TEST(Protocol, DropCountersCountByReason) {
   EXPECT_EQ(c.get(RejectReason::kUnknownType), 2u);
   EXPECT_EQ(c.total(), 4u);
 }
+
+TEST(Protocol, DuplicateKeysAreRefusedAtAnyDepth) {
+  for (const char* text : {R"({"type":"ping","t":1,"t":2})", R"({"type":"ping","type":"ping","t":1})",
+                           R"({"type":"input","seq":1,"axes":[0,0,0,0,0,0],"clutch":false,"clutch":true})"}) {
+    SCOPED_TRACE(text);
+    const ParseResult r = parse_client_message(text);
+    EXPECT_FALSE(r.message.has_value());
+    EXPECT_EQ(r.reason, RejectReason::kDuplicateKey);
+  }
+  // The same key in different objects is fine (and an unknown nested object is still refused
+  // for its own reason).
+  EXPECT_EQ(parse_client_message(R"({"type":"ping","t":1,"x":{"t":1}})").reason, RejectReason::kBadField);
+  EXPECT_EQ(to_string(RejectReason::kDuplicateKey), "duplicate_key");
+}
+
+TEST(Protocol, ParsesStopResumeAndTakeControl) {
+  EXPECT_TRUE(std::holds_alternative<StopMsg>(*parse_client_message(R"({"type":"stop"})").message));
+  EXPECT_TRUE(std::holds_alternative<ResumeMsg>(*parse_client_message(R"({"type":"resume"})").message));
+  EXPECT_TRUE(std::holds_alternative<TakeControlMsg>(*parse_client_message(R"({"type":"take_control"})").message));
+  EXPECT_FALSE(parse_client_message(R"({"type":"stop","who":1})").message);
+}

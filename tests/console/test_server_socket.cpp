@@ -18,6 +18,7 @@
 #include <vector>
 #include <websocketpp/client.hpp>
 #include <websocketpp/config/asio_no_tls_client.hpp>
+#include <gmock/gmock.h>
 
 #include "live_console.hpp"
 
@@ -68,11 +69,12 @@ class WsClient {
   ~WsClient() { shutdown(); }
 
   // True when the handshake succeeded within the timeout.
-  bool connect(const std::string& uri, const std::string& origin = "") {
+  bool connect(const std::string& uri, const std::string& origin = "", const std::string& host = "") {
     websocketpp::lib::error_code ec;
     con_ = c_.get_connection(uri, ec);
     if (ec) return false;
     if (!origin.empty()) con_->replace_header("Origin", origin);
+    if (!host.empty()) con_->replace_header("Host", host);
     c_.connect(con_);
     thread_ = std::thread([this] { c_.run(); });
     wait_for([this] { return opened_ || failed_; }, 5.0);
@@ -131,16 +133,18 @@ class WsClient {
   std::vector<Msg> msgs_;
 };
 
-// Plain HTTP/1.1 GET; returns the status code and fills body.
+// Plain HTTP/1.1 GET; returns the status code and fills body. host: the Host header
+// ("" = 127.0.0.1:port).
 int http_get(std::uint16_t port, const std::string& target, std::string* body = nullptr,
-             const std::string& extra_headers = "") {
+             const std::string& extra_headers = "", const std::string& host = "") {
   asio::io_context io;
   asio::ip::tcp::socket s(io);
   asio::error_code ec;
   s.connect({asio::ip::make_address("127.0.0.1"), port}, ec);
   if (ec) return -1;
-  const std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
-                          "\r\nConnection: close\r\n" + extra_headers + "\r\n";
+  const std::string req = "GET " + target + " HTTP/1.1\r\nHost: " +
+                          (host.empty() ? "127.0.0.1:" + std::to_string(port) : host) + "\r\nConnection: close\r\n" +
+                          extra_headers + "\r\n";
   asio::write(s, asio::buffer(req), ec);
   std::string resp;
   char buf[4096];
@@ -164,6 +168,28 @@ int http_get(std::uint16_t port, const std::string& target, std::string* body = 
   return std::stoi(resp.substr(9, 3));
 }
 
+// The status of a raw WebSocket upgrade request with the given Host and Origin headers
+// (websocketpp's client writes its own Host).
+int ws_upgrade_status(std::uint16_t port, const std::string& host, const std::string& origin) {
+  asio::io_context io;
+  asio::ip::tcp::socket s(io);
+  asio::error_code ec;
+  s.connect({asio::ip::make_address("127.0.0.1"), port}, ec);
+  if (ec) return -1;
+  const std::string req = "GET /ws HTTP/1.1\r\nHost: " + host +
+                          "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                          "Sec-WebSocket-Version: 13\r\nOrigin: " + origin + "\r\n\r\n";
+  asio::write(s, asio::buffer(req), ec);
+  std::string resp;
+  char buf[1024];
+  while (resp.find("\r\n") == std::string::npos && !ec) {
+    const std::size_t n = s.read_some(asio::buffer(buf), ec);
+    resp.append(buf, n);
+  }
+  if (resp.rfind("HTTP/1.1 ", 0) != 0) return -2;
+  return std::stoi(resp.substr(9, 3));
+}
+
 double max_abs_diff(const std::array<double, 6>& a, const std::array<double, 6>& b) {
   double m = 0;
   for (std::size_t i = 0; i < 6; ++i) m = std::max(m, std::abs(a[i] - b[i]));
@@ -179,11 +205,13 @@ class ConsoleSocket : public ::testing::Test {
     std::ofstream(root_ / "secret.txt") << "outside the web root\n";
   }
   void TearDown() override { fs::remove_all(root_); }
-  std::unique_ptr<LiveConsole> start(const std::string& token = "", const std::string& bind = "127.0.0.1") {
+  std::unique_ptr<LiveConsole> start(const std::string& token = "", const std::string& bind = "127.0.0.1",
+                                     bool sim_device = false) {
     LiveConsoleOptions o;
     o.web_root = root_ / "www";
     o.token = token;
     o.bind = bind;
+    o.sim_device = sim_device;
     return std::make_unique<LiveConsole>(o);
   }
   std::string ws_uri(const LiveConsole& c, const std::string& query = "") {
@@ -242,16 +270,17 @@ TEST_F(ConsoleSocket, ForeignOriginIsRefused) {
 
 TEST_F(ConsoleSocket, NonLoopbackBindNeedsAToken) {
   EXPECT_THROW(start("", "0.0.0.0"), std::invalid_argument);
-  auto c = start("s3cret", "0.0.0.0");  // reachable through loopback too
+  const std::string tok = "s3cret-s3cret-s3cret";
+  auto c = start(tok, "0.0.0.0");  // reachable through loopback too
   EXPECT_EQ(http_get(c->port(), "/"), 403);
   EXPECT_EQ(http_get(c->port(), "/?token=wrong"), 403);
-  EXPECT_EQ(http_get(c->port(), "/?token=s3cret"), 200);
-  EXPECT_EQ(http_get(c->port(), "/index.html", nullptr, "Cookie: nudge_token=s3cret\r\n"), 200);
+  EXPECT_EQ(http_get(c->port(), "/?token=" + tok), 200);
+  EXPECT_EQ(http_get(c->port(), "/index.html", nullptr, "Cookie: nudge_token=" + tok + "\r\n"), 200);
   WsClient none, wrong, right;
   EXPECT_FALSE(none.connect(ws_uri(*c)));
   EXPECT_EQ(none.status(), 403);
-  EXPECT_FALSE(wrong.connect(ws_uri(*c, "?token=s3cres")));
-  EXPECT_TRUE(right.connect(ws_uri(*c, "?token=s3cret")));
+  EXPECT_FALSE(wrong.connect(ws_uri(*c, "?token=s3cret-s3cret-s3cres")));
+  EXPECT_TRUE(right.connect(ws_uri(*c, "?token=" + tok)));
   EXPECT_TRUE(wait_for([&] { return right.count("state") >= 1; }, 5.0));
 }
 
@@ -401,4 +430,155 @@ TEST_F(ConsoleSocket, CommanderThatDisconnectsMidMotionStopsTheRobot) {
   sleep_ms(300);
   EXPECT_LT(max_abs_diff(c->view().q, rest), 1e-9) << "robot still moving after the disconnect";
   EXPECT_EQ(c->view().mode, "watchdog_stop");
+}
+
+// ------------------------------------------------------------------ the holes of issue 17
+
+// --device sim: a page that goes silent with its socket open used to keep its last hand
+// force on the simulated master (the arm moved 2 rad in 4 s in mode "running"). Its hand
+// forces now age like the browser's handle samples: the watchdog stops the robot.
+TEST_F(ConsoleSocket, ASilentCommanderOfTheSimulatedMasterIsStoppedByTheWatchdog) {
+  auto c = start("", "127.0.0.1", /*sim_device=*/true);
+  WsClient a;
+  ASSERT_TRUE(a.connect(ws_uri(*c)));
+  a.send(json{{"type", "request_control"}});
+  ASSERT_TRUE(wait_for([&] { return a.is_commander(); }, 2.0));
+  for (int i = 0; i < 100; ++i) {  // 1 s of full push, VV: the handle moves, the robot follows
+    a.input(i < 5 ? 0.0 : 1.0, static_cast<std::uint64_t>(i));
+    sleep_ms(10);
+  }
+  ASSERT_EQ(c->view().mode, "running");
+  const auto q_moving = c->view().q;
+  sleep_ms(30);
+  ASSERT_GT(max_abs_diff(c->view().q, q_moving), 1e-5) << "the pushed hand force does not move the robot";
+  const std::uint64_t trips0 = c->view().watchdog_trips;
+  const auto t_silent = Clock::now();  // the page stops sending; its socket stays open
+  ASSERT_TRUE(wait_for([&] { return c->view().watchdog_trips > trips0; }, 3.0)) << c->view().mode;
+  const double t_trip = std::chrono::duration<double>(Clock::now() - t_silent).count();
+  std::printf("silent sim commander: watchdog tripped %.3f s after the last push (timeout 0.25 s)\n", t_trip);
+  EXPECT_LT(t_trip, 1.0) << "the state rate (100 Hz) and the 0.25 s watchdog bound this on any machine";
+  sleep_ms(100);
+  const auto rest = c->view().q;
+  sleep_ms(400);
+  EXPECT_LT(max_abs_diff(c->view().q, rest), 1e-9) << "robot still moving with a silent page";
+  EXPECT_EQ(c->view().mode, "watchdog_stop");
+  EXPECT_FALSE(a.closed()) << "the socket stayed open all along";
+}
+
+// DNS rebinding: a page of attacker.example that rebinds its name to 127.0.0.1 sends Host:
+// attacker.example (and a matching Origin, which the Origin-vs-Host check alone accepted).
+TEST_F(ConsoleSocket, ARebindingHostIsRefused) {
+  auto c = start();
+  const std::string port = std::to_string(c->port());
+  EXPECT_EQ(http_get(c->port(), "/", nullptr, "", "attacker.example:" + port), 403);
+  EXPECT_EQ(http_get(c->port(), "/", nullptr, "", "localhost:" + port), 200);
+  EXPECT_EQ(http_get(c->port(), "/", nullptr, "", "127.0.0.1:" + port), 200);
+  // The WebSocket upgrade of the rebinding page: its Origin matches its Host, but the Host is
+  // not this console.
+  EXPECT_EQ(ws_upgrade_status(c->port(), "attacker.example:" + port, "http://attacker.example:" + port), 403);
+  EXPECT_EQ(ws_upgrade_status(c->port(), "localhost:" + port, "http://localhost:" + port), 101);
+  EXPECT_EQ(c->stats().rejected_host, 2u);
+}
+
+TEST_F(ConsoleSocket, AShortTokenIsRefused) {
+  EXPECT_THROW(start("x"), std::invalid_argument);
+  EXPECT_THROW(start("fifteen-chars!!"), std::invalid_argument);
+  EXPECT_NO_THROW(start("sixteen-chars!!!"));
+}
+
+// About 5000 guesses/s went through before. Now a client address has a burst of 10 failed
+// attempts, then one per second; while its budget is spent even the right token is refused
+// (429), so the answer never tells a guess right from wrong.
+TEST_F(ConsoleSocket, TokenGuessesAreRateLimited) {
+  const std::string tok = generate_token();
+  auto c = start(tok);
+  const auto t0 = Clock::now();
+  int forbidden = 0, limited = 0;
+  for (int i = 0; i < 200; ++i) {
+    const int st = http_get(c->port(), "/?token=guess" + std::to_string(i));
+    forbidden += st == 403;
+    limited += st == 429;
+  }
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("200 guesses in %.2f s: %d checked (403), %d refused unchecked (429)\n", s, forbidden, limited);
+  EXPECT_EQ(forbidden + limited, 200);
+  EXPECT_LE(forbidden, 10 + static_cast<int>(s * 1.0) + 1) << "more guesses checked than the budget allows";
+  EXPECT_GE(limited, 150);
+  EXPECT_EQ(http_get(c->port(), "/?token=" + tok), 429) << "the right token is refused too while limited";
+  EXPECT_GE(c->stats().rate_limited, 150u);
+  // The budget refills: the right token passes again (bounded wait, 1 attempt per second).
+  EXPECT_TRUE(wait_for([&] { return http_get(c->port(), "/?token=" + tok) == 200; }, 5.0));
+}
+
+// Any connected client can stop the robot; it stays stopped until the commander resumes.
+TEST_F(ConsoleSocket, AWatcherCanStopTheRobotAndOnlyTheCommanderResumes) {
+  auto c = start();
+  WsClient a, w;
+  ASSERT_TRUE(a.connect(ws_uri(*c)));
+  ASSERT_TRUE(w.connect(ws_uri(*c)));
+  a.send(json{{"type", "request_control"}});
+  ASSERT_TRUE(wait_for([&] { return a.is_commander(); }, 2.0));
+  std::atomic<bool> run{true};
+  std::atomic<double> push{1.0};
+  std::thread driver([&] {
+    for (std::uint64_t seq = 0; run; ++seq) {
+      a.input(seq < 5 ? 0.0 : push.load(), seq);
+      sleep_ms(10);
+    }
+  });
+  ASSERT_TRUE(wait_for([&] { return c->view().mode == "running"; }, 3.0)) << c->view().mode;
+  sleep_ms(300);
+  w.send(json{{"type", "stop"}});
+  ASSERT_TRUE(wait_for([&] { return c->view().stopped_by != 0; }, 2.0));
+  ASSERT_TRUE(wait_for([&] { return c->view().mode == "paused"; }, 2.0)) << c->view().mode;
+  sleep_ms(600);  // braking at the acceleration limits
+  const auto rest = c->view().q;
+  sleep_ms(300);
+  EXPECT_LT(max_abs_diff(c->view().q, rest), 1e-9) << "the commander's full input still moves a stopped robot";
+  EXPECT_TRUE(wait_for([&] { return w.count("event") >= 1; }, 2.0));
+  EXPECT_THAT(w.last("event")["text"].get<std::string>(), ::testing::HasSubstr("robot stopped by client"));
+  w.send(json{{"type", "resume"}});  // a watcher cannot resume
+  sleep_ms(200);
+  EXPECT_NE(c->view().stopped_by, 0u);
+  a.send(json{{"type", "resume"}});
+  EXPECT_TRUE(wait_for([&] { return c->view().stopped_by == 0; }, 2.0));
+  EXPECT_TRUE(wait_for([&] { return max_abs_diff(c->view().q, rest) > 1e-4; }, 3.0)) << "moves again after resume";
+  run = false;
+  driver.join();
+  EXPECT_EQ(c->stats().stops, 1u);
+}
+
+// A commander can be pre-empted only by an explicit take-over, which everyone is told about.
+TEST_F(ConsoleSocket, ACommanderIsPreemptedByAnExplicitLoggedTakeOver) {
+  auto c = start();
+  WsClient a, b;
+  ASSERT_TRUE(a.connect(ws_uri(*c)));
+  ASSERT_TRUE(b.connect(ws_uri(*c)));
+  a.send(json{{"type", "request_control"}});
+  ASSERT_TRUE(wait_for([&] { return a.is_commander(); }, 2.0));
+  b.send(json{{"type", "request_control"}});  // asking is not taking
+  sleep_ms(200);
+  EXPECT_FALSE(b.is_commander());
+  b.send(json{{"type", "take_control"}});
+  ASSERT_TRUE(wait_for([&] { return b.is_commander() && !a.is_commander(); }, 2.0));
+  EXPECT_TRUE(wait_for([&] { return a.count("event") >= 1; }, 2.0));
+  EXPECT_THAT(a.last("event")["text"].get<std::string>(), ::testing::HasSubstr("took control from client"));
+  EXPECT_EQ(c->stats().takeovers, 1u);
+  // The old commander's input is now a watcher's: ignored and counted.
+  const std::uint64_t ignored0 = c->stats().from_watchers;
+  for (int i = 0; i < 20; ++i) a.input(1.0, static_cast<std::uint64_t>(i));
+  EXPECT_TRUE(wait_for([&] { return c->stats().from_watchers >= ignored0 + 20; }, 2.0));
+}
+
+TEST_F(ConsoleSocket, DuplicateJsonKeysAreRefusedAndCounted) {
+  auto c = start();
+  WsClient a;
+  ASSERT_TRUE(a.connect(ws_uri(*c)));
+  a.send(json{{"type", "request_control"}});
+  ASSERT_TRUE(wait_for([&] { return a.is_commander(); }, 2.0));
+  // Which "axes" would win depends on the parser: refused.
+  a.send(std::string(R"({"type":"input","seq":1,"axes":[0,0,0,0,0,0],"axes":[1,1,1,1,1,1],"clutch":false,"gripper":false})"));
+  a.send(std::string(R"({"type":"release_control","type":"request_control"})"));
+  EXPECT_TRUE(wait_for([&] { return c->drops().get(RejectReason::kDuplicateKey) == 2u; }, 2.0));
+  EXPECT_TRUE(a.is_commander());
 }

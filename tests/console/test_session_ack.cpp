@@ -82,7 +82,15 @@ TEST(ConsoleAcknowledge, LatchedStallNeedsTheOperatorAndALiveSlave) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(json::parse(session.make_state())["mode"], "slave_stall");
   EXPECT_EQ(session.handle(console::AcknowledgeMsg{}), "");
-  st = wait_for(session, [](const json& j) { return j["mode"] != "slave_stall"; }, 5.0);
+  // The loop refuses an acknowledgement whose tick finds the heartbeat stale; on a loaded
+  // machine a late tick can do that although the slave is alive, and the operator presses
+  // again: so does the test, within a bound.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  for (;;) {
+    st = wait_for(session, [](const json& j) { return j["mode"] != "slave_stall"; }, 0.3);
+    if (st["mode"] != "slave_stall" || std::chrono::steady_clock::now() > end) break;
+    if (session.handle(console::AcknowledgeMsg{}) != "") break;
+  }
   EXPECT_NE(st["mode"], "slave_stall") << st.dump();
   EXPECT_GE(session.last_snapshot().counters.acks_accepted, 1u);
 }

@@ -45,6 +45,13 @@ struct TrialStartMsg {};
 struct TrialStopMsg {};    // experimenter aborts the running trial (recorded as not completed)
 struct ResetRobotMsg {};   // back to the home pose (not during a trial)
 struct AcknowledgeMsg {};  // the operator releases a latched stop (slave stall or fault) after checking the robot
+// Any connected client (watchers too) may stop the robot: the loop brakes to rest and stays
+// stopped, a running trial is aborted, until the commander resumes.
+struct StopMsg {};
+struct ResumeMsg {};       // commander only: releases a stop pressed from a page
+// Explicit, logged pre-emption: the sender becomes the commander whoever held control (the
+// old commander's input goes neutral; a running trial is aborted).
+struct TakeControlMsg {};
 struct LikertMsg {
   std::string condition;  // "S+PV" ...
   int value = 0;          // bipolar nine-point scale, -4..+4
@@ -55,7 +62,7 @@ struct PreferenceMsg {
 
 using ClientMessage = std::variant<InputMsg, RequestControlMsg, ReleaseControlMsg, PingMsg, StudyBeginMsg,
                                    TrainingMsg, TrialStartMsg, TrialStopMsg, ResetRobotMsg, LikertMsg,
-                                   PreferenceMsg, AcknowledgeMsg>;
+                                   PreferenceMsg, AcknowledgeMsg, StopMsg, ResumeMsg, TakeControlMsg>;
 
 enum class RejectReason {
   kOversized,
@@ -65,6 +72,7 @@ enum class RejectReason {
   kBadField,     // missing field or wrong JSON type
   kNonFinite,    // NaN / Inf (JSON has no literal for them, but huge exponents overflow)
   kOutOfRange,
+  kDuplicateKey,  // an object with a key given twice (JSON parsers disagree on which wins)
   kCount
 };
 std::string_view to_string(RejectReason r);

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "nudge/console/access.hpp"
 #include "nudge/console/protocol.hpp"
@@ -19,7 +20,13 @@ namespace nudge::console {
 struct ServerOptions {
   std::string bind_address = "127.0.0.1";
   std::uint16_t port = 8080;  // 0: pick a free port (see ConsoleServer::port())
-  std::string token;          // required unless bind_address is loopback
+  // Required unless bind_address is loopback; at least kMinTokenChars characters. `nudge
+  // console` generates one (128 bits) unless given one.
+  std::string token;
+  // Host names (besides loopback and the bind address) that requests may name in their Host
+  // header (host_allowed(): the DNS-rebinding guard).
+  std::vector<std::string> allowed_hosts;
+  AttemptLimiter::Params attempt_limits;  // failed token attempts per client address
   std::filesystem::path web_root;  // folder with index.html (empty: no static files)
   double state_rate_hz = 100.0;
   std::size_t max_frame_bytes = 64 * 1024;  // larger frames close the connection (counted as oversized)
@@ -28,20 +35,24 @@ struct ServerOptions {
 using ClientId = ControlArbiter::ClientId;
 
 struct ServerHooks {
-  // A valid message from a client. `commander` tells whether it holds control; input and
-  // study messages from watchers are dropped by the server before this is called.
+  // A valid message from a client. Input, study messages and resume from watchers are
+  // dropped by the server before this is called; `stop` comes from anyone.
   std::function<void(ClientId, const ClientMessage&)> on_message;
   // Called at the state rate; returns the JSON text broadcast to every client ("" = skip).
   std::function<std::string()> make_state;
   // Text sent to each client right after it connects ("" = nothing).
   std::function<std::string()> welcome;
-  // The commander released control or disconnected (e.g. stop the robot).
+  // The commander released control, disconnected or was pre-empted (e.g. stop the robot).
   std::function<void(ClientId)> on_commander_left;
 };
 
 struct ServerStats {
   std::uint64_t connections = 0, rejected_connections = 0;
+  std::uint64_t rejected_host = 0;    // Host header not this server (DNS rebinding): 403
+  std::uint64_t token_failures = 0;   // missing or wrong token: 403
+  std::uint64_t rate_limited = 0;     // refused unchecked while the client's attempt budget is spent: 429
   std::uint64_t messages = 0, dropped = 0, from_watchers = 0;
+  std::uint64_t stops = 0, takeovers = 0;
   std::uint64_t states_sent = 0, states_skipped_slow_client = 0;
 };
 

@@ -8,7 +8,10 @@
 // One job per file: this one runs the session (devices, loop, the operator's input, the
 // study messages); state_view.hpp builds what the page shows; trial_recorder.hpp records
 // a trial's log and metrics.
-
+//
+// Every input ages out: the loop's watchdog stops the robot when the newest master sample
+// is older than its timeout, for every device (the browser's handle, the simulated master
+// driven by pushed hand forces: PushedHandDevice, the local hardware devices).
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -17,6 +20,7 @@
 #include <string_view>
 
 #include "nudge/console/protocol.hpp"
+#include "nudge/console/pushed_hand_device.hpp"
 #include "nudge/console/state_view.hpp"
 #include "nudge/console/study.hpp"
 #include "nudge/console/trial_recorder.hpp"
@@ -43,7 +47,8 @@ struct SessionOptions {
   std::uint64_t seed = 2018;
   int repetitions = 2;                             // recorded trials per condition (paper: 2)
   std::string condition = "S+VV";                  // before / without a study
-  // Browser samples arrive at ~100 Hz over a network: a longer watchdog than a local device.
+  // Browser samples (handle samples or hand forces) arrive at ~100 Hz over a network: a
+  // longer watchdog than a local device.
   double browser_watchdog_s = 0.25;
   // Browser handle: full key deflection = this handle displacement (PV) or rate (VV).
   double range_m = 0.06, range_rad = 0.35;
@@ -64,8 +69,13 @@ class ConsoleSession {
   ConsoleSession(const ConsoleSession&) = delete;
   ConsoleSession& operator=(const ConsoleSession&) = delete;
 
-  // A validated message from the commander. Returns "" or an error for the operator.
-  std::string handle(const ClientMessage& m);
+  // A validated message from the commander (StopMsg: from any client, `from`). Returns ""
+  // or an error for the operator.
+  std::string handle(const ClientMessage& m, std::uint64_t from = 0);
+  // Stop pressed by a client (any): the robot brakes to rest and stays stopped, a running
+  // trial or training run is aborted, until the commander resumes (ResumeMsg).
+  void stop(std::uint64_t client);
+  std::uint64_t stopped_by() const noexcept { return stopped_by_; }
   // The commander left: neutral input, stop any running trial (aborted) or training.
   void commander_left();
   // Drains the loop's log, advances the trial, and returns the state JSON.
@@ -100,6 +110,7 @@ class ConsoleSession {
   bool extra_cost_in_loop_ = false, extra_cost_in_loop_warned_ = false;
   std::unique_ptr<runtime::MasterDevice> device_;
   devices::RemoteInputDevice* remote_ = nullptr;
+  PushedHandDevice* pushed_ = nullptr;        // --device sim: the hand forces, aged by their pushes
   devices::SimMasterDevice* sim_master_ = nullptr;
   control::Condition cond_;
   std::unique_ptr<control::Controller> controller_;
@@ -113,6 +124,7 @@ class ConsoleSession {
   runtime::TimeNs last_input_ns_ = 0;
   std::unique_ptr<StudySession> study_;
   std::string last_error_;
+  std::uint64_t stopped_by_ = 0;
 };
 
 }  // namespace nudge::console

@@ -31,6 +31,7 @@ struct ViewInputs {
   bool recording = false;
   const control::CostTerm* extra_cost = nullptr;  // evaluated for the view
   std::string error;                              // the last refused study action
+  std::uint64_t stopped_by = 0;                   // client that pressed stop (0: none)
 };
 
 class StateView {

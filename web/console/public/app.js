@@ -23,6 +23,7 @@ link.onmessage = (ev) => {
   else if (m.type === 'role') { stats.role = m; commander = !!m.commander; updateRole(); }
   else if (m.type === 'error') { stats.errors.push(m.message); $('study-msg').textContent = m.message; }
   else if (m.type === 'pong') stats.rtt_ms = performance.now() - m.t;
+  else if (m.type === 'event') $('event').textContent = m.text;
   else if (m.type === 'link') {
     $('conn').textContent = m.up ? 'online' : 'offline'; $('conn').className = 'badge ' + (m.up ? 'ok' : 'bad');
     if (!m.up) { commander = false; updateRole(); }
@@ -35,9 +36,14 @@ function updateRole() {
   $('role').textContent = commander ? 'commander' : 'watcher';
   $('role').className = 'badge' + (commander ? ' cmd' : '');
   $('btn-control').textContent = commander ? 'Release control' : 'Take control';
+  // Someone else commands: an explicit take-over (logged, everyone is told) instead.
+  $('btn-takeover').hidden = commander || !stats.role || !stats.role.commander_id;
   renderStudy(stats.lastState && stats.lastState.study);
 }
 $('btn-control').onclick = () => send({ type: commander ? 'release_control' : 'request_control' });
+$('btn-takeover').onclick = () => send({ type: 'take_control' });
+$('btn-estop').onclick = () => send({ type: 'stop' });
+$('btn-resume').onclick = () => send({ type: 'resume' });
 
 // State rate over a sliding one-second window.
 let rateCount = 0, rateT0 = performance.now();
@@ -133,6 +139,8 @@ function onState(s) {
   $('mode').textContent = latched && s.stall && s.stall !== 'none' ? `${s.mode} (${s.stall})` : s.mode;
   $('btn-ack').hidden = !latched;
   $('btn-ack').disabled = !commander;
+  $('btn-resume').hidden = !s.stopped_by;
+  $('btn-resume').disabled = !commander;
   $('dist').textContent = s.d.toFixed(3);
   $('cost').textContent = s.H.toFixed(3);
   if (s.trial) {

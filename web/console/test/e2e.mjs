@@ -39,15 +39,16 @@ server.stderr.on('data', (d) => { serverOut += d; });
 const url = await new Promise((resolve, reject) => {
   const t = setTimeout(() => reject(new Error('console did not start: ' + serverOut)), 60000);
   const poll = setInterval(() => {
-    const m = serverOut.match(/serving (http:\/\/127\.0\.0\.1:\d+\/)/);
-    if (m) { clearTimeout(t); clearInterval(poll); resolve(m[1]); }
+    // The console prints its address with the access token it generated.
+    const m = serverOut.match(/serving (http:\/\/127\.0\.0\.1:\d+\/)\?token=([0-9a-f]{32})/);
+    if (m) { clearTimeout(t); clearInterval(poll); resolve({ base: m[1], token: m[2] }); }
   }, 50);
   server.on('exit', (c) => reject(new Error(`console exited (${c}): ${serverOut}`)));
 });
-console.log('console at', url);
+console.log('console at', url.base);
 // SwiftShader draws on the CPU: a capped frame rate leaves the loaded machine's cores to
 // the page's input, the simulated operator and the server (the state rate is unaffected).
-const pageUrl = url + '?aa=0&fps=' + (process.env.E2E_FPS || '5');
+const pageUrl = url.base + '?token=' + url.token + '&aa=0&fps=' + (process.env.E2E_FPS || '5');
 
 const browser = await chromium.launchPersistentContext(profileDir, {
   executablePath: '/usr/bin/chromium',
@@ -215,7 +216,7 @@ try {
   check((an.status === 0 && fs.existsSync(statsPath)) || (an.status === 1 && /fewer than 3 subjects/.test(anMsg)),
         `nudge analyze reads the study folder (exit ${an.status}${an.status ? ': ' + anMsg : ''})`);
   // Access token: a second console bound with --token refuses requests without it.
-  const tokSrv = spawn(nudgeBin, ['console', '--port', '0', '--token', 'e2e-secret', '--duration', '30'],
+  const tokSrv = spawn(nudgeBin, ['console', '--port', '0', '--token', 'e2e-secret-0123456789', '--duration', '30'],
                        { stdio: ['ignore', 'pipe', 'pipe'] });
   let tokOut = '';
   tokSrv.stdout.on('data', (d) => { tokOut += d; });
@@ -229,7 +230,7 @@ try {
     w.onopen = () => r('open'); w.onerror = () => r('refused');
   }), base);
   check(wsDenied === 'refused', 'no token: WebSocket upgrade refused');
-  const allowed = await tp.goto(base + '?token=e2e-secret');
+  const allowed = await tp.goto(base + '?token=e2e-secret-0123456789');
   check(allowed.status() === 200, `with token: HTTP ${allowed.status()}`);
   await tp.waitForFunction(() => window.__nudge && window.__nudge.lastState, null, { timeout: 60000 });
   check(true, 'with token: page loads its modules and receives state');
