@@ -41,6 +41,8 @@ if(TARGET nudge_stats)
   endforeach()
 endif()
 nudge_add_fuzzer(net_link fuzz_net_link.cpp DEPS nudge::net nudge::sim)
+# One commander: the session and sequence logic alone (StreamReceiver, CommandGate).
+nudge_add_fuzzer(net_session fuzz_net_session.cpp DEPS nudge::net)
 # Raw CDR through Cyclone's deserializer: needs the internal wire header and the generated
 # nudge_msgs.h of src/net.
 nudge_add_fuzzer(net_cdr fuzz_net_cdr.cpp DEPS nudge::net)

@@ -20,6 +20,7 @@ int nudge_fuzz_stats_preferences(const std::uint8_t*, std::size_t);
 #ifdef NUDGE_FAULTS_HAVE_NET
 int nudge_fuzz_net_link(const std::uint8_t*, std::size_t);
 int nudge_fuzz_net_cdr(const std::uint8_t*, std::size_t);
+int nudge_fuzz_net_session(const std::uint8_t*, std::size_t);
 #endif
 #ifdef NUDGE_FAULTS_HAVE_CONSOLE
 int nudge_fuzz_console_protocol(const std::uint8_t*, std::size_t);
@@ -62,6 +63,7 @@ TEST(FuzzReplay, StatsPreferences) { EXPECT_GT(replay("stats_preferences", nudge
 #ifdef NUDGE_FAULTS_HAVE_NET
 TEST(FuzzReplay, NetLink) { EXPECT_GT(replay("net_link", nudge_fuzz_net_link), 0); }
 TEST(FuzzReplay, NetCdr) { EXPECT_GT(replay("net_cdr", nudge_fuzz_net_cdr), 0); }
+TEST(FuzzReplay, NetSession) { EXPECT_GT(replay("net_session", nudge_fuzz_net_session), 0); }
 #endif
 #ifdef NUDGE_FAULTS_HAVE_CONSOLE
 TEST(FuzzReplay, ConsoleProtocol) { EXPECT_GT(replay("console_protocol", nudge_fuzz_console_protocol), 0); }
