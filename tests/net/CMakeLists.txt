@@ -22,3 +22,10 @@ if(TARGET nudge)
   add_test(NAME net_cli_rt_options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rt_options.sh $<TARGET_FILE:nudge>)
   set_tests_properties(net_cli_rt_options PROPERTIES LABELS rt TIMEOUT 60)
 endif()
+
+# One commander through the real programs over loopback: a second master is refused, takes
+# over after the first releases, and a crashed master is replaced only by --take-over.
+if(TARGET nudge)
+  add_test(NAME net_cli_handover COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/handover.sh $<TARGET_FILE:nudge>)
+  set_tests_properties(net_cli_handover PROPERTIES LABELS net TIMEOUT 90)
+endif()
