@@ -40,10 +40,14 @@ int run_keys(const KeysOptions& o) {
   const LabKeysReport r = make_lab_keys(k);
   std::cout << (r.created_ca ? "created the lab CA in " : "used the lab CA in ") << (k.dir / "ca").string()
             << " (keep ca/ca_key.pem off the nodes: whoever has it can make identities)\n";
-  for (std::size_t i = 0; i < r.node_dirs.size(); ++i)
-    std::cout << "  " << to_string(k.nodes[i].role) << " " << r.subjects[i] << ": " << r.node_dirs[i].string()
-              << "  -> nudge " << (k.nodes[i].role == NodeRole::kSlave ? "slave" : "master") << " --security "
-              << r.node_dirs[i].string() << "\n";
+  for (std::size_t i = 0; i < r.node_dirs.size(); ++i) {
+    std::cout << "  " << to_string(k.nodes[i].role) << " " << r.subjects[i] << ": " << r.node_dirs[i].string();
+    if (k.nodes[i].role == NodeRole::kObserver)
+      std::cout << "  (reads states and joint states only: for recorders and monitoring tools)\n";
+    else
+      std::cout << "  -> nudge " << (k.nodes[i].role == NodeRole::kSlave ? "slave" : "master") << " --security "
+                << r.node_dirs[i].string() << "\n";
+  }
   std::cout << "copy each node folder to its host only (identity_key.pem is that node's secret)\n";
   return 0;
 }

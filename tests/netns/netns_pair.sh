@@ -114,13 +114,15 @@ case "$MODE" in
         --summary "$TMP/master.json" >"$TMP/master_plain.log" 2>&1
       wait $SLAVE
       SEC_M=$SEC_M_SAVED SEC_S=$SEC_S_SAVED
-      python3 - "$TMP/master_secured.json" "$TMP/master.json" <<'PY'
+      python3 - "$TMP/master_secured.json" "$TMP/master.json" "$DUR" <<'PY'
 import json, sys
 s, p = (json.load(open(f)) for f in sys.argv[1:3])
+dur = float(sys.argv[3])
 for name, d in (("secured", s), ("plain", p)):
     t, e = d["rtt_transport_us"], d["rtt_end_to_end_us"]
-    print("%-8s round trip (transport) us: median %6.0f p99 %6.0f max %7.0f (n %d); end to end median %6.0f p99 %6.0f"
-          % (name, t["median"], t["p99"], t["max"], t["n"], e["median"], e["p99"]))
+    print("%-8s round trip (transport) us: median %6.0f p99 %6.0f max %7.0f (n %d); end to end median %6.0f p99 %6.0f;"
+          " master %.0f ticks/s, CPU %.2f s" % (name, t["median"], t["p99"], t["max"], t["n"], e["median"], e["p99"],
+                                               d["ticks"] / dur, d["cpu_s"]))
 print("security cost (transport): median %+.0f us, p99 %+.0f us" % (s["rtt_transport_us"]["median"] - p["rtt_transport_us"]["median"],
       s["rtt_transport_us"]["p99"] - p["rtt_transport_us"]["p99"]))
 PY
