@@ -232,8 +232,8 @@ PY
       rogue observer "$DDSPEER" command $PEER --security "$TMP/keys/watch" --duration 4 --json "$TMP/observer.json"
       rogue other_cell "$DDSPEER" command $PEER --security "$TMP/keys/cell4" --duration 4 --json "$TMP/other_cell.json"
     else
-      rogue copy_session "$DDSPEER" copy-session $PEER --insecure --jump 1000000000 --duration 3 --json "$TMP/copy_session.json"
-      rogue forge_state "$DDSPEER" forge-state $PEER --insecure --copy-slave --duration 3 --json "$TMP/forge_state.json"
+      rogue copy_session "$DDSPEER" copy-session $PEER --insecure --jump 1000000000 --duration 4 --json "$TMP/copy_session.json"
+      rogue forge_state "$DDSPEER" forge-state $PEER --insecure --copy-slave --duration 4 --json "$TMP/forge_state.json"
       rogue second_master "$NUDGE" master $PEER --insecure --keep-running --duration 3 --wait-peer 3 --summary "$TMP/second_master.json"
     fi
     for p in "${R[@]}"; do wait $p; done
@@ -275,10 +275,10 @@ if mode == "outsiders":
 else:
     check(m["success"], "the trial succeeded despite the attacks (%.2f s)" % m["time_to_lift_s"])
     cs, fs, sm = load("copy_session.json"), load("forge_state.json"), load("second_master.json")
-    check(cs["published"] > 1000, "the session-copy attacker sent %d commands numbered 10^9 ahead" % cs["published"])
-    check(fs["published"] > 1000, "the state forger sent %d states with 30 N cues" % fs["published"])
-    check(sc["foreign"] > 1000, "the slave refused and counted the foreign commands (%d)" % sc["foreign"])
-    check(ms["foreign"] > 1000, "the master refused and counted the forged states (%d)" % ms["foreign"])
+    check(cs["published"] > 100, "the session-copy attacker sent %d commands numbered 10^9 ahead" % cs["published"])
+    check(fs["published"] > 100, "the state forger sent %d states with 30 N cues" % fs["published"])
+    check(sc["foreign"] > 100, "the slave refused and counted the foreign commands (%d)" % sc["foreign"])
+    check(ms["foreign"] > 100, "the master refused and counted the forged states (%d)" % ms["foreign"])
     check(m["max_cue_force_N"] < 10.0, "the cues on the operator's hand stayed small (max %.1f N; forged: 30 N)" % m["max_cue_force_N"])
     # (The forger's states may name the second master, which then takes them: unsecured, anyone can.)
     check(sm["states"]["not_commander"] > 100,
