@@ -27,6 +27,7 @@ struct MasterOptions {
   std::uint64_t subject_seed = 0;  // 0: the mean subject
   std::uint64_t trial_seed = 1;
   bool exit_on_success = true;
+  bool take_over = false;
 };
 
 // The simulated operator's hand on the simulated master, looking at the remote slave.
@@ -93,10 +94,11 @@ int run_master(MasterOptions& o) {
   mc.coupling = cfg.control.coupling(cfg.condition);
   mc.map = control::axis_map_for(cfg.control, cfg.condition);
   net::MasterNode node(*device, mc, net::app::random_session());
-  net::MasterEndpoint ep(o.common.dds, o.common.link);
-  std::fprintf(stderr, "nudge master: device %s, %s, domain %u, partition '%s'; waiting for a slave\n",
-               o.device.c_str(), control::to_string(cfg.condition).c_str(), o.common.dds.domain_id,
-               o.common.dds.partition.c_str());
+  if (o.take_over) node.set_handover(net::Handover::kTakeOver);
+  net::MasterEndpoint ep(o.common.dds, o.common.link, node.session());
+  std::fprintf(stderr, "nudge master: device %s, %s, %s, session %s; waiting for a slave\n", o.device.c_str(),
+               control::to_string(cfg.condition).c_str(), o.common.dds.describe().c_str(),
+               net::app::hex_session(node.session()).c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
     std::fprintf(stderr, "nudge master: error: no slave discovered within %.1f s\n", o.common.wait_peer_s);
     device->deactivate();
@@ -106,15 +108,17 @@ int run_master(MasterOptions& o) {
   sim::LiftDetector lift(cfg.scene);  // success: lifted and held for scene.lift_hold_s
   bool success = false;
   std::int64_t t_start = 0, t_success = 0;
-  double max_wrench = 0.0;
+  double max_wrench = 0.0, max_cue = 0.0;
   net::CommandMsg cmd;
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "master");
+  net::app::AlarmMonitor alarms(ep, "master");
   const std::uint64_t ticks = net::app::run_periodic(dt, o.common.duration_s, [&](std::int64_t now) {
     if (t_start == 0) t_start = now;
     if (ep.latest(rs)) have = true;
     if (node.step(now, have, rs, cmd)) ep.publish(cmd);
     max_wrench = std::max(max_wrench, node.wrench().head<3>().norm());
+    max_cue = std::max(max_cue, node.channel_force().head<3>().norm());  // the slave's cues as rendered
     if (!success && have &&
         lift.update(now * 1e-9, rs.msg.object_grasped, rs.msg.base_T_object.translation().z()) ==
             sim::LiftDetector::State::kHeld) {
@@ -123,6 +127,7 @@ int run_master(MasterOptions& o) {
     }
     return !(success && o.exit_on_success);
   });
+  net::app::release_link(node, ep);  // the slave stops at once and is free for another master
   device->deactivate();
 
   const auto status = ep.status();
@@ -134,9 +139,12 @@ int run_master(MasterOptions& o) {
   j["ticks"] = ticks;
   j["success"] = success;
   j["time_to_lift_s"] = success ? (t_success - t_start) * 1e-9 : -1.0;
-  j["states"] = {{"accepted", status.incoming.accepted}, {"lost", status.incoming.lost},
-                 {"duplicates", status.incoming.duplicates}, {"reordered", status.incoming.reordered},
-                 {"fresh_ticks", node.counters().fresh_ticks}, {"invalid", status.invalid}};
+  j["states"] = net::app::link_json(status);
+  j["states"]["fresh_ticks"] = node.counters().fresh_ticks;
+  j["session"] = net::app::hex_session(node.session());
+  j["security"] = status.secured;
+  j["cpu_s"] = net::app::process_cpu_s();
+  j["alarms"] = {{"lines", alarms.alarm_lines()}, {"from_slave", alarms.peer_alarms_seen()}};
   j["rtt_transport_us"] = {{"n", rtt.count}, {"median", rtt.median_us}, {"p99", rtt.p99_us}, {"max", rtt.max_us}};
   j["rtt_end_to_end_us"] = {{"n", e2e.count}, {"median", e2e.median_us}, {"p99", e2e.p99_us}, {"max", e2e.max_us}};
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()},
@@ -146,6 +154,7 @@ int run_master(MasterOptions& o) {
                     {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()},
                     {"channel_energy_J", have ? (e.in + rs.msg.energy_in_J - e.out).sum() : 0.0}};
   j["max_force_N"] = max_wrench;
+  j["max_cue_force_N"] = max_cue;
   if (op) j["operator"] = {{"phase", sim::to_string(op->phase())}, {"submovements", op->submovements()},
                            {"grasp_attempts", op->grasp_attempts()}};
   const std::string text = j.dump(2);
@@ -166,6 +175,8 @@ static nudge::app::Registrar reg{"master", "operator side over DDS: master devic
                                    sub.add_option("--trial-seed", o->trial_seed, "simulated operator's trial seed")->check(nudge::app::seed_validator());
                                    sub.add_flag("!--keep-running", o->exit_on_success,
                                                 "do not exit when the block is lifted");
+                                   sub.add_flag("--take-over", o->take_over,
+                                                "take over a slave whose master went silent (>= 0.5 s; check the robot first)");
                                    return [o]() { return run_master(*o); };
                                  }};
 

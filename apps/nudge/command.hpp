@@ -18,7 +18,9 @@
 // old spelling of a renamed option working, hidden.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <iostream>
 #include <stdexcept>
@@ -193,6 +195,21 @@ inline CLI::Option* deprecated_alias(CLI::App& sub, const std::string& old_name,
   alias->group("");  // hidden from help, man pages and completion
   alias->type_size(current->get_type_size_min(), current->get_type_size_max());
   return alias;
+}
+
+// Every floating-point option of a subcommand refuses NaN and infinities (CLI11 itself
+// parses "nan" and "inf" as numbers).
+inline void refuse_non_finite(CLI::App& sub) {
+  const CLI::Validator finite(
+      [](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (end != v.c_str() && !std::isfinite(x)) return "must be a finite number, not " + v;
+        return "";
+      },
+      "");  // no description: help shows the plain type
+  for (CLI::Option* o : sub.get_options())
+    if (o->get_type_name().find("FLOAT") != std::string::npos) o->check(finite);
 }
 
 }  // namespace nudge::app

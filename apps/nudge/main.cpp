@@ -368,6 +368,7 @@ int main(int argc, char** argv) {
     runners[sub] = spec.setup(*sub);
     nudge::app::shared_options(*sub);
     add_common_options(*sub, verbose, quiet);
+    nudge::app::refuse_non_finite(*sub);
   }
   CLI::App* chosen = nullptr;
   const auto find_chosen = [&] {

@@ -168,7 +168,7 @@ TEST(SweepRun, BadSpecsAndFoldersFailBeforeAnythingRuns) {
                                              "teleport]\n");
   CommandResult r = sh(kNudge + " sweep '" + bad.string() + "' --out '" + (d / "b").string() + "'");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("nudge: error: " + bad.string() + ":3: factors.control.shared_task[1]:"), std::string::npos)
+  EXPECT_NE(r.err.find("nudge sweep: error: " + bad.string() + ":3: factors.control.shared_task[1]:"), std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(d / "b"));
   // An output folder that cannot be made.

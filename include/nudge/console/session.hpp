@@ -4,6 +4,14 @@
 // thread, plus the study protocol. All methods are called from the server thread only; they
 // never wait on the loop (the loop hands over snapshots and log records lock-free), except
 // when a trial or condition change restarts it.
+//
+// One job per file: this one runs the session (devices, loop, the operator's input, the
+// study messages); state_view.hpp builds what the page shows; trial_recorder.hpp records
+// a trial's log and metrics.
+//
+// Every input ages out: the loop's watchdog stops the robot when the newest master sample
+// is older than its timeout, for every device (the browser's handle, the simulated master
+// driven by pushed hand forces: PushedHandDevice, the local hardware devices).
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -12,8 +20,10 @@
 #include <string_view>
 
 #include "nudge/console/protocol.hpp"
+#include "nudge/console/pushed_hand_device.hpp"
+#include "nudge/console/state_view.hpp"
 #include "nudge/console/study.hpp"
-#include "nudge/console/trial_meter.hpp"
+#include "nudge/console/trial_recorder.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/control/cost.hpp"
 #include "nudge/devices/backends.hpp"
@@ -37,7 +47,8 @@ struct SessionOptions {
   std::uint64_t seed = 2018;
   int repetitions = 2;                             // recorded trials per condition (paper: 2)
   std::string condition = "S+VV";                  // before / without a study
-  // Browser samples arrive at ~100 Hz over a network: a longer watchdog than a local device.
+  // Browser samples (handle samples or hand forces) arrive at ~100 Hz over a network: a
+  // longer watchdog than a local device.
   double browser_watchdog_s = 0.25;
   // Browser handle: full key deflection = this handle displacement (PV) or rate (VV).
   double range_m = 0.06, range_rad = 0.35;
@@ -58,8 +69,13 @@ class ConsoleSession {
   ConsoleSession(const ConsoleSession&) = delete;
   ConsoleSession& operator=(const ConsoleSession&) = delete;
 
-  // A validated message from the commander. Returns "" or an error for the operator.
-  std::string handle(const ClientMessage& m);
+  // A validated message from the commander (StopMsg: from any client, `from`). Returns ""
+  // or an error for the operator.
+  std::string handle(const ClientMessage& m, std::uint64_t from = 0);
+  // Stop pressed by a client (any): the robot brakes to rest and stays stopped, a running
+  // trial or training run is aborted, until the commander resumes (ResumeMsg).
+  void stop(std::uint64_t client);
+  std::uint64_t stopped_by() const noexcept { return stopped_by_; }
   // The commander left: neutral input, stop any running trial (aborted) or training.
   void commander_left();
   // Drains the loop's log, advances the trial, and returns the state JSON.
@@ -69,6 +85,7 @@ class ConsoleSession {
 
   std::string condition() const { return control::to_string(cond_); }
   const StudySession* study() const { return study_.get(); }
+  const TrialRecorder& recorder() const { return recorder_; }
   runtime::LoopSnapshot last_snapshot() const { return snap_; }
   runtime::LoopTimingReport timing() const;
   std::string_view slave_name() const { return slave_->name(); }
@@ -82,8 +99,8 @@ class ConsoleSession {
   void restart_home();                        // same condition, robot home
   void push_browser_input(const InputMsg& m);
   void poll_log();
-  void begin_log(const std::string& name);
   void end_log(bool keep);
+  void abort_recording();                     // a running trial aborted / training stopped
   std::string study_error(const std::string& e);
 
   SessionOptions opt_;
@@ -93,27 +110,21 @@ class ConsoleSession {
   bool extra_cost_in_loop_ = false, extra_cost_in_loop_warned_ = false;
   std::unique_ptr<hw::MasterDevice> device_;
   devices::RemoteInputDevice* remote_ = nullptr;
+  PushedHandDevice* pushed_ = nullptr;        // --device sim: the hand forces, aged by their pushes
   devices::SimMasterDevice* sim_master_ = nullptr;
   control::Condition cond_;
   std::unique_ptr<control::Controller> controller_;
-  std::unique_ptr<control::PrimaryTask> view_task_;  // same task, evaluated for the view's n_i
   std::unique_ptr<runtime::ControlLoop> loop_;
   runtime::LoopConfig loop_cfg_;
   runtime::LoopSnapshot snap_;
-  model::Data fk_;
-
+  StateView view_;
+  TrialRecorder recorder_;
   // Browser handle integration.
   Vec6 x_ = Vec6::Zero(), x_prev_ = Vec6::Zero();
   hw::TimeNs last_input_ns_ = 0;
-
   std::unique_ptr<StudySession> study_;
-  TrialMeter meter_;
-  TrialMeter meter_at_lift_;  // the metrics as they were at lift-off (used once the hold is complete)
-  sim::LiftDetector lift_{sim::default_scene()};  // replaced by opt_.scene's in the constructor
-  bool recording_ = false, lifted_ = false;
-  std::string log_name_, log_buf_;
-  std::uint64_t seq_ = 0;
   std::string last_error_;
+  std::uint64_t stopped_by_ = 0;
 };
 
 }  // namespace nudge::console
