@@ -66,8 +66,10 @@ static nudge::app::Registrar reg{
       sub.add_option("--partition", o->partition, "Partition (expression) the nudge topics may use")->capture_default_str();
       sub.add_option("--days", o->days, "Validity of certificates and permissions")->check(CLI::Range(1, 36500))
           ->capture_default_str();
-      sub.add_option("--domain", o->domains, "Domain id, or MIN MAX (default 0 230)")->expected(1, 2)
-          ->check(CLI::Range(0, 230));
+      sub.add_option("--domain", o->domains, "Domain id, or MIN MAX")
+          ->expected(1, 2)
+          ->check(CLI::Range(0, 230))
+          ->default_str("0 230");
       return [o]() { return run_keys(*o); };
     }};
 

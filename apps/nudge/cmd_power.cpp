@@ -30,7 +30,7 @@ struct Options {
 // "6:30:4" (from:to:step) or "6,10,20".
 std::string subjects_yaml(const std::string& text) {
   auto bad = [&] {
-    return std::runtime_error("--subjects: '" + text + "' is not FROM:TO:STEP (6:30:4) nor a list (6,10,20)");
+    return std::runtime_error("--subject-counts: '" + text + "' is not FROM:TO:STEP (6:30:4) nor a list (6,10,20)");
   };
   if (text.find(':') != std::string::npos) {
     std::stringstream ss(text);
@@ -105,7 +105,7 @@ nudge::app::Registrar reg{
     [](CLI::App& sub) -> nudge::app::Runner {
       auto o = std::make_shared<Options>();
       sub.add_option("--out", o->run.out, "Sweep folder")->required();
-      sub.add_option("--subjects", o->subjects, "FROM:TO:STEP or a list N1,N2,...")->capture_default_str();
+      sub.add_option("--subject-counts", o->subjects, "Numbers of subjects: FROM:TO:STEP or a list N1,N2,...")->capture_default_str();
       sub.add_option("--replicates", o->replicates, "Studies per number of subjects")
           ->check(CLI::Range(2, 100000))
           ->capture_default_str();

@@ -32,7 +32,7 @@ nudge::app::Registrar reg{
           ->check(CLI::IsMember({"paper", "apa"}));
       sub.add_flag("--png", o->png, "Also write the figures as PNG (rsvg-convert, 3x zoom)");
       sub.add_flag("--pdf", o->pdf, "Also write the figures as PDF (rsvg-convert)");
-      sub.add_option("--rsvg-convert", o->rsvg, "rsvg-convert executable (default: rsvg-convert on PATH)");
+      sub.add_option("--rsvg-convert", o->rsvg, "The rsvg-convert executable (default: the one on PATH)");
       sub.add_flag("--no-tables", o->no_tables, "Do not write the tables as CSV and LaTeX");
       return [o]() -> int {
         nudge::report::ReportOptions opts;

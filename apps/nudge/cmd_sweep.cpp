@@ -146,7 +146,7 @@ int study(const Options& o) {
 
 int run(Options o) {
   const int modes = o.check + o.merge + o.status + o.resubmit + o.report + (o.run_shard >= 0) + (o.study >= 0);
-  if (modes > 1) throw std::runtime_error("give one of --check, --merge, --status, --resubmit, --report, --run-shard, --study");
+  if (modes > 1) throw std::runtime_error("give one of --check, --merge, --status, --resubmit, --report, --run-shard, --rerun");
   if (o.check) return check(o);
   if (o.status) return status(o);
   if (o.resubmit) return resubmit(o);
@@ -183,7 +183,7 @@ nudge::app::Registrar reg{
       sub.add_flag("--report", o->report, "Write DIR/report/ from DIR/studies.csv");
       sub.add_option("--run-shard", o->run_shard, "Run Slurm task K of DIR (what the job array runs)")
           ->check(CLI::Range(0, 999));
-      sub.add_option("--study", o->study, "Rerun study K of DIR alone and compare it with its row")
+      sub.add_option("--rerun", o->study, "Rerun study K of DIR alone and compare it with its row")
           ->check(CLI::Range(0L, 1000000L));
       return [o] { return run(*o); };
     }};

@@ -1,7 +1,7 @@
 # Power of the paper's design against the number of subjects: the probability that a virtual
 # study finds each of the paper's effects (p < 0.05 in the paper's direction).
 #   nudge sweep configs/sweeps/power.yaml --out power     (about 8 min on 2 cores)
-# The same as: nudge power --subjects 6:30:4 --replicates 100 --out power
+# The same as: nudge power --subject-counts 6:30:4 --replicates 100 --out power
 name: power
 study: {repetitions: 2}
 factors:

@@ -175,7 +175,7 @@ SweepReportResult write_sweep_report(const fs::path& dir, const Analysis& analys
   const std::string report_cmd = "nudge sweep --report " + dir_text;
   const std::string one_study = plan.kind == StudyKind::kVirtual
                                     ? "cd " + dir_text + " && " + plan.study_command(0) + "   # study 0 alone"
-                                    : "nudge sweep " + dir_text + " --study 0   # study 0 alone, its row";
+                                    : "nudge sweep " + dir_text + " --rerun 0   # study 0 alone, its row";
 
   std::vector<Figure> figures;
   const auto& effects = paper_effects();

@@ -170,10 +170,10 @@ std::string row_line(const SweepPlan& plan, long study, const json& st, const st
                              (mean[0] + mean[2]) / 2 - (mean[1] + mean[3]) / 2,
                              (mean[0] - mean[1]) - (mean[2] - mean[3])};
     for (int e = 0; e < 3; ++e) {
-      const double F = at(st, {"metrics", m, "anova_2way", kStatsEffects[e], "F"});
+      const double F = at(st, {"metrics", m, "anova", kStatsEffects[e], "F"});
       v.push_back(num(F));
-      v.push_back(num(at(st, {"metrics", m, "anova_2way", kStatsEffects[e], "p"})));
-      v.push_back(num(at(st, {"metrics", m, "anova_2way", kStatsEffects[e], "pes"})));
+      v.push_back(num(at(st, {"metrics", m, "anova", kStatsEffects[e], "p"})));
+      v.push_back(num(at(st, {"metrics", m, "anova", kStatsEffects[e], "pes"})));
       v.push_back(num(diffs[e]));
       // One numerator df: F = t² of the paired t test on the per-subject contrast, dz = t/√n.
       const double dz = std::sqrt(F / n) * (diffs[e] < 0 ? -1.0 : 1.0);

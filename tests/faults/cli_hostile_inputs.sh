@@ -45,7 +45,7 @@ for f in alias laughs; do
   re='alias refers to a node that contains it|expands to more than 100000 nodes'
   expect_refused "$re" trial --condition S+PV --no-log --config "$work/$f.yaml" --out "$work/t_$f"
   expect_refused "$re" study --subjects 3 --no-report --no-progress --config "$work/$f.yaml" --out "$work/s_$f"
-  expect_refused "$re" loop --seconds 0.1 --config "$work/$f.yaml"
+  expect_refused "$re" loop --duration 0.1 --config "$work/$f.yaml"
   has slave && expect_refused "$re" slave --iface lo --duration 0.1 --config "$work/$f.yaml"
   has master && expect_refused "$re" master --iface lo --duration 0.1 --config "$work/$f.yaml"
 done
@@ -53,8 +53,8 @@ expect_refused 'max_force_N: value 1e\+09 out of range \(0, 1000\]' trial --cond
   --config "$work/force.yaml" --out "$work/t_force"
 
 for v in nan NaN inf -inf infinity; do
-  expect_refused "hand-force: must be a finite number" loop --hand-force "$v" --seconds 0.1
-  expect_refused "seconds: must be a finite number" loop --seconds "$v"
+  expect_refused "hand-force: must be a finite number" loop --hand-force "$v" --duration 0.1
+  expect_refused "duration: must be a finite number" loop --duration "$v"
   has master && expect_refused "stale-ms" master --iface lo --stale-ms "$v"
   has console && expect_refused "state-rate" console --state-rate "$v"
 done
