@@ -274,6 +274,13 @@ TEST(DdsEndpoints, ASlaveFollowsOneMasterAndRefusesASecond) {
   SlaveEndpoint slave(o, kNames);
   MasterEndpoint a(o, LinkParams{}, 0xA), b(o, LinkParams{}, 0xB);
   ASSERT_TRUE(slave.wait_for_peer(10.0));
+  // Every reader matched before the counting starts (discovery is slow on a loaded machine).
+  ASSERT_TRUE(eventually(
+      [&] {
+        return slave.status().matched_writers == 2 && a.status().matched_writers == 1 &&
+               b.status().matched_writers == 1;
+      },
+      10.0));
   CommandMsg ca, cb;
   ca.session = 0xA;
   cb.session = 0xB;
@@ -367,13 +374,17 @@ TEST(DdsEndpoints, AMasterUsesOnlyStatesOfASlaveThatNamesIt) {
   StateMsg st;
   st.session = 3;
   Received<StateMsg> rs;
-  for (int i = 1; i <= 100; ++i) {
-    st.sequence = static_cast<std::uint64_t>(i);
+  // Until the master has seen (and refused to use) more than 50 of them: on a loaded machine
+  // the first ones may go out before the slave's writer has matched the master's reader.
+  bool used = false;
+  ASSERT_TRUE(eventually([&] {
+    ++st.sequence;
     slave.publish(st);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  EXPECT_FALSE(master.latest(rs));
-  EXPECT_GT(master.status().unacknowledged, 50u);
+    used = master.latest(rs) || used;
+    return master.status().unacknowledged > 50u;
+  }));
+  EXPECT_FALSE(used) << "states of a slave without a commander were used";
   EXPECT_EQ(master.status().alarms, 0u);
   st.commander_session = 0x77;
   ASSERT_TRUE(eventually([&] {
