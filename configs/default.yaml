@@ -37,6 +37,14 @@ control:                      # the control core (docs/configuration.md)
                 k_block_N_per_m: 2000, k_block_Nm_per_rad: 20, b_block_Ns_per_m: 20, b_block_Nms_per_rad: 0.2,
                 cue_gain: 1.0, max_force_N: 30, max_torque_Nm: 3}
 
+robot:                        # the arm (docs/robots.md): the built-in Viper S850, or a URDF chain
+  builtin: viper850           # used when urdf is empty
+  urdf: ""                    # e.g. ../robots/ur5_robot.urdf (relative to this file)
+  base: ""                    # the chain's base link, e.g. base_link
+  tip: ""                     # its flange link (the gripper is mounted there), e.g. tool0
+  qdd_max_rad_s2: 10.0        # URDF has no acceleration limits: every joint gets this
+  home_deg: []                # nq numbers; empty: the Viper's scene.q_home_deg, or automatic for a URDF
+
 scene:
   object: {size_m: [0.21, 0.09, 0.03], mass_kg: 0.28, friction: 0.5, x_m: 0.55, y_m: 0.10,
            yaw_deg: 30.0000701530499}   # the built-in 0.5236 rad (30° to 1e-6 rad)

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "robot_args.hpp"
 #include "seed.hpp"
 #include "nudge/study/runner.hpp"
 
@@ -67,7 +68,15 @@ nudge::app::Registrar reg{"study", "Run the whole study with simulated subjects:
                             sub.add_flag("!--no-snapshot", o->snapshot,
                                          "With --slave mujoco: no rendered grasp in the report");
                             sub.add_flag("--progress,!--no-progress", o->progress, "Progress bar on stderr");
-                            return [o] { if (nudge::app::quiet()) o->progress = false; return run(*o); };
+                            auto robot = std::make_shared<nudge::app::RobotArgs>();
+                            nudge::app::add_robot_options(sub, *robot);
+                            return [o, robot] {
+                              if (nudge::app::quiet()) o->progress = false;
+                              // Over the configuration's robot: section; checked when the study loads it.
+                              if (robot->given()) o->robot = nudge::app::robot_spec(*robot, nudge::sim::RobotSpec{});
+                              else (void)nudge::app::robot_spec(*robot, {});
+                              return run(*o);
+                            };
                           }};
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "nudge/config/reader.hpp"
 #include "nudge/sim/trial.hpp"
 #include "nudge/slaves/slaves.hpp"
+#include "robot_args.hpp"
 #include "seed.hpp"
 
 namespace {
@@ -26,6 +27,7 @@ struct Options {
   std::string condition = "S+PV";
   std::uint64_t subject_seed = 1, trial_seed = 0;
   std::string out, config, slave = "kinematic";
+  nudge::app::RobotArgs robot;
   bool mean_subject = false, no_log = false;
 };
 
@@ -47,6 +49,7 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
   sub.add_option("--out", o->out, "output folder for the log and summary (created)");
   sub.add_option("--config", o->config, "YAML file (sections control, scene, operator, master, trial)");
   sub.add_option("--slave", o->slave, "kinematic or mujoco")->check(CLI::IsMember({"kinematic", "mujoco"}));
+  nudge::app::add_robot_options(sub, o->robot);
   sub.add_flag("--mean-subject", o->mean_subject, "use the population-mean subject instead of a drawn one");
   sub.add_flag("--no-log", o->no_log, "do not write the time series");
   return [o]() -> int {
@@ -56,6 +59,10 @@ static nudge::app::Registrar reg{"trial", "run one simulated trial (virtual subj
     try {
       cond = control::parse_condition(o->condition);
       cfg = o->config.empty() ? sim::default_trial_config() : sim::load_trial_config(o->config);
+      if (o->robot.given()) sim::set_robot(cfg.scene, app::robot_spec(o->robot, cfg.scene.robot));
+      else (void)app::robot_spec(o->robot, cfg.scene.robot);  // --base/--tip alone: a usage error
+    } catch (const app::UsageError&) {
+      throw;
     } catch (const std::exception& e) {
       std::cerr << "nudge trial: error: " << e.what() << "\n";
       return 2;

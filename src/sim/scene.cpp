@@ -24,7 +24,7 @@ Pose flange_T_tool(const Scene& s) {
   return t;
 }
 
-model::Model scene_robot(const Scene& s) { return model::viper850(flange_T_tool(s)); }
+model::Model scene_robot(const Scene& s) { return make_robot(s.robot, flange_T_tool(s)); }
 
 Scene read_scene(config::Reader& r, const Scene& base) {
   Scene s = base;
@@ -76,7 +76,7 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     n.noise_angle_rad = c.get_double("noise_angle_deg", n.noise_angle_rad / kDeg, 0.0, 90.0) * kDeg;
     c.finish();
   }
-  {
+  if (s.robot.is_builtin()) {
     std::array<double, 6> qh;
     for (int i = 0; i < 6; ++i) qh[i] = s.q_home[i] / kDeg;
     qh = r.get_array<6>("q_home_deg", qh, -400.0, 400.0);
@@ -85,6 +85,8 @@ Scene read_scene(config::Reader& r, const Scene& base) {
     const model::Model m = scene_robot(s);
     if (!model::within_limits(m, q)) r.fail("q_home_deg", "outside the robot's joint limits");
     s.q_home = q;
+  } else if (r.has("q_home_deg")) {
+    r.fail("q_home_deg", "is the built-in Viper's home; for robot.urdf give robot.home_deg (or none: automatic)");
   }
   s.lift_height_m = r.get_positive("lift_height_m", s.lift_height_m, 2.0);
   s.lift_hold_s = r.get_double("lift_hold_s", s.lift_hold_s, 0.0, 10.0);

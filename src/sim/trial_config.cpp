@@ -1,4 +1,5 @@
 // The trial configuration: the whole YAML file (control, scene, operator, master, trial).
+#include <filesystem>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
@@ -22,15 +23,31 @@ control::MasterDynamicsParams read_master(config::Reader& r, control::MasterDyna
   return p;
 }
 
-TrialConfig read_config(config::Reader& root) {
+TrialConfig read_config(config::Reader& root, const std::filesystem::path& config_dir) {
   TrialConfig c;
   {
     config::Reader s = root.section("control");
     c.control = control::read_control_settings(s);
   }
+  const bool robot_given = root.has("robot");
+  RobotSpec robot;
+  {
+    config::Reader s = root.section("robot");
+    robot = read_robot(s, config_dir);
+  }
   {
     config::Reader s = root.section("scene");
-    c.scene = read_scene(s);
+    Scene base = default_scene();
+    base.robot = robot;  // the scene's own checks (q_home_deg) are the arm's
+    c.scene = read_scene(s, base);
+  }
+  if (robot_given) {
+    try {
+      set_robot(c.scene, robot);
+    } catch (const std::exception& e) {
+      throw config::ConfigError(root.path().empty() ? std::string("robot: ") + e.what()
+                                                    : root.path() + ".robot: " + e.what());
+    }
   }
   {
     config::Reader s = root.section("operator");
@@ -60,9 +77,9 @@ TrialConfig default_trial_config() { return TrialConfig{}; }
 
 namespace {
 // yaml-cpp may throw while a value is converted: report it as a configuration error too.
-TrialConfig read_config_checked(config::Reader& r, const std::string& origin) {
+TrialConfig read_config_checked(config::Reader& r, const std::string& origin, const std::filesystem::path& dir) {
   try {
-    return read_config(r);
+    return read_config(r, dir);
   } catch (const YAML::Exception& e) {
     throw config::ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
@@ -71,12 +88,12 @@ TrialConfig read_config_checked(config::Reader& r, const std::string& origin) {
 
 TrialConfig load_trial_config(const std::string& path) {
   config::Reader r = config::Reader::from_file(path);
-  return read_config_checked(r, path);
+  return read_config_checked(r, path, std::filesystem::path(path).parent_path());
 }
 
 TrialConfig parse_trial_config(const std::string& yaml, const std::string& origin) {
   config::Reader r = config::Reader::from_string(yaml, origin);
-  return read_config_checked(r, origin);
+  return read_config_checked(r, origin, {});
 }
 
 }  // namespace nudge::sim

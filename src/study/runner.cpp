@@ -155,6 +155,13 @@ StudySummary run_study(const StudyOptions& o) {
   }
 
   sim::TrialConfig config = o.config_path.empty() ? sim::default_trial_config() : sim::load_trial_config(o.config_path);
+  if (o.robot) {
+    try {
+      sim::set_robot(config.scene, *o.robot);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("robot: ") + e.what());
+    }
+  }
   config.trial.log_enabled = o.write_logs;
   if (o.log_decimation < 1) throw std::runtime_error("log decimation must be >= 1");
   config.trial.log_decimation = o.log_decimation;
@@ -171,6 +178,21 @@ StudySummary run_study(const StudyOptions& o) {
   nlohmann::json pj = to_json(protocol);
   pj["slave"] = o.slave;
   pj["config"] = o.config_path.empty() ? "defaults" : fs::path(o.config_path).filename().string();
+  // Which arm: a study is only comparable with another on the same robot description.
+  {
+    const sim::RobotSpec& r = config.scene.robot;
+    nlohmann::json rj{{"name", r.describe()}};
+    if (!r.is_builtin()) {
+      rj["urdf"] = fs::path(r.urdf).filename().string();
+      rj["base"] = r.base_link;
+      rj["tip"] = r.tip_link;
+      rj["fnv1a64"] = sim::file_fingerprint(r.urdf);
+    }
+    std::vector<double> home;
+    for (int i = 0; i < sim::scene_robot(config.scene).nq; ++i) home.push_back(config.scene.q_home[i]);
+    rj["home_rad"] = home;
+    pj["robot"] = rj;
+  }
   if (!mem && o.overwrite && !o.resume && fs::exists(protocol_path)) {
     // Only what a study writes is removed: never an arbitrary folder.
     folder->remove({"trials", "logs", "report", "protocol.json", "config.yaml", "trials.csv", "likert.csv",
@@ -184,6 +206,10 @@ StudySummary run_study(const StudyOptions& o) {
       throw std::runtime_error(protocol_path.string() + ": made by another version of nudge (format '" +
                                old.value("format", "?") + "', this one writes '" + kProtocolFormat +
                                "'): run the study again in a new folder");
+    if (old.value("robot", nlohmann::json()) != pj["robot"])
+      throw std::runtime_error(protocol_path.string() + ": the folder was made with another robot (" +
+                               old.value("robot", nlohmann::json::object()).value("name", "?") + ", not " +
+                               pj["robot"]["name"].get<std::string>() + ")");
     if (old.value("subjects", nlohmann::json::array()) != pj["subjects"] || old.value("slave", "") != o.slave)
       throw std::runtime_error(protocol_path.string() +
                                ": the folder was made with another protocol (subjects, repetitions, seed, order or slave)");

@@ -368,3 +368,30 @@ TEST(CliConventions, ManPagesAndCompletionForEveryCommand) {
 }
 
 }  // namespace
+
+// --robot on the commands that run the scene: a URDF arm in a trial and a 4-subject study,
+// the folder's record of it, and a resume with another arm refused.
+TEST(CliRobot, TrialAndStudyRunAUrdfArm) {
+  const std::string ur5 = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
+  const Result t = run_nudge("trial --condition S+VV --mean-subject --robot '" + ur5 + "' --base base_link --tip tool0");
+  EXPECT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_THAT(t.out, ::testing::HasSubstr("\"success\": true"));
+  const Result usage = run_nudge("trial --condition S+VV --robot '" + ur5 + "'");
+  EXPECT_EQ(usage.exit_code, 2) << usage.err;
+  EXPECT_THAT(usage.err, ::testing::HasSubstr("needs --base and --tip"));
+
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("nudge_cli_robot_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string study = "study --subjects 4 --repetitions 1 --no-logs --no-report --threads 2 --out '" + dir.string() + "'";
+  const Result s = run_nudge(study + " --robot '" + ur5 + "' --base base_link --tip tool0");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "stats.json"));
+  std::ifstream pj(dir / "protocol.json");
+  const std::string protocol((std::istreambuf_iterator<char>(pj)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(protocol, ::testing::HasSubstr("\"urdf\": \"ur5_robot.urdf\""));
+  EXPECT_THAT(protocol, ::testing::HasSubstr("\"fnv1a64\""));
+  const Result other = run_nudge(study + " --resume");  // the built-in Viper this time
+  EXPECT_EQ(other.exit_code, 1);
+  EXPECT_THAT(other.err, ::testing::HasSubstr("another robot"));
+  std::filesystem::remove_all(dir);
+}

@@ -22,6 +22,7 @@
 #include "nudge/math/types.hpp"
 #include "nudge/model/model.hpp"
 #include "nudge/model/robots.hpp"
+#include "nudge/sim/robot.hpp"
 
 namespace nudge::sim {
 
@@ -66,6 +67,7 @@ struct ObjectSensorSpec {
 };
 
 struct Scene {
+  RobotSpec robot;  // the arm (built-in Viper S850 by default); change it with set_robot()
   ObjectSpec object;
   // Block centre on the table: (x, y) in F_B and yaw about Z_B.
   double object_x_m = 0.55;
@@ -75,7 +77,7 @@ struct Scene {
   GraspTolerance grasp;
   ObjectSensorSpec sensor;
   // Start pose: the robot's home (model::viper850_home(): TCP 0.35 m from the block, Z_G
-  // pointing down but 40° off the block's bearing).
+  // pointing down but 40° off the block's bearing; for another arm, set_robot() sets it).
   JointVec q_home = model::viper850_home();
   double lift_height_m = 0.05;  // success: block centre this far above its rest height ...
   // ... while grasped, without a break for this long (s): a grasp that slips or drops the
@@ -116,7 +118,7 @@ class LiftDetector {
 Pose object_rest_pose(const Scene& scene);
 // flange -> TCP of the scene's gripper.
 Pose flange_T_tool(const Scene& scene);
-// The Viper S850 carrying the scene's gripper.
+// The scene's arm (scene.robot: the Viper S850 unless set otherwise) carrying its gripper.
 model::Model scene_robot(const Scene& scene);
 
 // Reads the `scene:` section (absent keys keep the defaults of `base`). Keys:
@@ -125,7 +127,8 @@ model::Model scene_robot(const Scene& scene);
 //             finger_length_m, finger_width_m, finger_thickness_m, grip_force_N}
 //   grasp: {max_axis_angle_deg, max_finger_angle_deg, max_offset_long_m, min_finger_overlap_m}
 //   sensor: {rate_hz, bias_position_m, bias_angle_deg, noise_position_m, noise_angle_deg}
-//   q_home_deg: [6 numbers]  (must be within the joint limits)
+//   q_home_deg: [6 numbers]  (the built-in Viper's home, within its joint limits; for a URDF
+//               robot give robot.home_deg instead)
 //   lift_height_m, lift_hold_s ([0, 10]), brake_decel_scale (>= 1)
 // Throws config::ConfigError naming the key.
 Scene read_scene(config::Reader& section, const Scene& base = default_scene());

@@ -12,8 +12,10 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "nudge/sim/robot.hpp"
 #include "nudge/sim/trial.hpp"
 #include "nudge/study/protocol.hpp"
 #include "nudge/study/ratings.hpp"
@@ -28,6 +30,8 @@ struct StudyOptions {
   std::string out_dir = "study";
   std::string config_path;   // empty: defaults
   std::string slave = "kinematic";  // a slave backend (slaves::available_backends())
+  // The arm, over the configuration's robot: section (empty: the configuration's).
+  std::optional<sim::RobotSpec> robot;
   int threads = 0;           // 0: all cores
   int log_decimation = 10;   // trial time series at 1 kHz / this (1 = every tick)
   bool write_logs = true;

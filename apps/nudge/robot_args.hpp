@@ -1,0 +1,46 @@
+#pragma once
+// --robot, --base, --tip: the arm of the commands that run the scene (trial, study, loop),
+// over the configuration's robot: section (docs/robots.md).
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "command.hpp"
+#include "nudge/sim/robot.hpp"
+
+namespace nudge::app {
+
+struct RobotArgs {
+  std::string robot, base, tip;
+  bool given() const noexcept { return !robot.empty(); }
+};
+
+inline void add_robot_options(CLI::App& sub, RobotArgs& a) {
+  sub.add_option("--robot", a.robot, "The arm: viper850 (built in, the default) or a URDF file (with --base and --tip)");
+  sub.add_option("--base", a.base, "Base link of the URDF chain (with --robot FILE.urdf)");
+  sub.add_option("--tip", a.tip, "Flange link of the URDF chain, where the gripper is mounted (with --robot FILE.urdf)");
+}
+
+// The arm the options name. Throws UsageError for an incomplete or contradictory set.
+inline sim::RobotSpec robot_spec(const RobotArgs& a, const sim::RobotSpec& from_config) {
+  if (!a.given()) {
+    if (!a.base.empty() || !a.tip.empty()) throw UsageError("--base and --tip need --robot FILE.urdf");
+    return from_config;
+  }
+  sim::RobotSpec s;
+  s.qdd_max_rad_s2 = from_config.qdd_max_rad_s2;
+  const std::filesystem::path p(a.robot);
+  if (p.extension() == ".urdf" || a.robot.find('/') != std::string::npos) {
+    if (a.base.empty() || a.tip.empty()) throw UsageError("--robot " + a.robot + " needs --base and --tip");
+    s.urdf = std::filesystem::absolute(p).lexically_normal().string();
+    s.base_link = a.base;
+    s.tip_link = a.tip;
+  } else {
+    if (!a.base.empty() || !a.tip.empty()) throw UsageError("--base and --tip are for --robot FILE.urdf");
+    s.builtin = a.robot;
+  }
+  return s;
+}
+
+}  // namespace nudge::app

@@ -1,0 +1,65 @@
+#pragma once
+// Which arm a trial, study or console drives: the built-in Viper S850 or any 6- or 7-joint
+// URDF chain, and the home pose it starts from (given, or chosen automatically: inside the
+// limits, clear of the cue bands where it can be, far from singularities, the gripper pointing
+// down over the table short of the block). docs/robots.md, "Any arm in a trial or study".
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "nudge/config/reader.hpp"
+#include "nudge/math/types.hpp"
+#include "nudge/model/model.hpp"
+
+namespace nudge::sim {
+
+struct Scene;
+
+struct RobotSpec {
+  std::string builtin = "viper850";  // used when urdf is empty; the only built-in today
+  std::string urdf;                  // a URDF file (absolute, or resolved against the config's folder)
+  std::string base_link, tip_link;   // the chain; the tip is the flange the gripper is mounted on
+  // URDF has no acceleration limits: every joint gets this (rad/s², or m/s² for a prismatic
+  // joint). Assumption: 10 rad/s² is well inside what the UR5, Panda and Jaco 2 drives do
+  // (their rated joint accelerations are several times higher); set your robot's.
+  double qdd_max_rad_s2 = 10.0;
+  // Home pose in degrees (nq numbers); empty: the built-in robot's own, or automatic.
+  std::vector<double> home_deg;
+
+  bool is_builtin() const noexcept { return urdf.empty(); }
+  // "viper850", or "FILE.urdf (base -> tip)".
+  std::string describe() const;
+};
+
+// The `robot:` section. `config_dir` resolves a relative `urdf`. Keys: builtin, urdf, base,
+// tip, qdd_max_rad_s2, home_deg. Throws config::ConfigError naming the key.
+RobotSpec read_robot(config::Reader& r, const std::filesystem::path& config_dir);
+
+// The arm of `spec` carrying a tool at flange_T_tool. Throws std::invalid_argument (unknown
+// built-in, bad chain) or std::runtime_error (unreadable URDF).
+model::Model make_robot(const RobotSpec& spec, const Pose& flange_T_tool);
+
+// Sets scene.robot = spec and scene.q_home: spec.home_deg if given (checked against the
+// limits), the built-in robot's home, or auto_home_pose(). Checks that the block's top grasp
+// is within the arm's reach. Throws std::invalid_argument with the reason.
+void set_robot(Scene& scene, const RobotSpec& spec);
+
+// Tool pose of the automatic home: TCP 0.30 m above the table top and 0.15 m short of the
+// block's centre along the line from the base to it, Z_G straight down, X_G along that line.
+// (An assumption, like the Viper's home: far enough that the approach is a real task; the
+// paper's start pose is not given.)
+Pose auto_home_tool_pose(const Scene& scene);
+// The IK solution for auto_home_tool_pose() that keeps every joint out of its cue band where
+// possible and is best conditioned (largest σ_min of the scaled Jacobian), from a fixed set
+// of starts: deterministic. Throws std::invalid_argument when no start converges.
+JointVec auto_home_pose(const model::Model& robot, const Scene& scene);
+
+// Damped least-squares IK of the tool frame from q (in/out); true when converged within the
+// joint limits (1e-9 m / rad).
+bool solve_tool_ik(const model::Model& robot, const Pose& base_T_tool_goal, JointVec& q);
+
+// A fingerprint of the URDF's bytes (64-bit FNV-1a, hex), for the study folder's record.
+std::string file_fingerprint(const std::string& path);
+
+}  // namespace nudge::sim

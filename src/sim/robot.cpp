@@ -1,0 +1,192 @@
+#include "nudge/sim/robot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/SVD>
+
+#include "nudge/control/cost.hpp"
+#include "nudge/math/lie.hpp"
+#include "nudge/model/robots.hpp"
+#include "nudge/model/urdf.hpp"
+#include "nudge/sim/scene.hpp"
+
+namespace nudge::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Smallest singular value of the tool Jacobian with its linear rows scaled by the reach.
+double sigma_min(const model::Model& m, const JointVec& q) {
+  model::Data d;
+  model::forward_kinematics(m, q, d);
+  Jacobian j;
+  model::jacobian_local(m, d, model::Frame::kTool, j);
+  j.topRows<3>() /= m.characteristic_length_m;
+  const Eigen::MatrixXd jn = j.leftCols(m.nq);
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(jn).singularValues().minCoeff();
+}
+
+// Distance of the closest joint to its limit, in rad (or m).
+double limit_clearance(const model::Model& m, const JointVec& q) {
+  double c = 1e300;
+  for (int i = 0; i < m.nq; ++i) c = std::min({c, q[i] - m.q_min[i], m.q_max[i] - q[i]});
+  return c;
+}
+
+}  // namespace
+
+std::string RobotSpec::describe() const {
+  if (is_builtin()) return builtin;
+  return std::filesystem::path(urdf).filename().string() + " (" + base_link + " -> " + tip_link + ")";
+}
+
+RobotSpec read_robot(config::Reader& r, const std::filesystem::path& config_dir) {
+  RobotSpec s;
+  s.builtin = r.get_string("builtin", s.builtin, {"viper850"});
+  s.urdf = r.get_string("urdf", s.urdf);
+  s.base_link = r.get_string("base", s.base_link);
+  s.tip_link = r.get_string("tip", s.tip_link);
+  s.qdd_max_rad_s2 = r.get_positive("qdd_max_rad_s2", s.qdd_max_rad_s2, 1000.0);
+  s.home_deg = r.get_list("home_deg", s.home_deg, 0, kMaxDof, -400.0, 400.0);
+  r.finish();
+  if (!s.urdf.empty()) {
+    if (s.base_link.empty() || s.tip_link.empty()) r.fail("urdf", "needs base and tip (the chain's links)");
+    const std::filesystem::path p(s.urdf);
+    s.urdf = (p.is_absolute() || config_dir.empty() ? p : config_dir / p).lexically_normal().string();
+  } else if (!s.base_link.empty() || !s.tip_link.empty()) {
+    r.fail("base", "base and tip name a URDF chain: give urdf too");
+  }
+  return s;
+}
+
+model::Model make_robot(const RobotSpec& spec, const Pose& flange_T_tool) {
+  if (spec.is_builtin()) {
+    if (spec.builtin == "viper850") return model::viper850(flange_T_tool);
+    throw std::invalid_argument("unknown built-in robot '" + spec.builtin + "' (built in: viper850)");
+  }
+  model::UrdfOptions o;
+  o.qdd_max = spec.qdd_max_rad_s2;
+  return model::from_urdf_file(spec.urdf, spec.base_link, spec.tip_link, flange_T_tool, o);
+}
+
+Pose auto_home_tool_pose(const Scene& scene) {
+  const Vec3 o(scene.object_x_m, scene.object_y_m, 0.0);
+  Vec3 u = o.norm() > 1e-6 ? Vec3(o / o.norm()) : Vec3::UnitX();  // base -> block, horizontal
+  const Vec3 p = o - 0.15 * u + Vec3(0.0, 0.0, 0.30);
+  Mat3 r;
+  r.col(2) = -Vec3::UnitZ();         // Z_G down
+  r.col(0) = u;                      // X_G along the line to the block
+  r.col(1) = r.col(2).cross(r.col(0));
+  return make_pose(r, p);
+}
+
+bool solve_tool_ik(const model::Model& m, const Pose& goal, JointVec& q) {
+  model::Data d;
+  Jacobian j;
+  const double l = m.characteristic_length_m;
+  for (int it = 0; it < 300; ++it) {
+    model::forward_kinematics(m, q, d);
+    Vec6 e;
+    e.head<3>() = (goal.translation() - d.base_T_tool.translation()) / l;
+    e.tail<3>() = log_so3(goal.linear() * d.base_T_tool.linear().transpose());
+    if (e.norm() < 1e-10) return model::within_limits(m, q);
+    model::jacobian_base(m, d, model::Frame::kTool, j);
+    j.topRows<3>() /= l;
+    // Damped least squares (λ = 0.05): robust through singular starts.
+    const Eigen::MatrixXd jn = j.leftCols(m.nq);
+    const Eigen::MatrixXd a = jn * jn.transpose() + 0.0025 * Eigen::MatrixXd::Identity(6, 6);
+    Eigen::VectorXd dq = jn.transpose() * a.llt().solve(e);
+    const double n = dq.norm();
+    if (n > 0.3) dq *= 0.3 / n;
+    for (int i = 0; i < m.nq; ++i) q[i] = std::clamp(q[i] + dq[i], m.q_min[i], m.q_max[i]);
+  }
+  return false;
+}
+
+JointVec auto_home_pose(const model::Model& m, const Scene& scene) {
+  const Pose goal = auto_home_tool_pose(scene);
+  const double band = control::JointLimitCostParams{}.q_threshold_rad;
+  std::mt19937 rng(20180101);  // fixed: the same home every run
+  JointVec best = JointVec::Zero();
+  double best_score = -1e300;
+  for (int k = 0; k < 64; ++k) {
+    JointVec q = JointVec::Zero();
+    for (int i = 0; i < m.nq; ++i) {
+      // Start 0: mid-range (clamped to ±π for continuous-like ranges); then random starts.
+      const double lo = std::max(m.q_min[i], -std::numbers::pi), hi = std::min(m.q_max[i], std::numbers::pi);
+      q[i] = k == 0 ? 0.5 * (lo + hi) : std::uniform_real_distribution<double>(lo, hi)(rng);
+    }
+    if (!solve_tool_ik(m, goal, q)) continue;
+    // Out of the cue bands first, then the best conditioned.
+    const double score = (limit_clearance(m, q) >= band ? 10.0 : 0.0) + sigma_min(m, q);
+    if (score > best_score) best_score = score, best = q;
+  }
+  if (best_score == -1e300) {
+    const Vec3 p = goal.translation();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "no home pose: the gripper cannot point down at (%.3f, %.3f, %.3f) m", p.x(), p.y(),
+                  p.z());
+    throw std::invalid_argument(std::string(buf) + " (move the block with scene.object.x_m/y_m or give robot.home_deg)");
+  }
+  return best;
+}
+
+void set_robot(Scene& scene, const RobotSpec& spec) {
+  const model::Model m = make_robot(spec, flange_T_tool(scene));
+  JointVec q = JointVec::Zero();
+  if (!spec.home_deg.empty()) {
+    if (static_cast<int>(spec.home_deg.size()) != m.nq)
+      throw std::invalid_argument("robot.home_deg: " + std::to_string(spec.home_deg.size()) + " numbers for a " +
+                                  std::to_string(m.nq) + "-joint arm");
+    for (int i = 0; i < m.nq; ++i) q[i] = spec.home_deg[static_cast<std::size_t>(i)] * kDeg;
+    if (!model::within_limits(m, q)) throw std::invalid_argument("robot.home_deg: outside the robot's joint limits");
+  } else if (spec.is_builtin()) {
+    q = scene.robot.is_builtin() && scene.robot.builtin == spec.builtin ? scene.q_home : m.q_home;
+  } else {
+    scene.robot = spec;  // the automatic home is placed from the scene
+    q = auto_home_pose(m, scene);
+  }
+  // The task must be feasible: a top grasp of the block within the joint limits.
+  Pose grasp = object_rest_pose(scene);
+  grasp.linear() = grasp.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()).toRotationMatrix();  // Z_G = −Z_O
+  JointVec qg = q;
+  if (!solve_tool_ik(m, grasp, qg)) {
+    bool reached = false;
+    std::mt19937 rng(7);
+    for (int k = 0; k < 32 && !reached; ++k) {
+      for (int i = 0; i < m.nq; ++i)
+        qg[i] = std::uniform_real_distribution<double>(std::max(m.q_min[i], -std::numbers::pi),
+                                                       std::min(m.q_max[i], std::numbers::pi))(rng);
+      reached = solve_tool_ik(m, grasp, qg);
+    }
+    if (!reached)
+      throw std::invalid_argument("the block at (" + std::to_string(scene.object_x_m) + ", " +
+                                  std::to_string(scene.object_y_m) + ") m is out of reach of " + spec.describe() +
+                                  " for a top grasp (move it with scene.object.x_m/y_m)");
+  }
+  scene.robot = spec;
+  scene.q_home = q;
+}
+
+std::string file_fingerprint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::uint64_t h = 1469598103934665603ULL;
+  char c;
+  while (in.get(c)) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace nudge::sim

@@ -1,0 +1,153 @@
+// Any arm in a trial: the robot as a parameter of the scene (robot: section, set_robot), its
+// automatic home pose, the reach check, and whole trials on the UR5, the Panda (7 joints) and
+// the Jaco 2 with the kinematic slave.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include "nudge/config/reader.hpp"
+#include "nudge/control/cost.hpp"
+#include "nudge/sim/kinematic_slave.hpp"
+#include "nudge/sim/robot.hpp"
+#include "nudge/sim/trial.hpp"
+
+using namespace nudge;
+using namespace nudge::sim;
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::string kRobots = std::string(NUDGE_SOURCE_DIR) + "/robots/";
+
+RobotSpec urdf_robot(const std::string& file, const std::string& base, const std::string& tip) {
+  RobotSpec s;
+  s.urdf = kRobots + file;
+  s.base_link = base;
+  s.tip_link = tip;
+  return s;
+}
+
+struct Arm {
+  const char* name;
+  RobotSpec spec;
+  int nq;
+};
+
+std::vector<Arm> arms() {
+  return {{"ur5", urdf_robot("ur5_robot.urdf", "base_link", "tool0"), 6},
+          {"panda", urdf_robot("panda.urdf", "panda_link0", "panda_link8"), 7},
+          {"jaco2", urdf_robot("kinova_j2s6s200.urdf", "j2s6s200_link_base", "j2s6s200_end_effector"), 6}};
+}
+
+std::string message(const auto& fn) {
+  try {
+    fn();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+}  // namespace
+
+TEST(Robot, AutomaticHomeIsInsideTheLimitsPointsDownAndIsDeterministic) {
+  for (const Arm& a : arms()) {
+    SCOPED_TRACE(a.name);
+    Scene s = default_scene();
+    set_robot(s, a.spec);
+    const model::Model m = scene_robot(s);
+    ASSERT_EQ(m.nq, a.nq);
+    EXPECT_TRUE(model::within_limits(m, s.q_home));
+    for (int i = m.nq; i < kMaxDof; ++i) EXPECT_EQ(s.q_home[i], 0.0) << "padding";
+    // The tool pose the rule asks for, reached exactly.
+    model::Data d;
+    model::forward_kinematics(m, s.q_home, d);
+    const Pose goal = auto_home_tool_pose(s);
+    EXPECT_LT((d.base_T_tool.translation() - goal.translation()).norm(), 1e-8);
+    EXPECT_GT(d.base_T_tool.linear().col(2).dot(-Vec3::UnitZ()), 1.0 - 1e-9) << "Z_G points down";
+    // Out of every joint's cue band (where the cue would push the operator from the start).
+    const double band = control::JointLimitCostParams{}.q_threshold_rad;
+    for (int i = 0; i < m.nq; ++i) {
+      EXPECT_GE(s.q_home[i] - m.q_min[i], band) << "joint " << i;
+      EXPECT_GE(m.q_max[i] - s.q_home[i], band) << "joint " << i;
+    }
+    // The same pose again.
+    Scene again = default_scene();
+    set_robot(again, a.spec);
+    EXPECT_EQ(again.q_home, s.q_home);
+  }
+}
+
+TEST(Robot, TheDefaultTrialSucceedsOnEachArm) {
+  // The population-mean virtual subject, every condition, the kinematic slave: the scene and
+  // home adapt to the arm without hand tuning.
+  for (const Arm& a : arms()) {
+    TrialConfig cfg = default_trial_config();
+    cfg.trial.log_enabled = false;
+    set_robot(cfg.scene, a.spec);
+    for (const control::Condition c : control::kPaperConditions) {
+      SCOPED_TRACE(std::string(a.name) + " " + control::to_string(c));
+      KinematicSlave slave(cfg.scene);
+      const TrialResult r = run_trial(cfg, c, default_subject(), slave, nullptr, 3);
+      EXPECT_TRUE(r.success) << "completion " << r.completion_time_s << " s";
+      EXPECT_GT(r.completion_time_s, 1.0);
+      EXPECT_LT(r.completion_time_s, cfg.trial.time_limit_s);
+    }
+  }
+}
+
+TEST(Robot, TheBuiltInViperIsUnchanged) {
+  Scene s = default_scene();
+  const JointVec home = s.q_home;
+  set_robot(s, RobotSpec{});
+  EXPECT_EQ(s.q_home, home);
+  EXPECT_EQ(scene_robot(s).name, model::viper850().name);
+}
+
+TEST(Robot, YamlSectionWithAPathRelativeToTheConfigFile) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "nudge_test_robot_yaml";
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(kRobots + "ur5_robot.urdf", dir / "ur5.urdf",
+                             std::filesystem::copy_options::overwrite_existing);
+  const std::filesystem::path cfg_path = dir / "ur5.yaml";
+  std::ofstream(cfg_path) << "robot: {urdf: ur5.urdf, base: base_link, tip: tool0, home_deg: [0, -90, 90, -90, -90, 0]}\n";
+  const TrialConfig c = load_trial_config(cfg_path.string());
+  EXPECT_EQ(c.scene.robot.urdf, (dir / "ur5.urdf").string());
+  EXPECT_NEAR(c.scene.q_home[1], -std::numbers::pi / 2, 1e-12);
+  EXPECT_EQ(scene_robot(c.scene).nq, 6);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Robot, BadRobotsAreClearErrors) {
+  EXPECT_THAT(message([] { parse_trial_config("robot: {builtin: puma560}\n"); }), HasSubstr("robot.builtin"));
+  EXPECT_THAT(message([] { parse_trial_config("robot: {urdf: x.urdf}\n"); }), HasSubstr("needs base and tip"));
+  EXPECT_THAT(message([] { parse_trial_config("robot: {base: a, tip: b}\n"); }), HasSubstr("give urdf too"));
+  const std::string ur5 = "robot: {urdf: " + kRobots + "ur5_robot.urdf, base: base_link, tip: tool0";
+  EXPECT_THAT(message([&] { parse_trial_config(ur5 + ", home_deg: [0, 0, 0]}\n"); }),
+              HasSubstr("3 numbers for a 6-joint arm"));
+  EXPECT_THAT(message([&] { parse_trial_config(ur5 + ", home_deg: [0, 0, 0, 0, 0, 400]}\n"); }),
+              HasSubstr("outside the robot's joint limits"));
+  // The Viper's home key with another arm.
+  EXPECT_THAT(message([&] { parse_trial_config(ur5 + "}\nscene: {q_home_deg: [0, 0, 0, 0, 0, 0]}\n"); }),
+              HasSubstr("robot.home_deg"));
+  // A block far out of the UR5's 0.85 m reach.
+  EXPECT_THAT(message([&] { parse_trial_config(ur5 + "}\nscene: {object: {x_m: 1.15, y_m: 1.1}}\n"); }),
+              ::testing::AnyOf(HasSubstr("out of reach"), HasSubstr("no home pose")));
+  EXPECT_THAT(message([&] { parse_trial_config("robot: {urdf: /nonexistent.urdf, base: a, tip: b}\n"); }),
+              HasSubstr("nonexistent.urdf"));
+}
+
+TEST(Robot, FingerprintChangesWithTheFile) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / "nudge_test_fingerprint.urdf";
+  std::filesystem::copy_file(kRobots + "ur5_robot.urdf", p, std::filesystem::copy_options::overwrite_existing);
+  const std::string a = file_fingerprint(p.string());
+  EXPECT_EQ(a.size(), 16u);
+  EXPECT_EQ(a, file_fingerprint(p.string()));
+  std::ofstream(p, std::ios::app) << " ";
+  EXPECT_NE(a, file_fingerprint(p.string()));
+  std::filesystem::remove(p);
+}
