@@ -168,9 +168,9 @@ TEST(SpaceMouseEndToEnd, MagellanOnPtyThroughSpacenavd) {
   }, 3s)) << "got " << s.x.transpose();
   EXPECT_GT(sm.motion_events(), 0u);
   const auto t0 = s.t_ns;
-  std::this_thread::sleep_for(20ms);
-  sm.read(s, 0);
-  EXPECT_GT(s.t_ns, t0) << "sample must be re-stamped while the daemon is alive";
+  // Bounded wait, not a fixed sleep: on a loaded machine the reader thread may not have run.
+  EXPECT_TRUE(wait_for([&] { sm.read(s, 0); return s.t_ns > t0; }, 2s))
+      << "sample must be re-stamped while the daemon is alive";
 
   // Button 1 (bit 0) -> clutch (clutch_button 0); button 2 -> gripper.
   dev.send(key_packet(0x1));
