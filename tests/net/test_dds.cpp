@@ -342,7 +342,11 @@ TEST(DdsEndpoints, ACopiedSessionOrASequenceJumpIsRefusedAndTheMasterContinues) 
   ASSERT_TRUE(feed(master, c, slave, r));
   CommandMsg evil = c;
   evil.master.x[0] = 0.1;
-  for (int i = 0; i < 200; ++i) {
+  // At least 200 rounds, and on until more than 100 copies were refused (bounded): on a loaded
+  // machine the slave's reader keeps only the newest samples between two reads.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  for (int i = 0; i < 200 || (slave.status().incoming.foreign <= 100u && std::chrono::steady_clock::now() < give_up);
+       ++i) {
     evil.sequence = c.sequence + 1000000000ull + static_cast<std::uint64_t>(i);
     rogue.publish(evil);
     if (i >= 100 && i < 105) {  // several, as best effort may lose one
