@@ -248,10 +248,19 @@ std::vector<YAML::Node> sequence(Map& m, const std::string& key, bool required) 
   return {n.begin(), n.end()};
 }
 
+// A plain scalar used as a name (a measure or level given by name alone): valid UTF-8, as every
+// text of the design must be (it ends up in stats.json and the report).
+std::string scalar_name(const YAML::Node& node, const std::string& path) {
+  const std::string s = node.Scalar();
+  if (!util::valid_utf8(s))
+    throw config::ConfigError(fmt::format("{}: is not valid UTF-8{}", path, Map::line(node)));
+  return s;
+}
+
 Measure read_measure(const YAML::Node& node, const std::string& path, bool rating) {
   Measure m;
   if (node.IsScalar()) {  // just a column name
-    m.name = node.Scalar();
+    m.name = scalar_name(node, path);
     m.label = m.name;
     m.phrase = m.name;
   } else {
@@ -364,7 +373,7 @@ Design design_from_yaml(const std::string& text, const std::string& origin) {
         const std::string lp = fmt::format("{}.levels[{}]", path, j);
         Level l;
         if (levels[j].IsScalar()) {
-          l.name = levels[j].Scalar();
+          l.name = scalar_name(levels[j], lp);
           l.label = l.name;
         } else {
           Map lm(levels[j], lp);
