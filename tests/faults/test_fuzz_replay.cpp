@@ -17,6 +17,7 @@ int nudge_fuzz_urdf(const std::uint8_t*, std::size_t);
 int nudge_fuzz_stats_trials(const std::uint8_t*, std::size_t);
 int nudge_fuzz_stats_likert(const std::uint8_t*, std::size_t);
 int nudge_fuzz_stats_preferences(const std::uint8_t*, std::size_t);
+int nudge_fuzz_stats_design(const std::uint8_t*, std::size_t);
 #ifdef NUDGE_FAULTS_HAVE_NET
 int nudge_fuzz_net_link(const std::uint8_t*, std::size_t);
 int nudge_fuzz_net_cdr(const std::uint8_t*, std::size_t);
@@ -60,6 +61,7 @@ TEST(FuzzReplay, Urdf) { EXPECT_GT(replay("urdf", nudge_fuzz_urdf), 0); }
 TEST(FuzzReplay, StatsTrials) { EXPECT_GT(replay("stats_trials", nudge_fuzz_stats_trials), 0); }
 TEST(FuzzReplay, StatsLikert) { EXPECT_GT(replay("stats_likert", nudge_fuzz_stats_likert), 0); }
 TEST(FuzzReplay, StatsPreferences) { EXPECT_GT(replay("stats_preferences", nudge_fuzz_stats_preferences), 0); }
+TEST(FuzzReplay, StatsDesign) { EXPECT_GT(replay("stats_design", nudge_fuzz_stats_design), 0); }
 #ifdef NUDGE_FAULTS_HAVE_NET
 TEST(FuzzReplay, NetLink) { EXPECT_GT(replay("net_link", nudge_fuzz_net_link), 0); }
 TEST(FuzzReplay, NetCdr) { EXPECT_GT(replay("net_cdr", nudge_fuzz_net_cdr), 0); }
