@@ -80,6 +80,7 @@ TEST(SettingBounds, EveryNumberOfTheTrialConfigurationHasAFinitePhysicalUpperBou
     ASSERT_TRUE(n.IsDefined()) << "recorded key not in configs/default.yaml";
     const double big = e.integer ? 2e9 : 1e9;
     if (n.IsSequence()) {
+      if (n.size() == 0) n.push_back(big);  // an empty default list (robot.home_deg: automatic)
       for (std::size_t i = 0; i < n.size(); ++i) n[i] = big;
     } else {
       n = e.integer ? YAML::Node(2000000000) : YAML::Node(big);
