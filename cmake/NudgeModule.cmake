@@ -23,6 +23,11 @@ function(nudge_add_module name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(nudge_${name} PUBLIC cxx_std_20)
   target_link_libraries(nudge_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS} nudge_warnings)
+  # Neither flag changes a result: nudge never reads errno after a math call, so sqrt can
+  # be one instruction; and no one interposes nudge's own functions (PIC code otherwise
+  # may not inline a global function into another in the same file). Private: not
+  # imposed on a program that links nudge.
+  target_compile_options(nudge_${name} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno -fno-semantic-interposition>)
   install(TARGETS nudge_${name} EXPORT nudgeTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
