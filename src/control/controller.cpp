@@ -47,6 +47,7 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
                        const AxisMap& map)
     : model_(model), config_(config), task_(std::move(task)), map_(map) {
   validate(config_, map_, task_.get());
+  gains_ = feedback_gains(config_.coupling, map_);
   cost_.q_min = model_.q_min;
   cost_.q_max = model_.q_max;
   cost_.params = config_.cost;
@@ -124,7 +125,13 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
 
   operator_commands(config_.coupling, map_, in.master, out.lambda);
   out.primary_twist = out.task.primary;
-  out.tool_twist = out.task.primary + out.task.basis * out.lambda;
+  // Column by column: k ≤ 6 fixed-size axpys, cheaper than Eigen's product for a matrix
+  // whose column count is known only at run time.
+  // (The task's column count is the map's k, checked at setup; bounded by it either way.)
+  const int n_dirs = std::min(k, static_cast<int>(out.task.basis.cols()));
+  Twist operator_twist = Twist::Zero();
+  for (int i = 0; i < n_dirs; ++i) operator_twist.noalias() += out.lambda[i] * out.task.basis.col(i).head<6>();
+  out.tool_twist = out.task.primary + operator_twist;
 
   // Cap the gripper's speed, keeping the twist's direction.
   const double v = out.tool_twist.head<3>().norm(), w = out.tool_twist.tail<3>().norm();
@@ -134,8 +141,8 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
 
   // Force cues (eqs. 9, 14): f_i = −∇Hᵀ J_G⁻¹ n_i = −(J_G⁻ᵀ ∇H)·n_i; ∇H also drives the
   // secondary motion of a redundant arm.
-  out.cost = cost_.value(in.q);
-  JointVec grad = cost_.gradient(in.q);
+  JointVec grad;
+  out.cost = cost_.value_and_gradient(in.q, grad);
 
   JointVec qd_request = j_inv_ * out.tool_twist;
   if (redundant) {
@@ -154,8 +161,8 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
     }
   }
   const Vec6 y = j_inv_.transpose() * grad;
-  out.cues.noalias() = -(out.task.basis.transpose() * y);
-  master_feedback(config_.coupling, map_, in.master, out.cues, out.master_wrench, out.force_saturated);
+  for (int i = 0; i < n_dirs; ++i) out.cues[i] = -out.task.basis.col(i).head<6>().dot(y);
+  master_feedback(config_.coupling, gains_, map_, in.master, out.cues, out.master_wrench, out.force_saturated);
 
   limited = limited || out.guard_flags != kGuardNone || out.inverse.damped || out.force_saturated;
   return limited ? StepResult::kLimited : StepResult::kOk;

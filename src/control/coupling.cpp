@@ -41,26 +41,41 @@ void operator_commands(const CouplingParams& p, const AxisMap& map, const Master
   for (int i = 0; i < map.dof; ++i) lambda[i] = p.k_lambda[i] * map.sign[i] * src[map.axis[i]];
 }
 
-void master_feedback(const CouplingParams& p, const AxisMap& map, const MasterState& m, const DirVec& cues,
-                     Wrench& tau, bool& saturated) noexcept {
-  tau.setZero();
-  saturated = false;
-  if (!m.x.allFinite() || !m.xd.allFinite()) return;  // render nothing rather than a wild force
+FeedbackGains feedback_gains(const CouplingParams& p, const AxisMap& map) noexcept {
+  FeedbackGains g;
   bool driven[6] = {false, false, false, false, false, false};
   for (int i = 0; i < map.dof; ++i) driven[map.axis[i]] = true;
   for (int j = 0; j < 6; ++j) {
     const bool rot = j >= 3;
     if (driven[j]) {
-      tau[j] = -p.b_damping[j] * m.xd[j];
-      if (p.mode == CouplingMode::kPositionVelocity) tau[j] -= p.k_spring[j] * m.x[j];
+      g.k[j] = p.mode == CouplingMode::kPositionVelocity ? p.k_spring[j] : 0.0;
+      g.b[j] = p.b_damping[j];
     } else {
       // Blocked axis (shared control): a stiff spring to zero.
-      tau[j] = rot ? -p.k_block_Nm_per_rad * m.x[j] - p.b_block_Nms_per_rad * m.xd[j]
-                   : -p.k_block_N_per_m * m.x[j] - p.b_block_Ns_per_m * m.xd[j];
+      g.k[j] = rot ? p.k_block_Nm_per_rad : p.k_block_N_per_m;
+      g.b[j] = rot ? p.b_block_Nms_per_rad : p.b_block_Ns_per_m;
     }
   }
+  return g;
+}
+
+void master_feedback(const CouplingParams& p, const AxisMap& map, const MasterState& m, const DirVec& cues,
+                     Wrench& tau, bool& saturated) noexcept {
+  master_feedback(p, feedback_gains(p, map), map, m, cues, tau, saturated);
+}
+
+void master_feedback(const CouplingParams& p, const FeedbackGains& gains, const AxisMap& map, const MasterState& m,
+                     const DirVec& cues, Wrench& tau, bool& saturated) noexcept {
+  saturated = false;
+  if (!m.x.allFinite() || !m.xd.allFinite()) {  // render nothing rather than a wild force
+    tau.setZero();
+    return;
+  }
+  // Built in a local and stored once: element-wise stores into `tau` followed by the
+  // vector loads of the norms below stall store forwarding.
+  Wrench t = -(gains.k.cwiseProduct(m.x) + gains.b.cwiseProduct(m.xd));
   if (!m.clutch && cues.size() == map.dof && cues.allFinite())
-    for (int i = 0; i < map.dof; ++i) tau[map.axis[i]] += p.cue_gain * map.sign[i] * cues[i];
+    for (int i = 0; i < map.dof; ++i) t[map.axis[i]] += p.cue_gain * map.sign[i] * cues[i];
 
   // Saturate to the device's force and torque limits, keeping each direction.
   // A huge but finite handle deflection must not overflow to inf and zero the wrench: the
@@ -69,15 +84,16 @@ void master_feedback(const CouplingParams& p, const AxisMap& map, const MasterSt
     const double n2 = v.squaredNorm();
     return std::isfinite(n2) ? std::sqrt(n2) : v.stableNorm();
   };
-  const double f = norm(tau.head<3>()), t = norm(tau.tail<3>());
+  const double f = norm(t.head<3>()), r = norm(t.tail<3>());
   if (f > p.max_force_N) {
-    tau.head<3>() *= p.max_force_N / f;
+    t.head<3>() *= p.max_force_N / f;
     saturated = true;
   }
-  if (t > p.max_torque_Nm) {
-    tau.tail<3>() *= p.max_torque_Nm / t;
+  if (r > p.max_torque_Nm) {
+    t.tail<3>() *= p.max_torque_Nm / r;
     saturated = true;
   }
+  tau = t;
 }
 
 }  // namespace nudge::control

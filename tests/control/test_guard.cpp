@@ -294,6 +294,10 @@ TEST(JointLimitCost, SumAndGradientMatchThePaperAndFiniteDifferences) {
     }
     active += c.active(q);
     EXPECT_EQ(c.active(q), h > 0.0 || g.norm() > 0.0);
+    // The tick's one-pass form: bit for bit the two separate ones.
+    JointVec g_one = JointVec::Constant(7.0);
+    EXPECT_EQ(c.value_and_gradient(q, g_one), c.value(q));
+    EXPECT_EQ(g_one, g);
   }
   EXPECT_GT(active, 500);  // the sample did exercise the bands
 }

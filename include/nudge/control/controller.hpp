@@ -112,6 +112,7 @@ class Controller {
   ControllerConfig config_;
   std::unique_ptr<PrimaryTask> task_;
   AxisMap map_;
+  FeedbackGains gains_;  // feedback_gains(config_.coupling, map_)
   JointLimitCost cost_;
   CommandGuard guard_;
   model::Data data_;

@@ -17,6 +17,8 @@ struct JointLimitCost {
 
   double value(const JointVec& q) const noexcept;
   JointVec gradient(const JointVec& q) const noexcept;  // ∂H/∂q
+  // H(q) and ∂H/∂q in one pass (the tick's form; equal to value() and gradient()).
+  double value_and_gradient(const JointVec& q, JointVec& gradient) const noexcept;
   // Whether any joint is inside its activation band.
   bool active(const JointVec& q) const noexcept;
 };

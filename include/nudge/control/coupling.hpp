@@ -59,8 +59,20 @@ struct CouplingOutput {
 // λ from the master state. No allocation.
 void operator_commands(const CouplingParams& p, const AxisMap& map, const MasterState& m, DirVec& lambda) noexcept;
 
+// The handle's per-axis stiffness and damping for a coupling and axis map: K_M and B_M on the
+// axes that drive a direction (K_M in PV only), the blocking spring on the others. Constant
+// for a controller, so it is computed once, at setup.
+struct FeedbackGains {
+  Vec6 k = Vec6::Zero();  // N/m on x, y, z; N·m/rad on rx, ry, rz
+  Vec6 b = Vec6::Zero();  // N·s/m; N·m·s/rad
+};
+FeedbackGains feedback_gains(const CouplingParams& p, const AxisMap& map) noexcept;
+
 // τ from the master state and the cues f (k, in λ space). No allocation.
 void master_feedback(const CouplingParams& p, const AxisMap& map, const MasterState& m, const DirVec& cues,
                      Wrench& tau, bool& saturated) noexcept;
+// The same with the gains of feedback_gains(p, map) (the real-time tick's form).
+void master_feedback(const CouplingParams& p, const FeedbackGains& gains, const AxisMap& map, const MasterState& m,
+                     const DirVec& cues, Wrench& tau, bool& saturated) noexcept;
 
 }  // namespace nudge::control
