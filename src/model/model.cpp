@@ -242,6 +242,24 @@ void jacobian_local(const Model& m, const Data& data, Frame frame, Jacobian& j) 
   j.bottomRows<3>() = (rt * j.bottomRows<3>()).eval();
 }
 
+JointVec tool_lever_bound_m(const Model& m) {
+  JointVec bound = JointVec::Zero();
+  // From the tool back to joint 0: the distance from joint i's origin (on its axis) to the
+  // tool is at most the sum of the translations after it (prismatic joints: their travel).
+  double behind = m.last_T_flange.translation().norm() + m.flange_T_tool.translation().norm();
+  for (int i = m.nq - 1; i >= 0; --i) {
+    const Joint& j = m.joints[i];
+    if (j.type == JointType::kPrismatic) {
+      bound[i] = 1.0;
+      behind += std::max(std::abs(j.q_min + j.q_offset), std::abs(j.q_max + j.q_offset));
+    } else {
+      bound[i] = behind;
+    }
+    behind += j.parent_T_joint.translation().norm();
+  }
+  return bound;
+}
+
 bool within_limits(const Model& m, const JointVec& q) {
   for (int i = 0; i < kMaxDof; ++i) {
     if (i >= m.nq) {

@@ -8,8 +8,17 @@
 
 namespace nudge::sim {
 
-KinematicSlave::KinematicSlave(const model::Model& robot, const Scene& scene) : scene_(scene), model_(robot) {
+KinematicSlave::KinematicSlave(const model::Model& robot, const Scene& scene)
+    : scene_(scene), model_(robot), lever_m_(model::tool_lever_bound_m(model_)) {
   reset(scene_.q_home, object_rest_pose(scene_));
+}
+
+const model::Data& KinematicSlave::kinematics() const noexcept {
+  if (state_.q != q_data_) {
+    model::forward_kinematics(model_, state_.q, data_);
+    q_data_ = state_.q;
+  }
+  return data_;
 }
 
 void KinematicSlave::reset(const JointVec& q0, const Pose& base_T_object) {
@@ -23,6 +32,7 @@ void KinematicSlave::reset(const JointVec& q0, const Pose& base_T_object) {
   closing_ = false;
   last_check_ = GraspCheck{};
   model::forward_kinematics(model_, q0, data_);
+  q_data_ = q0;
 }
 
 hw::SlaveStatus KinematicSlave::step(const hw::SlaveCommand& cmd, double dt) noexcept {
@@ -58,7 +68,6 @@ hw::SlaveStatus KinematicSlave::step(const hw::SlaveCommand& cmd, double dt) noe
   }
   if (clamped) ++state_.joint_limit_clamps;
   state_.t_s += dt;
-  model::forward_kinematics(model_, state_.q, data_);
 
   // Pneumatic gripper: constant-rate stroke; fingers stall on the block if it is between them.
   const GripperSpec& g = scene_.gripper;
@@ -74,12 +83,13 @@ hw::SlaveStatus KinematicSlave::step(const hw::SlaveCommand& cmd, double dt) noe
       const double after = std::max(g.min_opening_m, before - stroke * dt / g.close_time_s);
       if (before > width && after <= width) {
         // The fingers reach the block's width now: do they close on it?
-        last_check_ = check_grasp(scene_, data_.base_T_tool, state_.base_T_object, opening_at_close_start_);
+        const Pose& base_T_tool = kinematics().base_T_tool;
+        last_check_ = check_grasp(scene_, base_T_tool, state_.base_T_object, opening_at_close_start_);
         if (last_check_.ok) {
           state_.object_grasped = true;
           state_.gripper_closed = true;
           state_.gripper_opening_m = width;
-          tool_T_object_ = data_.base_T_tool.inverse() * state_.base_T_object;
+          tool_T_object_ = base_T_tool.inverse() * state_.base_T_object;
         } else {
           state_.gripper_opening_m = after;
         }
@@ -101,10 +111,15 @@ hw::SlaveStatus KinematicSlave::step(const hw::SlaveCommand& cmd, double dt) noe
     }
     state_.gripper_opening_m = std::min(g.max_opening_m, state_.gripper_opening_m + stroke * dt / g.open_time_s);
   }
-  if (state_.object_grasped) state_.base_T_object = data_.base_T_tool * tool_T_object_;
+  if (state_.object_grasped) state_.base_T_object = kinematics().base_T_tool * tool_T_object_;
 
-  // Fingertips (at the TCP) or the palm below the table top.
-  state_.table_contact = data_.base_T_tool.translation().z() < 0.0;
+  // Fingertips (at the TCP) or the palm below the table top. Since the last evaluation at
+  // q_data_ the TCP has moved by at most Σ|Δq_i|·lever_i; while that leaves it above the
+  // table (with 1 µm for rounding) there is no contact, and no need for the kinematics.
+  const double moved_max_m = (state_.q - q_data_).cwiseAbs().dot(lever_m_);
+  state_.table_contact = data_.base_T_tool.translation().z() - moved_max_m > 1e-6
+                             ? false
+                             : kinematics().base_T_tool.translation().z() < 0.0;
   return clamped ? hw::SlaveStatus::kClamped : hw::SlaveStatus::kOk;
 }
 

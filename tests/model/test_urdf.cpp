@@ -6,11 +6,13 @@
 
 #include <Eigen/SVD>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "nudge/model/inverse.hpp"
+#include "nudge/model/robots.hpp"
 #include "nudge/model/urdf.hpp"
 #include "test_helpers.hpp"
 
@@ -409,4 +411,48 @@ TEST(Urdf, DynamicsAreTheFilesMassesAndEffortLimitsPerJoint) {
   // The chain is checked as from_urdf_file checks it.
   EXPECT_THROW(urdf_dynamics_file(kUr5, "base_link", "no_such_link"), std::invalid_argument);
   EXPECT_THROW(urdf_dynamics_file("/nonexistent.urdf", "a", "b"), std::runtime_error);
+}
+
+// tool_lever_bound_m: for random pairs of configurations within the limits, the TCP moves no
+// farther than Σ|Δq_i|·bound_i, and no Jacobian column is longer than its bound (finite
+// differences of forward_kinematics, the independent truth). Every shipped arm, with a tool
+// offset, plus a prismatic joint (a 6-joint arm whose joint 2 slides).
+TEST(ToolLeverBound, BoundsTheToolMotionOnEveryArm) {
+  Pose tool = Pose::Identity();
+  tool.translate(Vec3(0.01, -0.02, 0.15));
+  std::vector<Model> arms = {
+      viper850(tool),
+      from_urdf_file(kUr5, "base_link", "tool0", tool),
+      from_urdf_file(std::string(NUDGE_SOURCE_DIR) + "/robots/panda.urdf", "panda_link0", "panda_hand_tcp"),
+      from_urdf_file(std::string(NUDGE_SOURCE_DIR) + "/robots/kinova_j2s6s200.urdf", "j2s6s200_link_base",
+                     "j2s6s200_end_effector")};
+  Model slider = viper850(tool);
+  slider.joints[1].type = JointType::kPrismatic;
+  slider.joints[1].q_min = -0.2;
+  slider.joints[1].q_max = 0.3;
+  slider.joints[1].q_offset = 0.1;
+  slider.q_home[1] = 0.0;
+  finalize(slider);
+  arms.push_back(slider);
+  std::mt19937 rng(11);
+  for (const Model& m : arms) {
+    const JointVec bound = tool_lever_bound_m(m);
+    for (int i = m.nq; i < kMaxDof; ++i) EXPECT_EQ(bound[i], 0.0);
+    Data a, b;
+    double tightest = 0.0;  // the largest ratio seen, to show the bound is not vacuous
+    for (int trial = 0; trial < 2000; ++trial) {
+      const JointVec qa = test::random_q(m, rng);
+      JointVec qb = test::random_q(m, rng);
+      if (trial % 2 == 0) qb = qa + 1e-3 * (qb - qa);  // small steps, as between ticks
+      forward_kinematics(m, qa, a);
+      forward_kinematics(m, qb, b);
+      const double moved = (b.base_T_tool.translation() - a.base_T_tool.translation()).norm();
+      const double allowed = (qb - qa).cwiseAbs().dot(bound);
+      EXPECT_LE(moved, allowed * (1 + 1e-12) + 1e-15) << m.name << " trial " << trial;
+      tightest = std::max(tightest, moved / allowed);
+      const Jacobian j = test::fd_jacobian_base(m, qa, Frame::kTool);
+      for (int i = 0; i < m.nq; ++i) EXPECT_LE(j.col(i).head<3>().norm(), bound[i] * (1 + 1e-6)) << m.name << " " << i;
+    }
+    EXPECT_GT(tightest, 0.3) << m.name;
+  }
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "nudge/math/lie.hpp"
 #include "nudge/model/inverse.hpp"
@@ -103,6 +104,40 @@ TEST(KinematicSlave, RespectsRateAndPositionLimits) {
   cmd.qd[0] = std::nan("");
   slave.step(cmd, 1e-3);
   EXPECT_TRUE(slave.state().q.allFinite());
+}
+
+// The slave evaluates its kinematics only when needed (table contact is skipped while a
+// motion bound proves the TCP is above the table). Against forward kinematics computed here
+// on every tick: table contact is exact on every tick, through random joint motions that
+// take the TCP down through the table top and back.
+TEST(KinematicSlave, TableContactIsExactOnEveryTickWithoutKinematicsOnEveryTick) {
+  const Scene s = default_scene();
+  KinematicSlave slave(s);
+  const model::Model& m = slave.robot();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  model::Data d;
+  int contact = 0, free = 0;
+  hw::SlaveCommand cmd;
+  Jacobian j;
+  JointVec noise = JointVec::Zero();
+  for (int k = 0; k < 20000; ++k) {
+    if (k % 200 == 0)
+      for (int i = 0; i < kViperDof; ++i) noise[i] = 0.2 * n(rng);
+    // Down the gradient of the TCP height for 1.5 s, then up for 1.5 s, plus a random drift.
+    model::forward_kinematics(m, slave.state().q, d);
+    model::jacobian_base(m, d, model::Frame::kTool, j);
+    const double down = (k / 1500) % 2 == 0 ? 1.0 : -1.0;
+    cmd.qd = -down * 0.8 * j.row(2).transpose().normalized() + noise;
+    slave.step(cmd, 1e-3);
+    model::forward_kinematics(m, slave.state().q, d);
+    const bool below = d.base_T_tool.translation().z() < 0.0;
+    ASSERT_EQ(slave.state().table_contact, below) << "tick " << k << " z " << d.base_T_tool.translation().z();
+    (below ? contact : free)++;
+    if (k % 1000 == 999) ASSERT_TRUE(slave.base_T_tool().isApprox(d.base_T_tool, 1e-15));
+  }
+  EXPECT_GT(contact, 200);  // both sides of the table top were visited
+  EXPECT_GT(free, 200);
 }
 
 // Speeding up at the rated acceleration, braking (toward a slower command, or to rest before a

@@ -90,6 +90,13 @@ void jacobian_base(const Model& model, const Data& data, Frame frame, Jacobian& 
 // Same twist expressed in the frame itself (body coordinates).
 void jacobian_local(const Model& model, const Data& data, Frame frame, Jacobian& j);
 
+// For each joint i, an upper bound of ‖∂p_tool/∂q_i‖ (m/rad; 1 for a prismatic joint) over
+// every configuration within the limits: the sum of the link offsets from joint i to the
+// tool, with the largest travel of the prismatic joints in between. So for any two
+// configurations a, b within the limits, ‖p_tool(b) − p_tool(a)‖ ≤ Σ_i |b_i − a_i| · bound_i
+// (the straight joint-space path stays within the limits). Padding entries are 0.
+JointVec tool_lever_bound_m(const Model& model);
+
 // True when every q_i (i < nq) lies inside [q_min, q_max] and the padding is zero.
 bool within_limits(const Model& model, const JointVec& q);
 

@@ -26,14 +26,22 @@ class KinematicSlave final : public hw::Slave {
 
   const model::Model& robot() const noexcept { return model_; }
   // Gripper pose of the last step (forward kinematics of state().q).
-  const Pose& base_T_tool() const noexcept { return data_.base_T_tool; }
+  const Pose& base_T_tool() const noexcept { return kinematics().base_T_tool; }
   // The grasp check made when the fingers last met the block's width.
   const GraspCheck& last_grasp_check() const noexcept { return last_check_; }
 
  private:
+  // Forward kinematics of state().q, computed when first asked for after q changed. A step
+  // needs the gripper pose only to grasp, to carry the block and to test table contact;
+  // the contact test skips it while a bound on the motion since the last evaluation
+  // proves the TCP is still above the table (sweeps run millions of ticks).
+  const model::Data& kinematics() const noexcept;
+
   Scene scene_;
   model::Model model_;
-  model::Data data_;
+  JointVec lever_m_ = JointVec::Zero();  // model::tool_lever_bound_m(model_)
+  mutable model::Data data_;
+  mutable JointVec q_data_ = JointVec::Zero();  // the joints data_ was computed at
   hw::SlaveState state_;
   Pose tool_T_object_ = Pose::Identity();
   double opening_at_close_start_ = 0.0;
