@@ -12,20 +12,33 @@
 namespace nudge::sim {
 namespace {
 
-inline double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  const Eigen::Quaterniond d = a.conjugate() * b;
-  return 2.0 * std::atan2(d.vec().norm(), std::abs(d.w()));
+// Angle of the rotation R = aᵀb from the rotation matrices, θ = atan2(sin θ, cos θ) with
+// sin θ = ½‖vee(R − Rᵀ)‖ and cos θ = ½(tr R − 1): accurate at every angle, and no
+// quaternion conversion per tick. Steps between ticks are small (≤ ~1e-3 rad), where
+// atan(x) = x − x³/3 + x⁵/5 − x⁷/7 + x⁹/9 is exact to double precision for x < 0.01
+// (the next term is below 1e-21 of x); libm's atan2 otherwise.
+inline double rotation_angle(const Mat3& a, const Mat3& b) {
+  const double cos_t = 0.5 * (a.cwiseProduct(b).sum() - 1.0);  // tr(aᵀb) = Σ a∘b
+  // (aᵀb)_ij = a.col(i)·b.col(j)
+  const Vec3 vee(a.col(2).dot(b.col(1)) - a.col(1).dot(b.col(2)), a.col(0).dot(b.col(2)) - a.col(2).dot(b.col(0)),
+                 a.col(1).dot(b.col(0)) - a.col(0).dot(b.col(1)));
+  const double sin_t = 0.5 * vee.norm();
+  if (cos_t > 0.0 && sin_t < 0.01 * cos_t) {
+    const double x = sin_t / cos_t, x2 = x * x;
+    return x * (1.0 + x2 * (-1.0 / 3 + x2 * (1.0 / 5 + x2 * (-1.0 / 7 + x2 * (1.0 / 9)))));
+  }
+  return std::atan2(sin_t, cos_t);
 }
 
 }  // namespace
 
 void PathMetrics::add(const Pose& base_T_tool, bool accumulate, double* dp, double* da) noexcept {
   const Vec3 p = base_T_tool.translation();
-  const Eigen::Quaterniond q(base_T_tool.linear());
+  const Mat3 r = base_T_tool.linear();
   double l = 0.0, a = 0.0;
   if (have_prev_) {
     l = (p - p_prev_).norm();
-    a = rotation_angle(q_prev_, q);
+    a = rotation_angle(r_prev_, r);
   }
   if (accumulate) {
     length_m += l;
@@ -34,7 +47,7 @@ void PathMetrics::add(const Pose& base_T_tool, bool accumulate, double* dp, doub
   if (dp) *dp = l;
   if (da) *da = a;
   p_prev_ = p;
-  q_prev_ = q;
+  r_prev_ = r;
   have_prev_ = true;
 }
 

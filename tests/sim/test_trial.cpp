@@ -175,6 +175,19 @@ TEST(Metrics, PathMetricsClosedForms) {
   EXPECT_NEAR(back.length_m, 2.0 * (b - a).norm(), 1e-12);
 }
 
+TEST(Metrics, OneStepAngleIsExactOnBothSidesOfTheSmallAngleSeries) {
+  // The per-step angle switches from a series to atan2 at tan θ = 0.01: both sides, and the
+  // switch itself, give the rotation's angle to double precision.
+  const Mat3 r0 = Eigen::AngleAxisd(0.7, Vec3(0.3, -1, 0.5).normalized()).toRotationMatrix();
+  const Vec3 axis = Vec3(-2, 1, 4).normalized();
+  for (const double angle : {1e-9, 1e-6, 1e-4, 1e-3, 0.0099, std::atan(0.01), 0.0101, 0.3, 2.0, 3.1}) {
+    PathMetrics m;
+    m.add(make_pose(r0, Vec3::Zero()));
+    m.add(make_pose(r0 * Eigen::AngleAxisd(angle, axis).toRotationMatrix(), Vec3::Zero()));
+    EXPECT_NEAR(m.angle_rad, angle, 4e-16 + 1e-14 * angle) << angle;
+  }
+}
+
 TEST(Trial, PushingIntoAJointLimitFeelsAnOpposingCueAndTheJointHolds) {
   // Teleoperation T+PV from a pose with the wrist (q5) just below its cue band near +120°.
   TrialConfig cfg = quick_config();

@@ -51,7 +51,7 @@ struct PathMetrics {
  private:
   bool have_prev_ = false;
   Vec3 p_prev_ = Vec3::Zero();
-  Eigen::Quaterniond q_prev_ = Eigen::Quaterniond::Identity();
+  Mat3 r_prev_ = Mat3::Identity();
 };
 
 struct TrialResult {
