@@ -52,6 +52,14 @@ VirtualOperator::VirtualOperator(const Subject& subject, const Scene& scene, con
       master_(master),
       rng_(trial_seed * 0xD1B54A32D192ED03ULL + subject.seed * 0x9E3779B97F4A7C15ULL + 1) {
   for (int i = 0; i < map_.dof; ++i) driven_[map_.axis[i]] = true;
+  // The hand's impedance per axis (constant for the trial): stiffness, and the damping that
+  // gives it the subject's damping ratio with the device's and the hand's own inertia.
+  for (int j = 0; j < 6; ++j) {
+    const bool rot = j >= 3;
+    hand_k_[j] = rot ? p_.hand_stiffness_Nm_per_rad : p_.hand_stiffness_N_per_m;
+    const double mass = master_.mass[j] + (rot ? kHandInertia_kgm2 : kHandMass_kg);
+    hand_b_[j] = 2.0 * p_.hand_damping_ratio * std::sqrt(hand_k_[j] * mass);
+  }
   next_decision_t_ = p_.reaction_time_s;
   // The learned internal model of this condition's mapping errs by a rotation about an axis of
   // the subject's own (fixed per subject and condition, so the error is systematic, like an
@@ -424,16 +432,12 @@ void VirtualOperator::step(const OperatorObservation& obs, OperatorAction& act) 
   const bool pv = condition_.coupling == control::CouplingMode::kPositionVelocity;
   const control::MasterState& m = obs.master;
   for (int j = 0; j < 6; ++j) {
-    const bool rot = j >= 3;
-    const double k_h = rot ? p_.hand_stiffness_Nm_per_rad : p_.hand_stiffness_N_per_m;
-    const double mass = master_.mass[j] + (rot ? kHandInertia_kgm2 : kHandMass_kg);
-    const double b_h = 2.0 * p_.hand_damping_ratio * std::sqrt(k_h * mass);
     double ff = master_.mass[j] * xdd[j] + master_.viscous[j] * xd[j];
     if (driven_[j]) {
       ff += coupling_.b_damping[j] * xd[j];
       if (pv && !clutch) ff += coupling_.k_spring[j] * x[j];
     }
-    act.hand_wrench[j] = ff + k_h * (x[j] - m.x[j]) + b_h * (xd[j] - m.xd[j]);
+    act.hand_wrench[j] = ff + hand_k_[j] * (x[j] - m.x[j]) + hand_b_[j] * (xd[j] - m.xd[j]);
   }
   act.clutch = clutch;
   act.close_gripper = close_;

@@ -123,6 +123,7 @@ class VirtualOperator {
   control::AxisMap map_;
   control::MasterDynamicsParams master_;
   bool driven_[6] = {false, false, false, false, false, false};
+  Vec6 hand_k_ = Vec6::Zero(), hand_b_ = Vec6::Zero();  // the hand's impedance per axis
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 
