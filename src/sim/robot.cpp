@@ -8,6 +8,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include <Eigen/SVD>
 
@@ -194,18 +195,48 @@ void set_robot(Scene& scene, const RobotSpec& spec) {
   scene.q_home = q;
 }
 
-std::string file_fingerprint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::uint64_t h = 1469598103934665603ULL;
-  char c;
-  while (in.get(c)) {
+namespace {
+
+constexpr std::uint64_t kFnvOffset = 1469598103934665603ULL;
+// 64-bit FNV-1a of `bytes`, continued from `h`.
+std::uint64_t fnv1a(std::uint64_t h, std::string_view bytes) {
+  for (const char c : bytes) {
     h ^= static_cast<unsigned char>(c);
     h *= 1099511628211ULL;
   }
+  return h;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+
+std::string hex64(std::uint64_t h) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
+}
+
+}  // namespace
+
+std::string file_fingerprint(const std::string& path) { return hex64(fnv1a(kFnvOffset, read_bytes(path))); }
+
+ArmIdentity arm_identity(const RobotSpec& spec, int nq) {
+  // Each part ends with a 0 byte so that no two different specs concatenate alike.
+  std::uint64_t h = fnv1a(kFnvOffset, std::string_view("nudge arm\0", 10));
+  if (spec.is_builtin()) {
+    h = fnv1a(h, "builtin:" + spec.builtin + std::string(1, '\0'));
+  } else {
+    h = fnv1a(h, read_bytes(spec.urdf) + std::string(1, '\0'));
+    h = fnv1a(h, spec.base_link + std::string(1, '\0') + spec.tip_link + std::string(1, '\0'));
+  }
+  h = fnv1a(h, std::to_string(nq) + " joints");
+  if (h == 0) h = 1;  // 0 means "not checked" on the link
+  return {h, spec.describe() + ", " + std::to_string(nq) + " joints, arm " + hex64(h)};
 }
 
 }  // namespace nudge::sim

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <set>
 #include <string>
 
 #include "nudge/config/reader.hpp"
@@ -161,4 +162,37 @@ TEST(Robot, FingerprintChangesWithTheFile) {
   std::ofstream(p, std::ios::app) << " ";
   EXPECT_NE(a, file_fingerprint(p.string()));
   std::filesystem::remove(p);
+}
+
+// The link's arm check (docs/robots.md): the identity follows the URDF's bytes (not its path),
+// the chain and the joint count, and the built-in arm is none of the URDF arms.
+TEST(Robot, ArmIdentityCoversTheBytesTheChainAndTheJointCount) {
+  RobotSpec ur5;
+  ur5.urdf = kRobots + "ur5_robot.urdf";
+  ur5.base_link = "base_link";
+  ur5.tip_link = "tool0";
+  const ArmIdentity a = arm_identity(ur5, 6);
+  EXPECT_NE(a.fingerprint, 0u);
+  EXPECT_EQ(a.fingerprint, arm_identity(ur5, 6).fingerprint);
+  EXPECT_THAT(a.description, HasSubstr("ur5_robot.urdf (base_link -> tool0), 6 joints"));
+
+  const std::filesystem::path copy = std::filesystem::temp_directory_path() / "nudge_test_arm_copy.urdf";
+  std::filesystem::copy_file(ur5.urdf, copy, std::filesystem::copy_options::overwrite_existing);
+  RobotSpec moved = ur5;
+  moved.urdf = copy.string();
+  EXPECT_EQ(arm_identity(moved, 6).fingerprint, a.fingerprint) << "the same bytes elsewhere are the same arm";
+  std::ofstream(copy, std::ios::app) << " ";
+  EXPECT_NE(arm_identity(moved, 6).fingerprint, a.fingerprint) << "one byte more is another arm";
+  std::filesystem::remove(copy);
+
+  RobotSpec other_tip = ur5;
+  other_tip.tip_link = "wrist_3_link";
+  RobotSpec other_base = ur5;
+  other_base.base_link = "base";
+  const RobotSpec viper;  // the built-in
+  std::set<std::uint64_t> seen{a.fingerprint};
+  for (const std::uint64_t f : {arm_identity(other_tip, 6).fingerprint, arm_identity(other_base, 6).fingerprint,
+                                arm_identity(ur5, 7).fingerprint, arm_identity(viper, 6).fingerprint})
+    EXPECT_TRUE(seen.insert(f).second) << "a different arm got a fingerprint already seen";
+  EXPECT_THAT(arm_identity(viper, 6).description, HasSubstr("viper850, 6 joints"));
 }

@@ -62,4 +62,14 @@ bool solve_tool_ik(const model::Model& robot, const Pose& base_T_tool_goal, Join
 // A fingerprint of the URDF's bytes (64-bit FNV-1a, hex), for the study folder's record.
 std::string file_fingerprint(const std::string& path);
 
+// Which arm, as the master-slave link compares it (docs/robots.md, "Any arm in a trial or
+// study"): a 64-bit FNV-1a over the built-in's name, or the URDF's bytes and the chain's base
+// and tip, and the joint count (never 0). The description names the arm for error messages.
+// Setup only (reads the URDF); throws std::runtime_error for an unreadable file.
+struct ArmIdentity {
+  std::uint64_t fingerprint = 0;
+  std::string description;  // "ur5_robot.urdf (base_link -> tool0), 6 joints, arm 0123456789abcdef"
+};
+ArmIdentity arm_identity(const RobotSpec& spec, int nq);
+
 }  // namespace nudge::sim
