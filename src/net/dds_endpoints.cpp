@@ -101,9 +101,10 @@ class Endpoint {
  public:
   Endpoint(const DdsOptions& opt, const LinkParams& link, const dds_topic_descriptor_t* out_desc,
            const char* out_topic, const dds_topic_descriptor_t* in_desc, const char* in_topic,
-           std::uint64_t own_session = 0)
-      : opt_(opt), link_(link), desc_(in_desc), own_session_(own_session), receiver_(link) {
+           std::uint64_t own_session = 0, const LinkArm& arm = {})
+      : opt_(opt), link_(link), desc_(in_desc), own_session_(own_session), arm_(arm.fingerprint), receiver_(link) {
     opt.validate();
+    std::strncpy(arm_name_, arm.name.c_str(), sizeof arm_name_ - 1);
     secured_ = opt.secured();
     config_ = opt.cyclone_config();
     DomainRegistry::get().acquire(opt.domain_id, config_);
@@ -169,6 +170,14 @@ class Endpoint {
     s.alarms = alarms_now(steady_now_ns());
     s.peer_alarms = peer_alarms_.load();
     s.secured = secured_;
+    s.arm_mismatch = arm_mismatch_.load();
+    s.version_mismatch = version_mismatch_.load();
+    s.peer_version = peer_version_.load();
+    {
+      std::lock_guard lock(stats_mutex_);
+      s.peer_arm_fingerprint = peer_arm_;
+      s.peer_arm_name = peer_arm_name_;
+    }
     return s;
   }
 
@@ -203,6 +212,8 @@ class Endpoint {
     OutWire w{};
     to_wire(m, w);
     w.link_alarms |= alarms_now(steady_now_ns());  // the other side sees this side's alarms
+    w.arm_fingerprint = arm_;
+    std::memcpy(w.arm_name, arm_name_, sizeof arm_name_);
     if (dds_write(writer_, &w) < 0)
       write_errors_.fetch_add(1, std::memory_order_relaxed);
     else
@@ -279,6 +290,25 @@ class Endpoint {
       invalid_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
+    // Before any other check: a peer of another protocol, or one driving another arm, is
+    // refused as a whole (the tick never sees it; the program reports it from status()).
+    if (w.protocol_version != kProtocolVersion) {
+      peer_version_.store(w.protocol_version, std::memory_order_relaxed);
+      version_mismatch_.fetch_add(1, std::memory_order_relaxed);
+      dds_sample_free(&w, desc_, DDS_FREE_CONTENTS);
+      return;
+    }
+    if (arm_ != 0 && w.arm_fingerprint != 0 && w.arm_fingerprint != arm_) {
+      {
+        std::lock_guard lock(stats_mutex_);
+        peer_arm_ = w.arm_fingerprint;
+        std::memcpy(peer_arm_name_, w.arm_name, sizeof peer_arm_name_);
+        peer_arm_name_[sizeof peer_arm_name_ - 1] = '\0';  // whatever the peer sent
+      }
+      arm_mismatch_.fetch_add(1, std::memory_order_relaxed);
+      dds_sample_free(&w, desc_, DDS_FREE_CONTENTS);
+      return;
+    }
     Received<InMsg> r;
     from_wire(w, r.msg);
     dds_sample_free(&w, desc_, DDS_FREE_CONTENTS);
@@ -337,6 +367,12 @@ class Endpoint {
   LinkParams link_;
   const dds_topic_descriptor_t* desc_;
   std::uint64_t own_session_;
+  std::uint64_t arm_;                 // this side's arm fingerprint (0: none announced, none checked)
+  char arm_name_[128] = {};
+  std::uint64_t peer_arm_ = 0;        // the last refused peer's arm (under stats_mutex_)
+  char peer_arm_name_[128] = {};
+  std::atomic<std::uint64_t> arm_mismatch_{0}, version_mismatch_{0};
+  std::atomic<std::uint32_t> peer_version_{0};
   bool secured_ = false;
   std::string config_;
   dds_instance_handle_t last_handle_ = 0;
@@ -366,16 +402,17 @@ using MasterBase = Endpoint<CommandMsg, nudge_msgs_msg_dds__OperatorCommand_, St
 using SlaveBase = Endpoint<StateMsg, nudge_msgs_msg_dds__SlaveState_, CommandMsg, nudge_msgs_msg_dds__OperatorCommand_>;
 
 struct MasterEndpoint::Impl : MasterBase {
-  Impl(const DdsOptions& o, const LinkParams& l, std::uint64_t session)
+  Impl(const DdsOptions& o, const LinkParams& l, std::uint64_t session, const LinkArm& arm)
       : MasterBase(o, l, &nudge_msgs_msg_dds__OperatorCommand__desc, kCommandTopic,
-                   &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, session) {
+                   &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, session, arm) {
     start_writer_thread();
   }
   ~Impl() override { teardown(); }
 };
 
-MasterEndpoint::MasterEndpoint(const DdsOptions& options, const LinkParams& link, std::uint64_t session)
-    : impl_(std::make_unique<Impl>(options, link, session)) {}
+MasterEndpoint::MasterEndpoint(const DdsOptions& options, const LinkParams& link, std::uint64_t session,
+                               const LinkArm& arm)
+    : impl_(std::make_unique<Impl>(options, link, session, arm)) {}
 MasterEndpoint::~MasterEndpoint() = default;
 void MasterEndpoint::publish(const CommandMsg& msg) noexcept { impl_->publish(msg); }
 bool MasterEndpoint::latest(Received<StateMsg>& out) noexcept { return impl_->latest(out); }
@@ -384,9 +421,9 @@ bool MasterEndpoint::wait_for_peer(double timeout_s) const { return impl_->wait_
 
 // The slave also publishes its joints as sensor_msgs/JointState for ROS 2 tools.
 struct SlaveEndpoint::Impl : SlaveBase {
-  Impl(const DdsOptions& o, const std::vector<std::string>& names, const LinkParams& l)
+  Impl(const DdsOptions& o, const std::vector<std::string>& names, const LinkParams& l, const LinkArm& arm)
       : SlaveBase(o, l, &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, &nudge_msgs_msg_dds__OperatorCommand__desc,
-                  kCommandTopic),
+                  kCommandTopic, 0, arm),
         names_(names),
         decimation_(o.joint_states_decimation) {
     if (names_.empty() || names_.size() > static_cast<std::size_t>(kMaxDof))
@@ -446,8 +483,8 @@ struct SlaveEndpoint::Impl : SlaveBase {
 };
 
 SlaveEndpoint::SlaveEndpoint(const DdsOptions& options, const std::vector<std::string>& joint_names,
-                             const LinkParams& link)
-    : impl_(std::make_unique<Impl>(options, joint_names, link)) {}
+                             const LinkParams& link, const LinkArm& arm)
+    : impl_(std::make_unique<Impl>(options, joint_names, link, arm)) {}
 SlaveEndpoint::~SlaveEndpoint() = default;
 void SlaveEndpoint::publish(const StateMsg& msg) noexcept { impl_->publish(msg); }
 bool SlaveEndpoint::latest(Received<CommandMsg>& out) noexcept { return impl_->latest(out); }

@@ -90,6 +90,7 @@ void to_wire(const CommandMsg& m, nudge_msgs_msg_dds__OperatorCommand_& w) {
   w.state_sequence_echo = m.state_sequence_echo;
   w.handover = static_cast<std::uint8_t>(m.handover);
   w.link_alarms = m.link_alarms;
+  w.protocol_version = kProtocolVersion;
 }
 void from_wire(const nudge_msgs_msg_dds__OperatorCommand_& w, CommandMsg& m) {
   m.stamp_ns = w.send_steady_ns;
@@ -134,6 +135,7 @@ void to_wire(const StateMsg& m, nudge_msgs_msg_dds__SlaveState_& w) {
   copy_out(m.energy_in_J, w.energy_in_J);
   w.commander_session = m.commander_session;
   w.link_alarms = m.link_alarms;
+  w.protocol_version = kProtocolVersion;
 }
 void from_wire(const nudge_msgs_msg_dds__SlaveState_& w, StateMsg& m) {
   m.stamp_ns = w.send_steady_ns;

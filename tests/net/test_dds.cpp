@@ -181,24 +181,41 @@ TEST(DdsEndpoints, PartitionsSeparatePairs) {
 // type is read with: Cyclone 0.10.2 would read past its end in dds_take. The endpoint takes
 // serialized samples and refuses that encapsulation (wire::to_sample), counts it as invalid,
 // and keeps working for the next, ordinary sample.
+namespace {
+// A bare DDS writer (and a reader) of the command topic in the partition of `o`, for samples
+// the endpoints would never write.
+struct RawCommandTopic {
+  explicit RawCommandTopic(const DdsOptions& o) {
+    pp = dds_create_participant(o.domain_id, nullptr, nullptr);
+    dds_qos_t* pq = dds_create_qos();
+    const char* part = o.partition.c_str();
+    dds_qset_partition(pq, 1, &part);
+    const dds_entity_t pub = dds_create_publisher(pp, pq, nullptr);
+    const dds_entity_t sub = dds_create_subscriber(pp, pq, nullptr);
+    dds_delete_qos(pq);
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+    const dds_entity_t topic = dds_create_topic(pp, &nudge_msgs_msg_dds__OperatorCommand__desc, kCommandTopic, q, nullptr);
+    writer = dds_create_writer(pub, topic, q, nullptr);
+    probe = dds_create_reader(sub, topic, q, nullptr);  // to get the topic's sertype
+    dds_delete_qos(q);
+  }
+  ~RawCommandTopic() {
+    if (pp > 0) dds_delete(pp);
+  }
+  RawCommandTopic(const RawCommandTopic&) = delete;
+  RawCommandTopic& operator=(const RawCommandTopic&) = delete;
+  dds_entity_t pp = 0, writer = 0, probe = 0;
+};
+}  // namespace
+
 TEST(DdsEndpoints, RefusesSamplesWithAnXcdr2EncapsulationAndCountsThem) {
   const DdsOptions o = loopback("xcdr2");
   SlaveEndpoint slave(o, kNames);
-  const dds_entity_t pp = dds_create_participant(o.domain_id, nullptr, nullptr);
-  ASSERT_GT(pp, 0);
-  dds_qos_t* pq = dds_create_qos();
-  const char* part = o.partition.c_str();
-  dds_qset_partition(pq, 1, &part);
-  const dds_entity_t pub = dds_create_publisher(pp, pq, nullptr);
-  const dds_entity_t sub = dds_create_subscriber(pp, pq, nullptr);
-  dds_delete_qos(pq);
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  const dds_entity_t topic = dds_create_topic(pp, &nudge_msgs_msg_dds__OperatorCommand__desc, kCommandTopic, q, nullptr);
-  const dds_entity_t writer = dds_create_writer(pub, topic, q, nullptr);
-  const dds_entity_t probe = dds_create_reader(sub, topic, q, nullptr);  // to get the topic's sertype
-  dds_delete_qos(q);
+  const RawCommandTopic raw(o);
+  ASSERT_GT(raw.pp, 0);
+  const dds_entity_t writer = raw.writer, probe = raw.probe;
   ASSERT_GT(writer, 0);
   ASSERT_GT(probe, 0);
   ASSERT_TRUE(eventually([&] { return slave.status().matched_writers > 0; }));
@@ -246,7 +263,6 @@ TEST(DdsEndpoints, RefusesSamplesWithAnXcdr2EncapsulationAndCountsThem) {
   ASSERT_EQ(dds_write(writer, &w), DDS_RETCODE_OK);
   ASSERT_TRUE(eventually([&] { return slave.latest(r); }));
   EXPECT_EQ(r.msg.sequence, 3u);
-  dds_delete(pp);
 }
 
 // ---------------------------------------------------------------------------- one commander
@@ -397,4 +413,102 @@ TEST(DdsEndpoints, AMasterUsesOnlyStatesOfASlaveThatNamesIt) {
     return master.latest(rs);
   }));
   EXPECT_EQ(rs.msg.commander_session, 0x77u);
+}
+
+// ------------------------------------------------------------------------- the same arm
+
+// Issue 13: master and slave must drive the same arm. Each endpoint sends its arm's
+// fingerprint and name with every sample; a peer naming another arm is refused as a whole
+// (never delivered, so the slave never follows and the master never renders its state) and
+// counted on both sides, with the peer's arm as it names it. The same arm links as before.
+TEST(DdsEndpoints, EndpointsOfDifferentArmsRefuseEachOtherAndNameTheOtherArm) {
+  const DdsOptions o = loopback("arms");
+  const LinkArm ur5{0x1111222233334444ull, "ur5_robot.urdf (base_link -> tool0), 6 joints"};
+  const LinkArm viper{0x5555666677778888ull, "viper850, 6 joints"};
+  SlaveEndpoint slave(o, kNames, LinkParams{}, ur5);
+  Received<CommandMsg> rc;
+  Received<StateMsg> rs;
+  CommandMsg c;
+  StateMsg s;
+  s.session = 6;
+  {
+    MasterEndpoint master(o, LinkParams{}, 0, viper);
+    ASSERT_TRUE(master.wait_for_peer(10.0));
+    ASSERT_TRUE(slave.wait_for_peer(10.0));
+    c.session = 5;
+    bool delivered = false;
+    ASSERT_TRUE(eventually(
+        [&] {
+          ++c.sequence;
+          ++s.sequence;
+          master.publish(c);
+          slave.publish(s);
+          delivered = slave.latest(rc) || master.latest(rs) || delivered;
+          return master.status().arm_mismatch > 0 && slave.status().arm_mismatch > 0;
+        },
+        10.0));
+    EXPECT_FALSE(delivered) << "a sample of another arm reached a tick";
+    const EndpointStatus ms = master.status(), ss = slave.status();
+    EXPECT_EQ(ms.peer_arm_fingerprint, ur5.fingerprint);
+    EXPECT_EQ(ms.peer_arm_name, ur5.name);
+    EXPECT_EQ(ss.peer_arm_fingerprint, viper.fingerprint);
+    EXPECT_EQ(ss.peer_arm_name, viper.name);
+    EXPECT_EQ(ms.incoming.accepted, 0u);
+    EXPECT_EQ(ss.incoming.accepted, 0u);
+  }
+  // A master of the same arm (another session): both ways delivered.
+  MasterEndpoint same(o, LinkParams{}, 0, ur5);
+  ASSERT_TRUE(same.wait_for_peer(10.0));
+  c.session = 7;
+  ASSERT_TRUE(eventually(
+      [&] {
+        ++c.sequence;
+        ++s.sequence;
+        same.publish(c);
+        slave.publish(s);
+        return slave.latest(rc) && rc.msg.session == 7u;
+      },
+      10.0));
+  ASSERT_TRUE(eventually([&] {
+    ++s.sequence;
+    slave.publish(s);
+    return same.latest(rs);
+  }));
+  EXPECT_EQ(rs.msg.session, 6u);
+  EXPECT_EQ(same.status().arm_mismatch, 0u);
+}
+
+// A sample of another protocol version (here 1, as a peer that fills the new fields wrongly
+// would send) is refused and counted with its version; the current version is delivered.
+TEST(DdsEndpoints, ASampleOfAnotherProtocolVersionIsRefusedAndCounted) {
+  const DdsOptions o = loopback("version");
+  SlaveEndpoint slave(o, kNames);
+  const RawCommandTopic raw(o);
+  const dds_entity_t writer = raw.writer;
+  ASSERT_GT(writer, 0);
+  ASSERT_TRUE(eventually([&] { return slave.status().matched_writers > 0; }));
+
+  CommandMsg c;
+  c.session = 9;
+  nudge_msgs_msg_dds__OperatorCommand_ w{};
+  Received<CommandMsg> r;
+  bool delivered = false;
+  ASSERT_TRUE(eventually([&] {
+    ++c.sequence;
+    wire::to_wire(c, w);
+    EXPECT_EQ(w.protocol_version, kProtocolVersion);
+    w.protocol_version = 1;
+    dds_write(writer, &w);
+    delivered = slave.latest(r) || delivered;
+    return slave.status().version_mismatch > 0;
+  }));
+  EXPECT_FALSE(delivered);
+  EXPECT_EQ(slave.status().peer_version, 1u);
+  ASSERT_TRUE(eventually([&] {
+    ++c.sequence;
+    wire::to_wire(c, w);
+    dds_write(writer, &w);
+    return slave.latest(r);
+  }));
+  EXPECT_EQ(r.msg.session, 9u);
 }

@@ -68,6 +68,10 @@ struct StateMsg {
 const char* invalid_reason(const CommandMsg& m) noexcept;
 const char* invalid_reason(const StateMsg& m) noexcept;
 
+// The version of the two streams' wire form (idl/nudge_msgs.idl). 2: protocol_version and
+// the sender's arm (fingerprint and name) appended to both; 1: before them.
+inline constexpr std::uint32_t kProtocolVersion = 2;
+
 // Topic names (ROS 2 convention: "rt/" + the ROS topic name).
 inline constexpr const char* kCommandTopic = "rt/nudge/operator_command";
 inline constexpr const char* kStateTopic = "rt/nudge/slave_state";

@@ -61,6 +61,14 @@ struct DdsOptions {
 // "" when unset. Throws std::invalid_argument for a file it names that cannot be read.
 std::string environment_cyclone_config_text();
 
+// The arm an endpoint's node drives (sim::arm_identity): sent with every sample, and a
+// peer's sample naming another arm is refused (counted, never delivered). fingerprint 0: this
+// endpoint announces none and checks none (tests); a peer announcing none is not checked.
+struct LinkArm {
+  std::uint64_t fingerprint = 0;
+  std::string name;  // sent truncated to 127 bytes
+};
+
 template <class Msg>
 struct Received {
   Msg msg;
@@ -80,13 +88,21 @@ struct EndpointStatus {
   std::uint32_t alarms = 0;           // LinkAlarm bits of this side now
   std::uint32_t peer_alarms = 0;      // LinkAlarm bits in the bound peer's latest sample
   bool secured = false;               // DDS Security configured
+  // Samples of a peer driving another arm (LinkArm), refused; its arm as it names it.
+  std::uint64_t arm_mismatch = 0;
+  std::uint64_t peer_arm_fingerprint = 0;
+  std::string peer_arm_name;
+  // Samples of another protocol version (kProtocolVersion), refused; the last such version.
+  std::uint64_t version_mismatch = 0;
+  std::uint32_t peer_version = 0;
 };
 
 class MasterEndpoint {
  public:
   // session: this master's session (its commands carry it): only states of a slave that
   // names it as commander are used. 0: states are used whatever their commander (tests).
-  MasterEndpoint(const DdsOptions& options, const LinkParams& link = {}, std::uint64_t session = 0);
+  MasterEndpoint(const DdsOptions& options, const LinkParams& link = {}, std::uint64_t session = 0,
+                 const LinkArm& arm = {});
   ~MasterEndpoint();
   MasterEndpoint(const MasterEndpoint&) = delete;
   MasterEndpoint& operator=(const MasterEndpoint&) = delete;
@@ -107,7 +123,7 @@ class MasterEndpoint {
 class SlaveEndpoint {
  public:
   SlaveEndpoint(const DdsOptions& options, const std::vector<std::string>& joint_names,
-                const LinkParams& link = {});
+                const LinkParams& link = {}, const LinkArm& arm = {});
   ~SlaveEndpoint();
   SlaveEndpoint(const SlaveEndpoint&) = delete;
   SlaveEndpoint& operator=(const SlaveEndpoint&) = delete;
