@@ -92,12 +92,21 @@ int run_master(MasterOptions& o) {
   mc.map = control::axis_map_for(cfg.control, cfg.condition);
   net::MasterNode node(*device, mc, net::app::random_session());
   if (o.take_over) node.set_handover(net::Handover::kTakeOver);
-  net::MasterEndpoint ep(o.common.dds, o.common.link, node.session());
+  const model::Model arm = sim::scene_robot(cfg.scene);
+  const net::LinkArm link_arm = net::app::link_arm(cfg.scene, arm.nq);
+  net::MasterEndpoint ep(o.common.dds, o.common.link, node.session(), link_arm);
   std::fprintf(stderr, "nudge master: device %s, %s, %s, session %s; waiting for a slave\n", o.device.c_str(),
                control::to_string(cfg.condition).c_str(), o.common.dds.describe().c_str(),
                net::app::hex_session(node.session()).c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
     std::fprintf(stderr, "nudge master: error: no slave discovered within %.1f s\n", o.common.wait_peer_s);
+    device->deactivate();
+    return 2;
+  }
+  // A slave of another arm (or protocol) is refused before any command is sent.
+  if (const std::string why = net::app::wait_for_peer_checks(ep, "slave", link_arm, std::max(o.common.wait_peer_s, 5.0));
+      !why.empty()) {
+    std::fprintf(stderr, "nudge master: error: %s\n", why.c_str());
     device->deactivate();
     return 2;
   }
@@ -109,7 +118,7 @@ int run_master(MasterOptions& o) {
   net::CommandMsg cmd;
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "master");
-  net::app::AlarmMonitor alarms(ep, "master");
+  net::app::AlarmMonitor alarms(ep, "master", link_arm);
   const std::uint64_t ticks = net::app::run_periodic(dt, o.common.duration_s, [&](std::int64_t now) {
     if (t_start == 0) t_start = now;
     if (ep.latest(rs)) have = true;
@@ -132,10 +141,8 @@ int run_master(MasterOptions& o) {
   const auto& e = node.passivity().energy();
   nlohmann::json j;
   j["role"] = "master";
-  {
-    const model::Model arm = sim::scene_robot(cfg.scene);
-    j["robot"] = {{"name", arm.name}, {"nq", arm.nq}, {"spec", cfg.scene.robot.describe()}};
-  }
+  j["robot"] = {{"name", arm.name}, {"nq", arm.nq}, {"spec", cfg.scene.robot.describe()},
+                {"arm", net::app::hex_session(link_arm.fingerprint)}};
   j["rt"] = net::app::rt_json(rt);
   j["ticks"] = ticks;
   j["success"] = success;

@@ -50,7 +50,9 @@ int run_slave(SlaveOptions& o) {
   node.set_extra_cost(setup.extra_cost.get());
   std::vector<std::string> names;
   for (int i = 0; i < robot.nq; ++i) names.push_back(robot.joints[i].name);
-  net::SlaveEndpoint ep(o.common.dds, names, o.common.link);
+  const net::LinkArm link_arm = net::app::link_arm(cfg.scene, robot.nq);
+  // Commands of a master driving another arm are refused (never followed) and reported.
+  net::SlaveEndpoint ep(o.common.dds, names, o.common.link, link_arm);
   std::fprintf(stderr, "nudge slave: %s slave, %s, %s; waiting for a master\n", std::string(slave.name()).c_str(),
                control::to_string(cfg.condition).c_str(), o.common.dds.describe().c_str());
   if (o.common.wait_peer_s > 0 && !ep.wait_for_peer(o.common.wait_peer_s)) {
@@ -76,7 +78,7 @@ int run_slave(SlaveOptions& o) {
   double gap_since_command_ms = 0;  // longest tick interval since the last accepted command
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "slave");
-  net::app::AlarmMonitor alarms(ep, "slave");
+  net::app::AlarmMonitor alarms(ep, "slave", link_arm);
   const std::uint64_t ticks = net::app::run_periodic(controller.config().dt_s, o.common.duration_s, [&](std::int64_t now) {
     const double gap_ms = prev_tick_ns > 0 ? (now - prev_tick_ns) * 1e-6 : 0.0;
     prev_tick_ns = now;
@@ -114,7 +116,8 @@ int run_slave(SlaveOptions& o) {
   const auto status = ep.status();
   nlohmann::json j;
   j["role"] = "slave";
-  j["robot"] = {{"name", robot.name}, {"nq", robot.nq}, {"spec", cfg.scene.robot.describe()}};
+  j["robot"] = {{"name", robot.name}, {"nq", robot.nq}, {"spec", cfg.scene.robot.describe()},
+                {"arm", net::app::hex_session(link_arm.fingerprint)}};
   j["rt"] = net::app::rt_json(rt);
   j["ticks"] = ticks;
   j["following_ticks"] = c.following_ticks;

@@ -16,13 +16,16 @@
 #include <mutex>
 #include <random>
 #include <string>
+#include <string_view>
 #include <thread>
+#include <utility>
 
 #include "nudge/config/reader.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/net/nodes.hpp"
 #include "nudge/net/transport.hpp"
 #include "nudge/runtime/rt_setup.hpp"
+#include "nudge/sim/robot.hpp"
 #include "nudge/sim/scene.hpp"
 #include "nudge/sim/trial.hpp"
 #include "robot_args.hpp"
@@ -143,7 +146,42 @@ inline nlohmann::json link_json(const EndpointStatus& s) {
           {"foreign", in.foreign}, {"jumps", in.jumps}, {"sessions", in.sessions}, {"takeovers", in.takeovers},
           {"releases", in.releases}, {"invalid", s.invalid}, {"not_commander", s.not_commander},
           {"unacknowledged", s.unacknowledged}, {"matched_writers", s.matched_writers},
-          {"matched_readers", s.matched_readers}};
+          {"matched_readers", s.matched_readers}, {"arm_mismatch", s.arm_mismatch},
+          {"version_mismatch", s.version_mismatch}};
+}
+
+// The arm this side drives, as its endpoint announces it (sim::arm_identity).
+inline LinkArm link_arm(const sim::Scene& scene, int nq) {
+  const sim::ArmIdentity id = sim::arm_identity(scene.robot, nq);
+  return {id.fingerprint, id.description};
+}
+
+// Why the peer's samples are refused as a whole (another arm, another protocol), or "".
+inline std::string peer_refusal(const EndpointStatus& s, const char* peer, const LinkArm& own) {
+  if (s.arm_mismatch > 0)
+    return std::string("the ") + peer + " drives another arm: " + peer + " " + s.peer_arm_name + "; this side " +
+           own.name + ". Give both the same --robot/--base/--tip (or the same robot: section)";
+  if (s.version_mismatch > 0)
+    return std::string("the ") + peer + " speaks nudge link protocol " + std::to_string(s.peer_version) +
+           ", this side " + std::to_string(kProtocolVersion) + ": run the same nudge version on both";
+  return "";
+}
+
+// Master, before its loop: waits (bounded) until the slave's states pass the endpoint's arm
+// and protocol checks (a state reached the link gate) or fail them. Returns the refusal, or
+// "" (passed, or no verdict within timeout_s: then the loop runs and the alarm monitor
+// reports whatever comes).
+template <class Endpoint>
+std::string wait_for_peer_checks(const Endpoint& ep, const char* peer, const LinkArm& own, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const EndpointStatus s = ep.status();
+    std::string why = peer_refusal(s, peer, own);
+    if (!why.empty()) return why;
+    if (s.incoming.accepted + s.incoming.foreign + s.unacknowledged + s.not_commander > 0) return "";
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return "";
 }
 
 // Releases the link at the end of a master's run: a few release commands, 1 ms apart (best
@@ -167,7 +205,9 @@ void release_link(Node& node, Endpoint& ep, int count = 20) {
 template <class Endpoint>
 class AlarmMonitor {
  public:
-  AlarmMonitor(const Endpoint& ep, const char* role) : ep_(ep), role_(role), thread_([this] { run(); }) {}
+  // own: this side's arm, named in the report of a peer driving another.
+  AlarmMonitor(const Endpoint& ep, const char* role, LinkArm own = {})
+      : ep_(ep), role_(role), own_(std::move(own)), thread_([this] { run(); }) {}
   ~AlarmMonitor() {
     {
       std::lock_guard l(m_);
@@ -184,8 +224,8 @@ class AlarmMonitor {
  private:
   void run() {
     using clock = std::chrono::steady_clock;
-    std::uint64_t foreign = 0, jumps = 0, not_cmd = 0, takeovers = 0;
-    clock::time_point last[5] = {};
+    std::uint64_t foreign = 0, jumps = 0, not_cmd = 0, takeovers = 0, refused = 0, invalid = 0;
+    clock::time_point last[7] = {};
     std::unique_lock l(m_);
     while (!cv_.wait_for(l, std::chrono::milliseconds(100), [this] { return stop_; })) {
       const EndpointStatus s = ep_.status();
@@ -210,6 +250,12 @@ class AlarmMonitor {
              "the slave follows another master (session " + hex_session(s.other_commander) + "), not this one (" +
                  std::to_string(s.not_commander) + " states refused); a stopped slave is taken over with --take-over");
       report(3, takeovers, in.takeovers, "link taken over by session " + hex_session(in.bound_session));
+      const char* peer = std::string_view(role_) == "master" ? "slave" : "master";
+      report(5, refused, s.arm_mismatch + s.version_mismatch,
+             std::to_string(s.arm_mismatch + s.version_mismatch) + " samples refused: " + peer_refusal(s, peer, own_));
+      report(6, invalid, s.invalid,
+             std::to_string(s.invalid) + " invalid samples dropped (corrupt, or a peer of a nudge older than link protocol " +
+                 std::to_string(kProtocolVersion) + ")");
       if (s.peer_alarms != 0) {
         peer_seen_.fetch_or(s.peer_alarms);
         if (last[4] == clock::time_point{} || now - last[4] >= std::chrono::seconds(1)) {
@@ -222,6 +268,7 @@ class AlarmMonitor {
   }
   const Endpoint& ep_;
   const char* role_;
+  LinkArm own_;
   std::mutex m_;
   std::condition_variable cv_;
   bool stop_ = false;
