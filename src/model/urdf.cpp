@@ -1,9 +1,13 @@
 #include "nudge/model/urdf.hpp"
 
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <functional>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -182,6 +186,147 @@ UrdfDynamics dynamics(const urdf::ModelInterface& robot, const std::string& tip_
   return d;
 }
 
+// ---------------------------------------------------------------------- <collision>
+
+// Numbers of an attribute: exactly `n` finite ones, or false.
+bool parse_numbers(const char* text, int n, double* out) {
+  if (text == nullptr) return false;
+  const char* p = text;
+  for (int k = 0; k < n; ++k) {
+    char* end = nullptr;
+    out[k] = std::strtod(p, &end);
+    if (end == p || !std::isfinite(out[k])) return false;
+    p = end;
+  }
+  while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r') ++p;
+  return *p == '\0';
+}
+
+// <origin xyz rpy> as link_T_geom (URDF: R = Rz(yaw) Ry(pitch) Rx(roll)); both optional.
+Pose parse_origin(const TiXmlElement* origin, const std::function<void(const std::string&)>& fail) {
+  Pose t = Pose::Identity();
+  if (origin == nullptr) return t;
+  double xyz[3] = {0, 0, 0}, rpy[3] = {0, 0, 0};
+  const char* a = origin->Attribute("xyz");
+  const char* b = origin->Attribute("rpy");
+  if (a != nullptr && !parse_numbers(a, 3, xyz)) fail(std::string("<origin xyz=\"") + a + "\"> needs 3 finite numbers");
+  if (b != nullptr && !parse_numbers(b, 3, rpy)) fail(std::string("<origin rpy=\"") + b + "\"> needs 3 finite numbers");
+  t.linear() = (Eigen::AngleAxisd(rpy[2], Vec3::UnitZ()) * Eigen::AngleAxisd(rpy[1], Vec3::UnitY()) *
+                Eigen::AngleAxisd(rpy[0], Vec3::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = Vec3(xyz[0], xyz[1], xyz[2]);
+  return t;
+}
+
+struct LinkCollisions {
+  std::vector<CollisionShape> shapes;  // in the link's frame (joint_T_geom = link_T_geom here)
+  bool has_mesh = false;
+};
+
+// The <collision> elements of one <link>, checked strictly (the error names the link).
+LinkCollisions read_link_collisions(const TiXmlElement* link, const std::string& source) {
+  const std::string name = link->Attribute("name") ? link->Attribute("name") : "";
+  auto fail = [&](const std::string& what) {
+    throw std::invalid_argument("URDF " + source + ": link '" + name + "': <collision>: " + what);
+  };
+  LinkCollisions out;
+  for (const TiXmlElement* c = link->FirstChildElement("collision"); c; c = c->NextSiblingElement("collision")) {
+    const TiXmlElement* g = c->FirstChildElement("geometry");
+    const TiXmlElement* shape = g ? g->FirstChildElement() : nullptr;
+    if (shape == nullptr) fail("no <geometry> shape");
+    const std::string type = shape->Value();
+    CollisionShape cs;
+    cs.link = name;
+    cs.joint_T_geom = parse_origin(c->FirstChildElement("origin"), fail);
+    double v[3] = {0, 0, 0};
+    auto attr = [&](const char* key) -> std::string {
+      const char* a = shape->Attribute(key);
+      return a ? "\"" + std::string(a) + "\"" : "missing";
+    };
+    if (type == "box") {
+      if (!parse_numbers(shape->Attribute("size"), 3, v) || !(v[0] > 0 && v[1] > 0 && v[2] > 0))
+        fail("<box size> needs 3 positive finite numbers (got " + attr("size") + ")");
+      cs.type = CollisionShape::Type::kBox;
+      cs.size_m = 0.5 * Vec3(v[0], v[1], v[2]);
+    } else if (type == "cylinder") {
+      if (!parse_numbers(shape->Attribute("radius"), 1, v) || !(v[0] > 0))
+        fail("<cylinder radius> needs a positive finite number (got " + attr("radius") + ")");
+      if (!parse_numbers(shape->Attribute("length"), 1, v + 1) || !(v[1] > 0))
+        fail("<cylinder length> needs a positive finite number (got " + attr("length") + ")");
+      cs.type = CollisionShape::Type::kCylinder;
+      cs.size_m = Vec3(v[0], 0.5 * v[1], 0.0);
+    } else if (type == "sphere") {
+      if (!parse_numbers(shape->Attribute("radius"), 1, v) || !(v[0] > 0))
+        fail("<sphere radius> needs a positive finite number (got " + attr("radius") + ")");
+      cs.type = CollisionShape::Type::kSphere;
+      cs.size_m = Vec3(v[0], 0.0, 0.0);
+    } else if (type == "mesh") {
+      out.has_mesh = true;  // mesh files are not read: the body keeps its capsules
+      continue;
+    } else {
+      fail("unknown geometry <" + type + ">");
+    }
+    out.shapes.push_back(cs);
+  }
+  return out;
+}
+
+UrdfCollisions collisions(const urdf::ModelInterface& robot, const std::string& xml, const std::string& source,
+                          const std::string& tip_link) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* root = doc.RootElement();
+  if (doc.Error() || root == nullptr) throw std::invalid_argument("URDF " + source + ": malformed XML");
+  std::map<std::string, const TiXmlElement*> link_xml;
+  for (const TiXmlElement* l = root->FirstChildElement("link"); l; l = l->NextSiblingElement("link"))
+    if (l->Attribute("name")) link_xml[l->Attribute("name")] = l;
+
+  std::vector<urdf::JointConstSharedPtr> joints;  // tip -> base (build() has checked the chain)
+  for (urdf::LinkConstSharedPtr link = robot.getLink(tip_link); link && link->parent_joint; link = link->getParent())
+    joints.push_back(link->parent_joint);
+  UrdfCollisions out;
+  std::array<bool, kMaxDof> any_collision{};
+  int i = -1;  // the actuated joint the current link moves with (-1: the base)
+  // Adds the link's primitives to body i, placed by joint_T_link, then those of the links fixed
+  // to it off the chain (`next`: the chain's next link, walked by the caller).
+  std::function<void(const urdf::Link&, const Pose&, const std::string&)> add =
+      [&](const urdf::Link& link, const Pose& joint_T_link, const std::string& next) {
+        const auto k = static_cast<std::size_t>(i);
+        if (const auto it = link_xml.find(link.name); it != link_xml.end()) {
+          LinkCollisions lc = read_link_collisions(it->second, source);
+          any_collision[k] = any_collision[k] || lc.has_mesh || !lc.shapes.empty();
+          out.keep_capsules[k] = out.keep_capsules[k] || lc.has_mesh;
+          for (CollisionShape& cs : lc.shapes) {
+            cs.joint_T_geom = joint_T_link * cs.joint_T_geom;
+            out.shapes[k].push_back(cs);
+          }
+        }
+        for (const auto& cj : link.child_joints)
+          if (cj->type == urdf::Joint::FIXED && cj->child_link_name != next)
+            if (const urdf::LinkConstSharedPtr child = robot.getLink(cj->child_link_name))
+              add(*child, joint_T_link * to_pose(cj->parent_to_joint_origin_transform), "");
+      };
+  Pose joint_T_link = Pose::Identity();  // as build()'s `pending`
+  for (auto it = joints.rbegin(); it != joints.rend(); ++it) {
+    const urdf::Joint& j = **it;
+    if (j.type == urdf::Joint::FIXED) {
+      joint_T_link = joint_T_link * to_pose(j.parent_to_joint_origin_transform);
+    } else {
+      if (++i >= kMaxDof) break;  // build() refused such a chain already
+      const Vec3 axis(j.axis.x, j.axis.y, j.axis.z);
+      joint_T_link = Pose::Identity();
+      joint_T_link.linear() = rotation_z_to(axis.normalized()).transpose();
+    }
+    const urdf::LinkConstSharedPtr child = robot.getLink(j.child_link_name);
+    const std::string next = it + 1 != joints.rend() ? (*(it + 1))->child_link_name : "";
+    if (i >= 0 && child) add(*child, joint_T_link, next);
+  }
+  out.nq = i + 1;
+  for (int k = 0; k < out.nq; ++k)
+    if (!any_collision[static_cast<std::size_t>(k)]) out.keep_capsules[static_cast<std::size_t>(k)] = true;
+  return out;
+}
+
 }  // namespace
 
 // urdfdom parses with TinyXML 2.6, which skips a UTF-8 lead byte's continuation bytes
@@ -206,18 +351,30 @@ Model from_urdf_string(const std::string& urdf_xml, const std::string& base_link
 }
 
 namespace {
-// Reads and parses a URDF file (the checks of from_urdf_string, errors naming the file).
-urdf::ModelInterfaceSharedPtr parse_file(const std::string& path) {
+// Reads a URDF file (the checks of from_urdf_string, errors naming the file).
+std::string read_file(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw std::runtime_error("cannot open URDF file '" + path + "'");
   std::stringstream s;
   s << f.rdbuf();
   check_text(s.str(), "URDF file '" + path + "'");
-  urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(s.str());
+  return s.str();
+}
+urdf::ModelInterfaceSharedPtr parse_text(const std::string& xml, const std::string& what) {
+  urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(xml);
   if (!robot)
-    throw std::invalid_argument("URDF file '" + path +
-                                "' could not be parsed (malformed XML or URDF; urdfdom's messages above)");
+    throw std::invalid_argument(what + " could not be parsed (malformed XML or URDF; urdfdom's messages above)");
   return robot;
+}
+urdf::ModelInterfaceSharedPtr parse_file(const std::string& path) {
+  return parse_text(read_file(path), "URDF file '" + path + "'");
+}
+// The chain's checks of build(), for the functions that read more of the chain.
+void check_chain(const urdf::ModelInterface& robot, const std::string& source, const std::string& base_link,
+                 const std::string& tip_link) {
+  UrdfOptions check;
+  check.default_qd_max = 1.0;  // only the chain is checked here
+  (void)build(robot, source, base_link, tip_link, Pose::Identity(), check);
 }
 }  // namespace
 
@@ -228,10 +385,23 @@ Model from_urdf_file(const std::string& path, const std::string& base_link, cons
 
 UrdfDynamics urdf_dynamics_file(const std::string& path, const std::string& base_link, const std::string& tip_link) {
   const urdf::ModelInterfaceSharedPtr robot = parse_file(path);
-  UrdfOptions check;
-  check.default_qd_max = 1.0;  // only the chain is checked here
-  (void)build(*robot, "'" + path + "'", base_link, tip_link, Pose::Identity(), check);
+  check_chain(*robot, "'" + path + "'", base_link, tip_link);
   return dynamics(*robot, tip_link);
+}
+
+UrdfCollisions urdf_collisions_string(const std::string& urdf_xml, const std::string& base_link,
+                                      const std::string& tip_link) {
+  check_text(urdf_xml, "URDF text");
+  const urdf::ModelInterfaceSharedPtr robot = parse_text(urdf_xml, "URDF text");
+  check_chain(*robot, "URDF text", base_link, tip_link);
+  return collisions(*robot, urdf_xml, "text", tip_link);
+}
+
+UrdfCollisions urdf_collisions_file(const std::string& path, const std::string& base_link, const std::string& tip_link) {
+  const std::string xml = read_file(path);
+  const urdf::ModelInterfaceSharedPtr robot = parse_text(xml, "URDF file '" + path + "'");
+  check_chain(*robot, "'" + path + "'", base_link, tip_link);
+  return collisions(*robot, xml, "'" + path + "'", tip_link);
 }
 
 }  // namespace nudge::model

@@ -80,6 +80,19 @@ void link_geoms(std::ostringstream& x, const std::string& name, double radius, c
     << num(radius * 1.1) << "\" material=\"housing\" " << collide << "/>\n";
 }
 
+// A URDF <collision> primitive (model::CollisionShape) as an MJCF geom of its body.
+void shape_geom(std::ostringstream& x, const std::string& name, const model::CollisionShape& c,
+                const std::string& collide) {
+  using T = model::CollisionShape::Type;
+  const Vec3& z = c.size_m;
+  const std::string size = c.type == T::kBox        ? vec(z)
+                           : c.type == T::kCylinder ? num(z.x()) + " " + num(z.y())
+                                                    : num(z.x());
+  const char* type = c.type == T::kBox ? "box" : c.type == T::kCylinder ? "cylinder" : "sphere";
+  x << "        <geom name=\"" << name << "\" type=\"" << type << "\" size=\"" << size << "\" "
+    << pose_attrs(c.joint_T_geom) << " material=\"arm\" " << collide << "/>\n";
+}
+
 }  // namespace
 
 void validate(const PhysicsOptions& o) {
@@ -124,6 +137,14 @@ void validate(const PhysicsOptions& o) {
     need(o.arm.armature[k] >= 0.0 && o.arm.joint_damping[k] >= 0.0, "arm armature and damping must be >= 0");
     need(o.arm.torque_limit_Nm[k] > 0.0, "arm.torque_limit_Nm must be > 0");
   }
+  for (const auto& body : o.arm_shapes.shapes)
+    for (const model::CollisionShape& c : body) {
+      using T = model::CollisionShape::Type;
+      const int n = c.type == T::kBox ? 3 : c.type == T::kCylinder ? 2 : 1;
+      const bool ok = c.joint_T_geom.matrix().allFinite() && c.size_m.allFinite() && (c.size_m.head(n).array() > 0).all();
+      if (!ok) throw std::invalid_argument("physics options: arm_shapes: link '" + c.link +
+                                           "': a collision primitive needs positive finite sizes and a finite pose");
+    }
   need(std::isfinite(o.control.bandwidth_rad_s) && o.control.bandwidth_rad_s > 0.0 &&
            o.control.bandwidth_rad_s * o.timestep_s < 0.5,
        "control.bandwidth_rad_s must be > 0 and well below the physics rate");
@@ -225,7 +246,12 @@ std::string make_mjcf(const model::Model& model, const PhysicsOptions& o) {
       << "\" axis=\"0 0 1\" limited=\"true\" range=\"" << num(j.q_min) << " " << num(j.q_max) << "\" armature=\""
       << num(a.armature[k]) << "\" damping=\"" << num(a.joint_damping[k]) << "\"/>\n";
     std::ostringstream geoms;
-    link_geoms(geoms, name, a.link_radius_m[k], end, robot_collide);
+    // The URDF's primitives where it has them; capsules where a link's collision is a mesh
+    // (not read) or missing. Same collision classes either way.
+    if (o.arm_shapes.capsules[k]) link_geoms(geoms, name, a.link_radius_m[k], end, robot_collide);
+    int n_shape = 0;
+    for (const model::CollisionShape& c : o.arm_shapes.shapes[k])
+      shape_geom(geoms, name + "_col" + std::to_string(n_shape++), c, robot_collide);
     x << geoms.str();
     indent += "  ";
   }

@@ -42,9 +42,10 @@ physics::PhysicsOptions physics_options(const sim::Scene& scene) {
     const double travel_time = std::max(0.02, disc > 0.0 ? 0.5 * (a + std::sqrt(disc)) : 0.5 * a);
     p.finger_damping_Ns_per_m = g.grip_force_N * travel_time / half_stroke;
   }
-  // A URDF arm: its own link masses and joint effort limits where the URDF gives them (the
-  // capsule geometry, link radii, armature and damping stay the Viper's: a URDF has no
-  // motor data, and meshes are not read; docs/robots.md).
+  // A URDF arm: its own link masses and joint effort limits where the URDF gives them, and
+  // its <collision> primitives (capsules where a link has a mesh or none; link radii,
+  // armature and damping stay the Viper's: a URDF has no motor data, and meshes are not
+  // read; docs/robots.md).
   if (!scene.robot.is_builtin()) {
     const model::UrdfDynamics d = model::urdf_dynamics_file(scene.robot.urdf, scene.robot.base_link, scene.robot.tip_link);
     for (int i = 0; i < d.nq; ++i) {
@@ -52,6 +53,10 @@ physics::PhysicsOptions physics_options(const sim::Scene& scene) {
       if (d.link_mass_kg[k] > 0.0) o.arm.link_mass_kg[k] = d.link_mass_kg[k];
       if (d.effort_limit[k] > 0.0) o.arm.torque_limit_Nm[k] = d.effort_limit[k];
     }
+    const model::UrdfCollisions c =
+        model::urdf_collisions_file(scene.robot.urdf, scene.robot.base_link, scene.robot.tip_link);
+    o.arm_shapes.shapes = c.shapes;
+    for (int i = 0; i < c.nq; ++i) o.arm_shapes.capsules[static_cast<std::size_t>(i)] = c.keep_capsules[static_cast<std::size_t>(i)];
   }
   return o;
 }

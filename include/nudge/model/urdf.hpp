@@ -22,6 +22,7 @@
 // limits, wrong number of actuated joints.
 #include <array>
 #include <string>
+#include <vector>
 
 #include "nudge/model/model.hpp"
 
@@ -56,5 +57,38 @@ struct UrdfDynamics {
   std::array<double, kMaxDof> effort_limit{};  // N·m (revolute) or N (prismatic)
 };
 UrdfDynamics urdf_dynamics_file(const std::string& path, const std::string& base_link, const std::string& tip_link);
+
+// A <collision> primitive of a URDF link, placed in nudge's frame of the joint the link moves
+// with (the MJCF body of that joint, mjcf.hpp): the link's frame in the joint frame (the
+// canonicalisation of from_urdf: R_aᵀ after joint i, then fixed origins) × <origin xyz rpy>.
+// Sizes as MuJoCo takes them: box half extents; cylinder (radius, half length, 0) about the
+// geom's z; sphere (radius, 0, 0).
+struct CollisionShape {
+  enum class Type { kBox, kCylinder, kSphere };
+  Type type = Type::kBox;
+  Vec3 size_m = Vec3::Zero();
+  Pose joint_T_geom = Pose::Identity();
+  std::string link;  // the URDF link it belongs to
+};
+
+// The collision primitives of the links that move rigidly with each actuated joint: its child
+// link, the links fixed to it along the chain (the tip's with the last joint) and the links
+// fixed to those off the chain (a link behind a moving joint off the chain, e.g. the Panda's
+// fingers, is left out; so are the base's links, which do not move). keep_capsules[i]: body i
+// also keeps nudge's capsules along the link, because one of its links has a <mesh> collision
+// (mesh files are not read) or none has any <collision>.
+struct UrdfCollisions {
+  int nq = 0;
+  std::array<std::vector<CollisionShape>, kMaxDof> shapes;
+  std::array<bool, kMaxDof> keep_capsules{};
+};
+// Same chain and errors as from_urdf_file, and std::invalid_argument naming the link for a
+// malformed <collision> (a box without 3 positive finite sizes, a cylinder without a positive
+// finite radius and length, a sphere without a positive finite radius, a bad <origin>, no
+// or an unknown <geometry>). urdfdom drops such an element with a message and goes on; this
+// reads the XML itself, so it is never silently lost.
+UrdfCollisions urdf_collisions_string(const std::string& urdf_xml, const std::string& base_link,
+                                      const std::string& tip_link);
+UrdfCollisions urdf_collisions_file(const std::string& path, const std::string& base_link, const std::string& tip_link);
 
 }  // namespace nudge::model

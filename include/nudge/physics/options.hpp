@@ -4,8 +4,10 @@
 // masses in kg, forces in N, times in s, angles in rad. Frames: the MuJoCo world frame IS
 // nudge's robot base frame F_B (z up), so poses need no conversion.
 #include <array>
+#include <vector>
 
 #include "nudge/math/types.hpp"
+#include "nudge/model/urdf.hpp"
 
 namespace nudge::physics {
 
@@ -80,6 +82,14 @@ struct JointControllerSpec {
   bool acceleration_feedforward = true;
 };
 
+// The arm's own collision geometry: a URDF's <collision> primitives of the links moving with
+// joint i (model::urdf_collisions_file), in body i's frame; capsules[i]: body i keeps nudge's
+// capsules along the link (a mesh collision, or none given). Default: capsules only (the Viper).
+struct ArmShapesSpec {
+  std::array<std::vector<model::CollisionShape>, kMaxDof> shapes;
+  std::array<bool, kMaxDof> capsules{true, true, true, true, true, true, true};
+};
+
 struct PhysicsOptions {
   double timestep_s = 0.001;   // 1 kHz physics
   double impratio = 5.0;       // friction-to-normal impedance ratio (stiff, non-slipping grasp)
@@ -87,6 +97,7 @@ struct PhysicsOptions {
   SceneSpec scene;
   GripperSpec gripper;
   ArmDynamicsSpec arm;
+  ArmShapesSpec arm_shapes;
   JointControllerSpec control;
   // object_grasped: both fingers touch the block and the block moves with the gripper
   // (its speed relative to the gripper frame, low-pass filtered, stays below this).
