@@ -4,7 +4,7 @@ if(NOT TARGET nudge_physics)
 endif()
 find_package(mujoco REQUIRED)
 nudge_add_test(nudge_physics_tests
-  SOURCES test_mjcf.cpp test_slave.cpp test_grasp.cpp test_table_cost.cpp test_render.cpp test_render_trial.cpp
+  SOURCES test_mjcf.cpp test_urdf_collision.cpp test_slave.cpp test_grasp.cpp test_table_cost.cpp test_render.cpp test_render_trial.cpp
   DEPS nudge::physics nudge::slaves nudge::model nudge::sim mujoco::mujoco nlohmann_json::nlohmann_json
   LABELS physics)
 # `nudge render --trial` end to end runs the built binary.
