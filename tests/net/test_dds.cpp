@@ -512,3 +512,40 @@ TEST(DdsEndpoints, ASampleOfAnotherProtocolVersionIsRefusedAndCounted) {
   }));
   EXPECT_EQ(r.msg.session, 9u);
 }
+
+// A nudge of protocol 1 sends the same samples without the trailing protocol_version,
+// arm_fingerprint and arm_name (4 + 8 + 128 bytes at least): such a sample does not
+// deserialize into the protocol-2 type, so it is refused as invalid, never misread.
+TEST(DdsEndpoints, ASampleWithoutTheProtocol2FieldsDoesNotDeserialize) {
+  const DdsOptions o = loopback("protocol1");
+  const RawCommandTopic raw(o);
+  ASSERT_GT(raw.writer, 0);
+  CommandMsg c;
+  c.session = 4;
+  c.sequence = 1;
+  nudge_msgs_msg_dds__OperatorCommand_ w{};
+  wire::to_wire(c, w);
+  ddsi_serdata* sd = nullptr;
+  ASSERT_TRUE(eventually([&] {
+    if (dds_write(raw.writer, &w) < 0) return false;
+    dds_sample_info_t info;
+    return dds_takecdr(raw.probe, &sd, 1, &info, 0) == 1;
+  }));
+  std::vector<unsigned char> bytes(ddsi_serdata_size(sd));
+  ddsi_serdata_to_ser(sd, 0, bytes.size(), bytes.data());
+  auto deserializes = [&](std::size_t size) {
+    ddsrt_iovec_t iov;
+    iov.iov_base = bytes.data();
+    iov.iov_len = static_cast<ddsrt_iov_len_t>(size);
+    ddsi_serdata* cut = ddsi_serdata_from_ser_iov(sd->type, SDK_DATA, 1, &iov, size);
+    nudge_msgs_msg_dds__OperatorCommand_ out;
+    const char* why = wire::to_sample(cut, &nudge_msgs_msg_dds__OperatorCommand__desc, &out, sizeof out);
+    if (why == nullptr) dds_sample_free(&out, &nudge_msgs_msg_dds__OperatorCommand__desc, DDS_FREE_CONTENTS);
+    if (cut != nullptr) ddsi_serdata_unref(cut);
+    return why == nullptr;
+  };
+  EXPECT_TRUE(deserializes(bytes.size())) << "the whole protocol-2 sample";
+  ASSERT_GT(bytes.size(), 140u);
+  EXPECT_FALSE(deserializes(bytes.size() - 140)) << "a protocol-1 sample (no arm, no version)";
+  ddsi_serdata_unref(sd);
+}
