@@ -23,7 +23,11 @@ enum Op : std::uint8_t {
   kChunk = 0x06,
   kMessageIndex = 0x07,
   kChunkIndex = 0x08,
+  kAttachment = 0x09,
+  kAttachmentIndex = 0x0A,
   kStatistics = 0x0B,
+  kMetadata = 0x0C,
+  kMetadataIndex = 0x0D,
   kSummaryOffset = 0x0E,
   kDataEnd = 0x0F,
 };
@@ -244,6 +248,39 @@ void Writer::write_message(std::uint16_t channel_id, std::uint64_t log_time_ns, 
   if (chunk_.size() >= options_.chunk_size_bytes) flush_chunk();
 }
 
+void Writer::add_metadata(std::string_view name, const std::map<std::string, std::string>& metadata) {
+  check_usable("add_metadata");
+  std::vector<std::uint8_t> o;
+  put_string(o, name);
+  const std::size_t len_at = o.size();
+  put_u32(o, 0);
+  for (const auto& [k, v] : metadata) {
+    put_string(o, k);
+    put_string(o, v);
+  }
+  patch_u32(o, len_at, static_cast<std::uint32_t>(o.size() - len_at - 4));
+  const std::uint64_t offset = position_;
+  emit(kMetadata, o);  // outside the open chunk, which is still in memory
+  metadata_indexes_.push_back({offset, position_ - offset, std::string(name)});
+}
+
+void Writer::add_attachment(std::string_view name, std::string_view media_type, std::uint64_t log_time_ns,
+                            std::uint64_t create_time_ns, std::string_view data) {
+  check_usable("add_attachment");
+  std::vector<std::uint8_t> o;
+  put_u64(o, log_time_ns);
+  put_u64(o, create_time_ns);
+  put_string(o, name);
+  put_string(o, media_type);
+  put_u64(o, data.size());
+  o.insert(o.end(), data.begin(), data.end());
+  put_u32(o, crc32(std::span<const std::uint8_t>(o)));  // CRC of the record's preceding fields
+  const std::uint64_t offset = position_;
+  emit(kAttachment, o);
+  attachment_indexes_.push_back(
+      {offset, position_ - offset, log_time_ns, create_time_ns, data.size(), std::string(name), std::string(media_type)});
+}
+
 void Writer::flush_chunk() {
   check_usable("flush_chunk");
   if (chunk_messages_ == 0) return;
@@ -358,8 +395,8 @@ WriterStats Writer::close() {
     put_u64(o, stats_.message_count);
     put_u16(o, static_cast<std::uint16_t>(schemas_.size()));
     put_u32(o, static_cast<std::uint32_t>(channels_.size()));
-    put_u32(o, 0);  // attachments
-    put_u32(o, 0);  // metadata
+    put_u32(o, static_cast<std::uint32_t>(attachment_indexes_.size()));
+    put_u32(o, static_cast<std::uint32_t>(metadata_indexes_.size()));
     put_u32(o, static_cast<std::uint32_t>(chunk_indexes_.size()));
     put_u64(o, stats_.message_start_time_ns);
     put_u64(o, stats_.message_end_time_ns);
@@ -387,6 +424,28 @@ WriterStats Writer::close() {
       put_u64(o, e.compressed_size);
       put_u64(o, e.uncompressed_size);
       emit(kChunkIndex, o);
+    }
+  });
+  group(kAttachmentIndex, [&] {
+    for (const auto& a : attachment_indexes_) {
+      o.clear();
+      put_u64(o, a.offset);
+      put_u64(o, a.length);
+      put_u64(o, a.log_time_ns);
+      put_u64(o, a.create_time_ns);
+      put_u64(o, a.data_size);
+      put_string(o, a.name);
+      put_string(o, a.media_type);
+      emit(kAttachmentIndex, o);
+    }
+  });
+  group(kMetadataIndex, [&] {
+    for (const auto& m : metadata_indexes_) {
+      o.clear();
+      put_u64(o, m.offset);
+      put_u64(o, m.length);
+      put_string(o, m.name);
+      emit(kMetadataIndex, o);
     }
   });
   const std::uint64_t summary_offset_start = position_;

@@ -471,3 +471,46 @@ TEST(McapWriter, MessageIndexIsSortedByLogTime) {
   EXPECT_EQ(times, (std::vector<std::uint64_t>{10, 30, 30, 40, 50}));
   std::filesystem::remove_all(dir);
 }
+
+// Metadata and Attachment records (a study's protocol carried along): read back by the
+// independent reader from the stream (the attachment's CRC checked) and again through the
+// summary's MetadataIndex and AttachmentIndex, with the Statistics counts.
+TEST(McapWriterReadBack, MetadataAndAttachmentsAreIndexed) {
+  if (!mcap_test::have_reader()) GTEST_SKIP() << "needs node and `npm ci` in tests/mcap/reader (scripts/setup.sh)";
+  const auto dir = mcap_test::scratch_dir("meta");
+  const auto file = dir / "m.mcap";
+  const std::string protocol = "{\"seed\": 7, \"subjects\": []}\n";
+  {
+    Writer w(file);
+    const auto a = w.add_channel(0, "/a", "json");
+    w.write_message(a, 5, 5, std::string_view("{\"v\":1}"));
+    w.add_metadata("nudge_trial", {{"stem", "S01_t01_S+PV_r1"}, {"subject", "S01"}});
+    w.add_attachment("protocol.json", "application/json", 3, 4, protocol);
+    w.write_message(a, 6, 6, std::string_view("{\"v\":2}"));
+    w.add_metadata("empty", {});
+    w.close();
+  }
+  const auto j = mcap_test::read_with_mcap_core(file);
+  EXPECT_EQ(j["statistics"]["messageCount"], 2);
+  EXPECT_EQ(j["statistics"]["metadataCount"], 2);
+  EXPECT_EQ(j["statistics"]["attachmentCount"], 1);
+  const nlohmann::json trial = {{"stem", "S01_t01_S+PV_r1"}, {"subject", "S01"}};
+  EXPECT_EQ(j["metadata"]["nudge_trial"], trial);
+  EXPECT_EQ(j["metadata"]["empty"], nlohmann::json::object());
+  EXPECT_EQ(j["indexedMetadata"]["nudge_trial"], trial);
+  EXPECT_EQ(j["indexedMetadata"]["empty"], nlohmann::json::object());
+  EXPECT_EQ(j["attachments"]["protocol.json"]["text"], protocol);
+  EXPECT_EQ(j["attachments"]["protocol.json"]["mediaType"], "application/json");
+  EXPECT_EQ(j["attachments"]["protocol.json"]["logTime"], "3");
+  EXPECT_EQ(j["indexedAttachments"]["protocol.json"]["size"], protocol.size());
+  // A flipped byte of the attachment's data fails its CRC.
+  auto bytes = mcap_test::read_all(file);
+  const std::string needle = "\"seed\": 7";
+  auto it = std::search(bytes.begin(), bytes.end(), needle.begin(), needle.end());
+  ASSERT_NE(it, bytes.end());
+  *(it + 8) = '8';
+  std::ofstream(file, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_THROW(mcap_test::read_with_mcap_core(file), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}

@@ -90,6 +90,14 @@ class Writer {
     write_message(channel_id, log_time_ns, publish_time_ns,
                   std::span(reinterpret_cast<const std::uint8_t*>(data.data()), data.size()));
   }
+  // A Metadata record (name, key-value pairs) in the data section, outside any chunk, indexed
+  // by a MetadataIndex in the summary (Foxglove shows it; `mcap get metadata`). Throws like
+  // write_message.
+  void add_metadata(std::string_view name, const std::map<std::string, std::string>& metadata);
+  // An Attachment record (a file carried along: a protocol, a configuration) in the data
+  // section, with its CRC, indexed by an AttachmentIndex in the summary.
+  void add_attachment(std::string_view name, std::string_view media_type, std::uint64_t log_time_ns,
+                      std::uint64_t create_time_ns, std::string_view data);
   // Writes the open chunk now (no-op when empty).
   void flush_chunk();
   // Flushes the chunk, writes DataEnd, summary, summary offsets, Footer, Magic; fsyncs and
@@ -117,6 +125,14 @@ class Writer {
   struct SchemaInfo {
     std::string name, encoding, data;
   };
+  struct AttachmentIndexEntry {
+    std::uint64_t offset, length, log_time_ns, create_time_ns, data_size;
+    std::string name, media_type;
+  };
+  struct MetadataIndexEntry {
+    std::uint64_t offset, length;
+    std::string name;
+  };
 
   void check_usable(const char* what) const;
   void emit(std::uint8_t opcode, const std::vector<std::uint8_t>& content);
@@ -139,6 +155,8 @@ class Writer {
   std::vector<SchemaInfo> schemas_;    // id = index + 1
   std::vector<ChannelInfo> channels_;  // id = index + 1
   std::vector<ChunkIndexEntry> chunk_indexes_;
+  std::vector<AttachmentIndexEntry> attachment_indexes_;
+  std::vector<MetadataIndexEntry> metadata_indexes_;
   WriterStats stats_;
 };
 

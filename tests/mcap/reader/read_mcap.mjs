@@ -10,6 +10,9 @@
 // @foxglove/rosmsg2-serialization's MessageReader decodes every message; its MessageWriter
 // re-encodes the decoded message, and the bytes must equal the recorded ones (no stray
 // padding or trailing bytes).
+// Metadata and Attachment records are listed from the stream (metadata[name],
+// attachments[name] with their text) and again through the summary's MetadataIndex and
+// AttachmentIndex (indexedMetadata, indexedAttachments).
 // Usage: node read_mcap.mjs FILE.mcap [--decode K] [SEEK_START_NS SEEK_END_NS]
 // Prints one JSON object: per topic the message count, first/last log time, the largest log
 // time step and whether JSON payloads' "tick" fields are consecutive; the seek window's
@@ -48,7 +51,8 @@ const plain = (v) => {
 const ros2Codecs = new Map();  // schema id -> { reader, writer }
 const decompressHandlers = await loadDecompressHandlers();
 const bytes = new Uint8Array(await readFile(file));
-const out = { header: null, topics: {}, schemas: {}, chunks: 0, compressions: [], dataEnd: false, decoded: {}, cdr: {}, channels: {} };
+const out = { header: null, topics: {}, schemas: {}, chunks: 0, compressions: [], dataEnd: false, decoded: {}, cdr: {}, channels: {},
+  metadata: {}, attachments: {} };
 
 // 1. Every record, in file order, CRCs on.
 const stream = new McapStreamReader({ decompressHandlers, validateCrcs: true });
@@ -116,6 +120,13 @@ while ((record = stream.nextRecord())) {
       }
       break;
     }
+    case "Metadata":  // name -> key/value pairs
+      out.metadata[record.name] = Object.fromEntries(record.metadata);
+      break;
+    case "Attachment":  // CRC checked by the stream reader (validateCrcs)
+      out.attachments[record.name] = { mediaType: record.mediaType, logTime: record.logTime.toString(),
+        size: record.data.length, text: decoder.decode(record.data) };
+      break;
     case "DataEnd":
       out.dataEnd = true;
       out.dataSectionCrc = record.dataSectionCrc;
@@ -146,6 +157,19 @@ try {
     schemaCount: s.schemaCount, start_ns: s.messageStartTime.toString(), end_ns: s.messageEndTime.toString(),
   };
   out.chunks = reader.chunkIndexes.length;
+  out.statistics.attachmentCount = s.attachmentCount;
+  out.statistics.metadataCount = s.metadataCount;
+  // Through the summary's indexes, as a player finds them (offsets checked by reading).
+  out.indexedMetadata = {};
+  for (const m of reader.metadataIndexes) {
+    for await (const rec of reader.readMetadata({ name: m.name }))
+      out.indexedMetadata[m.name] = Object.fromEntries(rec.metadata);
+  }
+  out.indexedAttachments = {};
+  for (const a of reader.attachmentIndexes) {
+    for await (const rec of reader.readAttachments({ name: a.name, validateCrcs: true }))
+      out.indexedAttachments[a.name] = { mediaType: rec.mediaType, size: rec.data.length };
+  }
   out.compressions = [...new Set(reader.chunkIndexes.map((c) => c.compression))];
   let indexed = 0;
   for await (const _ of reader.readMessages({ validateCrcs: true })) indexed += 1;
