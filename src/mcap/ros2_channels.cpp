@@ -4,6 +4,7 @@
 #include <bit>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -168,7 +169,8 @@ std::string ros2msg_schema(std::string_view type) {
   return out;
 }
 
-std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_names, const Ros2ChannelOptions& o) {
+std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_names, const Ros2ChannelOptions& o,
+                                         const std::map<std::string, std::string>& trial_metadata) {
   if (joint_names.empty() || joint_names.size() > static_cast<std::size_t>(kMaxDof))
     throw std::invalid_argument("ros2_channels: 1.." + std::to_string(kMaxDof) + " joint names, got " +
                                 std::to_string(joint_names.size()));
@@ -180,6 +182,16 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
   }
   const std::int64_t offset = o.stamp_offset_ns;
   const std::size_t n = joint_names.size();
+  const bool joint_velocity = o.joint_velocity;
+  // Guidance fields the source lacks: NaN, so that a plot shows a gap, never a made-up 0.
+  std::array<bool, kGuidanceFields.size()> unavailable{};
+  std::string unavailable_list;
+  for (const auto& name : o.guidance_unavailable) {
+    const auto it = std::find(kGuidanceFields.begin(), kGuidanceFields.end(), name);
+    if (it == kGuidanceFields.end()) throw std::invalid_argument("ros2_channels: no guidance field '" + name + "'");
+    unavailable[static_cast<std::size_t>(it - kGuidanceFields.begin())] = true;
+    unavailable_list += (unavailable_list.empty() ? "" : ",") + name;
+  }
   auto check_n = [n](const TickRecord& r) {
     if (r.n_joints != static_cast<std::int32_t>(n))
       throw std::runtime_error("ros2_channels: a record with " + std::to_string(r.n_joints) +
@@ -192,7 +204,7 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
     w.u32(static_cast<std::uint32_t>(n));
     for (const auto& name : joint_names) w.str(name);
     w.f64s(r.q_rad.data(), n);
-    w.f64s(r.qd_rad_s.data(), n);
+    w.f64s(r.qd_rad_s.data(), joint_velocity ? n : 0);
     w.f64s(nullptr, 0);  // effort: not measured
   }));
   out.push_back(
@@ -226,7 +238,7 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
     w.pose(r.base_p_object_m, r.base_q_object_wxyz);
   }));
   RecordChannel guidance =
-      channel("/nudge/guidance", "std_msgs/msg/Float64MultiArray", [](const TickRecord& r, CdrWriter& w) {
+      channel("/nudge/guidance", "std_msgs/msg/Float64MultiArray", [unavailable](const TickRecord& r, CdrWriter& w) {
         std::array<double, kGuidanceFields.size()> v{};
         std::size_t i = 0;
         for (double x : r.lambda) v[i++] = x;
@@ -251,6 +263,8 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
         v[i++] = static_cast<double>(r.compute_ns) * 1e-9;
         v[i++] = r.n_joints;
         if (i != v.size()) throw std::logic_error("ros2_channels: guidance layout and encoder disagree");
+        for (std::size_t k = 0; k < v.size(); ++k)
+          if (unavailable[k]) v[k] = std::numeric_limits<double>::quiet_NaN();
         w.multi_array("guidance", v.data(), v.size());
       });
   std::string fields;
@@ -259,7 +273,28 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
     fields += f;
   }
   guidance.metadata["fields"] = fields;
+  if (!unavailable_list.empty()) guidance.metadata["unavailable"] = unavailable_list;
   out.push_back(std::move(guidance));
+  if (o.trial) {
+    out.push_back(channel("/nudge/operator/hand_wrench", "geometry_msgs/msg/WrenchStamped",
+                          [=](const TickRecord& r, CdrWriter& w) {
+                            w.header(r.t_ns + offset, master);
+                            w.vec3(r.hand_wrench.data());
+                            w.vec3(r.hand_wrench.data() + 3);
+                          }));
+    RecordChannel trial =
+        channel("/nudge/trial", "std_msgs/msg/Float64MultiArray", [](const TickRecord& r, CdrWriter& w) {
+          const std::array<double, kTrialFields.size()> v{static_cast<double>(r.trial_phase),
+                                                          static_cast<double>(r.trial_event),
+                                                          static_cast<double>(r.clutch), r.task_error_rad};
+          w.multi_array("trial", v.data(), v.size());
+        });
+    trial.metadata = trial_metadata;
+    std::string names;
+    for (const auto f : kTrialFields) names += (names.empty() ? "" : ",") + std::string(f);
+    trial.metadata["fields"] = names;
+    out.push_back(std::move(trial));
+  }
   return out;
 }
 

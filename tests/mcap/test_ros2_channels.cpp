@@ -161,6 +161,34 @@ TEST(McapRos2, ChannelsAreCdrWithRos2msgSchemas) {
   EXPECT_THROW(ros2_channels({"a", "b", "a"}), std::invalid_argument);
   EXPECT_THROW(ros2_channels({"a", ""}), std::invalid_argument);
   EXPECT_THROW(ros2_channels(std::vector<std::string>(8, "j")), std::invalid_argument);
+  Ros2ChannelOptions bad;
+  bad.guidance_unavailable = {"lambda_0", "no_such_field"};
+  EXPECT_THROW(ros2_channels(joint_names(), bad), std::invalid_argument);
+}
+
+// The options for sources without every field (trial logs): the two trial channels, an
+// empty JointState.velocity, the unavailable guidance fields NaN and listed, nothing else
+// touched. Decoded end to end by the export test (tests/mcap/test_export.cpp).
+TEST(McapRos2, TrialOptionsAddTheTrialChannelsAndMarkWhatIsMissing) {
+  Ros2ChannelOptions o;
+  o.trial = true;
+  o.joint_velocity = false;
+  o.guidance_unavailable = {"mode", "compute_s"};
+  const auto channels = ros2_channels(joint_names(), o, {{"phases", "a,b"}});
+  ASSERT_EQ(channels.size(), 10u);
+  EXPECT_EQ(channels[8].topic, "/nudge/operator/hand_wrench");
+  EXPECT_EQ(channels[8].schema_name, "geometry_msgs/msg/WrenchStamped");
+  EXPECT_EQ(channels[9].topic, "/nudge/trial");
+  EXPECT_EQ(channels[9].metadata.at("fields"), "phase,event,clutch,task_error_rad");
+  EXPECT_EQ(channels[9].metadata.at("phases"), "a,b");
+  EXPECT_EQ(channels[7].metadata.at("unavailable"), "mode,compute_s");
+  TickRecord r = record(0);
+  std::vector<std::uint8_t> with, without;
+  ASSERT_TRUE(ros2_channels(joint_names())[0].encode(r, with));
+  ASSERT_TRUE(channels[0].encode(r, without));
+  // The six velocities (48 bytes) less the alignment padding they moved; the export test
+  // decodes the empty array with Foxglove's reader.
+  EXPECT_GE(with.size(), without.size() + 8 * joint_names().size() - 8);
 }
 
 TEST(McapRos2, EveryFieldDecodesWithFoxglovesRos2Reader) {

@@ -71,6 +71,13 @@ struct TickRecord {
   std::array<double, 6> energy_in_J{};
   std::array<double, 6> energy_out_J{};
   std::uint8_t close_gripper = 0, gripper_closed = 0, object_grasped = 0, table_contact = 0;
+  // Simulated trials (sim::run_trial's log rows; Ros2ChannelOptions::trial): the operator's
+  // hand wrench on the handle [f N; tau Nm], the clutch, the operator phase and trial event
+  // (sim::OperatorPhase, sim::TrialEvent) and the task error.
+  std::array<double, 6> hand_wrench{};
+  double task_error_rad = 0.0;
+  std::int32_t trial_phase = 0, trial_event = 0;
+  std::uint8_t clutch = 0;
 };
 static_assert(std::is_trivially_copyable_v<TickRecord>);
 

@@ -16,6 +16,7 @@
 //   /nudge/object/pose      geometry_msgs/msg/PoseStamped      base_p_object_m, base_q_object_wxyz
 //   /nudge/guidance         std_msgs/msg/Float64MultiArray     kGuidanceFields, in that order
 #include <array>
+#include <map>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -31,7 +32,22 @@ struct Ros2ChannelOptions {
   std::int64_t stamp_offset_ns = 0;
   std::string base_frame_id = "base";      // tool and object poses (the robot base)
   std::string master_frame_id = "master";  // handle pose, twist and wrench (the device's frame)
+  // For sources that do not have every field (a study's trial logs, docs/recording.md):
+  // false: JointState.velocity is empty (ROS 2's "not available"), not the record's qd_rad_s.
+  bool joint_velocity = true;
+  // Names of kGuidanceFields the source does not have: written as NaN (listed in the
+  // channel's metadata "unavailable"). Throws std::invalid_argument on an unknown name.
+  std::vector<std::string> guidance_unavailable;
+  // true: two more channels for simulated trials, /nudge/operator/hand_wrench
+  // (geometry_msgs/msg/WrenchStamped: hand_wrench, frame master_frame_id) and /nudge/trial
+  // (std_msgs/msg/Float64MultiArray: kTrialFields).
+  bool trial = false;
 };
+
+// /nudge/trial (Ros2ChannelOptions::trial): Float64MultiArray data in this order; phase is
+// sim::OperatorPhase, event sim::TrialEvent (the channel's metadata "phases" and "events"
+// list their names by value, comma-separated, when given to ros2_channels).
+inline constexpr std::array<std::string_view, 4> kTrialFields = {"phase", "event", "clutch", "task_error_rad"};
 
 // /nudge/guidance: Float64MultiArray data, one entry per name, in this order (layout.dim[0]
 // is {label "guidance", size = stride = kGuidanceFields.size()}, data_offset 0). Enums and
@@ -68,8 +84,11 @@ inline constexpr std::array<std::string_view, 41> kGuidanceFields = {
 // The eight channels above. joint_names: the robot's joints (1..kMaxDof, non-empty, unique),
 // in order; an encoder throws (failing the recording) for a record whose n_joints differs.
 // Throws std::invalid_argument on bad names.
+// The channels above (eight, or ten with options.trial). trial_metadata: added to the
+// /nudge/trial channel's metadata (the phase and event names).
 std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_names,
-                                         const Ros2ChannelOptions& options = {});
+                                         const Ros2ChannelOptions& options = {},
+                                         const std::map<std::string, std::string>& trial_metadata = {});
 
 // The ros2msg schema of a type ("geometry_msgs/msg/PoseStamped" or "geometry_msgs/PoseStamped"):
 // its .msg text, then each type it uses (depth first, each once) after a line of 80 '=' and
