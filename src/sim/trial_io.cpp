@@ -3,7 +3,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <vector>
 #include <sstream>
 #include <string>
 
@@ -39,10 +44,8 @@ static char* append_fixed(char* p, char* end, double v, int decimals, bool trim)
   return p;
 }
 
-void write_log_csv(const std::string& path, const TrialLog& log) {
-  std::string s;
-  s.reserve(log.rows.size() * 700 + 2048);
-  s += "t_s,phase,event";
+std::string log_csv_header(int nq) {
+  std::string s = "t_s,phase,event";
   const char* ax[6] = {"x", "y", "z", "rx", "ry", "rz"};
   for (auto a : ax) s += std::string(",master_") + a;
   for (auto a : ax) s += std::string(",master_d") + a;
@@ -51,11 +54,19 @@ void write_log_csv(const std::string& path, const TrialLog& log) {
   for (int i = 1; i <= 6; ++i) s += ",cue" + std::to_string(i);
   for (auto a : ax) s += std::string(",tau_master_") + a;
   for (auto a : ax) s += std::string(",tau_hand_") + a;
-  const int nq = std::clamp(log.nq, 1, kMaxDof);
   for (int i = 1; i <= nq; ++i) s += ",q" + std::to_string(i);
   for (int i = 1; i <= nq; ++i) s += ",qd_cmd" + std::to_string(i);
   s += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz,obj_x,obj_y,obj_z,cost_h,opening_m,task_error_rad,"
-       "distance_m\n";
+       "distance_m";
+  return s;
+}
+
+void write_log_csv(const std::string& path, const TrialLog& log) {
+  std::string s;
+  s.reserve(log.rows.size() * 700 + 2048);
+  const int nq = std::clamp(log.nq, 1, kMaxDof);
+  s += log_csv_header(nq);
+  s += '\n';
   char buf[64];
   auto num = [&](double v) {
     buf[0] = ',';
@@ -92,6 +103,107 @@ void write_log_csv(const std::string& path, const TrialLog& log) {
     s += '\n';
   }
   util::write_file_atomic(path, s);
+}
+
+namespace {
+
+[[noreturn]] void log_error(const std::string& path, std::size_t line, const std::string& what) {
+  throw std::runtime_error(path + ":" + std::to_string(line) + ": " + what);
+}
+
+}  // namespace
+
+TrialLog read_log_csv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error(path + ": read error");
+  TrialLog log;
+  std::size_t pos = 0, line_no = 0;
+  std::vector<std::string_view> cells;
+  while (pos < text.size()) {
+    ++line_no;
+    const std::size_t eol = text.find('\n', pos);
+    // write_log_csv ends every line: a last line without one is a truncated file.
+    if (eol == std::string::npos) log_error(path, line_no, "the line has no end (a truncated file?)");
+    std::string_view line(text.data() + pos, eol - pos);
+    pos = eol + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    cells.clear();
+    for (std::size_t b = 0;;) {
+      const std::size_t c = line.find(',', b);
+      cells.push_back(line.substr(b, c == std::string_view::npos ? std::string_view::npos : c - b));
+      if (c == std::string_view::npos) break;
+      b = c + 1;
+    }
+    if (line_no == 1) {
+      // The joint count from the header, which must then be exactly write_log_csv's.
+      int nq = 0;
+      for (const auto c : cells)
+        if (c.size() > 1 && c[0] == 'q' && c.substr(0, 3) != "qd_") ++nq;
+      if (nq < 1 || nq > kMaxDof || line != log_csv_header(nq))
+        log_error(path, line_no, "not a trial log header (docs/trials.md): '" + std::string(line.substr(0, 80)) + "...'");
+      log.nq = nq;
+      continue;
+    }
+    const std::size_t want = 3 + 12 + 3 + 24 + 2 * static_cast<std::size_t>(log.nq) + 14;
+    if (cells.size() != want)
+      log_error(path, line_no, std::to_string(cells.size()) + " columns, the header has " + std::to_string(want));
+    std::size_t k = 0;
+    auto num = [&]() {
+      const std::string_view c = cells[k];
+      double v = 0.0;
+      const auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
+      if (c.empty() || ec != std::errc() || p != c.data() + c.size())
+        log_error(path, line_no, "column " + std::to_string(k + 1) + ": '" + std::string(c) + "' is not a number");
+      ++k;
+      return v;
+    };
+    auto flag = [&]() {
+      const std::string_view c = cells[k];
+      if (c != "0" && c != "1")
+        log_error(path, line_no, "column " + std::to_string(k + 1) + ": '" + std::string(c) + "' is not 0 or 1");
+      ++k;
+      return static_cast<std::int32_t>(c == "1");
+    };
+    LogRow& r = log.rows.emplace_back();
+    r.t = num();
+    if (!std::isfinite(r.t) || (log.rows.size() > 1 && !(r.t > log.rows[log.rows.size() - 2].t)))
+      log_error(path, line_no, "t_s " + std::string(cells[0]) + " does not follow the previous row's");
+    r.phase = -1;
+    for (int p = 0; p <= static_cast<int>(OperatorPhase::kLift); ++p)
+      if (cells[k] == to_string(static_cast<OperatorPhase>(p))) r.phase = p;
+    if (r.phase < 0) log_error(path, line_no, "unknown phase '" + std::string(cells[k]) + "'");
+    ++k;
+    r.event = -1;
+    for (std::int32_t e = kEvNone; e <= kEvHeld; ++e)
+      if (cells[k] == event_name(e)) r.event = e;
+    if (r.event < 0) log_error(path, line_no, "unknown event '" + std::string(cells[k]) + "'");
+    ++k;
+    for (double& v : r.x_m) v = num();
+    for (double& v : r.xd_m) v = num();
+    r.clutch = flag();
+    r.close_cmd = flag();
+    r.grasped = flag();
+    for (double& v : r.lambda) v = num();
+    for (double& v : r.cues) v = num();
+    for (double& v : r.tau_master) v = num();
+    for (double& v : r.tau_hand) v = num();
+    for (double& v : r.q) v = 0.0;
+    for (double& v : r.qd_cmd) v = 0.0;
+    for (int i = 0; i < log.nq; ++i) r.q[i] = num();
+    for (int i = 0; i < log.nq; ++i) r.qd_cmd[i] = num();
+    for (double& v : r.tool_p) v = num();
+    for (double& v : r.tool_quat) v = num();
+    for (double& v : r.obj_p) v = num();
+    r.cost_h = num();
+    r.opening_m = num();
+    r.task_error_rad = num();
+    r.distance_m = num();
+  }
+  if (line_no == 0) throw std::runtime_error(path + ": empty file (not a trial log)");
+  if (log.rows.empty()) log_error(path, 1, "a header and no rows (not a complete trial log)");
+  return log;
 }
 
 std::string summary_csv_header() {

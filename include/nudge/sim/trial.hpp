@@ -130,6 +130,13 @@ TrialResult run_trial(const TrialConfig& config, const control::Condition& condi
 // CSV with a header, one row per logged tick (columns in docs/trials.md). Written to a
 // temporary file, fsync'ed and renamed, so a crash never leaves a partial file.
 void write_log_csv(const std::string& path, const TrialLog& log);
+// The log's header line for an arm of nq joints (no end of line).
+std::string log_csv_header(int nq);
+// Reads a log write_log_csv wrote (nq from the header; joints beyond nq are 0). Throws
+// std::runtime_error "PATH:LINE: what" on anything else: another header, a row with the
+// wrong column count, a cell that is not a number (or 0/1, or a phase or event name), times
+// not increasing, a last line without its end (a truncated file), no rows.
+TrialLog read_log_csv(const std::string& path);
 std::string summary_csv_header();
 std::string summary_csv_row(const TrialResult& r);
 // Header + one row, atomically.
