@@ -190,7 +190,8 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
     const auto it = std::find(kGuidanceFields.begin(), kGuidanceFields.end(), name);
     if (it == kGuidanceFields.end()) throw std::invalid_argument("ros2_channels: no guidance field '" + name + "'");
     unavailable[static_cast<std::size_t>(it - kGuidanceFields.begin())] = true;
-    unavailable_list += (unavailable_list.empty() ? "" : ",") + name;
+    if (!unavailable_list.empty()) unavailable_list += ',';
+    unavailable_list += name;
   }
   auto check_n = [n](const TickRecord& r) {
     if (r.n_joints != static_cast<std::int32_t>(n))
@@ -291,7 +292,10 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
         });
     trial.metadata = trial_metadata;
     std::string names;
-    for (const auto f : kTrialFields) names += (names.empty() ? "" : ",") + std::string(f);
+    for (const auto f : kTrialFields) {
+      if (!names.empty()) names += ',';
+      names += f;
+    }
     trial.metadata["fields"] = names;
     out.push_back(std::move(trial));
   }
