@@ -1,6 +1,7 @@
 #pragma once
 // --record FILE.mcap and --record-compression for the commands that run the 1 kHz loop
-// (loop; docs/recording.md). The loop's log ring is drained on the command's own (non-RT)
+// (loop) and for the simulated trial (trial: push_waiting after the trial, from its log
+// rows; docs/recording.md). The loop's log ring is drained on the command's own (non-RT)
 // thread; each record becomes a mcap::TickRecord (mcap::fill_from_log) pushed into the
 // mcap::Recorder, whose thread encodes the ROS 2 channels (mcap::ros2_channels) and writes.
 // The tick itself only pushes the log record, as without --record.
@@ -11,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@
 #include "nudge/mcap/tick_fill.hpp"
 #include "nudge/model/model.hpp"
 #include "nudge/runtime/loop.hpp"
+#include "nudge/study/mcap_export.hpp"
 
 namespace nudge::app {
 
@@ -35,29 +38,33 @@ inline void add_record_options(CLI::App& sub, RecordArgs& a) {
       ->capture_default_str();
 }
 
-// One recording of a loop run. Construct before the loop starts (a bad path throws here,
-// naming the option and the file); drain() from the thread that drains the log; finish()
-// after the loop stopped.
+// Epoch minus steady clock now: added to the loop's steady-clock tick times for epoch log
+// times and stamps (what ROS 2 tools expect).
+inline std::int64_t epoch_offset_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+             .count() -
+         runtime::steady_now_ns();
+}
+
+// One recording of a loop run (or of a simulated trial). Construct before the loop starts
+// (a bad path throws here, naming the option and the file); push() from the thread that
+// drains the log; finish() after the loop stopped.
 class LoopRecording {
  public:
-  LoopRecording(const RecordArgs& a, const model::Model& robot) : path_(a.path), compression_(a.compression) {
-    std::vector<std::string> names;
-    for (int i = 0; i < robot.nq; ++i) {
-      const std::string& n = robot.joints[static_cast<std::size_t>(i)].name;
-      names.push_back(n.empty() ? "joint" + std::to_string(i + 1) : n);
-    }
-    nq_ = robot.nq;
+  // The loop's recording: the eight ROS 2 channels, epoch times.
+  LoopRecording(const RecordArgs& a, const model::Model& robot) : LoopRecording(a, robot, {}, epoch_offset_ns()) {}
+  // Any channel options (a trial's: study::trial_log_channel_options) and time offset (0: the
+  // record's own times, e.g. simulated time from the trial's start).
+  LoopRecording(const RecordArgs& a, const model::Model& robot, mcap::Ros2ChannelOptions ro,
+                std::int64_t time_offset_ns, const std::map<std::string, std::string>& trial_metadata = {})
+      : path_(a.path), compression_(a.compression), nq_(robot.nq) {
     mcap::RecorderOptions opt;
-    // Epoch log times and stamps (what ROS 2 tools expect) from the loop's steady clock.
-    opt.time_offset_ns =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-            .count() -
-        runtime::steady_now_ns();
+    opt.time_offset_ns = time_offset_ns;
     opt.writer.compression = mcap::parse_compression(a.compression);
-    mcap::Ros2ChannelOptions ro;
     ro.stamp_offset_ns = opt.time_offset_ns;
     try {
-      recorder_ = std::make_unique<mcap::Recorder>(a.path, mcap::ros2_channels(names, ro), opt);
+      recorder_ = std::make_unique<mcap::Recorder>(
+          a.path, mcap::ros2_channels(study::joint_names(robot), ro, trial_metadata), opt);
     } catch (const mcap::WriteError& e) {
       throw std::runtime_error("--record " + a.path + ": cannot write the recording: " + e.what());
     }
@@ -68,6 +75,14 @@ class LoopRecording {
     mcap::fill_from_log(r, nq_, tick_);
     ++offered_;
     recorder_->push(tick_);
+  }
+
+  // Back-pressure instead of a drop, for producers that may wait (a simulation, not the
+  // real-time loop): waits while the recorder's ring is full. false: the recording failed
+  // (the record is counted as not written; finish() says why).
+  bool push_waiting(const mcap::TickRecord& r) {
+    ++offered_;
+    return recorder_->push_waiting(r);
   }
 
   // Stops the recorder, writes the summary. Keeps a write error (returned by error()) so

@@ -12,32 +12,15 @@
 #include <fstream>
 #include <iterator>
 
+#include "mcap_cli_util.hpp"
 #include "mcap_test_util.hpp"
 #include "nudge/mcap/ros2_channels.hpp"
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// The command, bounded (coreutils timeout), stdout and stderr apart.
-Result run_nudge(const std::string& args, const std::filesystem::path& dir) {
-  const auto err = dir / "stderr.txt";
-  const std::string cmd =
-      "timeout 300 '" + std::string(NUDGE_BINARY) + "' " + args + " < /dev/null 2> '" + err.string() + "'";
-  Result r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err);
-  r.err.assign(std::istreambuf_iterator<char>(f), {});
-  return r;
-}
+using mcap_cli::Result;
+using mcap_cli::run_nudge;
+using mcap_cli::guidance_index;
 
 nlohmann::json load_json(const std::filesystem::path& p) {
   std::ifstream f(p);
@@ -45,11 +28,6 @@ nlohmann::json load_json(const std::filesystem::path& p) {
 }
 
 constexpr int kTopics = 8;  // mcap::ros2_channels
-
-std::size_t guidance_index(std::string_view field) {
-  const auto& f = nudge::mcap::kGuidanceFields;
-  return static_cast<std::size_t>(std::find(f.begin(), f.end(), field) - f.begin());
-}
 
 }  // namespace
 

@@ -141,6 +141,34 @@ TEST(McapRecorder, DropsAreCountedAndReported) {
   std::filesystem::remove_all(dir);
 }
 
+// The same slow recorder thread with push_waiting (a simulation's producer): the producer
+// waits instead of dropping, so a ring of 8 takes 2000 records with no drop and no gap.
+TEST(McapRecorder, PushWaitingAppliesBackPressureInsteadOfDropping) {
+  const auto dir = mcap_test::scratch_dir("backpressure");
+  RecordChannel c = mcap_test::json_tick_channel("/t");
+  auto inner = c.encode;
+  c.encode = [inner](const TickRecord& r, std::vector<std::uint8_t>& out) {
+    if (r.tick % 100 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // slower than the producer
+    return inner(r, out);
+  };
+  RecorderOptions o;
+  o.ring_capacity = 8;
+  Recorder rec(dir / "b.mcap", {c}, o);
+  for (std::uint64_t i = 0; i < 2000; ++i) ASSERT_TRUE(rec.push_waiting(mcap_test::make_record(i))) << i;
+  const auto r = rec.close();
+  EXPECT_EQ(r.pushed, 2000u);
+  EXPECT_EQ(r.dropped, 0u);
+  EXPECT_EQ(r.written, 2000u);
+  EXPECT_EQ(r.missing_ticks, 0u);
+  EXPECT_FALSE(rec.push_waiting(mcap_test::make_record(2000)));  // closed
+  if (mcap_test::have_reader()) {
+    const auto j = mcap_test::read_with_mcap_core(dir / "b.mcap");
+    EXPECT_EQ(j["topics"]["/t"]["count"], 2000);
+    EXPECT_EQ(j["topics"]["/t"]["ticks_consecutive"], true);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(McapRecorder, SetupErrorsThrow) {
   const auto dir = mcap_test::scratch_dir("rsetup");
   EXPECT_THROW(Recorder(dir / "a.mcap", {}), std::invalid_argument);

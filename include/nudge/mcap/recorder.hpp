@@ -16,6 +16,7 @@
 // a gap in TickRecord::tick).
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
@@ -131,6 +132,18 @@ class Recorder {
     if (!ring_.push(r)) return false;
     pushed_.fetch_add(1, std::memory_order_relaxed);
     return true;
+  }
+  // Non-RT producers that can wait (a simulation, not the real-time loop): back-pressure
+  // instead of a drop. Waits (polling every 0.2 ms) while the ring is full, then pushes.
+  // false: the recording failed (nothing more will be written) or is closed. Never counts
+  // a drop while the recorder works.
+  bool push_waiting(const TickRecord& r) {
+    // size() is exact enough from the producer: the consumer only ever makes room.
+    while (ring_.size() >= ring_.capacity()) {
+      if (failed()) return false;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    return push(r);
   }
   std::uint64_t dropped() const noexcept { return ring_.dropped() + late_.load(std::memory_order_relaxed); }
   // Any thread: true once writing has failed (disk full, an encoder threw); close() then

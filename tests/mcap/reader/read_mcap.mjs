@@ -13,7 +13,8 @@
 // Metadata and Attachment records are listed from the stream (metadata[name],
 // attachments[name] with their text) and again through the summary's MetadataIndex and
 // AttachmentIndex (indexedMetadata, indexedAttachments).
-// Usage: node read_mcap.mjs FILE.mcap [--decode K] [SEEK_START_NS SEEK_END_NS]
+// Usage: node read_mcap.mjs FILE.mcap [--decode K [--pick I,J,..]] [SEEK_START_NS SEEK_END_NS]
+// (--pick: keep the decoded messages at these per-topic indices instead of the first K.)
 // Prints one JSON object: per topic the message count, first/last log time, the largest log
 // time step and whether JSON payloads' "tick" fields are consecutive; the seek window's
 // per-topic counts; the header, statistics and chunk compressions; with --decode, per cdr
@@ -33,6 +34,12 @@ const decodeAt = args.indexOf("--decode");
 if (decodeAt >= 0) {
   decodeKeep = Number(args[decodeAt + 1]);
   args.splice(decodeAt, 2);
+}
+let pick = null;  // --pick i,j,k: keep the messages at these per-topic indices instead of the first K
+const pickAt = args.indexOf("--pick");
+if (pickAt >= 0) {
+  pick = new Set(args[pickAt + 1].split(",").map(Number));
+  args.splice(pickAt, 2);
 }
 const [file, seekStart, seekEnd] = args;
 if (!file || !(decodeAt < 0 || decodeKeep >= 0)) {
@@ -108,7 +115,8 @@ while ((record = stream.nextRecord())) {
         if (again.length !== record.data.length || again.some((b, i) => b !== record.data[i])) c.reencoded_differs += 1;
         if (c.first_bytes === null) c.first_bytes = Buffer.from(record.data.subarray(0, 8)).toString("hex");
         const d = out.decoded[ch.topic] ?? (out.decoded[ch.topic] = []);
-        if (d.length < decodeKeep) d.push({ log_ns: record.logTime.toString(), msg: plain(msg) });
+        if (pick ? pick.has(c.decoded - 1) : d.length < decodeKeep)
+          d.push({ index: c.decoded - 1, log_ns: record.logTime.toString(), msg: plain(msg) });
       }
       if (ch.messageEncoding === "json") {
         const msg = JSON.parse(decoder.decode(record.data));
