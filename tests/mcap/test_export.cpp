@@ -105,7 +105,7 @@ TEST_F(StudyExport, BadInputFailsNamingTheFileAndWritesNothingPartial) {
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find((nologs / "logs").string() + ": no trial logs"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--no-logs"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(nologs / "mcap" )&& !fs::is_empty(nologs / "mcap"));
+  EXPECT_FALSE(fs::exists(nologs / "mcap")) << "nothing created for a study without logs";
   // A truncated log (a study killed while writing one by hand, a copy cut short).
   const fs::path cut = *dir_ / "cut";
   fs::create_directories(cut / "logs");
