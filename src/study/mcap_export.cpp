@@ -165,7 +165,9 @@ McapExportFile export_one(const fs::path& log_path, const fs::path& out_path, co
   // A hidden temporary in the same folder, renamed once complete: never a partial .mcap.
   std::string tmp_name = ".";
   tmp_name += out_path.filename().string();
-  tmp_name += "." + std::to_string(::getpid()) + ".tmp";  // two exports into one folder never share it
+  tmp_name += '.';
+  tmp_name += std::to_string(::getpid());  // two exports into one folder never share it
+  tmp_name += ".tmp";
   const fs::path tmp = out_path.parent_path() / tmp_name;
   McapExportFile f{log_path, out_path, log.rows.size(), 0, 0};
   try {

@@ -6,7 +6,8 @@
 //   - publishes sensor_msgs/JointState on rt/joint_states at --rate-hz, its joints plus
 //     --extra ones, in a different order in every message;
 //   - every --bad-every-th message is a bad one, in turn: a NaN position, one of its joints
-//     missing (the others at +50 rad), a stamp 1 s in the past (all joints at +50 rad);
+//     missing (the others at +50 rad), a stamp 1 s in the past (all joints at +50 rad), one
+//     position fewer than names (wrong lengths; all joints at +50 rad);
 //   - SIGUSR1: stops publishing joint states (the arm went silent); SIGTERM/SIGINT: writes
 //     --summary and exits. Exits by itself after --max-run-s.
 // QoS as ros2_control: reliable, volatile, keep last 1 (rclcpp's default depth 10 would do too).
@@ -120,7 +121,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> all = joints;
   all.insert(all.end(), extra.begin(), extra.end());
   std::vector<double> cmd(n, 0.0);
-  long commands = 0, bad_commands = 0, gripper_msgs = 0, sent = 0, sent_nan = 0, sent_missing = 0, sent_old = 0;
+  long commands = 0, bad_commands = 0, gripper_msgs = 0, sent = 0, sent_nan = 0, sent_missing = 0, sent_old = 0,
+       sent_short = 0;
   bool last_gripper = false;
   const auto t0 = std::chrono::steady_clock::now();
   auto next = t0;
@@ -165,8 +167,8 @@ int main(int argc, char** argv) {
     const std::size_t m_all = all.size();
     std::vector<const char*> names;
     std::vector<double> pos, vel;
-    int kind = 0;  // 0 good, 1 NaN, 2 missing, 3 old stamp
-    if (bad_every > 0 && sent % bad_every == bad_every - 1) kind = 1 + static_cast<int>((sent / bad_every) % 3);
+    int kind = 0;  // 0 good, 1 NaN, 2 missing, 3 old stamp, 4 wrong lengths
+    if (bad_every > 0 && sent % bad_every == bad_every - 1) kind = 1 + static_cast<int>((sent / bad_every) % 4);
     for (std::size_t i = 0; i < m_all; ++i) {
       const std::size_t k = (i + static_cast<std::size_t>(sent)) % m_all;
       if (kind == 2 && k == 0) continue;  // its first joint left out
@@ -184,7 +186,8 @@ int main(int argc, char** argv) {
     js.header.frame_id = frame;
     const auto len = static_cast<std::uint32_t>(names.size());
     js.name = {len, len, const_cast<char**>(names.data()), false};
-    js.position = {len, len, pos.data(), false};
+    const std::uint32_t n_pos = kind == 4 ? len - 1 : len;  // a position left off the end
+    js.position = {n_pos, n_pos, pos.data(), false};
     js.velocity = {len, len, vel.data(), false};
     js.effort = {0, 0, nullptr, false};
     if (dds_write(js_w, &js) >= 0) {
@@ -192,13 +195,15 @@ int main(int argc, char** argv) {
       sent_nan += kind == 1;
       sent_missing += kind == 2;
       sent_old += kind == 3;
+      sent_short += kind == 4;
     }
   }
   if (!summary.empty()) {
     std::ofstream f(summary);
     f.precision(17);  // exact doubles: compared with what the ROS 2 peer decoded
     f << "commands " << commands << "\nbad_commands " << bad_commands << "\nsent " << sent << "\nsent_nan " << sent_nan
-      << "\nsent_missing " << sent_missing << "\nsent_old " << sent_old << "\ngripper_msgs " << gripper_msgs
+      << "\nsent_missing " << sent_missing << "\nsent_old " << sent_old << "\nsent_short " << sent_short
+      << "\ngripper_msgs " << gripper_msgs
       << "\nlast_gripper " << (last_gripper ? 1 : 0) << "\nlast_command";
     for (double c : cmd) f << ' ' << c;
     f << "\nq";

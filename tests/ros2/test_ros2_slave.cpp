@@ -240,17 +240,19 @@ TEST(Ros2Slave, FollowsARos2ControlStandInAndStopsWhenItGoesSilent) {
   EXPECT_GE(s["gripper_msgs"][0], 1);
   EXPECT_EQ(s["last_gripper"][0], 1);
   // Bad samples: each kind was sent, each counted (at most as often as sent: keep-last-1 may
-  // skip some), none accepted; nothing malformed.
+  // skip some), none accepted; the wrong lengths as malformed.
   EXPECT_GT(s["sent_nan"][0], 0);
   EXPECT_GT(s["sent_missing"][0], 0);
   EXPECT_GT(s["sent_old"][0], 0);
+  EXPECT_GT(s["sent_short"][0], 0);
   EXPECT_GT(c_slave.non_finite, 0u);
   EXPECT_GT(c_slave.missing_joint, 0u);
   EXPECT_GT(c_slave.out_of_order, 0u);
   EXPECT_LE(static_cast<double>(c_slave.non_finite), s["sent_nan"][0]);
   EXPECT_LE(static_cast<double>(c_slave.missing_joint), s["sent_missing"][0]);
   EXPECT_LE(static_cast<double>(c_slave.out_of_order), s["sent_old"][0]);
-  EXPECT_EQ(c_slave.malformed, 0u);
+  EXPECT_GT(c_slave.malformed, 0u);
+  EXPECT_LE(static_cast<double>(c_slave.malformed), s["sent_short"][0]);
   EXPECT_GT(c_slave.stale_faults, 0u);
   EXPECT_EQ(c_slave.received,
             c_slave.accepted + c_slave.non_finite + c_slave.missing_joint + c_slave.out_of_order + c_slave.malformed);
