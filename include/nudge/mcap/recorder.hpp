@@ -16,6 +16,7 @@
 // a gap in TickRecord::tick).
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
@@ -71,6 +72,13 @@ struct TickRecord {
   std::array<double, 6> energy_in_J{};
   std::array<double, 6> energy_out_J{};
   std::uint8_t close_gripper = 0, gripper_closed = 0, object_grasped = 0, table_contact = 0;
+  // Simulated trials (sim::run_trial's log rows; Ros2ChannelOptions::trial): the operator's
+  // hand wrench on the handle [f N; tau Nm], the clutch, the operator phase and trial event
+  // (sim::OperatorPhase, sim::TrialEvent) and the task error.
+  std::array<double, 6> hand_wrench{};
+  double task_error_rad = 0.0;
+  std::int32_t trial_phase = 0, trial_event = 0;
+  std::uint8_t clutch = 0;
 };
 static_assert(std::is_trivially_copyable_v<TickRecord>);
 
@@ -124,6 +132,18 @@ class Recorder {
     if (!ring_.push(r)) return false;
     pushed_.fetch_add(1, std::memory_order_relaxed);
     return true;
+  }
+  // Non-RT producers that can wait (a simulation, not the real-time loop): back-pressure
+  // instead of a drop. Waits (polling every 0.2 ms) while the ring is full, then pushes.
+  // false: the recording failed (nothing more will be written) or is closed. Never counts
+  // a drop while the recorder works.
+  bool push_waiting(const TickRecord& r) {
+    // size() is exact enough from the producer: the consumer only ever makes room.
+    while (ring_.size() >= ring_.capacity()) {
+      if (failed()) return false;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    return push(r);
   }
   std::uint64_t dropped() const noexcept { return ring_.dropped() + late_.load(std::memory_order_relaxed); }
   // Any thread: true once writing has failed (disk full, an encoder threw); close() then

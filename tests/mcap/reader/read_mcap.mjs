@@ -10,7 +10,11 @@
 // @foxglove/rosmsg2-serialization's MessageReader decodes every message; its MessageWriter
 // re-encodes the decoded message, and the bytes must equal the recorded ones (no stray
 // padding or trailing bytes).
-// Usage: node read_mcap.mjs FILE.mcap [--decode K] [SEEK_START_NS SEEK_END_NS]
+// Metadata and Attachment records are listed from the stream (metadata[name],
+// attachments[name] with their text) and again through the summary's MetadataIndex and
+// AttachmentIndex (indexedMetadata, indexedAttachments).
+// Usage: node read_mcap.mjs FILE.mcap [--decode K [--pick I,J,..]] [SEEK_START_NS SEEK_END_NS]
+// (--pick: keep the decoded messages at these per-topic indices instead of the first K.)
 // Prints one JSON object: per topic the message count, first/last log time, the largest log
 // time step and whether JSON payloads' "tick" fields are consecutive; the seek window's
 // per-topic counts; the header, statistics and chunk compressions; with --decode, per cdr
@@ -31,6 +35,12 @@ if (decodeAt >= 0) {
   decodeKeep = Number(args[decodeAt + 1]);
   args.splice(decodeAt, 2);
 }
+let pick = null;  // --pick i,j,k: keep the messages at these per-topic indices instead of the first K
+const pickAt = args.indexOf("--pick");
+if (pickAt >= 0) {
+  pick = new Set(args[pickAt + 1].split(",").map(Number));
+  args.splice(pickAt, 2);
+}
 const [file, seekStart, seekEnd] = args;
 if (!file || !(decodeAt < 0 || decodeKeep >= 0)) {
   console.error("usage: node read_mcap.mjs FILE.mcap [--decode K] [SEEK_START_NS SEEK_END_NS]");
@@ -48,7 +58,8 @@ const plain = (v) => {
 const ros2Codecs = new Map();  // schema id -> { reader, writer }
 const decompressHandlers = await loadDecompressHandlers();
 const bytes = new Uint8Array(await readFile(file));
-const out = { header: null, topics: {}, schemas: {}, chunks: 0, compressions: [], dataEnd: false, decoded: {}, cdr: {}, channels: {} };
+const out = { header: null, topics: {}, schemas: {}, chunks: 0, compressions: [], dataEnd: false, decoded: {}, cdr: {}, channels: {},
+  metadata: {}, attachments: {} };
 
 // 1. Every record, in file order, CRCs on.
 const stream = new McapStreamReader({ decompressHandlers, validateCrcs: true });
@@ -104,7 +115,8 @@ while ((record = stream.nextRecord())) {
         if (again.length !== record.data.length || again.some((b, i) => b !== record.data[i])) c.reencoded_differs += 1;
         if (c.first_bytes === null) c.first_bytes = Buffer.from(record.data.subarray(0, 8)).toString("hex");
         const d = out.decoded[ch.topic] ?? (out.decoded[ch.topic] = []);
-        if (d.length < decodeKeep) d.push({ log_ns: record.logTime.toString(), msg: plain(msg) });
+        if (pick ? pick.has(c.decoded - 1) : d.length < decodeKeep)
+          d.push({ index: c.decoded - 1, log_ns: record.logTime.toString(), msg: plain(msg) });
       }
       if (ch.messageEncoding === "json") {
         const msg = JSON.parse(decoder.decode(record.data));
@@ -116,6 +128,13 @@ while ((record = stream.nextRecord())) {
       }
       break;
     }
+    case "Metadata":  // name -> key/value pairs
+      out.metadata[record.name] = Object.fromEntries(record.metadata);
+      break;
+    case "Attachment":  // CRC checked by the stream reader (validateCrcs)
+      out.attachments[record.name] = { mediaType: record.mediaType, logTime: record.logTime.toString(),
+        size: record.data.length, text: decoder.decode(record.data) };
+      break;
     case "DataEnd":
       out.dataEnd = true;
       out.dataSectionCrc = record.dataSectionCrc;
@@ -146,6 +165,19 @@ try {
     schemaCount: s.schemaCount, start_ns: s.messageStartTime.toString(), end_ns: s.messageEndTime.toString(),
   };
   out.chunks = reader.chunkIndexes.length;
+  out.statistics.attachmentCount = s.attachmentCount;
+  out.statistics.metadataCount = s.metadataCount;
+  // Through the summary's indexes, as a player finds them (offsets checked by reading).
+  out.indexedMetadata = {};
+  for (const m of reader.metadataIndexes) {
+    for await (const rec of reader.readMetadata({ name: m.name }))
+      out.indexedMetadata[m.name] = Object.fromEntries(rec.metadata);
+  }
+  out.indexedAttachments = {};
+  for (const a of reader.attachmentIndexes) {
+    for await (const rec of reader.readAttachments({ name: a.name, validateCrcs: true }))
+      out.indexedAttachments[a.name] = { mediaType: rec.mediaType, size: rec.data.length };
+  }
   out.compressions = [...new Set(reader.chunkIndexes.map((c) => c.compression))];
   let indexed = 0;
   for await (const _ of reader.readMessages({ validateCrcs: true })) indexed += 1;
