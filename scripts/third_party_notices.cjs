@@ -54,11 +54,15 @@ for (const f of fs.readdirSync(path.join(root, 'robots')).filter((n) => n.endsWi
   say(`  robots/${f}`);
 say();
 say('third_party/ros2_interfaces/: ROS 2 message definitions (.msg files) of');
-say('builtin_interfaces (ros2/rcl_interfaces) and std_msgs, sensor_msgs, geometry_msgs');
-say('(ros2/common_interfaces), as ROS 2 ships them; nudge generates its ROS 2 types from them at');
-say('build time (cmake/NudgeRos2Interfaces.cmake), and the program embeds their text as the');
-say('schemas of its MCAP recordings (src/mcap/CMakeLists.txt). Apache License 2.0 (text:');
-say('third_party/ros2_interfaces/LICENSE).');
+say('builtin_interfaces (ros2/rcl_interfaces), std_msgs, sensor_msgs, geometry_msgs');
+say('(ros2/common_interfaces) and tf2_msgs (ros2/geometry2), as ROS 2 ships them; nudge');
+say('generates its ROS 2 types from them at build time (all but tf2_msgs;');
+say('cmake/NudgeRos2Interfaces.cmake), and the program embeds their text as the schemas of its');
+say('MCAP recordings (src/mcap/CMakeLists.txt).');
+say('Apache License 2.0 (text: third_party/ros2_interfaces/LICENSE), except tf2_msgs/: from');
+say('ros2/geometry2 (branch rolling, commit 1b005c6556cf350d7670812ef30eefed8443a759),');
+say('Copyright (c) 2008, Willow Garage, Inc., BSD-3-Clause (text:');
+say('third_party/ros2_interfaces/tf2_msgs/LICENSE, and [A] in section 3 with that copyright line).');
 const rosDir = path.join(root, 'third_party', 'ros2_interfaces');
 for (const pkg of fs.readdirSync(rosDir).filter((n) => fs.statSync(path.join(rosDir, n)).isDirectory()).sort())
   for (const f of fs.readdirSync(path.join(rosDir, pkg, 'msg')).filter((n) => n.endsWith('.msg')).sort())
