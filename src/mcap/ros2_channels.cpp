@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -111,12 +112,21 @@ class CdrWriter {
   void vec3(const double* v) {
     for (int i = 0; i < 3; ++i) f64(v[i]);
   }
+  // geometry_msgs/Pose (Point, Quaternion) and geometry_msgs/Transform (Vector3, Quaternion)
+  // have the same layout: seven float64.
   void pose(const std::array<double, 3>& p, const std::array<double, 4>& q_wxyz) {
     vec3(p.data());
     f64(q_wxyz[1]);  // geometry_msgs/Quaternion: x y z w
     f64(q_wxyz[2]);
     f64(q_wxyz[3]);
     f64(q_wxyz[0]);
+  }
+  // geometry_msgs/TransformStamped: parent_T_child (header.frame_id = parent).
+  void transform_stamped(std::int64_t t_ns, std::string_view parent, std::string_view child,
+                         const std::array<double, 3>& parent_p_child, const std::array<double, 4>& parent_q_child_wxyz) {
+    header(t_ns, parent);
+    str(child);
+    pose(parent_p_child, parent_q_child_wxyz);
   }
   // std_msgs/Float64MultiArray with one dimension.
   void multi_array(std::string_view label, const double* v, std::size_t n) {
@@ -151,6 +161,11 @@ RecordChannel channel(std::string topic, std::string_view type,
     return true;
   };
   return c;
+}
+
+bool finite_pose(const std::array<double, 3>& p, const std::array<double, 4>& q) noexcept {
+  return std::all_of(p.begin(), p.end(), [](double x) { return std::isfinite(x); }) &&
+         std::all_of(q.begin(), q.end(), [](double x) { return std::isfinite(x); });
 }
 
 }  // namespace
@@ -276,6 +291,16 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
   guidance.metadata["fields"] = fields;
   if (!unavailable_list.empty()) guidance.metadata["unavailable"] = unavailable_list;
   out.push_back(std::move(guidance));
+  // /tf: base_T_tool and base_T_object, each only when all its entries are finite (a pose the
+  // source does not have, e.g. the trial logs' object orientation, is left out, not sent as NaN).
+  const std::string tool = o.tool_frame_id, object = o.object_frame_id;
+  out.push_back(channel("/tf", "tf2_msgs/msg/TFMessage", [=](const TickRecord& r, CdrWriter& w) {
+    const bool has_tool = finite_pose(r.base_p_tool_m, r.base_q_tool_wxyz);
+    const bool has_object = finite_pose(r.base_p_object_m, r.base_q_object_wxyz);
+    w.u32(static_cast<std::uint32_t>(has_tool) + static_cast<std::uint32_t>(has_object));
+    if (has_tool) w.transform_stamped(r.t_ns + offset, base, tool, r.base_p_tool_m, r.base_q_tool_wxyz);
+    if (has_object) w.transform_stamped(r.t_ns + offset, base, object, r.base_p_object_m, r.base_q_object_wxyz);
+  }));
   if (o.trial) {
     out.push_back(channel("/nudge/operator/hand_wrench", "geometry_msgs/msg/WrenchStamped",
                           [=](const TickRecord& r, CdrWriter& w) {

@@ -146,6 +146,20 @@ inline void expect_row(const nlohmann::json& m, const Csv& csv, std::size_t k, c
   }
   EXPECT_NEAR(tp["orientation"]["w"].get<double>(), csv.num(k, "tool_qw"), kTol);
   EXPECT_TRUE(op["orientation"]["w"].is_null()) << "NaN (JSON null): the log has no object orientation";
+  // /tf: base -> tool as the log has it; the object left out (no orientation in the log).
+  const auto& tf = at(d, "/tf", k)["msg"]["transforms"];
+  ASSERT_EQ(tf.size(), 1u) << tf.dump();
+  EXPECT_EQ(tf[0]["header"]["stamp"]["sec"].get<std::int64_t>() * 1'000'000'000 +
+                tf[0]["header"]["stamp"]["nanosec"].get<std::int64_t>(),
+            t_ns);
+  EXPECT_EQ(tf[0]["header"]["frame_id"], "base");
+  EXPECT_EQ(tf[0]["child_frame_id"], "tool");
+  const auto& tt = tf[0]["transform"];
+  for (const std::string a : {"x", "y", "z"}) {
+    EXPECT_NEAR(tt["translation"][a].get<double>(), csv.num(k, "tool_" + a), kTol);
+    EXPECT_NEAR(tt["rotation"][a].get<double>(), csv.num(k, "tool_q" + a), kTol);
+  }
+  EXPECT_NEAR(tt["rotation"]["w"].get<double>(), csv.num(k, "tool_qw"), kTol);
   const auto& g = at(d, "/nudge/guidance", k)["msg"]["data"];
   for (int i = 0; i < 6; ++i) {
     EXPECT_NEAR(g[guidance_index("lambda_" + std::to_string(i))].get<double>(),

@@ -64,12 +64,12 @@ TEST_F(StudyExport, EveryTrialLogBecomesAFileWhoseMessagesAreTheLogsValues) {
     ASSERT_GT(n, 10u);
     const auto m = mcap_test::read_with_mcap_core(out / (log.stem().string() + ".mcap"), "--decode 1000000");
     EXPECT_EQ(m["compressions"], nlohmann::json::array({"lz4"}));
-    ASSERT_EQ(m["cdr"].size(), 10u);
+    ASSERT_EQ(m["cdr"].size(), 11u);
     for (const auto& [topic, c] : m["cdr"].items()) {
       EXPECT_EQ(c["decoded"].get<std::size_t>(), n) << topic;
       EXPECT_EQ(c["reencoded_differs"], 0) << topic;
     }
-    EXPECT_EQ(m["statistics"]["messageCount"].get<std::size_t>(), 10 * n);
+    EXPECT_EQ(m["statistics"]["messageCount"].get<std::size_t>(), 11 * n);
     // Metadata and the protocol as an attachment.
     EXPECT_EQ(m["metadata"]["nudge_trial"]["stem"], log.stem().string());
     EXPECT_EQ(m["metadata"]["nudge_trial"]["log_decimation"], "100");

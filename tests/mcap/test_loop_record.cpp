@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <tuple>
 
 #include "mcap_cli_util.hpp"
 #include "mcap_test_util.hpp"
@@ -27,7 +28,7 @@ nlohmann::json load_json(const std::filesystem::path& p) {
   return nlohmann::json::parse(f);
 }
 
-constexpr int kTopics = 8;  // mcap::ros2_channels
+constexpr int kTopics = 9;  // mcap::ros2_channels
 
 }  // namespace
 
@@ -88,6 +89,20 @@ TEST_P(LoopRecord, EveryDrainedTickIsWrittenOrCountedAndReadsBack) {
   ASSERT_EQ(g.size(), nudge::mcap::kGuidanceFields.size());
   EXPECT_EQ(g[guidance_index("tick")].get<double>(), 0.0);
   EXPECT_EQ(g[guidance_index("n_joints")].get<double>(), 6.0);
+  // /tf: the loop knows both poses, so base -> tool and base -> object, equal to the pose topics.
+  const auto& tf = m["decoded"]["/tf"][0];
+  EXPECT_EQ(tf["log_ns"], js["log_ns"]);
+  ASSERT_EQ(tf["msg"]["transforms"].size(), 2u) << tf.dump();
+  for (const auto& [i, child, topic] : {std::tuple{0, "tool", "/nudge/tool/pose"}, std::tuple{1, "object", "/nudge/object/pose"}}) {
+    const auto& t = tf["msg"]["transforms"][i];
+    const auto& pose = m["decoded"][topic][0]["msg"];
+    EXPECT_EQ(t["header"], pose["header"]) << child;
+    EXPECT_EQ(t["header"]["frame_id"], "base");
+    EXPECT_EQ(t["child_frame_id"], child);
+    EXPECT_EQ(t["transform"]["translation"], pose["pose"]["position"]) << child;
+    EXPECT_EQ(t["transform"]["rotation"], pose["pose"]["orientation"]) << child;
+    EXPECT_TRUE(t["transform"]["rotation"]["w"].is_number()) << child;
+  }
   // Epoch log times: after 2020 and within the run.
   EXPECT_GT(std::stoull(m["statistics"]["start_ns"].get<std::string>()), 1'577'836'800'000'000'000ull);
   std::filesystem::remove_all(dir);

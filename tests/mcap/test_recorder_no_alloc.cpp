@@ -6,10 +6,12 @@
 #include "../control/alloc_counter.hpp"
 #include "mcap_test_util.hpp"
 #include "nudge/mcap/recorder.hpp"
+#include "nudge/mcap/ros2_channels.hpp"
 #include "nudge/mcap/tick_fill.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 
 using namespace nudge::mcap;
 
@@ -124,4 +126,41 @@ TEST(McapRecorderNoAlloc, FillFromLogCopiesAndAllocatesNothing) {
   // More joints than a record holds are clamped.
   fill_from_log(l, 99, r);
   EXPECT_EQ(r.n_joints, nudge::kMaxDof);
+}
+
+// The ROS 2 encoders (run by the recorder thread, once per channel per tick, into the one
+// reused buffer) allocate nothing once the buffer has held the largest message: every
+// channel, the trial ones and /tf with two, one and no transforms (the poses not finite).
+TEST(McapRecorderNoAlloc, Ros2EncodersAllocateNothingOnceTheBufferHasGrown) {
+  nudge::mcap::Ros2ChannelOptions o;
+  o.trial = true;
+  o.guidance_unavailable = {"mode"};
+  const auto channels = ros2_channels({"j1", "j2", "j3", "j4", "j5", "j6"}, o);
+  ASSERT_EQ(channels.size(), 11u);
+  std::vector<std::uint8_t> buffer;
+  std::size_t tf_warm = 0;
+  for (const auto& c : channels) {
+    ASSERT_TRUE(c.encode(mcap_test::make_record(0), buffer));
+    if (c.topic == "/tf") tf_warm = buffer.size();
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::size_t bytes = 0, tf_min = SIZE_MAX, tf_max = 0;
+  const auto counts = nudge_test::count_allocations([&] {
+    for (std::uint64_t k = 1; k < 300; ++k) {
+      TickRecord r = mcap_test::make_record(k);
+      if (k % 3 == 1) r.base_q_object_wxyz[0] = nan;
+      if (k % 3 == 2) r.base_p_tool_m[0] = nan, r.base_p_object_m[1] = nan;
+      for (const auto& c : channels) {
+        if (!c.encode(r, buffer)) continue;
+        bytes += buffer.size();
+        if (c.topic == "/tf") tf_min = std::min(tf_min, buffer.size()), tf_max = std::max(tf_max, buffer.size());
+      }
+    }
+  });
+  EXPECT_EQ(counts.news, 0);
+  EXPECT_EQ(counts.mallocs, 0);
+  EXPECT_GT(bytes, 0u);
+  // The three /tf cases were encoded: two transforms (k % 3 == 0), one, none (8 bytes).
+  EXPECT_EQ(tf_max, tf_warm);
+  EXPECT_EQ(tf_min, 8u);
 }

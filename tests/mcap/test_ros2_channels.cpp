@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "mcap_test_util.hpp"
@@ -99,6 +100,19 @@ void expect_vec3(const nlohmann::json& v, const double* e) {
   EXPECT_DOUBLE_EQ(v["z"].get<double>(), e[2]);
 }
 
+// A decoded geometry_msgs/TransformStamped: parent_T_child at the record's stamp.
+void expect_transform(const nlohmann::json& t, const TickRecord& r, const std::string& parent, const std::string& child,
+                      const std::array<double, 3>& parent_p_child, const std::array<double, 4>& parent_q_child_wxyz) {
+  expect_stamp(t["header"], r, parent);
+  EXPECT_EQ(t["child_frame_id"], child);
+  expect_vec3(t["transform"]["translation"], parent_p_child.data());
+  const auto& q = t["transform"]["rotation"];
+  EXPECT_DOUBLE_EQ(q["w"].get<double>(), parent_q_child_wxyz[0]);
+  EXPECT_DOUBLE_EQ(q["x"].get<double>(), parent_q_child_wxyz[1]);
+  EXPECT_DOUBLE_EQ(q["y"].get<double>(), parent_q_child_wxyz[2]);
+  EXPECT_DOUBLE_EQ(q["z"].get<double>(), parent_q_child_wxyz[3]);
+}
+
 void expect_array(const nlohmann::json& v, const double* e, std::size_t n) {
   ASSERT_EQ(v.size(), n);
   for (std::size_t i = 0; i < n; ++i) EXPECT_DOUBLE_EQ(v[i].get<double>(), e[i]) << "entry " << i;
@@ -107,27 +121,43 @@ void expect_array(const nlohmann::json& v, const double* e, std::size_t n) {
 }  // namespace
 
 TEST(McapRos2, SchemasAreTheMsgFilesWithTheirDependencies) {
-  const std::string s = ros2msg_schema("geometry_msgs/msg/PoseStamped");
-  const std::string own = msg_file("geometry_msgs", "PoseStamped");
-  ASSERT_FALSE(own.empty());
-  EXPECT_EQ(s.substr(0, own.size()), own);
   const std::string sep = "\n" + std::string(80, '=') + "\n";
-  EXPECT_EQ(count(s, sep), 5u);  // Header, Time, Pose, Point, Quaternion
-  for (const auto& [pkg, name] : std::vector<std::pair<std::string, std::string>>{{"std_msgs", "Header"},
-                                                                                  {"builtin_interfaces", "Time"},
-                                                                                  {"geometry_msgs", "Pose"},
-                                                                                  {"geometry_msgs", "Point"},
-                                                                                  {"geometry_msgs", "Quaternion"}}) {
-    const std::string block = sep + "MSG: " + pkg + "/" + name + "\n" + msg_file(pkg, name);
-    EXPECT_EQ(count(s, block), 1u) << pkg << "/" << name;
-  }
+  // The type's own .msg file, then each dependency once after the separator.
+  const auto expect_schema = [&](const std::string& pkg, const std::string& name,
+                                 const std::vector<std::pair<std::string, std::string>>& deps) {
+    SCOPED_TRACE(pkg + "/" + name);
+    const std::string s = ros2msg_schema(pkg + "/msg/" + name);
+    const std::string own = msg_file(pkg, name);
+    ASSERT_FALSE(own.empty());
+    EXPECT_EQ(s.substr(0, own.size()), own);
+    EXPECT_EQ(count(s, sep), deps.size());
+    for (const auto& [dep_pkg, dep_name] : deps) {
+      const std::string block = sep + "MSG: " + dep_pkg + "/" + dep_name + "\n" + msg_file(dep_pkg, dep_name);
+      EXPECT_EQ(count(s, block), 1u) << dep_pkg << "/" << dep_name;
+    }
+  };
+  expect_schema("geometry_msgs", "PoseStamped",
+                {{"std_msgs", "Header"},
+                 {"builtin_interfaces", "Time"},
+                 {"geometry_msgs", "Pose"},
+                 {"geometry_msgs", "Point"},
+                 {"geometry_msgs", "Quaternion"}});
+  // tf2_msgs/TFMessage (from ros2/geometry2): TransformStamped[] and what that uses.
+  ASSERT_EQ(msg_file("tf2_msgs", "TFMessage"), "geometry_msgs/TransformStamped[] transforms\n");
+  expect_schema("tf2_msgs", "TFMessage",
+                {{"geometry_msgs", "TransformStamped"},
+                 {"std_msgs", "Header"},
+                 {"builtin_interfaces", "Time"},
+                 {"geometry_msgs", "Transform"},
+                 {"geometry_msgs", "Vector3"},
+                 {"geometry_msgs", "Quaternion"}});
   // Each dependency once, also when two fields use it (TwistStamped: Vector3 twice).
   EXPECT_EQ(count(ros2msg_schema("geometry_msgs/msg/TwistStamped"), "MSG: geometry_msgs/Vector3\n"), 1u);
   const std::string f = ros2msg_schema("std_msgs/Float64MultiArray");
   EXPECT_EQ(count(f, "MSG: std_msgs/MultiArrayLayout\n"), 1u);
   EXPECT_EQ(count(f, "MSG: std_msgs/MultiArrayDimension\n"), 1u);
   EXPECT_EQ(ros2msg_schema("std_msgs/msg/Bool"), msg_file("std_msgs", "Bool"));
-  EXPECT_THROW(ros2msg_schema("tf2_msgs/msg/TFMessage"), std::invalid_argument);
+  EXPECT_THROW(ros2msg_schema("nav_msgs/msg/Odometry"), std::invalid_argument);
   EXPECT_THROW(ros2msg_schema("PoseStamped"), std::invalid_argument);
 }
 
@@ -139,11 +169,11 @@ TEST(McapRos2, ChannelsAreCdrWithRos2msgSchemas) {
     EXPECT_EQ(c.message_encoding, "cdr");
     EXPECT_EQ(c.schema_encoding, "ros2msg");
     EXPECT_EQ(c.schema_data, ros2msg_schema(c.schema_name));
-    EXPECT_TRUE(c.topic == "/joint_states" || c.topic.rfind("/nudge/", 0) == 0) << c.topic;
+    EXPECT_TRUE(c.topic == "/joint_states" || c.topic == "/tf" || c.topic.rfind("/nudge/", 0) == 0) << c.topic;
   }
   EXPECT_EQ(topics, (std::vector<std::string>{"/joint_states", "/nudge/joint_command", "/nudge/master/pose",
                                               "/nudge/master/twist", "/nudge/master/wrench", "/nudge/tool/pose",
-                                              "/nudge/object/pose", "/nudge/guidance"}));
+                                              "/nudge/object/pose", "/nudge/guidance", "/tf"}));
   // The bytes of one message by hand: encapsulation CDR_LE, then header.stamp.sec at 4.
   TickRecord r = record(0);
   std::vector<std::uint8_t> out;
@@ -175,12 +205,13 @@ TEST(McapRos2, TrialOptionsAddTheTrialChannelsAndMarkWhatIsMissing) {
   o.joint_velocity = false;
   o.guidance_unavailable = {"mode", "compute_s"};
   const auto channels = ros2_channels(joint_names(), o, {{"phases", "a,b"}});
-  ASSERT_EQ(channels.size(), 10u);
-  EXPECT_EQ(channels[8].topic, "/nudge/operator/hand_wrench");
-  EXPECT_EQ(channels[8].schema_name, "geometry_msgs/msg/WrenchStamped");
-  EXPECT_EQ(channels[9].topic, "/nudge/trial");
-  EXPECT_EQ(channels[9].metadata.at("fields"), "phase,event,clutch,task_error_rad");
-  EXPECT_EQ(channels[9].metadata.at("phases"), "a,b");
+  ASSERT_EQ(channels.size(), 11u);
+  EXPECT_EQ(channels[8].topic, "/tf");
+  EXPECT_EQ(channels[9].topic, "/nudge/operator/hand_wrench");
+  EXPECT_EQ(channels[9].schema_name, "geometry_msgs/msg/WrenchStamped");
+  EXPECT_EQ(channels[10].topic, "/nudge/trial");
+  EXPECT_EQ(channels[10].metadata.at("fields"), "phase,event,clutch,task_error_rad");
+  EXPECT_EQ(channels[10].metadata.at("phases"), "a,b");
   EXPECT_EQ(channels[7].metadata.at("unavailable"), "mode,compute_s");
   TickRecord r = record(0);
   std::vector<std::uint8_t> with, without;
@@ -207,7 +238,7 @@ TEST(McapRos2, EveryFieldDecodesWithFoxglovesRos2Reader) {
     EXPECT_EQ(rep.written, static_cast<std::uint64_t>(kRecords));
   }
   const auto j = mcap_test::read_with_mcap_core(file, "--decode 10");
-  ASSERT_EQ(j["decoded"].size(), 8u) << j.dump();
+  ASSERT_EQ(j["decoded"].size(), 9u) << j.dump();
   for (const auto& [topic, c] : j["cdr"].items()) {
     EXPECT_EQ(c["decoded"], kRecords) << topic;
     EXPECT_EQ(c["reencoded_differs"], 0) << topic << ": Foxglove's MessageWriter writes other bytes";
@@ -218,6 +249,7 @@ TEST(McapRos2, EveryFieldDecodesWithFoxglovesRos2Reader) {
   EXPECT_EQ(j["channels"]["/nudge/master/wrench"]["schema"], "geometry_msgs/msg/WrenchStamped");
   EXPECT_EQ(j["channels"]["/nudge/tool/pose"]["schema"], "geometry_msgs/msg/PoseStamped");
   EXPECT_EQ(j["channels"]["/nudge/guidance"]["schema"], "std_msgs/msg/Float64MultiArray");
+  EXPECT_EQ(j["channels"]["/tf"]["schema"], "tf2_msgs/msg/TFMessage");
   const std::string fields = j["channels"]["/nudge/guidance"]["metadata"]["fields"];
   EXPECT_EQ(count(fields, ",") + 1, kGuidanceFields.size());
   EXPECT_EQ(fields.substr(0, 9), "lambda_0,");
@@ -262,6 +294,10 @@ TEST(McapRos2, EveryFieldDecodesWithFoxglovesRos2Reader) {
     const auto& obj = msg("/nudge/object/pose");
     expect_stamp(obj["header"], r, "base");
     expect_pose(obj["pose"], r.base_p_object_m, r.base_q_object_wxyz);
+    const auto& tf = msg("/tf")["transforms"];
+    ASSERT_EQ(tf.size(), 2u);
+    expect_transform(tf[0], r, "base", "tool", r.base_p_tool_m, r.base_q_tool_wxyz);
+    expect_transform(tf[1], r, "base", "object", r.base_p_object_m, r.base_q_object_wxyz);
 
     const auto& g = msg("/nudge/guidance");
     ASSERT_EQ(g["layout"]["dim"].size(), 1u);
@@ -298,6 +334,54 @@ TEST(McapRos2, EveryFieldDecodesWithFoxglovesRos2Reader) {
     EXPECT_DOUBLE_EQ(field("compute_s"), static_cast<double>(r.compute_ns) * 1e-9);
     EXPECT_EQ(field("n_joints"), r.n_joints);
   }
+  std::filesystem::remove_all(dir);
+}
+
+// /tf leaves out a transform with a NaN or infinite entry (the trial logs have no object
+// orientation), so that a viewer never gets a NaN pose; the frame names are the options'.
+TEST(McapRos2, TfLeavesOutTransformsThatAreNotFinite) {
+  if (!mcap_test::have_reader()) GTEST_SKIP() << "needs node and `npm ci` in tests/mcap/reader (scripts/setup.sh)";
+  const auto dir = mcap_test::scratch_dir("ros2_tf");
+  const auto file = dir / "tf.mcap";
+  RecorderOptions opt;
+  opt.time_offset_ns = kOffsetNs;
+  Ros2ChannelOptions ro;
+  ro.stamp_offset_ns = kOffsetNs;
+  ro.base_frame_id = "world";
+  ro.tool_frame_id = "gripper";
+  ro.object_frame_id = "block";
+  std::vector<RecordChannel> tf_only;
+  for (auto& c : ros2_channels(joint_names(), ro))
+    if (c.topic == "/tf") tf_only.push_back(std::move(c));
+  ASSERT_EQ(tf_only.size(), 1u);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  std::vector<TickRecord> records = {record(0), record(1), record(2), record(3)};
+  records[1].base_q_object_wxyz = {nan, nan, nan, nan};  // as nudge export fills it
+  records[2].base_p_tool_m[1] = inf;
+  records[2].base_p_object_m[2] = nan;
+  records[3].base_q_tool_wxyz[0] = nan;  // the tool only: the object stays
+  {
+    Recorder rec(file, tf_only, opt);
+    for (const auto& r : records) ASSERT_TRUE(rec.push(r));
+    EXPECT_EQ(rec.close().written, records.size());
+  }
+  const auto j = mcap_test::read_with_mcap_core(file, "--decode 10");
+  EXPECT_EQ(j["cdr"]["/tf"]["decoded"], 4);
+  EXPECT_EQ(j["cdr"]["/tf"]["reencoded_differs"], 0);
+  const auto& d = j["decoded"]["/tf"];
+  ASSERT_EQ(d.size(), 4u) << j.dump();
+  ASSERT_EQ(d[0]["msg"]["transforms"].size(), 2u);
+  expect_transform(d[0]["msg"]["transforms"][0], records[0], "world", "gripper", records[0].base_p_tool_m,
+                   records[0].base_q_tool_wxyz);
+  expect_transform(d[0]["msg"]["transforms"][1], records[0], "world", "block", records[0].base_p_object_m,
+                   records[0].base_q_object_wxyz);
+  ASSERT_EQ(d[1]["msg"]["transforms"].size(), 1u);
+  expect_transform(d[1]["msg"]["transforms"][0], records[1], "world", "gripper", records[1].base_p_tool_m,
+                   records[1].base_q_tool_wxyz);
+  EXPECT_EQ(d[2]["msg"]["transforms"].size(), 0u);
+  ASSERT_EQ(d[3]["msg"]["transforms"].size(), 1u);
+  expect_transform(d[3]["msg"]["transforms"][0], records[3], "world", "block", records[3].base_p_object_m,
+                   records[3].base_q_object_wxyz);
   std::filesystem::remove_all(dir);
 }
 

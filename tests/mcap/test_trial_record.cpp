@@ -26,7 +26,7 @@ TEST(TrialRecord, EveryTickIsRecordedWithTheLogsValues) {
   const mcap_cli::Csv csv = mcap_cli::read_csv(dir / "trial_S_VV_s4_t2.csv");
   EXPECT_EQ(csv.rows.size(), ticks);  // the log has every tick too
   EXPECT_NE(r.err.find("recording: " + file.string() + " (zstd): " + std::to_string(ticks) +
-                       " records written, 0 dropped, 0 missing ticks, " + std::to_string(10 * ticks) + " messages"),
+                       " records written, 0 dropped, 0 missing ticks, " + std::to_string(11 * ticks) + " messages"),
             std::string::npos)
       << r.err;
 
@@ -34,7 +34,7 @@ TEST(TrialRecord, EveryTickIsRecordedWithTheLogsValues) {
   const std::string picks = "0,1," + std::to_string(n / 2) + "," + std::to_string(n - 1);
   const auto m = mcap_test::read_with_mcap_core(file, "--decode 0 --pick " + picks);
   EXPECT_EQ(m["compressions"], nlohmann::json::array({"zstd"}));
-  ASSERT_EQ(m["topics"].size(), 10u);
+  ASSERT_EQ(m["topics"].size(), 11u);
   for (const auto& [topic, t] : m["topics"].items()) {
     EXPECT_EQ(t["count"].get<std::size_t>(), n) << topic;
     EXPECT_EQ(t["first_ns"], "0") << topic;

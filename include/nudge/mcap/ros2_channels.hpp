@@ -15,6 +15,9 @@
 //   /nudge/tool/pose        geometry_msgs/msg/PoseStamped      base_p_tool_m, base_q_tool_wxyz
 //   /nudge/object/pose      geometry_msgs/msg/PoseStamped      base_p_object_m, base_q_object_wxyz
 //   /nudge/guidance         std_msgs/msg/Float64MultiArray     kGuidanceFields, in that order
+//   /tf                     tf2_msgs/msg/TFMessage             base -> tool (base_p_tool_m, base_q_tool_wxyz),
+//                                                              base -> object (base_p_object_m, ..);
+//                                                              a transform with a non-finite entry is left out
 #include <array>
 #include <map>
 #include <cstdint>
@@ -32,6 +35,8 @@ struct Ros2ChannelOptions {
   std::int64_t stamp_offset_ns = 0;
   std::string base_frame_id = "base";      // tool and object poses (the robot base)
   std::string master_frame_id = "master";  // handle pose, twist and wrench (the device's frame)
+  std::string tool_frame_id = "tool";      // /tf child of base_frame_id: the gripper frame F_G
+  std::string object_frame_id = "object";  // /tf child of base_frame_id: the object
   // For sources that do not have every field (a study's trial logs, docs/recording.md):
   // false: JointState.velocity is empty (ROS 2's "not available"), not the record's qd_rad_s.
   bool joint_velocity = true;
@@ -81,11 +86,11 @@ inline constexpr std::array<std::string_view, 41> kGuidanceFields = {
     "energy_out_J_5", "tick",           "period_s",
     "compute_s",      "n_joints"};
 
-// The eight channels above. joint_names: the robot's joints (1..kMaxDof, non-empty, unique),
-// in order; an encoder throws (failing the recording) for a record whose n_joints differs.
-// Throws std::invalid_argument on bad names.
-// The channels above (eight, or ten with options.trial). trial_metadata: added to the
-// /nudge/trial channel's metadata (the phase and event names).
+// The nine channels above, in that order (eleven with options.trial: the two trial channels
+// last). joint_names: the robot's joints (1..kMaxDof, non-empty, unique), in order; an
+// encoder throws (failing the recording) for a record whose n_joints differs. Throws
+// std::invalid_argument on bad names. trial_metadata: added to the /nudge/trial channel's
+// metadata (the phase and event names).
 std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_names,
                                          const Ros2ChannelOptions& options = {},
                                          const std::map<std::string, std::string>& trial_metadata = {});
