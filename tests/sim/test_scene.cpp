@@ -134,7 +134,9 @@ TEST(KinematicSlave, TableContactIsExactOnEveryTickWithoutKinematicsOnEveryTick)
     const bool below = d.base_T_tool.translation().z() < 0.0;
     ASSERT_EQ(slave.state().table_contact, below) << "tick " << k << " z " << d.base_T_tool.translation().z();
     (below ? contact : free)++;
-    if (k % 1000 == 999) ASSERT_TRUE(slave.base_T_tool().isApprox(d.base_T_tool, 1e-15));
+    if (k % 1000 == 999) {
+      ASSERT_TRUE(slave.base_T_tool().isApprox(d.base_T_tool, 1e-15));
+    }
   }
   EXPECT_GT(contact, 200);  // both sides of the table top were visited
   EXPECT_GT(free, 200);

@@ -155,6 +155,46 @@ TEST(Metrics, ScriptedRotationAboutTheApproachAxis) {
   EXPECT_NEAR(r.completion_time_s, 3.0, 2e-3);
 }
 
+// The kinematic slave evaluates its kinematics only when a step needs them. Against the same
+// slave forced to evaluate them after every step, whole trials give the same results, bit for
+// bit: drawn subjects in the four conditions, including ticks with the TCP below the table.
+TEST(Trial, KinematicsOnDemandChangeNoResult) {
+  struct EveryTick final : hw::Slave {
+    KinematicSlave s;
+    explicit EveryTick(const Scene& scene) : s(scene) {}
+    std::string_view name() const override { return s.name(); }
+    void reset(const JointVec& q, const Pose& o) override { s.reset(q, o); }
+    hw::SlaveStatus step(const hw::SlaveCommand& c, double dt_s) noexcept override {
+      const hw::SlaveStatus r = s.step(c, dt_s);
+      (void)s.base_T_tool();  // evaluated now: the next step's contact test starts from here
+      return r;
+    }
+    const hw::SlaveState& state() const noexcept override { return s.state(); }
+  };
+  TrialConfig cfg = quick_config();
+  cfg.trial.log_enabled = false;
+  long contact_ticks = 0;
+  for (std::uint64_t subject = 1; subject <= 3; ++subject) {
+    const Subject su = draw_subject(cfg.population, subject);
+    for (const control::Condition& c : control::kPaperConditions) {
+      KinematicSlave on_demand(cfg.scene);
+      EveryTick every_tick(cfg.scene);
+      const TrialResult a = run_trial(cfg, c, su, on_demand, nullptr, subject);
+      const TrialResult b = run_trial(cfg, c, su, every_tick, nullptr, subject);
+      const std::string what = control::to_string(c) + " subject " + std::to_string(subject);
+      EXPECT_EQ(a.success, b.success) << what;
+      EXPECT_EQ(a.sim_time_s, b.sim_time_s) << what;
+      EXPECT_EQ(a.completion_time_s, b.completion_time_s) << what;
+      EXPECT_EQ(a.trajectory_length_m, b.trajectory_length_m) << what;
+      EXPECT_EQ(a.angular_motion_rad, b.angular_motion_rad) << what;
+      EXPECT_EQ(a.table_contact_ticks, b.table_contact_ticks) << what;
+      EXPECT_EQ(a.grasp_attempts, b.grasp_attempts) << what;
+      contact_ticks += a.table_contact_ticks;
+    }
+  }
+  EXPECT_GT(contact_ticks, 0);  // the contact test was exercised, not only skipped
+}
+
 TEST(Metrics, PathMetricsClosedForms) {
   // Straight line from a to b in 1000 steps, with a constant rotation of 0.8 rad about a
   // fixed axis over the same steps: length |b − a|, angle 0.8.
