@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/control/master_dynamics.hpp"
 #include "nudge/math/lie.hpp"

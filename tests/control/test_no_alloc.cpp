@@ -1,9 +1,9 @@
-// The 1 kHz tick must not touch the heap: allocation counters in alloc_counter.hpp.
+// The 1 kHz tick must not touch the heap: allocation counters in tests/support/alloc_counter.hpp.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 
-#include "alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/model/urdf.hpp"
 #include "nudge/control/master_dynamics.hpp"

@@ -3,7 +3,7 @@
 // encoder during the measurement, so only the producer's work is counted.
 #include <gtest/gtest.h>
 
-#include "../control/alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 #include "mcap_test_util.hpp"
 #include "nudge/mcap/recorder.hpp"
 #include "nudge/mcap/ros2_channels.hpp"

@@ -20,7 +20,7 @@
 
 #include "nudge/ros2/ros2_slave.hpp"
 #include "nudge/slaves/slaves.hpp"
-#include "tick_alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 
 extern char** environ;
 

@@ -1,5 +1,5 @@
 // docs/runtime.md: ControlLoop::step "does no allocation". Checked with the allocation
-// counters of tests/control/alloc_counter.hpp, armed around step() only, through every mode
+// counters of tests/support/alloc_counter.hpp, armed around step() only, through every mode
 // of the loop (waiting, neutral, resuming, running, paused, watchdog stop, invalid input,
 // slave fault, heartbeat stall, acknowledgement), with an object source and an extra cost.
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-#include "../control/alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 #include "nudge/control/cost.hpp"
 #include "nudge/sim/camera.hpp"
 #include "support/fakes.hpp"
@@ -117,7 +117,9 @@ TEST(RealTime, ControlLoopStepMakesNoHeapAllocationInAnyMode) {
     for (LoopMode mode : {LoopMode::kWaitingForInput, LoopMode::kResuming, LoopMode::kRunning, LoopMode::kPaused,
                           LoopMode::kWatchdogStop, LoopMode::kFault, LoopMode::kSlaveStall})
       EXPECT_TRUE(seen[static_cast<int>(mode)]) << to_string(mode);
-    if (std::string(condition) == "S+PV") EXPECT_TRUE(seen[static_cast<int>(LoopMode::kWaitingForNeutral)]);
+    if (std::string(condition) == "S+PV") {
+      EXPECT_TRUE(seen[static_cast<int>(LoopMode::kWaitingForNeutral)]);
+    }
     const LoopCounters c = loop.counters();
     EXPECT_GT(c.failed_writes, 0u);
     EXPECT_GT(c.invalid_inputs + c.stale_ticks, 0u);

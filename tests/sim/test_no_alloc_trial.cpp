@@ -1,9 +1,9 @@
 // docs/trials.md: run_trial's loop "does no allocation" (setup before it may). Checked with
-// the allocation counters of tests/control/alloc_counter.hpp, armed from the first to the
+// the allocation counters of tests/support/alloc_counter.hpp, armed from the first to the
 // last tick through the TrialObserver hook, for every condition, with the 1 kHz log on.
 #include <gtest/gtest.h>
 
-#include "../control/alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/sim/kinematic_slave.hpp"
 #include "nudge/sim/trial.hpp"

@@ -6,6 +6,11 @@
 //    executable (the dynamic linker binds all libraries' calls to these definitions) and
 //    forwarding to glibc's own entry points (__libc_malloc, ...). Eigen's dynamic matrices
 //    and C code allocate through std::malloc, which operator new alone does not see.
+// Two ways to arm them:
+//  - count_allocations(body): every thread's allocations while body runs;
+//  - TickAllocations (a scope): only the allocations of the thread that made it. The ros2
+//    slave's step() runs while Cyclone's listener thread deserializes joint states and the
+//    slave's writer thread serializes commands, and both of those allocate by design.
 // Under AddressSanitizer (scripts/sanitize.sh) the malloc interposition is left out: ASan
 // owns malloc, and memory from __libc_malloc would bypass its shadow bookkeeping (a pointer
 // ASan allocated and this free() released, or the reverse, is heap corruption). The
@@ -37,8 +42,12 @@ namespace nudge_test {
 inline std::atomic<bool> g_counting{false};
 inline std::atomic<long> g_news{0};
 inline std::atomic<long> g_mallocs{0};
+// Static TLS of the executable (initial-exec): reading it never allocates.
+inline thread_local bool t_armed = false;
+inline thread_local long t_count = 0;
 inline void count(std::atomic<long>& c) {
   if (g_counting.load(std::memory_order_relaxed)) c.fetch_add(1, std::memory_order_relaxed);
+  if (t_armed) ++t_count;
 }
 }  // namespace nudge_test
 
@@ -94,6 +103,20 @@ namespace nudge_test {
 
 struct Counts {
   long news = 0, mallocs = 0;
+};
+
+// Counts the allocations of this thread (operator new and the C allocator together) from
+// construction to destruction.
+class TickAllocations {
+ public:
+  TickAllocations() {
+    t_count = 0;
+    t_armed = true;
+  }
+  ~TickAllocations() { t_armed = false; }
+  TickAllocations(const TickAllocations&) = delete;
+  TickAllocations& operator=(const TickAllocations&) = delete;
+  long count() const { return t_count; }
 };
 
 template <class F>
