@@ -3,22 +3,13 @@
 namespace nudge::control {
 
 double JointLimitCost::value(const JointVec& q) const noexcept {
-  double h = 0.0;
-  for (int i = 0; i < kMaxDof; ++i) {
-    const double hi = q_max[i] - params.q_threshold_rad, lo = q_min[i] + params.q_threshold_rad;
-    if (q[i] >= hi) h += (q[i] - hi) * (q[i] - hi);
-    else if (q[i] <= lo) h += (lo - q[i]) * (lo - q[i]);
-  }
-  return params.k_h * h;
+  JointVec unused;
+  return value_and_gradient(q, unused);
 }
 
 JointVec JointLimitCost::gradient(const JointVec& q) const noexcept {
-  JointVec g = JointVec::Zero();
-  for (int i = 0; i < kMaxDof; ++i) {
-    const double hi = q_max[i] - params.q_threshold_rad, lo = q_min[i] + params.q_threshold_rad;
-    if (q[i] >= hi) g[i] = 2.0 * params.k_h * (q[i] - hi);
-    else if (q[i] <= lo) g[i] = -2.0 * params.k_h * (lo - q[i]);
-  }
+  JointVec g;
+  value_and_gradient(q, g);
   return g;
 }
 
