@@ -53,6 +53,33 @@ void Recorder::write_one(const TickRecord& r) {
   written_.fetch_add(1, std::memory_order_relaxed);
 }
 
+bool Recorder::push_waiting(const TickRecord& r, std::chrono::nanoseconds max_stall) {
+  using Clock = std::chrono::steady_clock;
+  if (stalled_.load(std::memory_order_relaxed)) return false;
+  std::uint64_t written_seen = written();
+  auto progress_at = Clock::now();
+  // size() is exact enough from the producer: the consumer only ever makes room.
+  while (ring_.size() >= ring_.capacity()) {
+    if (failed()) return false;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    const std::uint64_t w = written();
+    const auto now = Clock::now();
+    if (w != written_seen) {
+      written_seen = w;
+      progress_at = now;
+    } else if (now - progress_at > max_stall) {
+      stall_error_ = "stalled: no record written for " +
+                     std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(max_stall).count()) +
+                     " ms with the ring full (" + std::to_string(ring_.size()) + " of " +
+                     std::to_string(ring_.capacity()) + " records, " + std::to_string(w) + " written)";
+      stalled_.store(true, std::memory_order_release);
+      late_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+  }
+  return push(r);
+}
+
 void Recorder::run() noexcept {
   TickRecord r;
   for (;;) {
@@ -119,6 +146,10 @@ RecorderReport Recorder::close() {
     }
   }
   report_.writer.message_count = writer_.stats().message_count;
+  if (stalled_.load() && !failed_.load()) {
+    error_ = stall_error_;
+    failed_.store(true);
+  }
   if (failed_.load())
     throw WriteError("recorder: " + error_ + "; " + std::to_string(not_written_) + " records not written, " +
                      std::to_string(report_.dropped) + " dropped; the recording is incomplete");

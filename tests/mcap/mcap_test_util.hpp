@@ -94,7 +94,8 @@ inline nudge::mcap::TickRecord make_record(std::uint64_t tick, std::int64_t t0_n
 inline bool have_reader() { return true; }
 // Runs the independent reader; throws if it fails (a CRC mismatch, a malformed file).
 inline nlohmann::json read_with_mcap_core(const std::filesystem::path& file, const std::string& extra = "") {
-  const std::string cmd = std::string("'") + NUDGE_NODE_EXECUTABLE + "' '" + NUDGE_MCAP_READER + "' '" + file.string() +
+  // Bounded: a reader that hangs fails the test with its output instead of its timeout.
+  const std::string cmd = std::string("timeout -k 5 180 '") + NUDGE_NODE_EXECUTABLE + "' '" + NUDGE_MCAP_READER + "' '" + file.string() +
                           "' " + extra + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) throw std::runtime_error("cannot run " + cmd);

@@ -117,6 +117,10 @@ TEST(McapRecorder, DropsAreCountedAndReported) {
   RecorderOptions o;
   o.ring_capacity = 8;
   Recorder rec(dir / "d.mcap", {c}, o);
+  struct Unblock {  // a failed ASSERT must not leave ~Recorder joining a blocked encoder
+    std::atomic<bool>& flag;
+    ~Unblock() { flag = true; }
+  } unblock{release};
   ASSERT_TRUE(rec.push(mcap_test::make_record(0)));
   ASSERT_TRUE(wait_for([&] { return entered.load(); }));  // record 0 is out of the ring
   for (std::uint64_t i = 1; i <= 8; ++i) EXPECT_TRUE(rec.push(mcap_test::make_record(i))) << i;
@@ -154,7 +158,8 @@ TEST(McapRecorder, PushWaitingAppliesBackPressureInsteadOfDropping) {
   RecorderOptions o;
   o.ring_capacity = 8;
   Recorder rec(dir / "b.mcap", {c}, o);
-  for (std::uint64_t i = 0; i < 2000; ++i) ASSERT_TRUE(rec.push_waiting(mcap_test::make_record(i))) << i;
+  for (std::uint64_t i = 0; i < 2000; ++i)
+    ASSERT_TRUE(rec.push_waiting(mcap_test::make_record(i))) << "record " << i << ", " << rec.written() << " written";
   const auto r = rec.close();
   EXPECT_EQ(r.pushed, 2000u);
   EXPECT_EQ(r.dropped, 0u);
@@ -166,6 +171,45 @@ TEST(McapRecorder, PushWaitingAppliesBackPressureInsteadOfDropping) {
     EXPECT_EQ(j["topics"]["/t"]["count"], 2000);
     EXPECT_EQ(j["topics"]["/t"]["ticks_consecutive"], true);
   }
+  std::filesystem::remove_all(dir);
+}
+
+// A recorder that stops writing (a wedged encoder here) with the ring full: push_waiting
+// gives up after max_stall instead of hanging its producer, and close() says why.
+TEST(McapRecorder, PushWaitingGivesUpOnAStalledRecorder) {
+  const auto dir = mcap_test::scratch_dir("stall");
+  std::atomic<bool> entered{false}, release{false};
+  RecordChannel c = mcap_test::json_tick_channel("/t");
+  auto inner = c.encode;
+  c.encode = [inner, &entered, &release](const TickRecord& r, std::vector<std::uint8_t>& out) {
+    entered = true;
+    while (!release.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return inner(r, out);
+  };
+  RecorderOptions o;
+  o.ring_capacity = 2;
+  Recorder rec(dir / "s.mcap", {c}, o);
+  struct Unblock {  // a failed ASSERT must not leave ~Recorder joining a blocked encoder
+    std::atomic<bool>& flag;
+    ~Unblock() { flag = true; }
+  } unblock{release};
+  // The encoder holds record 0; records 1 and 2 fill the ring; record 3 waits, then gives up.
+  ASSERT_TRUE(rec.push(mcap_test::make_record(0)));
+  ASSERT_TRUE(wait_for([&] { return entered.load(); }));
+  ASSERT_TRUE(rec.push_waiting(mcap_test::make_record(1), std::chrono::milliseconds(50)));
+  ASSERT_TRUE(rec.push_waiting(mcap_test::make_record(2), std::chrono::milliseconds(50)));
+  EXPECT_FALSE(rec.push_waiting(mcap_test::make_record(3), std::chrono::milliseconds(50)));
+  EXPECT_TRUE(rec.failed());
+  EXPECT_FALSE(rec.push_waiting(mcap_test::make_record(9), std::chrono::milliseconds(50)));  // stays failed
+  release = true;
+  try {
+    rec.close();
+    FAIL() << "a stalled recording closed without an error";
+  } catch (const WriteError& e) {
+    EXPECT_NE(std::string(e.what()).find("stalled"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("incomplete"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(rec.last_report().written, 3u);  // what was accepted is still written
   std::filesystem::remove_all(dir);
 }
 

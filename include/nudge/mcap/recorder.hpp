@@ -134,21 +134,16 @@ class Recorder {
     return true;
   }
   // Non-RT producers that can wait (a simulation, not the real-time loop): back-pressure
-  // instead of a drop. Waits (polling every 0.2 ms) while the ring is full, then pushes.
-  // false: the recording failed (nothing more will be written) or is closed. Never counts
-  // a drop while the recorder works.
-  bool push_waiting(const TickRecord& r) {
-    // size() is exact enough from the producer: the consumer only ever makes room.
-    while (ring_.size() >= ring_.capacity()) {
-      if (failed()) return false;
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    return push(r);
-  }
+  // instead of a drop. Waits (polling every 0.2 ms) while the ring is full, for as long as
+  // the recorder keeps writing; max_stall without a record written while the ring stays
+  // full is a stall (a wedged disk or encoder): the recording is then failed (close() throws
+  // with the reason) instead of the producer hanging. Never counts a drop while the
+  // recorder works. false: the recording failed, stalled or is closed.
+  bool push_waiting(const TickRecord& r, std::chrono::nanoseconds max_stall = std::chrono::seconds(30));
   std::uint64_t dropped() const noexcept { return ring_.dropped() + late_.load(std::memory_order_relaxed); }
   // Any thread: true once writing has failed (disk full, an encoder threw); close() then
   // throws with the reason. Records keep being drained (and counted as not written).
-  bool failed() const noexcept { return failed_.load(std::memory_order_acquire); }
+  bool failed() const noexcept { return failed_.load(std::memory_order_acquire) || stalled_.load(std::memory_order_acquire); }
   std::uint64_t written() const noexcept { return written_.load(std::memory_order_relaxed); }
 
   // Non-RT, after the producer has stopped pushing (the loop stopped): stops accepting,
@@ -167,12 +162,13 @@ class Recorder {
   RecorderOptions options_;
   Writer writer_;
   runtime::SpscRing<TickRecord> ring_;
-  std::atomic<bool> accepting_{true}, stop_{false}, failed_{false};
+  std::atomic<bool> accepting_{true}, stop_{false}, failed_{false}, stalled_{false};
   std::atomic<std::uint64_t> pushed_{0}, late_{0}, written_{0};
   std::vector<std::uint8_t> buffer_;
   bool have_last_ = false;
   std::uint64_t last_tick_ = 0, tick_gaps_ = 0, missing_ticks_ = 0, not_written_ = 0;
   std::string error_;
+  std::string stall_error_;  // written by the producer before stalled_ is set
   bool closed_ = false;
   RecorderReport report_;
   std::thread thread_;
