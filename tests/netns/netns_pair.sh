@@ -254,7 +254,10 @@ sc, ms = s["commands"], m["states"]
 print("master:", {k: m[k] for k in ("success", "time_to_lift_s", "max_force_N", "max_cue_force_N", "security", "alarms")}, "states", ms)
 print("slave:", {k: s[k] for k in ("following_ticks", "stops", "short_gap_resumes", "security", "alarms")}, "commands", sc)
 check(sc["sessions"] == 1, "the slave followed one master session only (sessions %d)" % sc["sessions"])
-check(s["following_ticks"] > 3000, "the legitimate pair kept working (%d following ticks)" % s["following_ticks"])
+# A bound a loaded 2-core machine keeps: 2923 following ticks of the 9 s run were seen with a
+# CPU hog and two compilers beside it (about 8850 unloaded). 1 s of following still shows the
+# pair working while the outsiders ran.
+check(s["following_ticks"] > 1000, "the legitimate pair kept working (%d following ticks)" % s["following_ticks"])
 if mode == "outsiders":
     check(s["security"] and m["security"], "the pair ran with DDS Security")
     check(sc["foreign"] == 0 and sc["jumps"] == 0, "0 commands of the outsiders reached the slave (foreign %d, jumps %d)" % (sc["foreign"], sc["jumps"]))
