@@ -31,6 +31,7 @@ inline sim::RobotSpec robot_spec(const RobotArgs& a, const sim::RobotSpec& from_
   }
   sim::RobotSpec s;
   s.qdd_max_rad_s2 = from_config.qdd_max_rad_s2;
+  s.place_object = from_config.place_object;  // the scene's rule, whichever arm
   const std::filesystem::path p(a.robot);
   if (p.extension() == ".urdf" || a.robot.find('/') != std::string::npos) {
     if (a.base.empty() || a.tip.empty()) throw UsageError("--robot " + a.robot + " needs --base and --tip");

@@ -74,6 +74,8 @@ RobotSpec read_robot(config::Reader& r, const std::filesystem::path& config_dir)
   s.tip_link = r.get_string("tip", s.tip_link);
   s.qdd_max_rad_s2 = r.get_positive("qdd_max_rad_s2", s.qdd_max_rad_s2, 1000.0);
   s.home_deg = r.get_list("home_deg", s.home_deg, 0, kMaxDof, -400.0, 400.0);
+  s.place_object = r.get_string("place_object", "given", {"given", "auto"}) == "auto" ? ObjectPlacement::kWithinReach
+                                                                                    : ObjectPlacement::kGiven;
   r.finish();
   if (!s.urdf.empty()) {
     if (s.base_link.empty() || s.tip_link.empty()) r.fail("urdf", "needs base and tip (the chain's links)");
@@ -153,13 +155,31 @@ JointVec auto_home_pose(const model::Model& m, const Scene& scene) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "no home pose: the gripper cannot point down at (%.3f, %.3f, %.3f) m", p.x(), p.y(),
                   p.z());
-    throw std::invalid_argument(std::string(buf) + " (move the block with scene.object.x_m/y_m or give robot.home_deg)");
+    throw std::invalid_argument(std::string(buf) + " (move the block with scene.object.x_m/y_m or robot.place_object: auto, or give robot.home_deg)");
   }
   return best;
 }
 
-void set_robot(Scene& scene, const RobotSpec& spec) {
-  const model::Model m = make_robot(spec, flange_T_tool(scene));
+namespace {
+
+// The block's top grasp: Z_G = −Z_O at its centre.
+Pose top_grasp(const Scene& scene) {
+  Pose grasp = object_rest_pose(scene);
+  grasp.linear() = grasp.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()).toRotationMatrix();
+  return grasp;
+}
+
+// A joint-space start drawn inside the limits (clamped to ±π for continuous-like ranges).
+void random_start(const model::Model& m, std::mt19937& rng, JointVec& q) {
+  for (int i = 0; i < m.nq; ++i)
+    q[i] = std::uniform_real_distribution<double>(std::max(m.q_min[i], -std::numbers::pi),
+                                                  std::min(m.q_max[i], std::numbers::pi))(rng);
+}
+
+// The start pose for the scene's block (home_deg, the built-in's home or the automatic one),
+// after checking that the block's top grasp is reachable within the joint limits. Throws
+// std::invalid_argument with the reason.
+JointVec home_for_block(const model::Model& m, const Scene& scene, const RobotSpec& spec) {
   JointVec q = JointVec::Zero();
   if (!spec.home_deg.empty()) {
     if (static_cast<int>(spec.home_deg.size()) != m.nq)
@@ -170,29 +190,112 @@ void set_robot(Scene& scene, const RobotSpec& spec) {
   } else if (spec.is_builtin()) {
     q = scene.robot.is_builtin() && scene.robot.builtin == spec.builtin ? scene.q_home : m.q_home;
   } else {
-    scene.robot = spec;  // the automatic home is placed from the scene
-    q = auto_home_pose(m, scene);
+    Scene placed = scene;
+    placed.robot = spec;  // the automatic home is placed from the scene
+    q = auto_home_pose(m, placed);
   }
   // The task must be feasible: a top grasp of the block within the joint limits.
-  Pose grasp = object_rest_pose(scene);
-  grasp.linear() = grasp.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()).toRotationMatrix();  // Z_G = −Z_O
+  const Pose grasp = top_grasp(scene);
   JointVec qg = q;
   if (!solve_tool_ik(m, grasp, qg)) {
     bool reached = false;
     std::mt19937 rng(7);
     for (int k = 0; k < 32 && !reached; ++k) {
-      for (int i = 0; i < m.nq; ++i)
-        qg[i] = std::uniform_real_distribution<double>(std::max(m.q_min[i], -std::numbers::pi),
-                                                       std::min(m.q_max[i], std::numbers::pi))(rng);
+      random_start(m, rng, qg);
       reached = solve_tool_ik(m, grasp, qg);
     }
     if (!reached)
       throw std::invalid_argument("the block at (" + std::to_string(scene.object_x_m) + ", " +
                                   std::to_string(scene.object_y_m) + ") m is out of reach of " + spec.describe() +
-                                  " for a top grasp (move it with scene.object.x_m/y_m)");
+                                  " for a top grasp (move it with scene.object.x_m/y_m, or robot.place_object: auto)");
   }
-  scene.robot = spec;
-  scene.q_home = q;
+  return q;
+}
+
+}  // namespace
+
+std::vector<ObjectDistance> object_distances(const model::Model& m, const Scene& scene) {
+  const Vec3 o(scene.object_x_m, scene.object_y_m, 0.0);
+  const Vec3 u = o.norm() > 1e-6 ? Vec3(o / o.norm()) : Vec3::UnitX();
+  const double band = control::JointLimitCostParams{}.q_threshold_rad;
+  std::vector<ObjectDistance> out;
+  std::mt19937 rng(20180102);  // fixed: the same placement every run
+  JointVec q = JointVec::Zero();
+  bool have = false;
+  int misses_after_reach = 0;
+  // From near to far, each grasp solved from the previous distance's (continuation: one
+  // branch of solutions followed smoothly), with fresh starts where that fails. Three misses
+  // in a row after a reachable distance end the scan: the arm's outer reach has been passed
+  // (and each miss costs 16 full IK runs).
+  for (int k = 0; misses_after_reach < 3; ++k) {
+    const double r = kPlaceMin_m + kPlaceStep_m * k;
+    if (r > kPlaceMax_m + 1e-9) break;
+    Scene s = scene;
+    s.object_x_m = r * u.x();
+    s.object_y_m = r * u.y();
+    const Pose grasp = top_grasp(s);
+    JointVec qk = q;
+    bool ok = have && solve_tool_ik(m, grasp, qk);
+    for (int t = 0; t < 16 && !ok; ++t) {
+      random_start(m, rng, qk);
+      ok = solve_tool_ik(m, grasp, qk);
+    }
+    have = ok;
+    if (!ok) {
+      if (!out.empty()) ++misses_after_reach;
+      continue;
+    }
+    misses_after_reach = 0;
+    q = qk;
+    out.push_back({r, sigma_min(m, q), limit_clearance(m, q) >= band});
+  }
+  return out;
+}
+
+void sort_by_placement_preference(std::vector<ObjectDistance>& d) {
+  double best = 0.0;
+  for (const ObjectDistance& x : d) best = std::max(best, x.sigma_min);
+  // Rank 0: well conditioned (within 90 % of the best σ_min) and out of the cue bands;
+  // 1: well conditioned; 2: the rest. Within a rank, the larger σ_min; ties to the nearer
+  // (stable sort of the near-to-far scan).
+  const auto rank = [best](const ObjectDistance& x) { return x.sigma_min >= 0.9 * best ? (x.out_of_cue_bands ? 0 : 1) : 2; };
+  std::stable_sort(d.begin(), d.end(), [&](const ObjectDistance& a, const ObjectDistance& b) {
+    return rank(a) != rank(b) ? rank(a) < rank(b) : a.sigma_min > b.sigma_min;
+  });
+}
+
+void set_robot(Scene& scene, const RobotSpec& spec) {
+  const model::Model m = make_robot(spec, flange_T_tool(scene));
+  if (spec.place_object == ObjectPlacement::kGiven) {
+    scene.q_home = home_for_block(m, scene, spec);
+    scene.robot = spec;
+    return;
+  }
+  // Within reach: the most preferred distance along the block's bearing whose start pose exists.
+  std::vector<ObjectDistance> d = object_distances(m, scene);
+  sort_by_placement_preference(d);
+  const Vec3 o(scene.object_x_m, scene.object_y_m, 0.0);
+  const Vec3 u = o.norm() > 1e-6 ? Vec3(o / o.norm()) : Vec3::UnitX();
+  std::string why = "no top grasp within the joint limits from " + std::to_string(kPlaceMin_m) + " to " +
+                    std::to_string(kPlaceMax_m) + " m";
+  for (std::size_t i = 0; i < d.size() && i < 8; ++i) {
+    Scene s = scene;
+    s.object_x_m = d[i].r_m * u.x();
+    s.object_y_m = d[i].r_m * u.y();
+    try {
+      const JointVec q = home_for_block(m, s, spec);
+      scene = s;
+      scene.q_home = q;
+      scene.robot = spec;
+      return;
+    } catch (const std::invalid_argument& e) {
+      why = e.what();
+    }
+  }
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "robot.place_object: auto: no placement along the bearing (%.3f, %.3f)", u.x(),
+                u.y());
+  throw std::invalid_argument(std::string(buf) + " works for " + spec.describe() + " (" + why + ")");
 }
 
 namespace {

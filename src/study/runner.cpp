@@ -169,7 +169,9 @@ StudySummary run_study(const StudyOptions& o) {
   sim::TrialConfig config = o.config_path.empty() ? sim::default_trial_config() : sim::load_trial_config(o.config_path);
   if (o.robot) {
     try {
-      sim::set_robot(config.scene, *o.robot);
+      sim::RobotSpec spec = *o.robot;
+      spec.place_object = config.scene.robot.place_object;  // the configuration's rule, whichever arm
+      sim::set_robot(config.scene, spec);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(std::string("robot: ") + e.what());
     }
@@ -216,6 +218,8 @@ StudySummary run_study(const StudyOptions& o) {
     std::vector<double> home;
     for (int i = 0; i < sim::scene_robot(config.scene).nq; ++i) home.push_back(config.scene.q_home[i]);
     rj["home_rad"] = home;
+    if (r.place_object == sim::ObjectPlacement::kWithinReach)  // where the block was put
+      rj["object_placed_xy_m"] = {config.scene.object_x_m, config.scene.object_y_m};
     pj["robot"] = rj;
   }
   if (!mem && o.overwrite && !o.resume && fs::exists(protocol_path)) {

@@ -427,6 +427,31 @@ TEST(CliRobot, TrialAndStudyRunAUrdfArm) {
   std::filesystem::remove_all(dir);
 }
 
+// robot.place_object: auto in the configuration carries over to the arm --robot names: a block
+// out of the UR5's reach is moved within it, the trial succeeds, the study records where.
+TEST(CliRobot, PlaceObjectAutoCarriesOverToTheArmOfTheCommandLine) {
+  const std::string ur5 = std::string(NUDGE_SOURCE_DIR) + "/robots/ur5_robot.urdf";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("nudge_cli_place_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string arm = " --robot '" + ur5 + "' --base base_link --tip tool0";
+  std::ofstream(dir / "far.yaml") << "scene: {object: {x_m: 1.15, y_m: 1.1}}\n";
+  std::ofstream(dir / "auto.yaml") << "robot: {place_object: auto}\nscene: {object: {x_m: 1.15, y_m: 1.1}}\n";
+  const Result given = run_nudge("trial --condition S+VV --mean-subject --config '" + (dir / "far.yaml").string() + "'" + arm);
+  EXPECT_EQ(given.exit_code, 2) << given.err;  // the arm the options name cannot run this scene
+  EXPECT_THAT(given.err, ::testing::HasSubstr("place_object: auto"));  // the error says the way out
+  const Result t = run_nudge("trial --condition S+VV --mean-subject --config '" + (dir / "auto.yaml").string() + "'" + arm);
+  EXPECT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_THAT(t.out, ::testing::HasSubstr("\"success\": true"));
+  const Result s = run_nudge("study --subjects 3 --repetitions 1 --no-logs --no-report --threads 2 --config '" +
+                             (dir / "auto.yaml").string() + "' --out '" + (dir / "study").string() + "'" + arm);
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  std::ifstream pj(dir / "study" / "protocol.json");
+  const std::string protocol((std::istreambuf_iterator<char>(pj)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(protocol, ::testing::HasSubstr("\"object_placed_xy_m\""));
+  std::filesystem::remove_all(dir);
+}
+
 // The ros2 backend's options reach it from the command line of the loop (and slave, console:
 // the same slave_args.hpp): a topic it waits on, a joint list of the wrong length.
 TEST(CliRos2, TheBackendsOptionsReachIt) {

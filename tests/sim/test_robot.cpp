@@ -112,6 +112,85 @@ TEST(Robot, TheDefaultTrialSucceedsOnEachArm) {
   }
 }
 
+// robot.place_object: auto on a block far out of every arm's reach (1.15-1.6 m from the base):
+// the block moves along its bearing, keeps its yaw, lands where the rule says (the first of
+// its order of preference), its top grasp is reachable within the limits (checked by forward
+// kinematics of an IK solve from the home), and the population-mean subject completes the task there.
+TEST(Robot, PlaceObjectAutoMovesAnUnreachableBlockWithinReachOnItsBearing) {
+  std::vector<Arm> all = arms();
+  all.push_back({"viper850", RobotSpec{}, 6});
+  for (Arm a : all) {
+    SCOPED_TRACE(a.name);
+    a.spec.place_object = ObjectPlacement::kWithinReach;
+    TrialConfig cfg = default_trial_config();
+    cfg.trial.log_enabled = false;
+    // The URDF arms' automatic home follows the block; the Viper keeps the paper's home, so its
+    // block stays on the paper's bearing (another bearing is another task for the Viper).
+    const bool viper = a.spec.is_builtin();
+    const Vec3 far = viper ? Vec3(Vec3(0.55, 0.10, 0.0).normalized() * 1.15) : Vec3(1.15, 1.1, 0.0);
+    cfg.scene.object_x_m = far.x();
+    cfg.scene.object_y_m = far.y();
+    const double yaw = cfg.scene.object_yaw_rad;
+    Scene before = cfg.scene;
+    before.robot = a.spec;
+    set_robot(cfg.scene, a.spec);
+    const Scene& s = cfg.scene;
+    const Vec3 p(s.object_x_m, s.object_y_m, 0.0), u = far.normalized();
+    EXPECT_LT(p.cross(u).norm(), 1e-12) << "on the bearing";
+    EXPECT_GT(p.dot(u), kPlaceMin_m - 1e-12);
+    EXPECT_LT(p.norm(), 1.0) << "moved in";
+    EXPECT_EQ(s.object_yaw_rad, yaw);
+    // The rule: the first of the preferred order (the first whose home exists), and that order
+    // is the documented one: rank (well conditioned and out of the cue bands, well
+    // conditioned, the rest), then σ_min.
+    const model::Model m = scene_robot(s);
+    std::vector<ObjectDistance> d = object_distances(m, before);
+    ASSERT_FALSE(d.empty());
+    for (std::size_t i = 1; i < d.size(); ++i) EXPECT_GT(d[i].r_m, d[i - 1].r_m) << "near to far";
+    double best = 0.0;
+    for (const ObjectDistance& x : d) best = std::max(best, x.sigma_min);
+    sort_by_placement_preference(d);
+    const auto rank = [&](const ObjectDistance& x) { return x.sigma_min >= 0.9 * best ? (x.out_of_cue_bands ? 0 : 1) : 2; };
+    for (std::size_t i = 1; i < d.size(); ++i) {
+      EXPECT_LE(rank(d[i - 1]), rank(d[i]));
+      if (rank(d[i - 1]) == rank(d[i])) EXPECT_GE(d[i - 1].sigma_min, d[i].sigma_min);
+    }
+    EXPECT_NEAR(p.norm(), d.front().r_m, 1e-9) << "the most preferred distance (its home exists)";
+    EXPECT_GE(d.front().sigma_min, 0.9 * best);
+    // Reachable: the top grasp solved from the home, checked by forward kinematics.
+    Pose grasp = object_rest_pose(s);
+    grasp.linear() = grasp.linear() * Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()).toRotationMatrix();
+    JointVec q = s.q_home;
+    ASSERT_TRUE(solve_tool_ik(m, grasp, q));
+    model::Data fk;
+    model::forward_kinematics(m, q, fk);
+    EXPECT_LT((fk.base_T_tool.translation() - grasp.translation()).norm(), 1e-8);
+    EXPECT_GT((fk.base_T_tool.linear().transpose() * grasp.linear()).trace(), 3.0 - 1e-8);
+    EXPECT_TRUE(model::within_limits(m, q));
+    // Deterministic.
+    Scene again = before;
+    set_robot(again, a.spec);
+    EXPECT_EQ(again.object_x_m, s.object_x_m);
+    EXPECT_EQ(again.q_home, s.q_home);
+    // The task works there.
+    for (const control::Condition c : control::kPaperConditions) {
+      SCOPED_TRACE(control::to_string(c));
+      KinematicSlave slave(cfg.scene);
+      const TrialResult r = run_trial(cfg, c, default_subject(), slave, nullptr, 3);
+      EXPECT_TRUE(r.success) << "completion " << r.completion_time_s << " s";
+    }
+  }
+}
+
+TEST(Robot, PlaceObjectIsAKeyOfTheRobotSection) {
+  const std::string ur5 = "robot: {urdf: " + kRobots + "ur5_robot.urdf, base: base_link, tip: tool0";
+  const TrialConfig c = parse_trial_config(ur5 + ", place_object: auto}\nscene: {object: {x_m: 1.15, y_m: 1.1}}\n");
+  EXPECT_EQ(c.scene.robot.place_object, ObjectPlacement::kWithinReach);
+  EXPECT_LT(std::hypot(c.scene.object_x_m, c.scene.object_y_m), 1.0);
+  EXPECT_EQ(parse_trial_config(ur5 + "}\n").scene.robot.place_object, ObjectPlacement::kGiven);
+  EXPECT_THAT(message([&] { parse_trial_config(ur5 + ", place_object: sideways}\n"); }), HasSubstr("place_object"));
+}
+
 TEST(Robot, TheBuiltInViperIsUnchanged) {
   Scene s = default_scene();
   const JointVec home = s.q_home;

@@ -16,6 +16,10 @@ namespace nudge::sim {
 
 struct Scene;
 
+// Where the block goes: where the scene puts it (scene.object.x_m/y_m), or within the arm's
+// reach on the same bearing from the base (set_robot, object_distances).
+enum class ObjectPlacement { kGiven, kWithinReach };
+
 struct RobotSpec {
   std::string builtin = "viper850";  // used when urdf is empty; the only built-in today
   std::string urdf;                  // a URDF file (absolute, or resolved against the config's folder)
@@ -26,6 +30,9 @@ struct RobotSpec {
   double qdd_max_rad_s2 = 10.0;
   // Home pose in degrees (nq numbers); empty: the built-in robot's own, or automatic.
   std::vector<double> home_deg;
+  // kWithinReach: set_robot() moves the block along its bearing to the distance the arm
+  // grasps it best (object_distances); the yaw is kept. kGiven: a block out of reach is an error.
+  ObjectPlacement place_object = ObjectPlacement::kGiven;
 
   bool is_builtin() const noexcept { return urdf.empty(); }
   // "viper850", or "FILE.urdf (base -> tip)".
@@ -40,9 +47,32 @@ RobotSpec read_robot(config::Reader& r, const std::filesystem::path& config_dir)
 // built-in, bad chain) or std::runtime_error (unreadable URDF).
 model::Model make_robot(const RobotSpec& spec, const Pose& flange_T_tool);
 
+// The distances from the base the automatic placement scans (m): from near the base to the
+// configuration's bound on the block's coordinates.
+inline constexpr double kPlaceMin_m = 0.15, kPlaceMax_m = 1.2, kPlaceStep_m = 0.025;
+
+// One distance along the block's bearing where its top grasp is within the joint limits.
+struct ObjectDistance {
+  double r_m = 0.0;             // block centre's distance from the base axis
+  double sigma_min = 0.0;       // smallest singular value of the reach-scaled Jacobian there
+  bool out_of_cue_bands = false; // every joint at least q_th from its limits at the grasp
+};
+// Scans kPlaceMin_m..kPlaceMax_m (kPlaceStep_m) along the bearing of the scene's block (yaw
+// kept); deterministic. Only the reachable distances are listed, near to far; the scan ends
+// at three unreachable distances in a row beyond a reachable one.
+std::vector<ObjectDistance> object_distances(const model::Model& m, const Scene& scene);
+// The placement's order of preference: the well-conditioned distances (σ_min within 90 % of
+// the scan's best) out of the cue bands, then the other well-conditioned ones, then the rest;
+// within each, the larger σ_min first, ties to the nearer. Assumption: a block the arm grasps
+// far from its singularities (neither stretched out nor folded) and, where that leaves a
+// choice, away from its joint limits, as the paper's scene has it.
+void sort_by_placement_preference(std::vector<ObjectDistance>& d);
+
 // Sets scene.robot = spec and scene.q_home: spec.home_deg if given (checked against the
 // limits), the built-in robot's home, or auto_home_pose(). Checks that the block's top grasp
-// is within the arm's reach. Throws std::invalid_argument with the reason.
+// is within the arm's reach. With spec.place_object == kWithinReach it first moves the block
+// to the most preferred distance of object_distances() (sort_by_placement_preference) whose
+// start pose exists (the first of the eight most preferred). Throws std::invalid_argument with the reason.
 void set_robot(Scene& scene, const RobotSpec& spec);
 
 // Tool pose of the automatic home: TCP 0.30 m above the table top and 0.15 m short of the
