@@ -100,7 +100,7 @@ inline std::string join(const std::vector<std::string>& v, std::string_view sep)
 // Every master-device backend devices::make_master_device knows (tests/app checks this list
 // against the library's), whether or not it was compiled in.
 inline const std::vector<std::string>& master_device_names() {
-  static const std::vector<std::string> names{"sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd"};
+  static const std::vector<std::string> names{"sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd", "ros2"};
   return names;
 }
 

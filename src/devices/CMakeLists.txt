@@ -44,12 +44,22 @@ if(TARGET nudge_sim)
   list(APPEND _dev_public nudge::sim)
 endif()
 
+# A ROS 2 haptic device driver over DDS (src/ros2: Ros2Device); devices depends on ros2, never
+# the reverse (ros2 comes first in NUDGE_MODULES).
+set(_have_ros2 0)
+if(TARGET nudge_ros2)
+  list(APPEND _dev_private nudge::ros2)
+  set(_have_ros2 1)
+endif()
+
 nudge_add_module(devices
   SOURCES ${_dev_sources}
-  PUBLIC_DEPS ${_dev_public})
+  PUBLIC_DEPS ${_dev_public}
+  PRIVATE_DEPS ${_dev_private})
 target_compile_definitions(nudge_devices PRIVATE
   NUDGE_DEVICES_HAVE_SPNAV=${_have_spnav} NUDGE_DEVICES_HAVE_SDL2=${_have_sdl2}
-  NUDGE_DEVICES_HAVE_VIRTUOSE=${_have_virtuose} NUDGE_DEVICES_HAVE_DHD=${_have_dhd})
+  NUDGE_DEVICES_HAVE_VIRTUOSE=${_have_virtuose} NUDGE_DEVICES_HAVE_DHD=${_have_dhd}
+  NUDGE_DEVICES_HAVE_ROS2=${_have_ros2})
 target_compile_definitions(nudge_devices INTERFACE
   NUDGE_DEVICES_HAVE_SPNAV=${_have_spnav} NUDGE_DEVICES_HAVE_SDL2=${_have_sdl2})
 if(_have_spnav)

@@ -12,6 +12,9 @@
 #if NUDGE_DEVICES_HAVE_SDL2
 #include "nudge/devices/gamepad.hpp"
 #endif
+#if NUDGE_DEVICES_HAVE_ROS2
+#include "nudge/ros2/ros2_device.hpp"
+#endif
 
 namespace nudge::devices {
 
@@ -177,6 +180,7 @@ std::unique_ptr<hw::MasterDevice> make_dhd_device() {
 
 bool have_spacemouse() noexcept { return NUDGE_DEVICES_HAVE_SPNAV != 0; }
 bool have_gamepad() noexcept { return NUDGE_DEVICES_HAVE_SDL2 != 0; }
+bool have_ros2_device() noexcept { return NUDGE_DEVICES_HAVE_ROS2 != 0; }
 
 std::vector<std::string> available_backends() {
   std::vector<std::string> v{"sim", "remote"};
@@ -184,6 +188,7 @@ std::vector<std::string> available_backends() {
   if (have_gamepad()) v.push_back("gamepad");
   if (have_virtuose()) v.push_back("virtuose");
   if (have_dhd()) v.push_back("dhd");
+  if (have_ros2_device()) v.push_back("ros2");
   return v;
 }
 
@@ -206,8 +211,15 @@ std::unique_ptr<MasterDevice> make_master_device(std::string_view kind) {
   }
   if (kind == "virtuose") return make_virtuose_device();
   if (kind == "dhd") return make_dhd_device();
+  if (kind == "ros2") {
+#if NUDGE_DEVICES_HAVE_ROS2
+    return std::make_unique<ros2::Ros2Device>();
+#else
+    throw std::runtime_error("device 'ros2': nudge was built without the ros2 module (needs Cyclone DDS: cyclonedds-dev)");
+#endif
+  }
   throw std::invalid_argument("unknown master device '" + std::string(kind) +
-                              "' (known: sim, remote, spacemouse, gamepad, virtuose, dhd)");
+                              "' (known: sim, remote, spacemouse, gamepad, virtuose, dhd, ros2)");
 }
 
 }  // namespace nudge::devices

@@ -491,4 +491,9 @@ bool SlaveEndpoint::latest(Received<CommandMsg>& out) noexcept { return impl_->l
 EndpointStatus SlaveEndpoint::status() const { return impl_->status(); }
 bool SlaveEndpoint::wait_for_peer(double timeout_s) const { return impl_->wait_for_peer(timeout_s); }
 
+DomainShare::DomainShare(std::uint32_t domain_id, const std::string& config) : id_(domain_id) {
+  DomainRegistry::get().acquire(domain_id, config);
+}
+DomainShare::~DomainShare() { DomainRegistry::get().release(id_); }
+
 }  // namespace nudge::net

@@ -1,5 +1,6 @@
 # The ros2 slave backend (src/ros2) against a ros2_control stand-in process on the
 # rosidl-generated types; and (peer/) against an independent ROS 2 client, @foxglove/ros2.
+# The ros2 master device against a haptic-driver stand-in participant.
 if(NOT TARGET nudge_ros2)
   return()
 endif()
@@ -9,6 +10,13 @@ target_link_libraries(ros2_control_standin PRIVATE nudge::ros2_msgs nudge::net C
 nudge_add_test(nudge_ros2_tests SOURCES test_ros2_slave.cpp DEPS nudge::ros2 nudge::slaves LABELS ros2)
 add_dependencies(nudge_ros2_tests ros2_control_standin)
 target_compile_definitions(nudge_ros2_tests PRIVATE NUDGE_ROS2_STANDIN="$<TARGET_FILE:ros2_control_standin>")
+# The ros2 master device against a haptic-driver stand-in (its own DDS participant on the
+# generated types). Its own executable: support/alloc_counter.hpp goes in one file per program.
+if(TARGET nudge_devices)
+  nudge_add_test(nudge_ros2_device_tests SOURCES test_ros2_device.cpp
+                 DEPS nudge::ros2 nudge::devices nudge::ros2_msgs CycloneDDS::ddsc LABELS ros2)
+  add_dependencies(nudge_ros2_tests nudge_ros2_device_tests)  # `ninja nudge_ros2_tests` builds both
+endif()
 
 # The independent ROS 2 client (@foxglove/ros2, npm folder tests/ros2/peer) in a private
 # network namespace: root only (skipped with 77 otherwise), like tests/netns.

@@ -137,6 +137,7 @@ double apply_deadband(double v, double d) noexcept;
 // True when the backend was compiled in.
 bool have_spacemouse() noexcept;
 bool have_gamepad() noexcept;
+bool have_ros2_device() noexcept;  // "ros2": a ROS 2 haptic driver over DDS (ros2/ros2_device.hpp)
 
 // SpaceMouse via libspnav (spacenavd's AF_UNIX socket). A reader thread waits on the
 // socket and publishes the 6 axes and buttons; read() takes the newest. The sample is
@@ -158,7 +159,7 @@ class SpaceMouseDevice;
 // "rumble_full_N" (default 20).
 class GamepadDevice;
 
-// "sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd". Throws std::invalid_argument for an unknown
+// "sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd", "ros2". Throws std::invalid_argument for an unknown
 // name and std::runtime_error for a backend not compiled in. Not yet configured.
 std::unique_ptr<MasterDevice> make_master_device(std::string_view kind);
 std::vector<std::string> available_backends();

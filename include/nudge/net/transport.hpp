@@ -61,6 +61,23 @@ struct DdsOptions {
 // "" when unset. Throws std::invalid_argument for a file it names that cannot be read.
 std::string environment_cyclone_config_text();
 
+// A share of this process's Cyclone domain `domain_id` with configuration `config`
+// (DdsOptions::cyclone_config()): the first share makes the domain, the last one deletes it
+// (with the participants left in it). The nudge endpoints and the ros2 master device share
+// domains this way, so `nudge master --device ros2` may use one domain id for both. Throws
+// std::runtime_error when the domain exists in this process with another configuration.
+class DomainShare {
+ public:
+  DomainShare(std::uint32_t domain_id, const std::string& config);
+  ~DomainShare();
+  DomainShare(const DomainShare&) = delete;
+  DomainShare& operator=(const DomainShare&) = delete;
+  std::uint32_t domain_id() const noexcept { return id_; }
+
+ private:
+  std::uint32_t id_;
+};
+
 // The arm an endpoint's node drives (sim::arm_identity): sent with every sample, and a
 // peer's sample naming another arm is refused (counted, never delivered). fingerprint 0: this
 // endpoint announces none and checks none (tests); a peer announcing none is not checked.
