@@ -250,7 +250,7 @@ int run_loop(const LoopOptions& o) {
 nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print its jitter", [](CLI::App& sub) {
                             auto o = std::make_shared<LoopOptions>();
                             nudge::app::deprecated_alias(sub, "--seconds", sub.add_option("--duration", o->seconds, "How long to run (s)"));
-                            sub.add_option("--device", o->device, "Master device: sim, remote, spacemouse, gamepad");
+                            sub.add_option("--device", o->device, nudge::app::device_help());
                             sub.add_option("--condition", o->condition, "S+PV, S+VV, T+PV or T+VV");
                             sub.add_option("--json", o->json, "Write the timing report to this file");
                             sub.add_option("--hand-force", o->hand_force_N,

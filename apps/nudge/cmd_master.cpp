@@ -24,6 +24,7 @@ namespace {
 struct MasterOptions {
   nudge::net::app::CommonOptions common;
   std::string device = "sim";
+  std::vector<std::string> device_options;  // KEY=VALUE, the backend's (docs/devices.md)
   std::uint64_t subject_seed = 0;  // 0: the mean subject
   std::uint64_t trial_seed = 1;
   bool exit_on_success = true;
@@ -66,8 +67,9 @@ int run_master(MasterOptions& o) {
   const double dt = cfg.control.common.dt_s;
 
   auto device = devices::make_master_device(o.device);
-  hw::DeviceConfig dc;
+  hw::DeviceConfig dc = device->default_config();
   dc.period_s = dt;
+  dc.options = app::parse_device_options(o.device_options);
   device->configure(dc);
 
   net::Received<net::StateMsg> rs;
@@ -177,7 +179,11 @@ static nudge::app::Registrar reg{"master", "operator side over DDS: master devic
                                  [](CLI::App& sub) -> nudge::app::Runner {
                                    auto o = std::make_shared<MasterOptions>();
                                    nudge::net::app::add_common_options(sub, o->common);
-                                   sub.add_option("--device", o->device, "master device: sim, spacemouse, gamepad");
+                                   sub.add_option("--device", o->device, nudge::app::device_help() + "; ros2: a ROS 2 haptic driver's topics (docs/ros2.md)")
+                                       ->check(nudge::app::device_validator());
+                                   sub.add_option("--device-option", o->device_options,
+                                                  "KEY=VALUE for the device backend, repeated (e.g. --device ros2 "
+                                                  "--device-option pose_topic=/fd/ee_pose; docs/devices.md)");
                                    sub.add_option("--subject-seed", o->subject_seed,
                                                   "simulated operator drawn from the population (0: mean subject)")->check(nudge::app::seed_validator());
                                    sub.add_option("--trial-seed", o->trial_seed, "simulated operator's trial seed")->check(nudge::app::seed_validator());

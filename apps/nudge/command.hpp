@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <map>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -123,6 +124,20 @@ inline std::string device_help() {
   std::string s = "Master device";
   if (!missing.empty()) s += " (not in this build: " + join(missing, ", ") + ")";
   return s;
+}
+
+// --device-option KEY=VALUE (repeated) -> DeviceConfig::options. The backend's configure()
+// refuses keys it does not know; here: no '=', an empty key, a key given twice.
+inline std::map<std::string, std::string> parse_device_options(const std::vector<std::string>& kv) {
+  std::map<std::string, std::string> out;
+  for (const auto& s : kv) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument("--device-option '" + s + "': expected KEY=VALUE");
+    if (!out.emplace(s.substr(0, eq), s.substr(eq + 1)).second)
+      throw std::invalid_argument("--device-option: '" + s.substr(0, eq) + "' given twice");
+  }
+  return out;
 }
 
 // Accepts every backend name (one not compiled in is accepted here and refused, with the
