@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -99,14 +100,8 @@ void Ros2SlaveOptions::validate() const {
 struct Ros2Slave::Impl {
   Impl(const Ros2SlaveOptions& o, const std::vector<std::string>& joint_names)
       : opt(o), names(joint_names), n(joint_names.size()) {
-    config = opt.dds.cyclone_config();
-    if (!config.empty()) {
-      domain = dds_create_domain(opt.dds.domain_id, config.c_str());
-      if (domain < 0)
-        fail("cannot create domain " + std::to_string(opt.dds.domain_id) +
-                 " (does this process already use it with another configuration?)",
-             domain);
-    }
+    // Shared with the nudge link's endpoints when they use the same domain id (and network).
+    domain.emplace(opt.dds.domain_id, opt.dds.cyclone_config());
     try {
       participant = check(dds_create_participant(opt.dds.domain_id, nullptr, nullptr), "create participant");
       dds_qos_t* pq = dds_create_qos();
@@ -158,8 +153,7 @@ struct Ros2Slave::Impl {
     }
     if (participant > 0) dds_delete(participant);  // its children, and stops the listener
     participant = 0;
-    if (domain > 0) dds_delete(domain);
-    domain = 0;
+    domain.reset();
   }
 
   // --- listener thread ---------------------------------------------------------------
@@ -275,8 +269,8 @@ struct Ros2Slave::Impl {
   Ros2SlaveOptions opt;
   std::vector<std::string> names;
   std::size_t n;
-  std::string config;
-  dds_entity_t domain = 0, participant = 0, publisher = 0, subscriber = 0;
+  std::optional<net::DomainShare> domain;
+  dds_entity_t participant = 0, publisher = 0, subscriber = 0;
   dds_entity_t js_topic = 0, cmd_topic = 0, grip_topic = 0, js_reader = 0, cmd_writer = 0, grip_writer = 0;
 
   // Listener thread only.
