@@ -13,8 +13,12 @@ target_compile_definitions(nudge_ros2_tests PRIVATE NUDGE_ROS2_STANDIN="$<TARGET
 # The ros2 master device against a haptic-driver stand-in (its own DDS participant on the
 # generated types). Its own executable: support/alloc_counter.hpp goes in one file per program.
 if(TARGET nudge_devices)
+  add_executable(haptic_driver_standin haptic_driver_standin.cpp)
+  target_link_libraries(haptic_driver_standin PRIVATE nudge::ros2_msgs nudge::net CycloneDDS::ddsc nudge_warnings)
   nudge_add_test(nudge_ros2_device_tests SOURCES test_ros2_device.cpp
                  DEPS nudge::ros2 nudge::devices nudge::ros2_msgs CycloneDDS::ddsc LABELS ros2)
+  add_dependencies(nudge_ros2_device_tests haptic_driver_standin)
+  target_compile_definitions(nudge_ros2_device_tests PRIVATE NUDGE_HAPTIC_STANDIN="$<TARGET_FILE:haptic_driver_standin>")
   add_dependencies(nudge_ros2_tests nudge_ros2_device_tests)  # `ninja nudge_ros2_tests` builds both
 endif()
 

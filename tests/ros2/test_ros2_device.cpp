@@ -7,13 +7,20 @@
 // No fixed sleeps: every wait is for a condition, with a bound.
 #include <dds/dds.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,6 +33,8 @@
 #include "sensor_msgs/msg/Joy.h"
 #include "std_msgs/msg/Float64MultiArray.h"
 #include "support/alloc_counter.hpp"
+
+extern char** environ;
 
 namespace {
 
@@ -540,6 +549,105 @@ TEST(Ros2Device, ArrayWrenchAndFiniteDifferenceTwist) {
   EXPECT_NEAR(got[2], -4.0, 1e-12);
   EXPECT_EQ(got[5], 0.25);
   EXPECT_EQ(drv.bad_arrays, 0);
+  dev.deactivate();
+}
+
+// The driver stand-in as a separate process (haptic_driver_standin.cpp); stopped by PID.
+class StandInProcess {
+ public:
+  StandInProcess(std::vector<std::string> args, const std::string& summary) : summary_(summary) {
+    args.insert(args.begin(), NUDGE_HAPTIC_STANDIN);
+    args.insert(args.end(), {"--summary", summary, "--max-run-s", "60"});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
+  }
+  ~StandInProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    std::remove(summary_.c_str());
+  }
+  bool running() const { return pid_ > 0; }
+  void silence() { kill(pid_, SIGUSR1); }
+  // SIGTERM, a bounded wait for its exit, its summary (empty if it did not exit).
+  std::map<std::string, std::vector<double>> stop() {
+    std::map<std::string, std::vector<double>> out;
+    kill(pid_, SIGTERM);
+    int status = 0;
+    if (!eventually([&] { return waitpid(pid_, &status, WNOHANG) == pid_; })) return out;
+    pid_ = -1;
+    std::ifstream f(summary_);
+    for (std::string line; std::getline(f, line);) {
+      std::istringstream ls(line);
+      std::string key;
+      ls >> key;
+      for (double v; ls >> v;) out[key].push_back(v);
+    }
+    return out;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::string summary_;
+};
+
+// Across processes (discovery and RTPS on loopback, not Cyclone's in-process delivery):
+// activate() waits for the driver, the values read are the stand-in's, the wrench it takes is
+// saturated, and the pose goes stale when the driver goes silent (the real clock).
+TEST(Ros2Device, AgainstADriverInAnotherProcess) {
+  const int off = 5;
+  const AxisAngle rot{0.2, -1.0, 0.4, 1.3};
+  char pose[256];
+  std::snprintf(pose, sizeof pose, "0.015,0.025,-0.035,%.17g,%.17g,%.17g,%.17g", rot.qw(), rot.qx(), rot.qy(), rot.qz());
+  StandInProcess standin({"--domain", std::to_string(test_domain(off)), "--iface", "lo", "--partition",
+                          test_partition(off), "--pose", pose, "--twist", "0.5,-0.25,0.125,1,-2,4", "--buttons",
+                          "1,1,0", "--wrench-type", "wrench", "--rate-hz", "200"},
+                         testing::TempDir() + "ros2_haptic_standin_" + std::to_string(getpid()) + ".txt");
+  ASSERT_TRUE(standin.running());
+
+  DeviceConfig cfg = loopback_config(off);
+  cfg.options["connect_timeout_s"] = "20";  // the stand-in process starts meanwhile
+  cfg.options["stale_after_s"] = "0.3";
+  Ros2Device dev;
+  dev.configure(cfg);
+  ASSERT_NO_THROW(dev.activate());
+  MasterSample s;
+  ASSERT_TRUE(eventually([&] { return dev.read(s, steady_ns()) && s.gripper; }));
+  const double x[3] = {0.015, 0.025, -0.035}, xd[6] = {0.5, -0.25, 0.125, 1, -2, 4};
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(s.x[i], x[i]);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.x[3 + i], rot.r(i), 1e-12) << "rotation vector component " << i;
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(s.xd[i], xd[i]);
+  EXPECT_TRUE(s.clutch);
+  EXPECT_EQ(s.buttons, 0b11u);
+
+  // Ticks of one wrench (|f| = 10 N -> 5 N) until the stand-in's reader is matched and has
+  // had time to take some; then its newest is the saturated wrench.
+  Wrench tau;
+  tau << -6.0, 0.0, 8.0, 0.0, 0.3, 0.0;
+  ASSERT_TRUE(eventually([&] {
+    dev.write(tau);
+    const auto c = dev.counters();
+    return c.matched_wrench_readers > 0 && c.wrenches_published > 500;
+  }, 20.0));
+
+  // The driver goes silent: within a bounded time read() says invalid.
+  standin.silence();
+  EXPECT_TRUE(eventually([&] { return !dev.read(s, steady_ns()); }, 5.0)) << "still valid 5 s after the driver stopped";
+  EXPECT_FALSE(s.valid);
+
+  const auto sum = standin.stop();
+  ASSERT_FALSE(sum.empty()) << "stand-in did not exit or wrote no summary";
+  EXPECT_GT(sum.at("wrenches")[0], 0);
+  ASSERT_EQ(sum.at("last_wrench").size(), 6u);
+  const double want[6] = {-3.0, 0.0, 4.0, 0.0, 0.3, 0.0};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(sum.at("last_wrench")[i], want[i], 1e-12) << "component " << i;
+  EXPECT_EQ(sum.at("frame_is_fd_base")[0], 1);
+  const auto c = dev.counters();
+  EXPECT_GT(c.pose.accepted, 0u);
+  EXPECT_EQ(c.pose.non_finite + c.pose.out_of_order + c.pose.malformed, 0u);
   dev.deactivate();
 }
 
