@@ -179,7 +179,9 @@ static nudge::app::Registrar reg{"master", "operator side over DDS: master devic
                                  [](CLI::App& sub) -> nudge::app::Runner {
                                    auto o = std::make_shared<MasterOptions>();
                                    nudge::net::app::add_common_options(sub, o->common);
-                                   sub.add_option("--device", o->device, nudge::app::device_help() + "; ros2: a ROS 2 haptic driver's topics (docs/ros2.md)")
+                                   sub.add_option("--device", o->device,
+                                                  nudge::app::device_help() +
+                                                      "; ros2: a ROS 2 haptic driver's topics (docs/ros2.md)")
                                        ->check(nudge::app::device_validator());
                                    sub.add_option("--device-option", o->device_options,
                                                   "KEY=VALUE for the device backend, repeated (e.g. --device ros2 "

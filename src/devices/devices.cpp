@@ -215,7 +215,8 @@ std::unique_ptr<MasterDevice> make_master_device(std::string_view kind) {
 #if NUDGE_DEVICES_HAVE_ROS2
     return std::make_unique<ros2::Ros2Device>();
 #else
-    throw std::runtime_error("device 'ros2': nudge was built without the ros2 module (needs Cyclone DDS: cyclonedds-dev)");
+    throw std::runtime_error(
+        "device 'ros2': nudge was built without the ros2 module (needs Cyclone DDS: cyclonedds-dev)");
 #endif
   }
   throw std::invalid_argument("unknown master device '" + std::string(kind) +

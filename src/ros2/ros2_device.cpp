@@ -117,9 +117,10 @@ net::DdsOptions Ros2DeviceOptions::default_device_dds() { return Ros2SlaveOption
 
 Ros2DeviceOptions Ros2DeviceOptions::from_device_options(const std::map<std::string, std::string>& options) {
   static const std::set<std::string> known = {
-      "domain",       "interface",      "peers",         "insecure",      "partition",    "pose_topic",
-      "twist_topic",  "buttons_topic",  "wrench_topic",  "wrench_type",   "frame_id",     "clutch_button",
-      "gripper_button", "stale_after_s", "connect_timeout_s", "max_force_N", "max_torque_Nm"};
+      "domain",      "interface",     "peers",          "insecure",      "partition",
+      "pose_topic",  "twist_topic",   "buttons_topic",  "wrench_topic",  "wrench_type",
+      "frame_id",    "clutch_button", "gripper_button", "stale_after_s", "connect_timeout_s",
+      "max_force_N", "max_torque_Nm"};
   Ros2DeviceOptions o;
   for (const auto& [k, v] : options) {
     if (!known.count(k)) {
@@ -127,30 +128,48 @@ Ros2DeviceOptions Ros2DeviceOptions::from_device_options(const std::map<std::str
       for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
       throw std::invalid_argument("unknown option '" + k + "' for device 'ros2' (known: " + list + ")");
     }
-    if (k == "domain") o.dds.domain_id = static_cast<std::uint32_t>(parse_int(k, v, 0, 232));
-    else if (k == "interface") o.dds.network_interface = v;
+    if (k == "domain")
+      o.dds.domain_id = static_cast<std::uint32_t>(parse_int(k, v, 0, 232));
+    else if (k == "interface")
+      o.dds.network_interface = v;
     else if (k == "peers") {
       o.dds.peers.clear();
       std::stringstream ss(v);
       for (std::string p; std::getline(ss, p, ',');)
         if (!p.empty()) o.dds.peers.push_back(p);
-    } else if (k == "insecure") o.dds.insecure = parse_bool(k, v);
-    else if (k == "partition") o.partition = v;
-    else if (k == "pose_topic") o.pose_topic = v;
-    else if (k == "twist_topic") o.twist_topic = v;
-    else if (k == "buttons_topic") o.buttons_topic = v;
-    else if (k == "wrench_topic") o.wrench_topic = v;
+    } else if (k == "insecure")
+      o.dds.insecure = parse_bool(k, v);
+    else if (k == "partition")
+      o.partition = v;
+    else if (k == "pose_topic")
+      o.pose_topic = v;
+    else if (k == "twist_topic")
+      o.twist_topic = v;
+    else if (k == "buttons_topic")
+      o.buttons_topic = v;
+    else if (k == "wrench_topic")
+      o.wrench_topic = v;
     else if (k == "wrench_type") {
-      if (v == "wrench") o.wrench_type = WrenchType::kWrenchStamped;
-      else if (v == "array") o.wrench_type = WrenchType::kFloat64MultiArray;
-      else bad(k, v, "expected wrench (geometry_msgs/WrenchStamped) or array (std_msgs/Float64MultiArray)");
-    } else if (k == "frame_id") o.frame_id = v;
-    else if (k == "clutch_button") o.clutch_button = parse_int(k, v, -1, 1023);
-    else if (k == "gripper_button") o.gripper_button = parse_int(k, v, -1, 1023);
-    else if (k == "stale_after_s") o.stale_after_s = parse_double(k, v);
-    else if (k == "connect_timeout_s") o.connect_timeout_s = parse_double(k, v);
-    else if (k == "max_force_N") o.max_force_N = parse_double(k, v);
-    else if (k == "max_torque_Nm") o.max_torque_Nm = parse_double(k, v);
+      if (v == "wrench")
+        o.wrench_type = WrenchType::kWrenchStamped;
+      else if (v == "array")
+        o.wrench_type = WrenchType::kFloat64MultiArray;
+      else
+        bad(k, v, "expected wrench (geometry_msgs/WrenchStamped) or array (std_msgs/Float64MultiArray)");
+    } else if (k == "frame_id")
+      o.frame_id = v;
+    else if (k == "clutch_button")
+      o.clutch_button = parse_int(k, v, -1, 1023);
+    else if (k == "gripper_button")
+      o.gripper_button = parse_int(k, v, -1, 1023);
+    else if (k == "stale_after_s")
+      o.stale_after_s = parse_double(k, v);
+    else if (k == "connect_timeout_s")
+      o.connect_timeout_s = parse_double(k, v);
+    else if (k == "max_force_N")
+      o.max_force_N = parse_double(k, v);
+    else if (k == "max_torque_Nm")
+      o.max_torque_Nm = parse_double(k, v);
   }
   o.validate();
   return o;
@@ -167,8 +186,9 @@ void Ros2DeviceOptions::validate() const {
   try {
     d.validate();
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("ros2 device: ") + e.what() +
-                                " (device options: interface=lo, or insecure=true; DDS Security through CYCLONEDDS_URI)");
+    throw std::invalid_argument(
+        std::string("ros2 device: ") + e.what() +
+        " (device options: interface=lo, or insecure=true; DDS Security through CYCLONEDDS_URI)");
   }
   auto topic = [](const char* what, const std::string& t) {
     try {
@@ -184,9 +204,11 @@ void Ros2DeviceOptions::validate() const {
   if (clutch_button < -1 || gripper_button < -1)
     throw std::invalid_argument("ros2 device: button indices must be >= 0 (or -1: none)");
   if (clutch_button >= 0 && clutch_button == gripper_button)
-    throw std::invalid_argument("ros2 device: clutch_button and gripper_button are both " + std::to_string(clutch_button));
+    throw std::invalid_argument("ros2 device: clutch_button and gripper_button are both " +
+                                std::to_string(clutch_button));
   if (!(stale_after_s > 0.0 && stale_after_s <= 10.0))
-    throw std::invalid_argument("ros2 device: stale_after_s must be in (0, 10] s, got " + std::to_string(stale_after_s));
+    throw std::invalid_argument("ros2 device: stale_after_s must be in (0, 10] s, got " +
+                                std::to_string(stale_after_s));
   if (!(connect_timeout_s >= 0.0 && connect_timeout_s <= 600.0))
     throw std::invalid_argument("ros2 device: connect_timeout_s must be in [0, 600] s, got " +
                                 std::to_string(connect_timeout_s));
@@ -225,7 +247,8 @@ struct Ros2Device::Impl {
 
       pose_reader = make_reader(opt.pose_topic, &geometry_msgs_msg_dds__PoseStamped__desc, tq, bq, &Impl::on_pose);
       if (!opt.twist_topic.empty())
-        twist_reader = make_reader(opt.twist_topic, &geometry_msgs_msg_dds__TwistStamped__desc, tq, bq, &Impl::on_twist);
+        twist_reader =
+            make_reader(opt.twist_topic, &geometry_msgs_msg_dds__TwistStamped__desc, tq, bq, &Impl::on_twist);
       if (!opt.buttons_topic.empty())  // reliable: a lost clutch edge would stick
         buttons_reader = make_reader(opt.buttons_topic, &sensor_msgs_msg_dds__Joy__desc, tq, tq, &Impl::on_buttons);
       const std::string w = dds_topic_name(opt.effective_wrench_topic());
@@ -247,7 +270,8 @@ struct Ros2Device::Impl {
   dds_entity_t make_reader(const std::string& ros_topic, const dds_topic_descriptor_t* desc, const dds_qos_t* topic_qos,
                            const dds_qos_t* reader_qos, void (*on_data)(dds_entity_t, void*)) {
     const std::string name = dds_topic_name(ros_topic);
-    const dds_entity_t t = check(dds_create_topic(participant, desc, name.c_str(), topic_qos, nullptr), "topic " + name);
+    const dds_entity_t t =
+        check(dds_create_topic(participant, desc, name.c_str(), topic_qos, nullptr), "topic " + name);
     dds_listener_t* l = dds_create_listener(this);
     dds_lset_data_available(l, on_data);
     const dds_entity_t r = dds_create_reader(subscriber, t, reader_qos, l);
@@ -374,9 +398,9 @@ struct Ros2Device::Impl {
     dds_return_t rc;
     if (opt.wrench_type == WrenchType::kWrenchStamped) {
       geometry_msgs_msg_dds__WrenchStamped_ w{};
-      const auto wall = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                            std::chrono::system_clock::now().time_since_epoch())
-                            .count();
+      const auto wall =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+              .count();
       w.header.stamp.sec = static_cast<std::int32_t>(wall / 1000000000);
       w.header.stamp.nanosec = static_cast<std::uint32_t>(wall % 1000000000);
       w.header.frame_id = const_cast<char*>(opt.frame_id.c_str());
@@ -452,7 +476,8 @@ hw::DeviceCapabilities Ros2Device::capabilities() const {
 
 void Ros2Device::configure(const hw::DeviceConfig& config) {
   if (active()) throw std::logic_error("ros2 device: configure() while active");
-  if (!(config.period_s > 0.0 && config.period_s <= 0.1)) throw std::invalid_argument("device period_s must be in (0, 0.1]");
+  if (!(config.period_s > 0.0 && config.period_s <= 0.1))
+    throw std::invalid_argument("device period_s must be in (0, 0.1]");
   if (!config.scale.allFinite()) throw std::invalid_argument("device scale must be finite");
   if (!config.deadband.allFinite() || (config.deadband.array() < 0.0).any())
     throw std::invalid_argument("device deadband must be finite and >= 0");

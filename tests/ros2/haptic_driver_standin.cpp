@@ -67,17 +67,28 @@ int main(int argc, char** argv) {
   double rate_hz = 200.0, max_run_s = 30.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--domain") domain = static_cast<std::uint32_t>(std::stoul(v));
-    else if (k == "--iface") iface = v;
-    else if (k == "--partition") partition = v;
-    else if (k == "--pose") pose = numbers(v);
-    else if (k == "--twist") twist = numbers(v);
-    else if (k == "--buttons") buttons_d = numbers(v);
-    else if (k == "--wrench-type") wrench_type = v;
-    else if (k == "--wrench-topic") wrench_topic = v;
-    else if (k == "--rate-hz") rate_hz = std::stod(v);
-    else if (k == "--max-run-s") max_run_s = std::stod(v);
-    else if (k == "--summary") summary = v;
+    if (k == "--domain")
+      domain = static_cast<std::uint32_t>(std::stoul(v));
+    else if (k == "--iface")
+      iface = v;
+    else if (k == "--partition")
+      partition = v;
+    else if (k == "--pose")
+      pose = numbers(v);
+    else if (k == "--twist")
+      twist = numbers(v);
+    else if (k == "--buttons")
+      buttons_d = numbers(v);
+    else if (k == "--wrench-type")
+      wrench_type = v;
+    else if (k == "--wrench-topic")
+      wrench_topic = v;
+    else if (k == "--rate-hz")
+      rate_hz = std::stod(v);
+    else if (k == "--max-run-s")
+      max_run_s = std::stod(v);
+    else if (k == "--summary")
+      summary = v;
     else {
       std::fprintf(stderr, "haptic standin: unknown option %s\n", k.c_str());
       return 2;
@@ -111,16 +122,18 @@ int main(int argc, char** argv) {
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   auto writer = [&](const dds_topic_descriptor_t* d, const char* name) {
-    return check(dds_create_writer(pub, check(dds_create_topic(pp, d, name, q, nullptr), "topic"), q, nullptr), "writer");
+    return check(dds_create_writer(pub, check(dds_create_topic(pp, d, name, q, nullptr), "topic"), q, nullptr),
+                 "writer");
   };
   const dds_entity_t pose_w = writer(&geometry_msgs_msg_dds__PoseStamped__desc, "rt/fd/ee_pose");
   const dds_entity_t twist_w = writer(&geometry_msgs_msg_dds__TwistStamped__desc, "rt/fd/ee_twist");
   const dds_entity_t joy_w = writer(&sensor_msgs_msg_dds__Joy__desc, "rt/fd/buttons");
   const bool array = wrench_type == "array";
-  const dds_topic_descriptor_t* wd = array ? &std_msgs_msg_dds__Float64MultiArray__desc : &geometry_msgs_msg_dds__WrenchStamped__desc;
-  const dds_entity_t wrench_r =
-      check(dds_create_reader(sub, check(dds_create_topic(pp, wd, wrench_topic.c_str(), q, nullptr), "topic"), q, nullptr),
-            "reader");
+  const dds_topic_descriptor_t* wd =
+      array ? &std_msgs_msg_dds__Float64MultiArray__desc : &geometry_msgs_msg_dds__WrenchStamped__desc;
+  const dds_entity_t wrench_r = check(
+      dds_create_reader(sub, check(dds_create_topic(pp, wd, wrench_topic.c_str(), q, nullptr), "topic"), q, nullptr),
+      "reader");
   dds_delete_qos(q);
 
   std::vector<std::int32_t> buttons;

@@ -48,10 +48,13 @@ using nudge::ros2::Ros2Device;
 // Domains 1..99 (the slave tests use 100..219) and a partition of this process: parallel
 // ctest runs (one process per test) do not see each other's samples.
 std::uint32_t test_domain(int offset) { return 1 + static_cast<std::uint32_t>((getpid() * 7 + offset) % 99); }
-std::string test_partition(int offset) { return "nudge_dev_test_" + std::to_string(getpid()) + "_" + std::to_string(offset); }
+std::string test_partition(int offset) {
+  return "nudge_dev_test_" + std::to_string(getpid()) + "_" + std::to_string(offset);
+}
 
 TimeNs steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 // Polls `done` (1 ms apart) until it holds or `timeout_s` passed.
@@ -202,12 +205,14 @@ class DriverStandIn {
 };
 
 std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 // An active device and its stand-in, matched both ways.
 struct Rig {
-  explicit Rig(int offset, DeviceConfig cfg, bool array = false, const std::string& wrench_topic = "rt/fd/wrench_command") {
+  explicit Rig(int offset, DeviceConfig cfg, bool array = false,
+               const std::string& wrench_topic = "rt/fd/wrench_command") {
     device.configure(cfg);
     device.activate();
     standin = std::make_unique<DriverStandIn>(test_domain(offset), test_partition(offset), array, wrench_topic);
@@ -419,7 +424,8 @@ TEST(Ros2Device, ReadsPoseTwistButtonsAndPublishesTheSaturatedWrench) {
     EXPECT_TRUE(dev.write(tau));  // a tick: writes again until the stand-in has it
     drv.newest_wrench(got, &frame, &stamp_s);
     return (got - want).cwiseAbs().maxCoeff() < 1e-12;
-  })) << "stand-in got " << got.transpose();
+  })) << "stand-in got "
+      << got.transpose();
   EXPECT_NEAR(got.head<3>().norm(), 5.0, 1e-12);
   EXPECT_EQ(frame, "fd_base");
   EXPECT_NEAR(stamp_s, wall_ns() * 1e-9, 5.0);
@@ -429,7 +435,8 @@ TEST(Ros2Device, ReadsPoseTwistButtonsAndPublishesTheSaturatedWrench) {
     dev.write(tau);
     drv.newest_wrench(got);
     return std::abs(got[5] - 0.5) < 1e-12 && std::abs(got[2] - 1.0) < 1e-12;
-  })) << "stand-in got " << got.transpose();
+  })) << "stand-in got "
+      << got.transpose();
   EXPECT_GE(dev.counters().saturated_wrenches, 1u);
 
   // A NaN wrench: zero is published, never the NaN.
@@ -440,7 +447,8 @@ TEST(Ros2Device, ReadsPoseTwistButtonsAndPublishesTheSaturatedWrench) {
     drv.newest_wrench(got);
     saw_nan = saw_nan || !got.allFinite();
     return got == Wrench::Zero();
-  })) << "stand-in got " << got.transpose();
+  })) << "stand-in got "
+      << got.transpose();
   EXPECT_FALSE(saw_nan);
   EXPECT_GE(dev.counters().non_finite_wrenches, 1u);
 
@@ -455,7 +463,8 @@ TEST(Ros2Device, ReadsPoseTwistButtonsAndPublishesTheSaturatedWrench) {
   ASSERT_TRUE(eventually([&] {
     drv.newest_wrench(got);
     return got == Wrench::Zero();
-  })) << "no zero wrench after deactivate(): " << got.transpose();
+  })) << "no zero wrench after deactivate(): "
+      << got.transpose();
   EXPECT_FALSE(dev.read(s, steady_ns()));
   EXPECT_FALSE(dev.write(tau));
 }
@@ -601,11 +610,12 @@ TEST(Ros2Device, AgainstADriverInAnotherProcess) {
   const int off = 5;
   const AxisAngle rot{0.2, -1.0, 0.4, 1.3};
   char pose[256];
-  std::snprintf(pose, sizeof pose, "0.015,0.025,-0.035,%.17g,%.17g,%.17g,%.17g", rot.qw(), rot.qx(), rot.qy(), rot.qz());
-  StandInProcess standin({"--domain", std::to_string(test_domain(off)), "--iface", "lo", "--partition",
-                          test_partition(off), "--pose", pose, "--twist", "0.5,-0.25,0.125,1,-2,4", "--buttons",
-                          "1,1,0", "--wrench-type", "wrench", "--rate-hz", "200"},
-                         testing::TempDir() + "ros2_haptic_standin_" + std::to_string(getpid()) + ".txt");
+  std::snprintf(pose, sizeof pose, "0.015,0.025,-0.035,%.17g,%.17g,%.17g,%.17g", rot.qw(), rot.qx(), rot.qy(),
+                rot.qz());
+  StandInProcess standin(
+      {"--domain", std::to_string(test_domain(off)), "--iface", "lo", "--partition", test_partition(off), "--pose",
+       pose, "--twist", "0.5,-0.25,0.125,1,-2,4", "--buttons", "1,1,0", "--wrench-type", "wrench", "--rate-hz", "200"},
+      testing::TempDir() + "ros2_haptic_standin_" + std::to_string(getpid()) + ".txt");
   ASSERT_TRUE(standin.running());
 
   DeviceConfig cfg = loopback_config(off);
@@ -627,11 +637,13 @@ TEST(Ros2Device, AgainstADriverInAnotherProcess) {
   // had time to take some; then its newest is the saturated wrench.
   Wrench tau;
   tau << -6.0, 0.0, 8.0, 0.0, 0.3, 0.0;
-  ASSERT_TRUE(eventually([&] {
-    dev.write(tau);
-    const auto c = dev.counters();
-    return c.matched_wrench_readers > 0 && c.wrenches_published > 500;
-  }, 20.0));
+  ASSERT_TRUE(eventually(
+      [&] {
+        dev.write(tau);
+        const auto c = dev.counters();
+        return c.matched_wrench_readers > 0 && c.wrenches_published > 500;
+      },
+      20.0));
 
   // The driver goes silent: within a bounded time read() says invalid.
   standin.silence();

@@ -50,17 +50,17 @@ enum class WrenchType { kWrenchStamped, kFloat64MultiArray };
 
 struct Ros2DeviceOptions {
   net::DdsOptions dds = default_device_dds();  // domain, interface, peers, insecure (as ros2 slave)
-  std::string partition;                      // "" = the default partition (ROS 2's)
+  std::string partition;                       // "" = the default partition (ROS 2's)
   std::string pose_topic = "/fd/ee_pose";
-  std::string twist_topic = "/fd/ee_twist";    // "" = finite difference of the poses
-  std::string buttons_topic = "/fd/buttons";   // "" = no buttons
+  std::string twist_topic = "/fd/ee_twist";   // "" = finite difference of the poses
+  std::string buttons_topic = "/fd/buttons";  // "" = no buttons
   WrenchType wrench_type = WrenchType::kWrenchStamped;
-  std::string wrench_topic;                    // "" = /fd/wrench_command or /fd/fd_controller/commands
-  std::string frame_id = "fd_base";            // header.frame_id of the WrenchStamped
-  int clutch_button = 0;                       // index in Joy.buttons; -1 = none
-  int gripper_button = 1;                      // -1 = none
-  double stale_after_s = 0.1;                  // (0, 10]
-  double connect_timeout_s = 10.0;             // activate() waits this long for a pose; 0 = no wait
+  std::string wrench_topic;                        // "" = /fd/wrench_command or /fd/fd_controller/commands
+  std::string frame_id = "fd_base";                // header.frame_id of the WrenchStamped
+  int clutch_button = 0;                           // index in Joy.buttons; -1 = none
+  int gripper_button = 1;                          // -1 = none
+  double stale_after_s = 0.1;                      // (0, 10]
+  double connect_timeout_s = 10.0;                 // activate() waits this long for a pose; 0 = no wait
   double max_force_N = 10.0, max_torque_Nm = 1.0;  // saturation of the published wrench, > 0
 
   // ROS_DOMAIN_ID and ROS_LOCALHOST_ONLY, as Ros2SlaveOptions::default_dds().
