@@ -494,6 +494,7 @@ void Ros2Device::activate() {
   impl_ = std::make_unique<Impl>(opt_, cfg_);
   current_ = hw::MasterSample{};
   twist_.setZero();
+  twist_fresh_ns_ = 0;
   buttons_ = 0;
   clutch_ = gripper_ = false;
   have_pose_ = false;
@@ -530,7 +531,12 @@ bool Ros2Device::read(hw::MasterSample& out, hw::TimeNs now_ns) noexcept {
     if (i.twist_reader == 0) twist_ = p.xd;
   }
   TwistSample t;
-  if (i.twists.read(t)) twist_ = t.xd;
+  if (i.twists.read(t)) {
+    twist_ = t.xd;
+    twist_fresh_ns_ = now_ns;
+  } else if (i.twist_reader != 0 && 1e-9 * static_cast<double>(now_ns - twist_fresh_ns_) > opt_.stale_after_s) {
+    twist_.setZero();  // a silent twist topic: no phantom velocity (the coupling would damp it)
+  }
   ButtonSample b;
   if (i.button_states.read(b)) {
     buttons_ = b.bits;

@@ -411,6 +411,7 @@ TEST(Ros2Device, ReadsPoseTwistButtonsAndPublishesTheSaturatedWrench) {
   drv.pose(0.02, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, t + 10000000);
   ASSERT_TRUE(eventually([&] { return dev.read(s, fresh + 700'000'000) && s.x[0] == 0.02; }));
   EXPECT_EQ(s.x.tail<3>(), Vec6::Zero().tail<3>()) << "identity quaternion -> zero rotation vector";
+  EXPECT_EQ(s.xd, Vec6::Zero()) << "the twist, 0.7 s old, is stale: not held";
 
   // The wrench: force (3, 4, 12) N (|f| = 13) saturated to 5 N along it; torque 0.3 N·m kept.
   Wrench tau;

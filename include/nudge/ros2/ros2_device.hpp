@@ -33,7 +33,8 @@
 // write() allocate nothing, take no lock and do no I/O (tests/ros2/test_ros2_device.cpp).
 //
 // Staleness: no new pose for stale_after_s of read()'s clock (now_ns) -> read() returns false
-// and the sample is invalid; the loop's watchdog then fades the cues and stops the slave.
+// and the sample is invalid; the loop's watchdog then fades the cues and stops the slave. No
+// new twist for stale_after_s -> xd = 0 (a held velocity would be damped as if real).
 // A non-finite wrench is never published: zero is (counted).
 #include <atomic>
 #include <cstdint>
@@ -131,7 +132,8 @@ class Ros2Device final : public hw::MasterDevice {
   std::uint32_t buttons_ = 0;
   bool clutch_ = false, gripper_ = false;
   bool have_pose_ = false;
-  hw::TimeNs fresh_ns_ = 0;  // read()'s now_ns when the newest pose was first seen
+  hw::TimeNs fresh_ns_ = 0;        // read()'s now_ns when the newest pose was first seen
+  hw::TimeNs twist_fresh_ns_ = 0;  // ... the newest twist
 };
 
 }  // namespace nudge::ros2
