@@ -42,6 +42,7 @@ namespace {
 struct LoopOptions {
   double seconds = 10.0;
   std::string device = "sim";
+  std::vector<std::string> device_options;  // KEY=VALUE, the backend's (docs/devices.md)
   std::string condition = "S+PV";
   std::string json;
   double hand_force_N = 0.0;  // sim device: sinusoidal hand push along x (0: handle at rest)
@@ -93,6 +94,7 @@ int run_loop(const LoopOptions& o) {
                                   : nudge::devices::make_master_device(o.device);
   nudge::hw::DeviceConfig dcfg = device->default_config();
   dcfg.period_s = settings.common.dt_s;
+  dcfg.options = nudge::app::parse_device_options(o.device_options);
   device->configure(dcfg);
   auto* sim_dev = dynamic_cast<nudge::devices::SimMasterDevice*>(device.get());
 
@@ -251,6 +253,8 @@ nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print
                             auto o = std::make_shared<LoopOptions>();
                             nudge::app::deprecated_alias(sub, "--seconds", sub.add_option("--duration", o->seconds, "How long to run (s)"));
                             sub.add_option("--device", o->device, nudge::app::device_help());
+                            sub.add_option("--device-option", o->device_options,
+                                           "KEY=VALUE for the device backend, repeated (docs/devices.md)");
                             sub.add_option("--condition", o->condition, "S+PV, S+VV, T+PV or T+VV");
                             sub.add_option("--json", o->json, "Write the timing report to this file");
                             sub.add_option("--hand-force", o->hand_force_N,

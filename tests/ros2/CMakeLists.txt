@@ -22,6 +22,13 @@ if(TARGET nudge_devices)
   add_dependencies(nudge_ros2_tests nudge_ros2_device_tests)  # `ninja nudge_ros2_tests` builds both
 endif()
 
+# The whole loop on the ros2 master device: `nudge loop --device ros2` against the stand-in.
+if(TARGET nudge AND TARGET haptic_driver_standin)
+  add_test(NAME ros2_loop_device
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loop_device.sh $<TARGET_FILE:nudge> $<TARGET_FILE:haptic_driver_standin>)
+  set_tests_properties(ros2_loop_device PROPERTIES LABELS ros2 TIMEOUT 90)
+endif()
+
 # The independent ROS 2 client (@foxglove/ros2, npm folder tests/ros2/peer) in a private
 # network namespace: root only (skipped with 77 otherwise), like tests/netns.
 if(TARGET nudge)

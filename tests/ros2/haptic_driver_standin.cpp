@@ -7,11 +7,13 @@
 //   - takes geometry_msgs/WrenchStamped (--wrench-type wrench) or std_msgs/Float64MultiArray
 //     (array) on --wrench-topic, keeps the newest;
 //   - SIGUSR1: stops publishing (the driver went silent); SIGTERM/SIGINT: writes --summary
-//     and exits. Exits by itself after --max-run-s.
+//     (counts, the newest wrench, the largest force taken) and exits. Exits by itself after --max-run-s.
 // QoS as rclcpp's default publishers and subscriptions: reliable, volatile (depth 1 here).
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -140,6 +142,7 @@ int main(int argc, char** argv) {
   for (double b : buttons_d) buttons.push_back(static_cast<std::int32_t>(b));
   long sent = 0, wrenches = 0, bad_wrenches = 0;
   double last[6] = {0, 0, 0, 0, 0, 0};
+  double max_force_N = 0.0, max_torque_Nm = 0.0;  // largest |f|, |τ| taken
   std::string last_frame;
   const auto t0 = std::chrono::steady_clock::now();
   auto next = t0;
@@ -175,6 +178,8 @@ int main(int argc, char** argv) {
         dds_sample_free(&m, wd, DDS_FREE_CONTENTS);
       }
     }
+    max_force_N = std::max(max_force_N, std::sqrt(last[0] * last[0] + last[1] * last[1] + last[2] * last[2]));
+    max_torque_Nm = std::max(max_torque_Nm, std::sqrt(last[3] * last[3] + last[4] * last[4] + last[5] * last[5]));
     if (g_silent) continue;
     geometry_msgs_msg_dds__PoseStamped_ ps{};
     stamp(ps.header);
@@ -196,7 +201,8 @@ int main(int argc, char** argv) {
     f.precision(17);
     f << "sent " << sent << "\nwrenches " << wrenches << "\nbad_wrenches " << bad_wrenches << "\nlast_wrench";
     for (double v : last) f << ' ' << v;
-    f << "\nframe_is_fd_base " << (last_frame == "fd_base" ? 1 : 0) << '\n';
+    f << "\nframe_is_fd_base " << (last_frame == "fd_base" ? 1 : 0) << "\nmax_force_N " << max_force_N
+      << "\nmax_torque_Nm " << max_torque_Nm << '\n';
   }
   dds_delete(pp);
   return 0;
