@@ -23,6 +23,7 @@
 #include <cstdlib>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -100,7 +101,7 @@ inline std::string join(const std::vector<std::string>& v, std::string_view sep)
 // Every master-device backend devices::make_master_device knows (tests/app checks this list
 // against the library's), whether or not it was compiled in.
 inline const std::vector<std::string>& master_device_names() {
-  static const std::vector<std::string> names{"sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd"};
+  static const std::vector<std::string> names{"sim", "remote", "spacemouse", "gamepad", "virtuose", "dhd", "ros2"};
   return names;
 }
 
@@ -123,6 +124,20 @@ inline std::string device_help() {
   std::string s = "Master device";
   if (!missing.empty()) s += " (not in this build: " + join(missing, ", ") + ")";
   return s;
+}
+
+// --device-option KEY=VALUE (repeated) -> DeviceConfig::options. The backend's configure()
+// refuses keys it does not know; here: no '=', an empty key, a key given twice.
+inline std::map<std::string, std::string> parse_device_options(const std::vector<std::string>& kv) {
+  std::map<std::string, std::string> out;
+  for (const auto& s : kv) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument("--device-option '" + s + "': expected KEY=VALUE");
+    if (!out.emplace(s.substr(0, eq), s.substr(eq + 1)).second)
+      throw std::invalid_argument("--device-option: '" + s.substr(0, eq) + "' given twice");
+  }
+  return out;
 }
 
 // Accepts every backend name (one not compiled in is accepted here and refused, with the
