@@ -132,7 +132,14 @@ struct Ros2Slave::Impl {
       }
       dds_listener_t* l = dds_create_listener(this);
       dds_lset_data_available(l, &Impl::on_data);
-      js_reader = check(dds_create_reader(subscriber, js_topic, q, l), "reader " + js);
+      // The joint-state reader asks only best effort: a reliable reader never matches a
+      // best-effort writer (DDS's requested/offered rule), and drivers publish joint states
+      // both ways; keep-last-1 of the newest state is all the tick uses.
+      dds_qos_t* qr = dds_create_qos();
+      dds_copy_qos(qr, q);
+      dds_qset_reliability(qr, DDS_RELIABILITY_BEST_EFFORT, 0);
+      js_reader = check(dds_create_reader(subscriber, js_topic, qr, l), "reader " + js);
+      dds_delete_qos(qr);
       dds_delete_listener(l);
       dds_delete_qos(q);
     } catch (...) {

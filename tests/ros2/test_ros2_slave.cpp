@@ -233,7 +233,9 @@ TEST(Ros2Slave, FollowsARos2ControlStandInAndStopsWhenItGoesSilent) {
   const auto c_slave = slave.counters();
   auto s = standin.stop();
   ASSERT_FALSE(s.empty()) << "stand-in did not exit or wrote no summary";
-  EXPECT_GT(s["commands"][0], 100);
+  // Commands flow: the writer thread sends the newest (keep last 1), so a loaded machine
+  // coalesces some of the 800 ticks' commands (83 taken seen with two CPU hogs).
+  EXPECT_GT(s["commands"][0], 20);
   EXPECT_EQ(s["bad_commands"][0], 0);
   ASSERT_EQ(s["last_command"].size(), 6u);
   for (double v : s["last_command"]) EXPECT_EQ(v, 0.0) << "the last command after the stop is not zero";

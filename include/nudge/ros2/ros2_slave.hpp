@@ -9,7 +9,8 @@
 //
 // QoS (as ros2_control's controllers and joint_state_broadcaster use them, rclcpp's
 // "system default" = reliable, volatile, keep last):
-//   joint states: reader reliable, volatile, keep last 1 (matches reliable and best-effort writers)
+//   joint states: reader best effort, volatile, keep last 1 (matches reliable and best-effort
+//                 writers: a reliable reader would match only reliable ones)
 //   commands, gripper: writer reliable, volatile, keep last 1
 //
 // Threads. Construction and destruction (not real-time) make the participant, the topics,
