@@ -22,6 +22,7 @@
 #include "nudge/ros2/ros2_slave.hpp"
 #include "sensor_msgs/msg/Joy.h"
 #include "std_msgs/msg/Float64MultiArray.h"
+#include "dds_node.hpp"
 #include "wire.hpp"  // src/net: the hardened CDR -> sample conversion (XCDR1 only)
 
 namespace nudge::ros2 {
@@ -223,15 +224,10 @@ struct Ros2Device::Impl {
     // Shared with the nudge link's endpoints when they use the same domain id (and network).
     domain.emplace(opt.dds.domain_id, opt.dds.cyclone_config());
     try {
-      participant = check(dds_create_participant(opt.dds.domain_id, nullptr, nullptr), "create participant");
-      dds_qos_t* pq = dds_create_qos();
-      if (!opt.partition.empty()) {
-        const char* part = opt.partition.c_str();
-        dds_qset_partition(pq, 1, &part);
-      }
-      publisher = check(dds_create_publisher(participant, pq, nullptr), "create publisher");
-      subscriber = check(dds_create_subscriber(participant, pq, nullptr), "create subscriber");
-      dds_delete_qos(pq);
+      const detail::DdsNode node = detail::make_dds_node(opt.dds.domain_id, opt.partition, "ros2 device");
+      participant = node.participant;
+      publisher = node.publisher;
+      subscriber = node.subscriber;
 
       // The topics' own QoS: reliable, volatile, keep last 1 (rclcpp's default but depth).
       dds_qos_t* tq = dds_create_qos();

@@ -16,6 +16,7 @@
 #include "sensor_msgs/msg/JointState.h"
 #include "std_msgs/msg/Bool.h"
 #include "std_msgs/msg/Float64MultiArray.h"
+#include "dds_node.hpp"
 #include "wire.hpp"  // src/net: the hardened CDR -> sample conversion (XCDR1 only)
 
 namespace nudge::ros2 {
@@ -103,15 +104,10 @@ struct Ros2Slave::Impl {
     // Shared with the nudge link's endpoints when they use the same domain id (and network).
     domain.emplace(opt.dds.domain_id, opt.dds.cyclone_config());
     try {
-      participant = check(dds_create_participant(opt.dds.domain_id, nullptr, nullptr), "create participant");
-      dds_qos_t* pq = dds_create_qos();
-      if (!opt.partition.empty()) {
-        const char* part = opt.partition.c_str();
-        dds_qset_partition(pq, 1, &part);
-      }
-      publisher = check(dds_create_publisher(participant, pq, nullptr), "create publisher");
-      subscriber = check(dds_create_subscriber(participant, pq, nullptr), "create subscriber");
-      dds_delete_qos(pq);
+      const detail::DdsNode node = detail::make_dds_node(opt.dds.domain_id, opt.partition, "ros2");
+      participant = node.participant;
+      publisher = node.publisher;
+      subscriber = node.subscriber;
 
       // ros2_control's QoS: rclcpp's default (reliable, volatile, keep last) for the command
       // subscriptions of forward_command_controller and for joint_state_broadcaster.
