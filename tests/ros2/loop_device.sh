@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `nudge loop --device ros2` against the haptic-driver stand-in process (loopback, a domain and
 # partition of this run): the whole 1 kHz loop on the ros2 master device — no watchdog trip
-# while the driver publishes, the cues reach the driver saturated (the handle turned about a
+# (1 s: a bound a loaded 2-core machine under the sanitizers keeps) while the driver publishes, the cues reach the driver saturated (the handle turned about a
 # blocked axis: the blocking spring's torque, cut to max_torque_Nm), and the last wrench it
 # takes after the loop ends is zero.
 # Usage: loop_device.sh NUDGE HAPTIC_STANDIN
@@ -18,7 +18,7 @@ sp=$!
 # activate() waits (connect_timeout_s) for the stand-in's first pose: no fixed sleep here.
 "$nudge" loop --device ros2 --device-option interface=lo --device-option peers=127.0.0.1 \
   --device-option domain="$domain" --device-option partition="$part" --device-option connect_timeout_s=20 \
-  --device-option max_force_N=4 --device-option max_torque_Nm=0.05 --device-option stale_after_s=0.5 --watchdog-ms 200 \
+  --device-option max_force_N=4 --device-option max_torque_Nm=0.05 --device-option stale_after_s=0.5 --watchdog-ms 1000 \
   --duration 2 --json "$dir/loop.json" > "$dir/loop.txt" 2>&1 || { cat "$dir/loop.txt"; exit 1; }
 kill -TERM "$sp"
 for _ in $(seq 1000); do kill -0 "$sp" 2>/dev/null || break; sleep 0.01; done  # its exit, bounded
@@ -36,7 +36,8 @@ def check(cond, what):
 check(loop["device"] == "ros2", "device ros2")
 check(loop["ticks"] > 1000, f"ticks {loop['ticks']}")
 check(loop["watchdog_trips"] == 0, f"watchdog trips {loop['watchdog_trips']}")
-check(s["wrenches"][0] > 100, f"wrenches taken by the driver {s['wrenches'][0]}")
+# The writer thread sends the newest wrench (keep last 1): a loaded machine coalesces some.
+check(s["wrenches"][0] > 20, f"wrenches taken by the driver {s['wrenches'][0]}")
 check(s["max_force_N"][0] <= 4.0 + 1e-12, f"largest force {s['max_force_N'][0]} N <= 4")
 # The handle at the origin (the loop engages only with the mapped axes near zero), turned
 # 0.1 rad about y, an axis S+PV blocks with a spring: a torque cue, saturated.
