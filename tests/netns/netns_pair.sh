@@ -153,7 +153,7 @@ PY
     # over 2 ms is a scheduling stall, reported and repeated (up to 3 attempts; so is a cut that
     # finds the arm at rest between two of the operator's submovements). Any attempt
     # whose loop ran on time must have the joint command zero within 10 ms.
-    for attempt in 1 2 3; do
+    for attempt in 1 2 3 4; do
       rm -f "$TMP/slave.json" "$TMP/master.json"
       start_slave "_$attempt"
       ip netns exec "$NSM" "$NUDGE" master $COMMON $NODE_FLAGS $SEC_M --iface $AM --peer $AS --duration 20 --keep-running \
@@ -162,7 +162,7 @@ PY
       PIDS+=($MASTER)
       # Discovery, then the cut while the simulated operator moves the robot (its first
       # submovement runs from about 0.7 s to 3 s of the trial; by about 9 s the arm is at rest).
-      CUT_S=(0 ${NUDGE_CUT_AFTER_S:-2.0} 2.5 1.5)
+      CUT_S=(0 ${NUDGE_CUT_AFTER_S:-2.0} 2.5 1.5 3.0)
       sleep ${CUT_S[$attempt]}
       ip netns exec "$NSS" iptables -I INPUT 1 -i "$VS" -j DROP   # cut: nothing reaches the slave
       sleep 2.5
@@ -178,7 +178,9 @@ ev = d["stop_events"]
 print("attempt %s: %d stop events before the cut (scheduling stalls, see docs/distributed.md), following ticks: %d"
       % (sys.argv[2], len(ev) - 1, d["following_ticks"]))
 print("the cut:", ev[-1] if ev else None)
-if d["following_ticks"] < 500: sys.exit("FAIL: the slave followed the master for less than 0.5 s before the cut")
+if d["following_ticks"] < 500:  # a late handshake on a loaded host: the cut came too early to test the stop
+    print("LATE: the slave followed the master for less than 0.5 s before the cut; repeating")
+    sys.exit(3)
 if not ev: sys.exit("FAIL: no stop after the cut")
 e = ev[-1]
 if e["qd_max_rad_s"] < 0.05:  # the simulated operator paused between submovements at the cut
@@ -203,7 +205,7 @@ PY
       [ $rc = 0 ] && exit 0
       [ $rc = 3 ] || exit 1
     done
-    echo "FAIL: in all 3 attempts the slave's loop was descheduled during the stop or the arm was at rest"
+    echo "FAIL: in all 4 attempts the slave's loop was descheduled during the stop, the arm was at rest or the pair matched late"
     exit 1 ;;
   outsiders|attacks)
     [ -x "$DDSPEER" ] || { echo "FAIL: no ddspeer (NUDGE_DDSPEER)"; exit 1; }
