@@ -45,6 +45,8 @@ robot:                        # the arm (docs/robots.md): the built-in Viper S85
   qdd_max_rad_s2: 10.0        # URDF has no acceleration limits: every joint gets this
   home_deg: []                # nq numbers; empty: the Viper's scene.q_home_deg, or automatic for a URDF
   place_object: given         # or auto: the block moved along its bearing to where the arm grasps it best
+  mount_xyz_m: [0.0, 0.0, 0.0]    # the gripper's mount on the flange (m) ...
+  mount_rpy_deg: [0.0, 0.0, 0.0]  # ... and its roll, pitch, yaw (°, URDF's convention)
 
 scene:
   object: {size_m: [0.21, 0.09, 0.03], mass_kg: 0.28, friction: 0.5, x_m: 0.55, y_m: 0.10,

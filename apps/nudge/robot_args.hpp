@@ -31,7 +31,9 @@ inline sim::RobotSpec robot_spec(const RobotArgs& a, const sim::RobotSpec& from_
   }
   sim::RobotSpec s;
   s.qdd_max_rad_s2 = from_config.qdd_max_rad_s2;
-  s.place_object = from_config.place_object;  // the scene's rule, whichever arm
+  s.place_object = from_config.place_object;  // the scene's rule and gripper mount, whichever arm
+  s.mount_xyz_m = from_config.mount_xyz_m;
+  s.mount_rpy_deg = from_config.mount_rpy_deg;
   const std::filesystem::path p(a.robot);
   if (p.extension() == ".urdf" || a.robot.find('/') != std::string::npos) {
     if (a.base.empty() || a.tip.empty()) throw UsageError("--robot " + a.robot + " needs --base and --tip");

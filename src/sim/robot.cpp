@@ -76,6 +76,8 @@ RobotSpec read_robot(config::Reader& r, const std::filesystem::path& config_dir)
   s.home_deg = r.get_list("home_deg", s.home_deg, 0, kMaxDof, -400.0, 400.0);
   s.place_object = r.get_string("place_object", "given", {"given", "auto"}) == "auto" ? ObjectPlacement::kWithinReach
                                                                                     : ObjectPlacement::kGiven;
+  s.mount_xyz_m = r.get_array<3>("mount_xyz_m", s.mount_xyz_m, -1.0, 1.0);
+  s.mount_rpy_deg = r.get_array<3>("mount_rpy_deg", s.mount_rpy_deg, -360.0, 360.0);
   r.finish();
   if (!s.urdf.empty()) {
     if (s.base_link.empty() || s.tip_link.empty()) r.fail("urdf", "needs base and tip (the chain's links)");
@@ -265,7 +267,9 @@ void sort_by_placement_preference(std::vector<ObjectDistance>& d) {
 }
 
 void set_robot(Scene& scene, const RobotSpec& spec) {
-  const model::Model m = make_robot(spec, flange_T_tool(scene));
+  Scene with_arm = scene;
+  with_arm.robot = spec;  // its gripper mount
+  const model::Model m = make_robot(spec, flange_T_tool(with_arm));
   if (spec.place_object == ObjectPlacement::kGiven) {
     scene.q_home = home_for_block(m, scene, spec);
     scene.robot = spec;

@@ -19,9 +19,17 @@ Pose object_rest_pose(const Scene& s) {
 }
 
 Pose flange_T_tool(const Scene& s) {
-  Pose t = Pose::Identity();
-  t.translation() = Vec3(0.0, 0.0, s.gripper.tcp_offset_m);
-  return t;
+  const auto& xyz = s.robot.mount_xyz_m;
+  const auto& rpy = s.robot.mount_rpy_deg;
+  Pose flange_T_mount = Pose::Identity();
+  flange_T_mount.linear() = (Eigen::AngleAxisd(rpy[2] * kDeg, Vec3::UnitZ()) *
+                             Eigen::AngleAxisd(rpy[1] * kDeg, Vec3::UnitY()) *
+                             Eigen::AngleAxisd(rpy[0] * kDeg, Vec3::UnitX()))
+                                .toRotationMatrix();
+  flange_T_mount.translation() = Vec3(xyz[0], xyz[1], xyz[2]);
+  Pose mount_T_tool = Pose::Identity();
+  mount_T_tool.translation() = Vec3(0.0, 0.0, s.gripper.tcp_offset_m);
+  return flange_T_mount * mount_T_tool;
 }
 
 model::Model scene_robot(const Scene& s) { return make_robot(s.robot, flange_T_tool(s)); }

@@ -170,7 +170,9 @@ StudySummary run_study(const StudyOptions& o) {
   if (o.robot) {
     try {
       sim::RobotSpec spec = *o.robot;
-      spec.place_object = config.scene.robot.place_object;  // the configuration's rule, whichever arm
+      spec.place_object = config.scene.robot.place_object;  // the configuration's rule and mount, whichever arm
+      spec.mount_xyz_m = config.scene.robot.mount_xyz_m;
+      spec.mount_rpy_deg = config.scene.robot.mount_rpy_deg;
       sim::set_robot(config.scene, spec);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(std::string("robot: ") + e.what());

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -153,7 +154,9 @@ TEST(Robot, PlaceObjectAutoMovesAnUnreachableBlockWithinReachOnItsBearing) {
     const auto rank = [&](const ObjectDistance& x) { return x.sigma_min >= 0.9 * best ? (x.out_of_cue_bands ? 0 : 1) : 2; };
     for (std::size_t i = 1; i < d.size(); ++i) {
       EXPECT_LE(rank(d[i - 1]), rank(d[i]));
-      if (rank(d[i - 1]) == rank(d[i])) EXPECT_GE(d[i - 1].sigma_min, d[i].sigma_min);
+      if (rank(d[i - 1]) == rank(d[i])) {
+        EXPECT_GE(d[i - 1].sigma_min, d[i].sigma_min);
+      }
     }
     EXPECT_NEAR(p.norm(), d.front().r_m, 1e-9) << "the most preferred distance (its home exists)";
     EXPECT_GE(d.front().sigma_min, 0.9 * best);
@@ -189,6 +192,57 @@ TEST(Robot, PlaceObjectIsAKeyOfTheRobotSection) {
   EXPECT_LT(std::hypot(c.scene.object_x_m, c.scene.object_y_m), 1.0);
   EXPECT_EQ(parse_trial_config(ur5 + "}\n").scene.robot.place_object, ObjectPlacement::kGiven);
   EXPECT_THAT(message([&] { parse_trial_config(ur5 + ", place_object: sideways}\n"); }), HasSubstr("place_object"));
+}
+
+// robot.mount_xyz_m / mount_rpy_deg: the gripper mounted off the flange axis. The tool pose is
+// flange · mount · (tcp_offset along the mount's z), with the URDF rpy convention written out
+// here by hand; the automatic home and the task adapt (the mean subject succeeds with a 15°
+// tilted mount on the UR5).
+TEST(Robot, TheGripperMountSitsBetweenTheFlangeAndTheTcp) {
+  const auto rx = [](double a) { Mat3 r; r << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a); return r; };
+  const auto ry = [](double a) { Mat3 r; r << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a); return r; };
+  const auto rz = [](double a) { Mat3 r; r << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1; return r; };
+  const double d = std::numbers::pi / 180.0;
+  RobotSpec spec = arms()[0].spec;  // UR5
+  spec.mount_xyz_m = {0.01, -0.02, 0.03};
+  spec.mount_rpy_deg = {10.0, -20.0, 30.0};
+  spec.home_deg = {0, -90, 90, -90, -90, 0};
+  Scene s = default_scene();
+  set_robot(s, spec);
+  const model::Model m = scene_robot(s);
+  const Mat3 r_mount = rz(30 * d) * ry(-20 * d) * rx(10 * d);
+  const Vec3 p_mount(0.01, -0.02, 0.03);
+  for (int k = 0; k < 10; ++k) {
+    JointVec q = JointVec::Zero();
+    for (int i = 0; i < m.nq; ++i) q[i] = 0.3 * std::sin(1.7 * k + i);
+    model::Data fk;
+    model::forward_kinematics(m, q, fk);
+    const Mat3 r_flange = fk.base_T_flange.linear();
+    const Vec3 want_p = fk.base_T_flange.translation() + r_flange * (p_mount + r_mount * Vec3(0, 0, s.gripper.tcp_offset_m));
+    EXPECT_LT((fk.base_T_tool.translation() - want_p).norm(), 1e-12) << k;
+    EXPECT_LT((fk.base_T_tool.linear() - r_flange * r_mount).norm(), 1e-12) << k;
+  }
+  // A tilted mount: the automatic home still points the tool down, and the task works.
+  TrialConfig cfg = default_trial_config();
+  cfg.trial.log_enabled = false;
+  RobotSpec tilted = arms()[0].spec;
+  tilted.mount_rpy_deg = {15.0, 0.0, 0.0};
+  set_robot(cfg.scene, tilted);
+  model::Data home;
+  model::forward_kinematics(scene_robot(cfg.scene), cfg.scene.q_home, home);
+  EXPECT_GT(home.base_T_tool.linear().col(2).dot(-Vec3::UnitZ()), 1.0 - 1e-9);
+  EXPECT_LT(home.base_T_flange.linear().col(2).dot(-Vec3::UnitZ()), std::cos(10 * d)) << "the flange is tilted";
+  for (const control::Condition c : control::kPaperConditions) {
+    SCOPED_TRACE(control::to_string(c));
+    KinematicSlave slave(cfg.scene);
+    EXPECT_TRUE(run_trial(cfg, c, default_subject(), slave, nullptr, 3).success);
+  }
+  // The keys, and their bounds.
+  const std::string ur5 = "robot: {urdf: " + kRobots + "ur5_robot.urdf, base: base_link, tip: tool0";
+  const TrialConfig y = parse_trial_config(ur5 + ", mount_xyz_m: [0.01, -0.02, 0.03], mount_rpy_deg: [10, -20, 30]}\n");
+  EXPECT_EQ(y.scene.robot.mount_rpy_deg[1], -20.0);
+  EXPECT_LT((flange_T_tool(y.scene).linear() - r_mount).norm(), 1e-12);
+  EXPECT_THAT(message([&] { parse_trial_config(ur5 + ", mount_xyz_m: [2, 0, 0]}\n"); }), HasSubstr("mount_xyz_m"));
 }
 
 TEST(Robot, TheBuiltInViperIsUnchanged) {

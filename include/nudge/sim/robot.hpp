@@ -3,6 +3,7 @@
 // URDF chain, and the home pose it starts from (given, or chosen automatically: inside the
 // limits, clear of the cue bands where it can be, far from singularities, the gripper pointing
 // down over the table short of the block). docs/robots.md, "Any arm in a trial or study".
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -33,6 +34,11 @@ struct RobotSpec {
   // kWithinReach: set_robot() moves the block along its bearing to the distance the arm
   // grasps it best (object_distances); the yaw is kept. kGiven: a block out of reach is an error.
   ObjectPlacement place_object = ObjectPlacement::kGiven;
+  // Where the gripper is mounted on the flange (flange -> gripper base): position (m) and
+  // roll-pitch-yaw (°, URDF's convention: R = Rz(yaw) Ry(pitch) Rx(roll)). The TCP is then
+  // scene.gripper.tcp_offset_m along the gripper's z (flange_T_tool()). Zero: on the flange axis.
+  std::array<double, 3> mount_xyz_m{0.0, 0.0, 0.0};
+  std::array<double, 3> mount_rpy_deg{0.0, 0.0, 0.0};
 
   bool is_builtin() const noexcept { return urdf.empty(); }
   // "viper850", or "FILE.urdf (base -> tip)".

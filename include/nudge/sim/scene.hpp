@@ -116,7 +116,8 @@ class LiftDetector {
 
 // Rest pose of the block centre (lying flat on the table).
 Pose object_rest_pose(const Scene& scene);
-// flange -> TCP of the scene's gripper.
+// flange -> TCP of the scene's gripper: its mount on the flange (scene.robot.mount_xyz_m,
+// mount_rpy_deg), then gripper.tcp_offset_m along the gripper's z.
 Pose flange_T_tool(const Scene& scene);
 // The scene's arm (scene.robot: the Viper S850 unless set otherwise) carrying its gripper.
 model::Model scene_robot(const Scene& scene);
