@@ -1,6 +1,6 @@
-# nudge in the ROS 2 ecosystem (docs/ros2.md): a ros2_control arm as a slave and a haptic device
-# driver as a master device, on the ROS 2 types generated from ROS 2's own .msg files
-# (nudge::ros2_msgs, cmake/NudgeRos2Interfaces.cmake),
+# nudge in the ROS 2 ecosystem (docs/ros2.md): a ros2_control arm as a slave, a haptic device
+# driver as a master device and a tracker as the object pose source, on the ROS 2 types
+# generated from ROS 2's own .msg files (nudge::ros2_msgs, cmake/NudgeRos2Interfaces.cmake),
 # over the Cyclone DDS of nudge::net. Needs net (and so Cyclone DDS); skipped without it.
 if(NOT TARGET nudge_net)
   message(STATUS "nudge: module 'ros2' skipped (needs module 'net': Cyclone DDS)")
@@ -9,7 +9,7 @@ endif()
 find_package(CycloneDDS REQUIRED)  # imported targets are directory-scoped
 find_package(Threads REQUIRED)
 nudge_add_module(ros2
-  SOURCES ros2_slave.cpp ros2_device.cpp
+  SOURCES ros2_slave.cpp ros2_device.cpp ros2_object_source.cpp
   PUBLIC_DEPS nudge::hw nudge::net
   PRIVATE_DEPS nudge::ros2_msgs CycloneDDS::ddsc Threads::Threads)
 # net's internal CDR conversion (wire.hpp: XCDR1 only, see there) and its generated header.
