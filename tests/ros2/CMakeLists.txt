@@ -22,6 +22,12 @@ if(TARGET nudge_devices)
   add_dependencies(nudge_ros2_tests nudge_ros2_device_tests)  # `ninja nudge_ros2_tests` builds both
 endif()
 
+# The ros2 object pose source against a tracker stand-in (its own DDS participant). Its own
+# executable: support/alloc_counter.hpp goes in one file per program.
+nudge_add_test(nudge_ros2_object_tests SOURCES test_ros2_object_source.cpp
+               DEPS nudge::ros2 nudge::ros2_msgs CycloneDDS::ddsc LABELS ros2)
+add_dependencies(nudge_ros2_tests nudge_ros2_object_tests)  # `ninja nudge_ros2_tests` builds it too
+
 # The whole loop on the ros2 master device: `nudge loop --device ros2` against the stand-in.
 if(TARGET nudge AND TARGET haptic_driver_standin)
   add_test(NAME ros2_loop_device
