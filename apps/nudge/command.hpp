@@ -127,15 +127,16 @@ inline std::string device_help() {
 }
 
 // --device-option KEY=VALUE (repeated) -> DeviceConfig::options. The backend's configure()
-// refuses keys it does not know; here: no '=', an empty key, a key given twice.
-inline std::map<std::string, std::string> parse_device_options(const std::vector<std::string>& kv) {
+// refuses keys it does not know; here: no '=', an empty key, a key given twice. `flag` names
+// the option in the messages (--object-option uses it too).
+inline std::map<std::string, std::string> parse_device_options(const std::vector<std::string>& kv,
+                                                               const std::string& flag = "--device-option") {
   std::map<std::string, std::string> out;
   for (const auto& s : kv) {
     const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw std::invalid_argument("--device-option '" + s + "': expected KEY=VALUE");
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument(flag + " '" + s + "': expected KEY=VALUE");
     if (!out.emplace(s.substr(0, eq), s.substr(eq + 1)).second)
-      throw std::invalid_argument("--device-option: '" + s.substr(0, eq) + "' given twice");
+      throw std::invalid_argument(flag + ": '" + s.substr(0, eq) + "' given twice");
   }
   return out;
 }

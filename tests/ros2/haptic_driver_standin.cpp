@@ -6,6 +6,8 @@
 //     sensor_msgs/Joy on rt/fd/buttons (--buttons b0,b1,...), stamped with the system clock;
 //   - takes geometry_msgs/WrenchStamped (--wrench-type wrench) or std_msgs/Float64MultiArray
 //     (array) on --wrench-topic, keeps the newest;
+//   - --pose-topic (DDS name, default rt/fd/ee_pose) and --frame-id (default fd_base): the
+//     pose's topic and header.frame_id (a tracker for the ros2 object source's loop test);
 //   - SIGUSR1: stops publishing (the driver went silent); SIGTERM/SIGINT: writes --summary
 //     (counts, the newest wrench, the largest force taken) and exits. Exits by itself after --max-run-s.
 // QoS as rclcpp's default publishers and subscriptions: reliable, volatile (depth 1 here).
@@ -51,20 +53,22 @@ dds_entity_t check(dds_entity_t e, const char* what) {
   return e;
 }
 
+std::string g_frame_id = "fd_base";
+
 void stamp(std_msgs_msg_dds__Header_& h) {
-  static char frame[] = "fd_base";
   const auto ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   h.stamp.sec = static_cast<std::int32_t>(ns / 1000000000);
   h.stamp.nanosec = static_cast<std::uint32_t>(ns % 1000000000);
-  h.frame_id = frame;
+  h.frame_id = g_frame_id.data();
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::uint32_t domain = 0;
-  std::string iface, partition, summary, wrench_type = "wrench", wrench_topic = "rt/fd/wrench_command";
+  std::string iface, partition, summary, wrench_type = "wrench", wrench_topic = "rt/fd/wrench_command",
+              pose_topic = "rt/fd/ee_pose";
   std::vector<double> pose = {0, 0, 0, 1, 0, 0, 0}, twist(6, 0.0), buttons_d;
   double rate_hz = 200.0, max_run_s = 30.0;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -89,6 +93,10 @@ int main(int argc, char** argv) {
       rate_hz = std::stod(v);
     else if (k == "--max-run-s")
       max_run_s = std::stod(v);
+    else if (k == "--pose-topic")
+      pose_topic = v;
+    else if (k == "--frame-id")
+      g_frame_id = v;
     else if (k == "--summary")
       summary = v;
     else {
@@ -127,7 +135,7 @@ int main(int argc, char** argv) {
     return check(dds_create_writer(pub, check(dds_create_topic(pp, d, name, q, nullptr), "topic"), q, nullptr),
                  "writer");
   };
-  const dds_entity_t pose_w = writer(&geometry_msgs_msg_dds__PoseStamped__desc, "rt/fd/ee_pose");
+  const dds_entity_t pose_w = writer(&geometry_msgs_msg_dds__PoseStamped__desc, pose_topic.c_str());
   const dds_entity_t twist_w = writer(&geometry_msgs_msg_dds__TwistStamped__desc, "rt/fd/ee_twist");
   const dds_entity_t joy_w = writer(&sensor_msgs_msg_dds__Joy__desc, "rt/fd/buttons");
   const bool array = wrench_type == "array";
