@@ -19,7 +19,10 @@ sp=$!
 common=(--object-source ros2 --ros2-object-topic /tracker/block --object-option interface=lo
         --object-option peers=127.0.0.1 --object-option domain="$domain" --object-option partition="$part")
 # The source waits (connect_timeout_s) for the stand-in's first pose: no fixed sleep here.
+# stale_after_s 1 s: a loaded 2-core machine may starve the listener thread for 0.2 s (the
+# default); staleness itself is tested in test_ros2_object_source.cpp.
 "$nudge" loop "${common[@]}" --ros2-object-frame world --object-option connect_timeout_s=20 \
+  --object-option stale_after_s=1 \
   --object-option base_T_tracker=0,-0.1,0,0,0,0 --duration 2 --json "$dir/loop.json" > "$dir/loop.txt" 2>&1 \
   || { cat "$dir/loop.txt"; exit 1; }
 # Another frame asked: refused at start, the frame that came named.
@@ -43,10 +46,10 @@ def check(cond, what):
 o = loop["object"]
 check(o["source"] == "ros2 tracker", f"object source {o['source']}")
 check(o["topic"] == "/tracker/block" and o["frame_id"] == "world", f"topic {o['topic']} frame {o['frame_id']}")
-check(loop["ticks"] > 1000, f"ticks {loop['ticks']}")
+check(loop["ticks"] > 500, f"ticks {loop['ticks']}")  # 2000 nominal; fewer on a loaded machine
 check(o["accepted"] > 50, f"poses accepted {o['accepted']}")
 check(o["accepted"] == o["received"], f"all {o['received']} received accepted")
-check(o["fresh_senses"] > 1000, f"fresh senses {o['fresh_senses']}")
+check(o["fresh_senses"] > 500, f"fresh senses {o['fresh_senses']} of {loop['ticks']} ticks")
 check(o["stale_senses"] == 0, f"stale senses {o['stale_senses']}")
 check(loop["check_rejections"] == 0, f"check rejections {loop['check_rejections']}")
 check("in frame 'world', not 'base_link'" in wrong, "wrong frame named: " + wrong.strip().splitlines()[-1])

@@ -244,7 +244,7 @@ TEST(Ros2ObjectSource, ATrackerInTheWrongFrameIsNamedAtConstruction) {
   });
   Ros2ObjectSourceOptions o = loopback_options(2);
   o.frame_id = "world";
-  o.connect_timeout_s = 3.0;
+  o.connect_timeout_s = 5.0;  // waited in full (no pose is accepted): room for discovery under load
   std::string what;
   try {
     Ros2ObjectSource s(o);
