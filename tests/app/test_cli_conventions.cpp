@@ -467,3 +467,27 @@ TEST(CliRos2, TheBackendsOptionsReachIt) {
   EXPECT_EQ(joints.exit_code, 1);
   EXPECT_THAT(joints.err, ::testing::HasSubstr("2 joint names for a model of 6 joints"));
 }
+
+// The ros2 object source's options reach it from `nudge loop`: the topic it waits on, an
+// unknown key, the tracker options without --object-source ros2.
+TEST(CliRos2, TheObjectSourcesOptionsReachIt) {
+  const Result help = run_nudge("loop --help");
+  if (help.out.find("--ros2-object-topic") == std::string::npos) GTEST_SKIP() << "built without the ros2 module";
+  const std::string base = "loop --duration 1 --object-source ros2 --object-option interface=lo";
+  const Result wait = run_nudge(base + " --object-option connect_timeout_s=0.3 --ros2-object-topic /obj_ns_" +
+                                std::to_string(::getpid()) + "/pose");
+  EXPECT_EQ(wait.exit_code, 1);
+  EXPECT_THAT(wait.err, ::testing::HasSubstr("no usable geometry_msgs/PoseStamped on /obj_ns_"));
+  EXPECT_THAT(wait.err, ::testing::HasSubstr("within 0.3"));
+  const Result unknown = run_nudge(base + " --object-option stale_ms=5");
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_THAT(unknown.err, ::testing::HasSubstr("unknown option 'stale_ms' for object source 'ros2'"));
+  const Result malformed = run_nudge(base + " --object-option stale_after_s");
+  EXPECT_EQ(malformed.exit_code, 1);
+  EXPECT_THAT(malformed.err, ::testing::HasSubstr("--object-option 'stale_after_s': expected KEY=VALUE"));
+  const Result alone = run_nudge("loop --duration 1 --ros2-object-frame world");
+  EXPECT_EQ(alone.exit_code, 1);
+  EXPECT_THAT(alone.err, ::testing::HasSubstr("need --object-source ros2"));
+  const Result bad = run_nudge("loop --duration 1 --object-source vicon");
+  EXPECT_EQ(bad.exit_code, 2);  // a usage error: not one of the choices
+}
