@@ -22,11 +22,25 @@ if(TARGET nudge_devices)
   add_dependencies(nudge_ros2_tests nudge_ros2_device_tests)  # `ninja nudge_ros2_tests` builds both
 endif()
 
+# The ros2 object pose source against a tracker stand-in (its own DDS participant). Its own
+# executable: support/alloc_counter.hpp goes in one file per program.
+nudge_add_test(nudge_ros2_object_tests SOURCES test_ros2_object_source.cpp
+               DEPS nudge::ros2 nudge::ros2_msgs CycloneDDS::ddsc LABELS ros2)
+add_dependencies(nudge_ros2_tests nudge_ros2_object_tests)  # `ninja nudge_ros2_tests` builds it too
+
 # The whole loop on the ros2 master device: `nudge loop --device ros2` against the stand-in.
 if(TARGET nudge AND TARGET haptic_driver_standin)
   add_test(NAME ros2_loop_device
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loop_device.sh $<TARGET_FILE:nudge> $<TARGET_FILE:haptic_driver_standin>)
   set_tests_properties(ros2_loop_device PROPERTIES LABELS ros2 TIMEOUT 90)
+endif()
+
+# The whole loop with the ros2 object source: `nudge loop --object-source ros2` against the
+# stand-in publishing as a tracker.
+if(TARGET nudge AND TARGET haptic_driver_standin)
+  add_test(NAME ros2_loop_object
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loop_object.sh $<TARGET_FILE:nudge> $<TARGET_FILE:haptic_driver_standin>)
+  set_tests_properties(ros2_loop_object PROPERTIES LABELS ros2 TIMEOUT 90)
 endif()
 
 # The independent ROS 2 client (@foxglove/ros2, npm folder tests/ros2/peer) in a private
