@@ -23,6 +23,7 @@
 #include "sensor_msgs/msg/Joy.h"
 #include "std_msgs/msg/Float64MultiArray.h"
 #include "dds_node.hpp"
+#include "option_parser.hpp"
 #include "wire.hpp"  // src/net: the hardened CDR -> sample conversion (XCDR1 only)
 
 namespace nudge::ros2 {
@@ -37,33 +38,12 @@ dds_entity_t check(dds_entity_t e, const std::string& what) {
   return e;
 }
 
-// --- DeviceConfig::options parsing (the devices module's messages; ros2 cannot use its helpers)
-[[noreturn]] void bad(const std::string& key, const std::string& v, const std::string& why) {
-  throw std::invalid_argument("device option '" + key + "' = '" + v + "': " + why);
-}
-int parse_int(const std::string& key, const std::string& s, int lo, int hi) {
-  int v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc{} || p != s.data() + s.size()) bad(key, s, "not an integer");
-  if (v < lo || v > hi) bad(key, s, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return v;
-}
-double parse_double(const std::string& key, const std::string& s) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    bad(key, s, "not a number");
-  }
-  if (used != s.size() || !std::isfinite(v)) bad(key, s, "not a finite number");
-  return v;
-}
-bool parse_bool(const std::string& key, const std::string& s) {
-  if (s == "true" || s == "1") return true;
-  if (s == "false" || s == "0") return false;
-  bad(key, s, "expected true or false");
-}
+// KEY=VALUE parsing (option_parser.hpp), refusals worded "device option 'key' = 'value': why".
+constexpr detail::OptionParser kOptions{"device option"};
+[[noreturn]] void bad(const std::string& k, const std::string& v, const std::string& why) { kOptions.bad(k, v, why); }
+int parse_int(const std::string& k, const std::string& s, int lo, int hi) { return kOptions.to_int(k, s, lo, hi); }
+double parse_double(const std::string& k, const std::string& s) { return kOptions.to_double(k, s); }
+bool parse_bool(const std::string& k, const std::string& s) { return kOptions.to_bool(k, s); }
 
 // Integer nanoseconds: a double of seconds since 1970 resolves only ~0.2 µs, too coarse for
 // the finite difference of 1 kHz poses.

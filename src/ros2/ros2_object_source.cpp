@@ -19,6 +19,7 @@
 #include "nudge/net/mailbox.hpp"
 #include "nudge/ros2/ros2_slave.hpp"
 #include "dds_node.hpp"
+#include "option_parser.hpp"
 #include "wire.hpp"  // src/net: the hardened CDR -> sample conversion (XCDR1 only)
 
 namespace nudge::ros2 {
@@ -32,33 +33,11 @@ dds_entity_t check(dds_entity_t e, const std::string& what) {
   return e;
 }
 
-// --- KEY=VALUE parsing (the device's messages, "object option" for "device option")
-[[noreturn]] void bad(const std::string& key, const std::string& v, const std::string& why) {
-  throw std::invalid_argument("object option '" + key + "' = '" + v + "': " + why);
-}
-int parse_int(const std::string& key, const std::string& s, int lo, int hi) {
-  int v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc{} || p != s.data() + s.size()) bad(key, s, "not an integer");
-  if (v < lo || v > hi) bad(key, s, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return v;
-}
-double parse_double(const std::string& key, const std::string& s) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    bad(key, s, "not a number");
-  }
-  if (used != s.size() || !std::isfinite(v)) bad(key, s, "not a finite number");
-  return v;
-}
-bool parse_bool(const std::string& key, const std::string& s) {
-  if (s == "true" || s == "1") return true;
-  if (s == "false" || s == "0") return false;
-  bad(key, s, "expected true or false");
-}
+// KEY=VALUE parsing (option_parser.hpp), refusals worded "object option 'key' = 'value': why".
+constexpr detail::OptionParser kOptions{"object option"};
+int parse_int(const std::string& k, const std::string& s, int lo, int hi) { return kOptions.to_int(k, s, lo, hi); }
+double parse_double(const std::string& k, const std::string& s) { return kOptions.to_double(k, s); }
+bool parse_bool(const std::string& k, const std::string& s) { return kOptions.to_bool(k, s); }
 
 std::int64_t stamp_ns(const builtin_interfaces_msg_dds__Time_& t) {
   return static_cast<std::int64_t>(t.sec) * 1000000000LL + static_cast<std::int64_t>(t.nanosec);
