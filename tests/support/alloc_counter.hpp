@@ -56,8 +56,15 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
+// The nothrow forms too (std::stable_sort's temporary buffer uses them): under ASan an
+// unreplaced one would come from ASan's own allocator and meet the free() above.
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  nudge_test::count(nudge_test::g_news);
+  return std::malloc(n ? n : 1);
+}
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 #if !NUDGE_TEST_ASAN
 extern "C" {
