@@ -5,8 +5,14 @@
 // Non-real-time; internal to the ros2 module.
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "nudge/net/transport.hpp"
 
 namespace nudge::ros2::detail {
 
@@ -38,6 +44,37 @@ struct OptionParser {
     if (s == "true" || s == "1") return true;
     if (s == "false" || s == "0") return false;
     bad(key, s, "expected true or false");
+  }
+  // Throws std::invalid_argument naming the first key of `options` not in `known`, and the known ones.
+  static void check_known(const std::map<std::string, std::string>& options, const std::set<std::string>& known,
+                          const std::string& what) {
+    for (const auto& [k, v] : options) {
+      if (known.count(k)) continue;
+      std::string list;
+      for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+      throw std::invalid_argument("unknown option '" + k + "' for " + what + " (known: " + list + ")");
+    }
+  }
+  // The DDS keys every ros2 backend takes (domain, interface, peers, insecure, partition):
+  // true when `key` was one of them (and is applied).
+  bool dds_option(const std::string& key, const std::string& v, net::DdsOptions& dds, std::string& partition) const {
+    if (key == "domain") {
+      dds.domain_id = static_cast<std::uint32_t>(to_int(key, v, 0, 232));
+    } else if (key == "interface") {
+      dds.network_interface = v;
+    } else if (key == "peers") {
+      dds.peers.clear();
+      std::stringstream ss(v);
+      for (std::string p; std::getline(ss, p, ',');)
+        if (!p.empty()) dds.peers.push_back(p);
+    } else if (key == "insecure") {
+      dds.insecure = to_bool(key, v);
+    } else if (key == "partition") {
+      partition = v;
+    } else {
+      return false;
+    }
+    return true;
   }
 };
 

@@ -103,26 +103,11 @@ Ros2DeviceOptions Ros2DeviceOptions::from_device_options(const std::map<std::str
       "frame_id",    "clutch_button", "gripper_button", "stale_after_s", "connect_timeout_s",
       "max_force_N", "max_torque_Nm"};
   Ros2DeviceOptions o;
+  detail::OptionParser::check_known(options, known, "device 'ros2'");
   for (const auto& [k, v] : options) {
-    if (!known.count(k)) {
-      std::string list;
-      for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
-      throw std::invalid_argument("unknown option '" + k + "' for device 'ros2' (known: " + list + ")");
-    }
-    if (k == "domain")
-      o.dds.domain_id = static_cast<std::uint32_t>(parse_int(k, v, 0, 232));
-    else if (k == "interface")
-      o.dds.network_interface = v;
-    else if (k == "peers") {
-      o.dds.peers.clear();
-      std::stringstream ss(v);
-      for (std::string p; std::getline(ss, p, ',');)
-        if (!p.empty()) o.dds.peers.push_back(p);
-    } else if (k == "insecure")
-      o.dds.insecure = parse_bool(k, v);
-    else if (k == "partition")
-      o.partition = v;
-    else if (k == "pose_topic")
+    if (kOptions.dds_option(k, v, o.dds, o.partition))
+      continue;
+    if (k == "pose_topic")
       o.pose_topic = v;
     else if (k == "twist_topic")
       o.twist_topic = v;

@@ -93,26 +93,11 @@ Ros2ObjectSourceOptions Ros2ObjectSourceOptions::from_options(const std::map<std
                                               "partition", "topic",         "frame_id",      "base_T_tracker",
                                               "stale_after_s", "connect_timeout_s"};
   Ros2ObjectSourceOptions o;
+  detail::OptionParser::check_known(options, known, "object source 'ros2'");
   for (const auto& [k, v] : options) {
-    if (!known.count(k)) {
-      std::string list;
-      for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
-      throw std::invalid_argument("unknown option '" + k + "' for object source 'ros2' (known: " + list + ")");
-    }
-    if (k == "domain")
-      o.dds.domain_id = static_cast<std::uint32_t>(parse_int(k, v, 0, 232));
-    else if (k == "interface")
-      o.dds.network_interface = v;
-    else if (k == "peers") {
-      o.dds.peers.clear();
-      std::stringstream ss(v);
-      for (std::string p; std::getline(ss, p, ',');)
-        if (!p.empty()) o.dds.peers.push_back(p);
-    } else if (k == "insecure")
-      o.dds.insecure = parse_bool(k, v);
-    else if (k == "partition")
-      o.partition = v;
-    else if (k == "topic")
+    if (kOptions.dds_option(k, v, o.dds, o.partition))
+      continue;
+    if (k == "topic")
       o.topic = v;
     else if (k == "frame_id")
       o.frame_id = v;
