@@ -78,6 +78,8 @@ include(GNUInstallDirs)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 install(DIRECTORY robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nudge/robots COMPONENT runtime)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nudge/configs COMPONENT runtime)
+# The link's message types as a ROS 2 interface package, for a lab's ROS 2 workspace (docs/ros2.md).
+install(DIRECTORY ros2/nudge_msgs DESTINATION ${CMAKE_INSTALL_DATADIR}/nudge/ros2 COMPONENT runtime)
 install(FILES LICENSE THIRD_PARTY_NOTICES README.md CHANGELOG.md CITATION.cff
         DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 install(EXPORT nudgeTargets NAMESPACE nudge:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nudge COMPONENT dev)

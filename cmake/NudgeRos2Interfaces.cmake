@@ -1,11 +1,11 @@
 # ROS 2 message types from ROS 2's own definitions (third_party/ros2_interfaces/<pkg>/msg/*.msg,
-# Apache-2.0), generated at build time:
+# Apache-2.0) and nudge's own ROS 2 interface package (ros2/nudge_msgs: the link's two streams,
+# a package a ROS 2 workspace can build too), generated at build time:
 #   .msg --rosidl translate --to idl--> ROS 2 IDL --cmake/ros2_dds_idl.py--> rmw_cyclonedds's
 #   wire naming (pkg::msg::dds_::Name_) --idlc--> C types and topic descriptors.
 # Defines the static library nudge_ros2_msgs (nudge::ros2_msgs): the generated C, compiled as
 # C; its headers are included as "<pkg>/msg/<Name>.h" (build tree only: they are an internal
-# detail of nudge::net and nudge::ros2). The IDL is in <build>/ros2_idl/<pkg>/msg/<Name>.idl,
-# for idl/nudge_msgs.idl to #include.
+# detail of nudge::net and nudge::ros2). The IDL is in <build>/ros2_idl/<pkg>/msg/<Name>.idl.
 #
 # Needs rosidl-tools, python3-rosidl and python3-empy (scripts/apt-packages.txt, [build]).
 find_program(NUDGE_ROSIDL rosidl)
@@ -20,11 +20,19 @@ set(NUDGE_ROS2_MSGS
   geometry_msgs/Vector3 geometry_msgs/Point geometry_msgs/Quaternion geometry_msgs/Pose geometry_msgs/PoseStamped
   geometry_msgs/Twist geometry_msgs/TwistStamped geometry_msgs/Wrench geometry_msgs/WrenchStamped
   geometry_msgs/Transform geometry_msgs/TransformStamped
-  sensor_msgs/JointState sensor_msgs/Joy tf2_msgs/TFMessage)
+  sensor_msgs/JointState sensor_msgs/Joy tf2_msgs/TFMessage
+  nudge_msgs/OperatorCommand nudge_msgs/SlaveState)
 
 set(NUDGE_ROS2_IDL_DIR ${PROJECT_BINARY_DIR}/ros2_idl)
 set(NUDGE_ROS2_GEN_DIR ${PROJECT_BINARY_DIR}/ros2_gen)
-set(_src ${PROJECT_SOURCE_DIR}/third_party/ros2_interfaces)
+# Where a package's .msg files are: nudge's own in ros2/, ROS 2's in third_party/.
+function(_nudge_msg_dir pkg out)
+  if(pkg STREQUAL "nudge_msgs")
+    set(${out} ${PROJECT_SOURCE_DIR}/ros2 PARENT_SCOPE)
+  else()
+    set(${out} ${PROJECT_SOURCE_DIR}/third_party/ros2_interfaces PARENT_SCOPE)
+  endif()
+endfunction()
 set(_dds_py ${PROJECT_SOURCE_DIR}/cmake/ros2_dds_idl.py)
 find_program(NUDGE_IDLC idlc REQUIRED)
 set(_idlc ${NUDGE_IDLC})
@@ -34,6 +42,7 @@ foreach(m IN LISTS NUDGE_ROS2_MSGS)
   string(REPLACE "/" ";" _parts ${m})
   list(GET _parts 0 _pkg)
   list(GET _parts 1 _name)
+  _nudge_msg_dir(${_pkg} _src)
   set(_ros_idl ${PROJECT_BINARY_DIR}/ros2_rosidl/${_pkg}/msg/${_name}.idl)
   set(_dds_idl ${NUDGE_ROS2_IDL_DIR}/${_pkg}/msg/${_name}.idl)
   add_custom_command(

@@ -44,7 +44,7 @@ nudge_add_fuzzer(net_link fuzz_net_link.cpp DEPS nudge::net nudge::sim)
 # One commander: the session and sequence logic alone (StreamReceiver, CommandGate).
 nudge_add_fuzzer(net_session fuzz_net_session.cpp DEPS nudge::net)
 # Raw CDR through Cyclone's deserializer: needs the internal wire header and the generated
-# nudge_msgs.h of src/net.
+# nudge_msgs types (generated from ros2/nudge_msgs).
 nudge_add_fuzzer(net_cdr fuzz_net_cdr.cpp DEPS nudge::net)
 if(TARGET fuzz_net_cdr)
   find_package(CycloneDDS REQUIRED)  # imported targets are directory-scoped

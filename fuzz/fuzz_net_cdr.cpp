@@ -26,6 +26,7 @@
 #include "fuzz_common.hpp"
 #include "nudge/net/link.hpp"
 #include "nudge/net/messages.hpp"
+#include "sensor_msgs/msg/JointState.h"
 #include "wire.hpp"
 
 namespace {

@@ -63,7 +63,7 @@ static nudge::app::Registrar reg{
       sub.add_option("--slave", o->slaves, "A slave node (may publish states and joint states, read commands); repeatable");
       sub.add_option("--observer", o->observers, "A node that may only read states and joint states; repeatable");
       sub.add_option("--organisation", o->organisation, "O= of the certificates")->capture_default_str();
-      sub.add_option("--partition", o->partition, "Partition (expression) the nudge topics may use")->capture_default_str();
+      sub.add_option("--partition", o->partition, "Partition expression (fnmatch) the link may use; * includes the default partition")->capture_default_str();
       sub.add_option("--days", o->days, "Validity of certificates and permissions")->check(CLI::Range(1, 36500))
           ->capture_default_str();
       sub.add_option("--domain", o->domains, "Domain id, or MIN MAX")

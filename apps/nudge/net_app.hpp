@@ -49,7 +49,7 @@ struct CommonOptions {
 
 inline void add_common_options(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--domain", o.dds.domain_id, "DDS domain id (selects the pair, with --partition)")->check(CLI::Range(0, 232));
-  sub.add_option("--partition", o.dds.partition, "DDS partition of the nudge topics");
+  sub.add_option("--partition", o.dds.partition, "DDS partition of the link (default: none, the one ROS 2 uses; a name isolates the pair)");
   sub.add_option("--iface", o.dds.network_interface, "network interface name or address for DDS (default: Cyclone's choice)");
   sub.add_option("--peer", o.dds.peers, "unicast discovery peer (repeatable); disables multicast");
   sub.add_option("--security", o.dds.security_dir,

@@ -106,7 +106,6 @@ bool DdsOptions::secured() const {
 
 void DdsOptions::validate() const {
   if (domain_id > 232) throw std::invalid_argument("dds: domain id must be in [0, 232], got " + std::to_string(domain_id));
-  if (partition.empty()) throw std::invalid_argument("dds: partition must not be empty");
   if (partition.find_first_of("*?[]\\") != std::string::npos)
     throw std::invalid_argument("dds: partition '" + partition + "' must not contain wildcards");
   if (joint_states_decimation < 0) throw std::invalid_argument("dds: joint_states_decimation must be >= 0");
@@ -169,7 +168,8 @@ std::string DdsOptions::cyclone_config() const {
 }
 
 std::string DdsOptions::describe() const {
-  std::string s = "domain " + std::to_string(domain_id) + ", partition '" + partition + "'";
+  std::string s = "domain " + std::to_string(domain_id) +
+                  (partition.empty() ? std::string(", default partition") : ", partition '" + partition + "'");
   s += network_interface.empty() ? ", Cyclone's default interface" : ", interface " + network_interface;
   if (!peers.empty()) {
     s += ", peers";

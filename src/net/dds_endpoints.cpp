@@ -16,7 +16,9 @@
 #include "nudge/net/transport.hpp"
 #include "nudge/runtime/loop_mode.hpp"
 #include "nudge/runtime/ros2_view.hpp"
-#include "nudge_msgs.h"
+#include "nudge_msgs/msg/OperatorCommand.h"
+#include "nudge_msgs/msg/SlaveState.h"
+#include "sensor_msgs/msg/JointState.h"
 #include "std_msgs/msg/Float64MultiArray.h"
 #include "std_msgs/msg/String.h"
 #include "tf2_msgs/msg/TFMessage.h"
@@ -99,7 +101,7 @@ dds_qos_t* stream_qos() {
   return q;
 }
 
-// The machinery shared by both endpoints: participant, partitioned publisher/subscriber,
+// The machinery shared by both endpoints: participant, publisher/subscriber (in the partition),
 // one outgoing and one incoming stream.
 template <class OutMsg, class OutWire, class InMsg, class InWire>
 class Endpoint {
@@ -116,8 +118,9 @@ class Endpoint {
     try {
       participant_ = check(dds_create_participant(opt.domain_id, nullptr, nullptr), "create participant");
       dds_qos_t* pq = dds_create_qos();
+      // No partition QoS: the default partition (ROS 2's). A name isolates the pair.
       const char* part = opt.partition.c_str();
-      dds_qset_partition(pq, 1, &part);
+      if (!opt.partition.empty()) dds_qset_partition(pq, 1, &part);
       publisher_ = check(dds_create_publisher(participant_, pq, nullptr), "create publisher");
       subscriber_ = check(dds_create_subscriber(participant_, pq, nullptr), "create subscriber");
       dds_delete_qos(pq);

@@ -2,6 +2,7 @@
 // certificates signed with ECDSA-SHA256, governance and permissions documents signed as
 // S/MIME (multipart/signed, detached, text), as `openssl smime -sign -text` writes them.
 #include <fcntl.h>
+#include <fnmatch.h>
 #include <openssl/bio.h>
 #include <openssl/bn.h>
 #include <openssl/err.h>
@@ -325,8 +326,9 @@ std::string permissions_xml(const LabKeysOptions& o, const std::string& subject,
   auto section = [&](const char* tag, const std::vector<std::string>& v, bool partitioned) {
     if (v.empty()) return std::string();
     std::string s = std::string("        <") + tag + ">\n" + topics(v, "          ");
-    // Without <partitions> a rule covers only the default partition (where the ROS 2 joint
-    // states go); the nudge topics live in the partition given on the command line.
+    // Without <partitions> a rule covers only the default partition (ROS 2's: the joint
+    // states, /tf, ... and, without --partition, the link); the link's rule names the
+    // partitions its expression allows.
     if (partitioned) s += "          <partitions><partition>" + xml_escape(o.partition) + "</partition></partitions>\n";
     return s + "        </" + tag + ">\n";
   };
@@ -343,7 +345,14 @@ std::string permissions_xml(const LabKeysOptions& o, const std::string& subject,
       "</not_after></validity>\n";
   const std::string partitioned = section("publish", t.publish_partitioned, true) +
                                   section("subscribe", t.subscribe_partitioned, true);
-  const std::string defaults = section("publish", t.publish_default, false) + section("subscribe", t.subscribe_default, false);
+  // The default partition has the empty name: an expression that matches it ("*", the
+  // default) lets the link run there too (nudge's default, without --partition).
+  std::vector<std::string> pub_default = t.publish_default, sub_default = t.subscribe_default;
+  if (fnmatch(o.partition.c_str(), "", 0) == 0) {
+    pub_default.insert(pub_default.begin(), t.publish_partitioned.begin(), t.publish_partitioned.end());
+    sub_default.insert(sub_default.begin(), t.subscribe_partitioned.begin(), t.subscribe_partitioned.end());
+  }
+  const std::string defaults = section("publish", pub_default, false) + section("subscribe", sub_default, false);
   for (const std::string* rule : {&partitioned, &defaults}) {
     if (rule->empty()) continue;
     x += "      <allow_rule>\n" + domains_xml(o, "        ") + *rule + "      </allow_rule>\n";

@@ -83,10 +83,10 @@ void to_wire(const CommandMsg& m, nudge_msgs_msg_dds__OperatorCommand_& w) {
   w.handle_twist.linear = {m.master.xd[0], m.master.xd[1], m.master.xd[2]};
   w.handle_twist.angular = {m.master.xd[3], m.master.xd[4], m.master.xd[5]};
   w.lambda_dof = static_cast<std::uint8_t>(clamp_dof(m.lambda_dof));
-  copy_out(m.lambda, w.lambda);
+  copy_out(m.lambda, w.operator_lambda);
   w.clutch = m.master.clutch;
   w.close_gripper = m.close_gripper;
-  copy_out(m.energy_in_J, w.energy_in_J);
+  copy_out(m.energy_in_J, w.energy_in_j);
   w.state_sequence_echo = m.state_sequence_echo;
   w.handover = static_cast<std::uint8_t>(m.handover);
   w.link_alarms = m.link_alarms;
@@ -100,9 +100,9 @@ void from_wire(const nudge_msgs_msg_dds__OperatorCommand_& w, CommandMsg& m) {
   copy_in(w.handle_xd, m.master.xd);
   m.master.clutch = w.clutch;
   m.lambda_dof = clamp_dof(w.lambda_dof);
-  copy_in(w.lambda, m.lambda);
+  copy_in(w.operator_lambda, m.lambda);
   m.close_gripper = w.close_gripper;
-  copy_in(w.energy_in_J, m.energy_in_J);
+  copy_in(w.energy_in_j, m.energy_in_J);
   m.state_sequence_echo = w.state_sequence_echo;
   m.handover = static_cast<Handover>(w.handover);  // out-of-range values: invalid_reason()
   m.link_alarms = w.link_alarms;
@@ -122,8 +122,8 @@ void to_wire(const StateMsg& m, nudge_msgs_msg_dds__SlaveState_& w) {
   w.gripper_opening_m = m.gripper_opening_m;
   w.gripper_closed = m.gripper_closed;
   w.object_grasped = m.object_grasped;
-  to_wire(m.base_T_tool, w.base_T_tool);
-  to_wire(m.base_T_object, w.base_T_object);
+  to_wire(m.base_T_tool, w.base_pose_tool);
+  to_wire(m.base_T_object, w.base_pose_object);
   w.cue_dof = static_cast<std::uint8_t>(clamp_dof(m.cue_dof));
   copy_out(m.cues, w.cues);
   for (int i = 0; i < 36; ++i) w.operator_basis[i] = m.operator_basis.data()[i];
@@ -132,7 +132,7 @@ void to_wire(const StateMsg& m, nudge_msgs_msg_dds__SlaveState_& w) {
   w.link_state = static_cast<std::uint8_t>(m.link_state);
   w.step_result = m.step_result;
   w.guard_flags = m.guard_flags;
-  copy_out(m.energy_in_J, w.energy_in_J);
+  copy_out(m.energy_in_J, w.energy_in_j);
   w.commander_session = m.commander_session;
   w.link_alarms = m.link_alarms;
   w.protocol_version = kProtocolVersion;
@@ -150,8 +150,8 @@ void from_wire(const nudge_msgs_msg_dds__SlaveState_& w, StateMsg& m) {
   m.gripper_opening_m = w.gripper_opening_m;
   m.gripper_closed = w.gripper_closed;
   m.object_grasped = w.object_grasped;
-  m.base_T_tool = from_wire(w.base_T_tool);
-  m.base_T_object = from_wire(w.base_T_object);
+  m.base_T_tool = from_wire(w.base_pose_tool);
+  m.base_T_object = from_wire(w.base_pose_object);
   m.cue_dof = clamp_dof(w.cue_dof);
   copy_in(w.cues, m.cues);
   for (int i = 0; i < 36; ++i) m.operator_basis.data()[i] = w.operator_basis[i];
@@ -160,7 +160,7 @@ void from_wire(const nudge_msgs_msg_dds__SlaveState_& w, StateMsg& m) {
   m.link_state = w.link_state == 1 ? LinkState::kFollowing : LinkState::kWaiting;
   m.step_result = w.step_result;
   m.guard_flags = w.guard_flags;
-  copy_in(w.energy_in_J, m.energy_in_J);
+  copy_in(w.energy_in_j, m.energy_in_J);
   m.commander_session = w.commander_session;
   m.link_alarms = w.link_alarms;
 }

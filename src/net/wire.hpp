@@ -1,12 +1,13 @@
 #pragma once
 // Internal to src/net (and the raw-CDR fuzz target): the conversion between the IDL types
-// Cyclone's deserializer fills (idlc-generated nudge_msgs.h) and the plain C++ messages.
+// Cyclone's deserializer fills (idlc-generated from ros2/nudge_msgs/msg/*.msg) and the plain C++ messages.
 // from_wire never fails; the receiver then rejects non-finite or out-of-range content
 // with net::invalid_reason() (messages.hpp).
 #include <dds/dds.h>
 
 #include "nudge/net/messages.hpp"
-#include "nudge_msgs.h"
+#include "nudge_msgs/msg/OperatorCommand.h"
+#include "nudge_msgs/msg/SlaveState.h"
 
 struct ddsi_serdata;
 

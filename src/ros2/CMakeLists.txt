@@ -12,6 +12,5 @@ nudge_add_module(ros2
   SOURCES ros2_slave.cpp ros2_device.cpp ros2_object_source.cpp
   PUBLIC_DEPS nudge::hw nudge::net
   PRIVATE_DEPS nudge::ros2_msgs CycloneDDS::ddsc Threads::Threads)
-# net's internal CDR conversion (wire.hpp: XCDR1 only, see there) and its generated header.
+# net's internal CDR conversion (wire.hpp: XCDR1 only, see there).
 target_include_directories(nudge_ros2 PRIVATE ${PROJECT_SOURCE_DIR}/src/net ${PROJECT_BINARY_DIR}/src/net)
-add_dependencies(nudge_ros2 nudge_net_idl_generate)

@@ -66,6 +66,14 @@ TEST(DdsOptions, ConfigurationAndValidation) {
   bad = {};
   bad.ros_namespace = "bad ns";
   EXPECT_THROW(bad.validate(), std::invalid_argument);
+  // The default: the link in the default partition (ROS 2's), said so in the log line.
+  DdsOptions def;
+  EXPECT_EQ(def.partition, "");
+  def.network_interface = "lo";
+  EXPECT_NO_THROW(def.validate());
+  EXPECT_NE(def.describe().find("default partition"), std::string::npos) << def.describe();
+  def.partition = "cell3";
+  EXPECT_NE(def.describe().find("partition 'cell3'"), std::string::npos) << def.describe();
 }
 
 TEST(DdsEndpoints, CommandsAndStatesRoundTripOverLoopback) {
@@ -154,6 +162,54 @@ TEST(DdsEndpoints, WireNamesFollowRos2Conventions) {
   EXPECT_TRUE(seen.count("rt/nudge/operator_command nudge_msgs::msg::dds_::OperatorCommand_"));
   EXPECT_TRUE(seen.count("rt/nudge/slave_state nudge_msgs::msg::dds_::SlaveState_"));
   EXPECT_TRUE(seen.count("rt/joint_states sensor_msgs::msg::dds_::JointState_"));
+}
+
+// Without --partition the link is in the default partition, where ROS 2 nodes are: a plain
+// participant that sets no partition (as rmw_cyclonedds does) reads the slave's states; one
+// in a named partition does not.
+TEST(DdsEndpoints, ByDefaultTheLinkIsInTheDefaultPartitionWhereRos2Reads) {
+  DdsOptions o = loopback("unused");
+  o.partition.clear();
+  o.domain_id = 200 + static_cast<std::uint32_t>(getpid() % 30);  // no other test's default-partition pair
+  MasterEndpoint master(o);
+  SlaveEndpoint slave(o, kNames);
+  ASSERT_TRUE(master.wait_for_peer(10.0));
+  const dds_entity_t pp = dds_create_participant(o.domain_id, nullptr, nullptr);
+  ASSERT_GT(pp, 0);
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  const dds_entity_t topic = dds_create_topic(pp, &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, q, nullptr);
+  ASSERT_GT(topic, 0);
+  const dds_entity_t ros_like = dds_create_reader(pp, topic, q, nullptr);
+  dds_qos_t* pq = dds_create_qos();
+  const char* part = "elsewhere";
+  dds_qset_partition(pq, 1, &part);
+  const dds_entity_t sub = dds_create_subscriber(pp, pq, nullptr);
+  const dds_entity_t isolated = dds_create_reader(sub, topic, q, nullptr);
+  dds_delete_qos(pq);
+  dds_delete_qos(q);
+  ASSERT_GT(ros_like, 0);
+  ASSERT_GT(isolated, 0);
+  int got = 0, got_isolated = 0;
+  StateMsg st;
+  st.session = 77;
+  const bool seen = eventually([&] {
+    ++st.sequence;
+    slave.publish(st);
+    void* samples[8] = {};
+    dds_sample_info_t infos[8];
+    int n = dds_take(ros_like, samples, infos, 8, 8);
+    for (int i = 0; i < n; ++i)
+      if (infos[i].valid_data && static_cast<const nudge_msgs_msg_dds__SlaveState_*>(samples[i])->session == 77) ++got;
+    if (n > 0) dds_return_loan(ros_like, samples, n);
+    n = dds_take(isolated, samples, infos, 8, 8);
+    for (int i = 0; i < n; ++i) got_isolated += infos[i].valid_data ? 1 : 0;
+    if (n > 0) dds_return_loan(isolated, samples, n);
+    return got >= 20;
+  }, 10.0);
+  dds_delete(pp);
+  EXPECT_TRUE(seen) << got << " states read in the default partition";
+  EXPECT_EQ(got_isolated, 0) << "a reader in a named partition must not see the default partition's link";
 }
 
 TEST(DdsEndpoints, PartitionsSeparatePairs) {

@@ -171,7 +171,9 @@ class Peer {
 };
 
 std::vector<std::string> link_args(const DdsOptions& o) {
-  return {"--domain", std::to_string(o.domain_id), "--partition", o.partition, "--iface", "lo", "--peer", "127.0.0.1"};
+  std::vector<std::string> a = {"--domain", std::to_string(o.domain_id), "--iface", "lo", "--peer", "127.0.0.1"};
+  if (!o.partition.empty()) a.insert(a.end(), {"--partition", o.partition});  // none: the default partition
+  return a;
 }
 
 DdsOptions loopback(const std::string& name) {
@@ -240,6 +242,26 @@ TEST(LabKeys, CertificatesAndSignedDocumentsVerifyWithOpenssl) {
   EXPECT_THAT(s, HasSubstr("<publish>\n          <topics><topic>rt/nudge/slave_state</topic></topics>"));
   EXPECT_THAT(s, HasSubstr("<topic>rt/joint_states</topic><topic>rt/*/joint_states</topic>"));
   EXPECT_EQ(w.find("<publish>"), std::string::npos);
+  // The partition expression "*" (the default) matches the default partition's empty name:
+  // the link's topics are allowed there too (nudge's default, no --partition), in the rule
+  // without <partitions>; an expression naming a partition allows only that one.
+  const std::string any_rule = "<allow_rule>", link = "<topic>rt/nudge/operator_command</topic>";
+  const auto rules_with = [&](const std::string& xml) {
+    int n = 0;
+    for (std::size_t at = xml.find(link); at != std::string::npos; at = xml.find(link, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(rules_with(m), 2) << "the partitioned rule and the default partition's rule";
+  EXPECT_THAT(m, HasSubstr("<partitions><partition>*</partition></partitions>"));
+  TempDir t2;
+  LabKeysOptions cell = lab(t2.path);
+  cell.nodes = {{"cell4", NodeRole::kMaster}};
+  cell.partition = "cell4";
+  const LabKeysReport rc = make_lab_keys(cell);
+  const std::string c4 = read(rc.node_dirs[0] / "permissions.xml");
+  EXPECT_EQ(rules_with(c4), 1) << "only in partition cell4";
+  EXPECT_THAT(c4, HasSubstr("<partitions><partition>cell4</partition></partitions>"));
+  EXPECT_EQ(c4.find(any_rule, c4.find(any_rule) + 1), std::string::npos) << "a master has no default-partition topics";
 }
 
 TEST(LabKeys, ANodeAddedLaterUsesTheSameCaAndNothingIsOverwritten) {
@@ -483,7 +505,8 @@ TEST(DdsSecurity, TheSecuredPairTalksAndOutsidersGetNothingAndMoveNothing) {
 }
 
 // Issue 17's combination through a real pair: the slave gets DDS Security only from
-// CYCLONEDDS_URI and its interface and peer from the options; a secured master matches it
+// CYCLONEDDS_URI and its interface and peer from the options, in the default partition
+// (permitted by the lab's default partition expression "*"); a secured master matches it
 // (with the old behaviour its security was dropped, and a secured master never matches an
 // unauthenticated slave).
 TEST(DdsSecurity, SecurityFromCycloneddsUriWithIfaceAndPeerStillApplies) {
@@ -503,6 +526,7 @@ TEST(DdsSecurity, SecurityFromCycloneddsUriWithIfaceAndPeerStillApplies) {
                           "</Security></Domain></CycloneDDS>";
   std::ofstream(t.path / "secure.xml") << sec;
   DdsOptions o = loopback("env");
+  o.partition.clear();  // and the link in the default partition, nudge's default ("*" permits it)
   std::vector<std::string> args = {"echo-slave", "--duration", "5"};
   for (const auto& a : link_args(o)) args.push_back(a);
   Peer slave(args, t.path / "slave.json", {"CYCLONEDDS_URI=file://" + (t.path / "secure.xml").string()});

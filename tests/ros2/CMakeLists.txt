@@ -53,11 +53,17 @@ if(TARGET nudge)
 endif()
 
 # `nudge slave`'s own ROS 2 topics (/tf, /tf_static, /robot_description, /nudge/guidance)
-# seen by the same independent client in a private network namespace: root only.
+# and the link's two streams (decoded with ros2/nudge_msgs) seen by the same independent
+# client in a private network namespace: root only.
 if(TARGET nudge)
   add_test(NAME ros2_slave_topics_peer
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slave_peer_netns.sh $<TARGET_FILE:nudge>
-                   ${CMAKE_CURRENT_SOURCE_DIR}/peer ${PROJECT_SOURCE_DIR}/third_party/ros2_interfaces
+                   ${CMAKE_CURRENT_SOURCE_DIR}/peer ${PROJECT_SOURCE_DIR}/third_party/ros2_interfaces:${PROJECT_SOURCE_DIR}/ros2
                    ${PROJECT_SOURCE_DIR}/robots/ur5_robot.urdf)
   set_tests_properties(ros2_slave_topics_peer PROPERTIES LABELS "netns;ros2" SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+
+# ros2/nudge_msgs as a ROS 2 workspace would build it: package.xml and CMakeLists.txt agree
+# with msg/ and with the packages the messages use.
+add_test(NAME ros2_nudge_msgs_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/nudge_msgs_package.sh ${PROJECT_SOURCE_DIR}/ros2/nudge_msgs)
+set_tests_properties(ros2_nudge_msgs_package PROPERTIES LABELS ros2 TIMEOUT 30)

@@ -11,8 +11,12 @@
 #     base -> flange and base -> object, and base -> flange equals `nudge kinematics` (the
 #     model's forward kinematics of the flange) at the joints of the /joint_states sample with
 #     the same stamp; /nudge/guidance has the documented layout with finite values (NaN exactly
-#     in the fields a slave does not have: period_s, compute_s).
-# Usage: slave_peer_netns.sh NUDGE PEER_DIR MSG_DIR UR5_URDF. Exit 0 pass, 1 fail, 77 skipped.
+#     in the fields a slave does not have: period_s, compute_s);
+#   - the link itself, in the default partition (nudge's default, no --partition), decoded with
+#     nudge's own ROS 2 interface package (ros2/nudge_msgs): /nudge/slave_state and
+#     /nudge/operator_command carry protocol 2, the arm's fingerprint of the summaries, the
+#     master's session as the slave's commander, increasing sequence numbers, finite joints.
+# Usage: slave_peer_netns.sh NUDGE PEER_DIR MSG_DIRS UR5_URDF (MSG_DIRS: ':'-separated). Exit 0 pass, 1 fail, 77 skipped.
 set -uo pipefail
 nudge="$1"; peer_dir="$2"; msg_dir="$3"; urdf="$4"
 # shellcheck source=peer_netns_common.sh
@@ -39,12 +43,14 @@ inns node "$peer_dir/peer.cjs" --domain "$domain" --msg-dir "$msg_dir" --out "$w
   --topic /tf_static=tf2_msgs/msg/TFMessage@transient_local:1 \
   --topic /tf=tf2_msgs/msg/TFMessage \
   --topic /joint_states=sensor_msgs/msg/JointState \
-  --topic /nudge/guidance=std_msgs/msg/Float64MultiArray > "$work/peer.log" 2>&1 &
+  --topic /nudge/guidance=std_msgs/msg/Float64MultiArray \
+  --topic /nudge/slave_state=nudge_msgs/msg/SlaveState@best_effort \
+  --topic /nudge/operator_command=nudge_msgs/msg/OperatorCommand@best_effort > "$work/peer.log" 2>&1 &
 pids+=($!); peer_pid=$!
 
 # The master: the simulated operator for 4 s (the slave exits 0.5 s after it stops).
 inns nice -n -10 "$nudge" master "${NET[@]}" "${ARM[@]}" --device sim --duration 4 --wait-peer 20 \
-  > "$work/master.log" 2>&1
+  --summary "$work/master.json" > "$work/master.log" 2>&1
 master_rc=$?
 [ "$master_rc" -le 1 ] || fail "master exited with $master_rc"
 for _ in $(seq 1 300); do kill -0 "$peer_pid" 2>/dev/null || break; sleep 0.1; done
@@ -69,11 +75,12 @@ open(sys.argv[2], "w").write("\n".join(" ".join(repr(v) for v in q) for q in pai
 PY
 "$nudge" kinematics "${ARM[@]}" < "$work/q.txt" > "$work/fk.jsonl" 2> "$work/kinematics.log" || fail "nudge kinematics failed"
 
-python3 - "$work/peer.json" "$work/fk.jsonl" "$urdf" <<'PY'
+python3 - "$work/peer.json" "$work/fk.jsonl" "$urdf" "$work/slave.json" "$work/master.json" <<'PY'
 import json, math, sys
 got = json.load(open(sys.argv[1]))
 fk = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
 urdf = open(sys.argv[3]).read()
+slave_summary, master_summary = json.load(open(sys.argv[4])), json.load(open(sys.argv[5]))
 fail = 0
 def check(ok, what):
     global fail
@@ -128,6 +135,35 @@ if count("/nudge/guidance"):
           f"n_joints {d(last, 'n_joints')}, operator_dof {d(last, 'operator_dof')}, cost_H {d(last, 'cost_H'):.4f}")
     ticks = [d(m, "tick") for m in got["/nudge/guidance"]["last"]]
     check(all(b > a for a, b in zip(ticks, ticks[1:])), "tick increases")
+# The link's two streams (best effort; the peer's readers too), decoded from ros2/nudge_msgs.
+for t in ("/nudge/slave_state", "/nudge/operator_command"):
+    check(count(t) >= 50, f"{t}: {count(t)} samples decoded ({got.get(t, {}).get('reliability')} reader, writers {got.get(t, {}).get('writer_types')})")
+arm = int(slave_summary["robot"]["arm"], 16)
+check(int(master_summary["robot"]["arm"], 16) == arm, "master and slave summaries name the same arm")
+text = lambda b: bytes(b).split(b"\0")[0].decode()
+if count("/nudge/slave_state"):
+    ss = got["/nudge/slave_state"]["first"] + got["/nudge/slave_state"]["last"]
+    check(all(m["protocol_version"] == 2 and int(m["arm_fingerprint"]) == arm for m in ss),
+          f"slave_state: protocol 2, arm fingerprint {arm:016x} of the summary")
+    check(all(m["header"]["frame_id"] == "base" and len(m["q"]) == 7 and m["q"][6] == 0.0 and
+              all(math.isfinite(v) for v in m["q"][:6] + m["qd_command"][:6]) for m in ss),
+          "slave_state: frame 'base', 6 finite joints of the UR5 and the 7th entry 0")
+    check(len(text(ss[0]["arm_name"])) > 0, f"slave_state: arm_name '{text(ss[0]['arm_name'])}'")
+    seq = [int(m["sequence_number"]) for m in got["/nudge/slave_state"]["last"]]
+    check(all(b > a for a, b in zip(seq, seq[1:])), "slave_state: sequence numbers increase")
+    qn = [sum(m["base_pose_tool"]["orientation"][k] ** 2 for k in "xyzw") for m in ss]
+    check(all(abs(n - 1) < 1e-9 for n in qn), "slave_state: base_pose_tool has a unit quaternion")
+if count("/nudge/operator_command") and count("/nudge/slave_state"):
+    oc = got["/nudge/operator_command"]["first"] + got["/nudge/operator_command"]["last"]
+    sessions = {m["session"] for m in oc}
+    check(len(sessions) == 1, f"operator_command: one master session ({sessions})")
+    following = [m for m in got["/nudge/slave_state"]["last"] if m["link_state"] == 1]
+    check(len(following) > 0 and all(m["commander_session"] in sessions for m in following),
+          "slave_state: while following, the commander is the master's session")
+    check(all(m["protocol_version"] == 2 and int(m["arm_fingerprint"]) == arm and m["header"]["frame_id"] == "master" and
+              [m["handle_twist"]["linear"][k] for k in "xyz"] == m["handle_xd"][:3] and
+              [m["handle_twist"]["angular"][k] for k in "xyz"] == m["handle_xd"][3:] for m in oc),
+          "operator_command: protocol 2, the arm's fingerprint, frame 'master', handle_twist = handle_xd")
 sys.exit(fail)
 PY
 rc=$?

@@ -29,7 +29,9 @@
 #include <vector>
 
 #include "nudge/net/transport.hpp"
-#include "nudge_msgs.h"
+#include "nudge_msgs/msg/OperatorCommand.h"
+#include "nudge_msgs/msg/SlaveState.h"
+#include "sensor_msgs/msg/JointState.h"
 #include "wire.hpp"  // src/net internal: C++ <-> IDL
 
 using namespace nudge;
@@ -147,7 +149,7 @@ struct Raw {
     if (pp < 0) throw std::runtime_error(std::string("create participant: ") + dds_strretcode(pp));
     dds_qos_t* pq = dds_create_qos();
     const char* part = opt.partition.c_str();
-    dds_qset_partition(pq, 1, &part);
+    if (!opt.partition.empty()) dds_qset_partition(pq, 1, &part);  // none: the default partition
     pub = dds_create_publisher(pp, pq, nullptr);
     sub = dds_create_subscriber(pp, pq, nullptr);
     dds_delete_qos(pq);

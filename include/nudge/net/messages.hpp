@@ -1,6 +1,6 @@
 #pragma once
 // The two 1 kHz streams between `nudge master` and `nudge slave`, as plain fixed-size C++
-// structs (no DDS types leak out of src/net). Their wire form is idl/nudge_msgs.idl;
+// structs (no DDS types leak out of src/net). Their wire form is the ROS 2 interface package ros2/nudge_msgs;
 // src/net converts field by field. Times (stamp_ns) are nanoseconds of the sender's steady clock; a receiver never compares them with its own clock (the two
 // hosts' clocks are not synchronised), except for echoes of its own stamps.
 #include <cstdint>
@@ -77,7 +77,7 @@ struct StateMsg {
 const char* invalid_reason(const CommandMsg& m) noexcept;
 const char* invalid_reason(const StateMsg& m) noexcept;
 
-// The version of the two streams' wire form (idl/nudge_msgs.idl). 2: protocol_version and
+// The version of the two streams' wire form (ros2/nudge_msgs). 2: protocol_version and
 // the sender's arm (fingerprint and name) appended to both; 1: before them.
 inline constexpr std::uint32_t kProtocolVersion = 2;
 

@@ -32,7 +32,9 @@ NodeRole parse_role(const std::string& s);  // "master", "slave", "observer"; th
 
 // The topic patterns (DDS Security fnmatch expressions) a role may publish and subscribe to.
 struct RoleTopics {
-  std::vector<std::string> publish_partitioned, subscribe_partitioned;  // in the nudge partition
+  // The link (rt/nudge/operator_command, rt/nudge/slave_state): in the partitions of
+  // LabKeysOptions::partition (the default partition too when it matches the empty name).
+  std::vector<std::string> publish_partitioned, subscribe_partitioned;
   std::vector<std::string> publish_default, subscribe_default;          // in the default partition (ROS 2)
 };
 RoleTopics role_topics(NodeRole r);
@@ -67,7 +69,9 @@ struct LabKeysOptions {
   std::string organisation = "nudge lab";
   int days = 365;                       // validity of the certificates and permissions
   std::uint32_t domain_min = 0, domain_max = 230;  // DDS domains the documents cover (Cyclone: <= 230)
-  std::string partition = "*";          // the nudge partition(s) the permissions cover (fnmatch)
+  // The partition(s) the permissions let the link use (fnmatch; the default partition is the
+  // empty name, so "*" covers it and every named one).
+  std::string partition = "*";
 };
 
 struct LabKeysReport {

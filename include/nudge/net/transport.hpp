@@ -1,7 +1,9 @@
 #pragma once
 // DDS (Cyclone DDS) endpoints of the two processes. Each owns one domain participant, the
 // writer of its outgoing 1 kHz stream and the reader of the incoming one, both best effort,
-// keep last 1, volatile. The domain id and the partition select the master-slave pair.
+// keep last 1, volatile, on the ROS 2 topics rt/nudge/operator_command and rt/nudge/slave_state
+// (types ros2/nudge_msgs). The domain id (and, for isolation, a DDS partition) select the
+// master-slave pair.
 //
 // Real-time side (the 1 kHz tick): publish() and latest() never block, never allocate and
 // do no I/O: publish() hands the sample to a writer thread through a triple buffer and a
@@ -32,7 +34,10 @@ namespace nudge::net {
 
 struct DdsOptions {
   std::uint32_t domain_id = 0;
-  std::string partition = "nudge";    // DDS partition of the nudge topics
+  // DDS partition of the link's two streams. Empty: the default partition, the one ROS 2 uses,
+  // so ROS 2 tools see /nudge/operator_command and /nudge/slave_state. A name: only nodes in
+  // that partition see them (isolation of several pairs on one domain; ROS 2 tools do not).
+  std::string partition;
   std::string network_interface;      // "lo", "eth0" or an address; empty: Cyclone's choice
   std::vector<std::string> peers;     // unicast discovery peers; empty: multicast discovery
   std::string ros_namespace;          // joint states go to rt/<ns>/joint_states (default partition)

@@ -3,13 +3,16 @@
 // the samples with the message definitions of ROS 2's own .msg files and writes what it got
 // as JSON.
 //
-//   node peer.cjs --domain N --msg-dir DIR --out FILE --timeout-s S --min-count K
+//   node peer.cjs --domain N --msg-dir DIR[:DIR...] --out FILE --timeout-s S --min-count K
 //                 --topic /joint_states=sensor_msgs/msg/JointState [--topic ...]
 //                 [--quiet-topic TOPIC --quiet-s Q]
 //
 // A topic given as /topic=pkg/msg/Type@transient_local:N gets a TRANSIENT_LOCAL reader (for
 // /robot_description, /tf_static: a late-joining reader must still get their last sample)
-// and is done with N samples instead of K (both suffixes optional).
+// and is done with N samples instead of K (both suffixes optional); @best_effort instead
+// gets a BEST_EFFORT reader (for best-effort writers, which a reliable reader never matches:
+// nudge's link streams). Each pkg/msg/Name.msg is taken from the first DIR that has it.
+// 64-bit integers beyond 2^53 are written as decimal strings (JSON numbers would round them).
 //
 // Readers are VOLATILE + RELIABLE, keep last 1, made through the participant's subscribe()
 // options: RosNode.subscribe hard-codes TRANSIENT_LOCAL, which by the DDS QoS rules never
@@ -50,7 +53,9 @@ function definition(type) {
     const key = `${pkg}/${name}`;
     if (seen.has(key)) return;
     seen.add(key);
-    const text = fs.readFileSync(path.join(args["msg-dir"], pkg, "msg", `${name}.msg`), "utf8");
+    const file = args["msg-dir"].split(":").map((d) => path.join(d, pkg, "msg", `${name}.msg`)).find((f) => fs.existsSync(f));
+    if (!file) throw new Error(`no ${pkg}/msg/${name}.msg in ${args["msg-dir"]}`);
+    const text = fs.readFileSync(file, "utf8");
     parts.push(first ? text : `================================================================================\nMSG: ${pkg}/${name}\n${text}`);
     for (const line of text.split("\n")) {
       const m = line.replace(/#.*/, "").trim().match(/^([A-Za-z_][\w/]*)(\[[^\]]*\])?\s+\w+/);
@@ -92,17 +97,19 @@ async function main() {
   const subs = [];
   for (const spec of args.topic) {
     const [topic, rest] = spec.split("=");
-    const m = rest.match(/^([^@:]+)(@transient_local)?(?::(\d+))?$/);
+    const m = rest.match(/^([^@:]+)(@transient_local|@best_effort)?(?::(\d+))?$/);
+    const transientLocal = m[2] === "@transient_local", bestEffort = m[2] === "@best_effort";
     const type = m[1];
     const rtpsOpts = {
       topicName: rosTopicToDds(topic),
       typeName: rosTypeToDds(type),
-      durability: m[2] ? rtps.Durability.TransientLocal : rtps.Durability.Volatile,
-      reliability: { kind: rtps.Reliability.Reliable, maxBlockingTime: { sec: 0x7fffffff, nsec: 0xffffffff } },
+      durability: transientLocal ? rtps.Durability.TransientLocal : rtps.Durability.Volatile,
+      reliability: { kind: bestEffort ? rtps.Reliability.BestEffort : rtps.Reliability.Reliable,
+                     maxBlockingTime: { sec: 0x7fffffff, nsec: 0xffffffff } },
       history: { kind: rtps.HistoryKind.KeepLast, depth: 1 },
     };
     got[topic] = { type, dds_type: rtpsOpts.typeName, count: 0, first: [], last: [], writer_types: [],
-                   durability: m[2] ? "transient_local" : "volatile", min: m[3] !== undefined ? Number(m[3]) : minCount };
+                   durability: transientLocal ? "transient_local" : "volatile", reliability: bestEffort ? "best_effort" : "reliable", min: m[3] !== undefined ? Number(m[3]) : minCount };
     const readerEntityId = participant.subscribe(rtpsOpts);
     const sub = new Subscription({ subscribeOpts: rtpsOpts, readerEntityId, participant, msgDefinition: definition(type) });
     sub.on("publisherConnected", (pub) => got[topic].writer_types.push(pub.typeName));
@@ -110,7 +117,7 @@ async function main() {
       const g = got[topic];
       g.count++;
       g.last_at = Date.now();
-      const plain = JSON.parse(JSON.stringify(msg, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : typeof v === "bigint" ? Number(v) : v)));
+      const plain = JSON.parse(JSON.stringify(msg, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v) : typeof v === "bigint" ? (Number.isSafeInteger(Number(v)) ? Number(v) : v.toString()) : v)));
       if (g.first.length < 3) g.first.push(plain);
       g.last.push(plain);
       if (g.last.length > 50) g.last.shift();
