@@ -29,13 +29,11 @@
 #include <thread>
 
 #include "command.hpp"
+#include "object_args.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/devices/backends.hpp"
 #include "nudge/devices/sim_operator.hpp"
 #include "nudge/runtime/loop.hpp"
-#ifdef NUDGE_HAVE_ROS2
-#include "nudge/ros2/ros2_object_source.hpp"
-#endif
 #include "nudge/sim/camera.hpp"
 #include "nudge/sim/scene.hpp"
 #include "nudge/sim/trial.hpp"
@@ -66,9 +64,7 @@ struct LoopOptions {
   nudge::app::SlaveArgs slave;
   bool true_pose = false;
   // Object pose source: sim (the simulated camera with --operator, else the true pose) or ros2.
-  std::string object_source = "sim";
-  std::string ros2_object_topic, ros2_object_frame;  // "" = the source's default (/object_pose, any frame)
-  std::vector<std::string> object_options;           // KEY=VALUE (ros2::Ros2ObjectSourceOptions::from_options)
+  nudge::app::ObjectArgs object;
   nudge::app::RobotArgs robot;
   nudge::app::RecordArgs record;
 };
@@ -83,10 +79,8 @@ int run_loop(const LoopOptions& o) {
   if (!(o.seconds > 0.0) || o.seconds > 24 * 3600) throw std::invalid_argument("--duration must be in (0, 86400]");
   const auto condition = nudge::control::parse_condition(o.condition);
   if (o.op && o.device != "sim") throw std::invalid_argument("--operator drives the simulated master: use --device sim");
-  if (o.object_source != "ros2" &&
-      (!o.ros2_object_topic.empty() || !o.ros2_object_frame.empty() || !o.object_options.empty()))
-    throw std::invalid_argument("--ros2-object-topic, --ros2-object-frame and --object-option need --object-source ros2");
-  if (o.object_source == "ros2" && o.true_pose)
+  nudge::app::check_object_args(o.object);
+  if (o.object.ros2() && o.true_pose)
     throw std::invalid_argument("--true-pose and --object-source ros2 exclude each other");
 
   nudge::sim::TrialConfig tcfg =
@@ -126,26 +120,13 @@ int run_loop(const LoopOptions& o) {
     op = std::make_unique<nudge::sim::VirtualOperator>(subject, scene, settings, condition, tcfg.master, o.trial_seed);
     hand = std::make_unique<nudge::devices::OperatorHand>(*op, slave);
     sim_dev->set_hand_model(hand.get());
-    if (!o.true_pose && o.object_source == "sim")
+    if (!o.true_pose && !o.object.ros2())
       camera = std::make_unique<nudge::sim::SimulatedCamera>(scene.sensor, o.trial_seed, subject.seed);
   }
-#ifdef NUDGE_HAVE_ROS2
-  std::unique_ptr<nudge::ros2::Ros2ObjectSource> tracker;
-  if (o.object_source == "ros2") {
-    auto opts = nudge::app::parse_device_options(o.object_options, "--object-option");
-    if (!o.ros2_object_topic.empty()) opts["topic"] = o.ros2_object_topic;
-    if (!o.ros2_object_frame.empty()) opts["frame_id"] = o.ros2_object_frame;
-    // Waits connect_timeout_s for a first pose: a silent tracker fails here, naming the topic.
-    tracker = std::make_unique<nudge::ros2::Ros2ObjectSource>(nudge::ros2::Ros2ObjectSourceOptions::from_options(opts));
-  }
-#else
-  if (o.object_source == "ros2") throw std::invalid_argument("--object-source ros2: module ros2 not in this build");
-#endif
-  nudge::hw::ObjectPoseSource* object_source = camera.get();
-#ifdef NUDGE_HAVE_ROS2
-  if (tracker) object_source = tracker.get();
-#endif
-  const char* object_pose = o.object_source == "ros2" ? "ros2 tracker"
+  // Waits connect_timeout_s for a first pose: a silent tracker fails here, naming the topic.
+  nudge::app::ObjectTracker tracker(o.object);
+  nudge::hw::ObjectPoseSource* object_source = tracker.source() ? tracker.source() : camera.get();
+  const char* object_pose = o.object.ros2()            ? "ros2 tracker"
                             : o.op                     ? (o.true_pose ? "true" : "simulated camera")
                                                        : "true";
   device->activate();
@@ -165,7 +146,7 @@ int run_loop(const LoopOptions& o) {
   if (!o.quiet)
     std::cout << "nudge loop: " << o.seconds << " s, device " << o.device << (o.op ? " + simulated operator" : "")
               << ", condition " << o.condition << ", slave " << slave.name() << ", period " << lcfg.period_s * 1e3
-              << " ms" << (o.op || o.object_source != "sim" ? std::string(", object pose: ") + object_pose : "") << "\n";
+              << " ms" << (o.op || o.object.ros2() ? std::string(", object pose: ") + object_pose : "") << "\n";
   loop.start();
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t logged = 0;
@@ -245,27 +226,7 @@ int run_loop(const LoopOptions& o) {
     std::cout << "\n";
   }
   nlohmann::json object_json = {{"source", object_pose}};
-#ifdef NUDGE_HAVE_ROS2
-  if (tracker) {
-    const auto oc = tracker->counters();
-    std::cout << "object poses (" << tracker->options().topic << "): " << oc.accepted << " accepted of " << oc.received
-              << " (non-finite " << oc.non_finite << ", not unit " << oc.not_unit << ", wrong frame " << oc.wrong_frame
-              << ", out of order " << oc.out_of_order << ", malformed " << oc.malformed << "); sensed fresh "
-              << oc.fresh_senses << ", stale " << oc.stale_senses << ", none yet " << oc.empty_senses << "\n";
-    object_json.update({{"topic", tracker->options().topic},
-                        {"frame_id", tracker->options().frame_id},
-                        {"received", oc.received},
-                        {"accepted", oc.accepted},
-                        {"non_finite", oc.non_finite},
-                        {"not_unit", oc.not_unit},
-                        {"wrong_frame", oc.wrong_frame},
-                        {"out_of_order", oc.out_of_order},
-                        {"malformed", oc.malformed},
-                        {"fresh_senses", oc.fresh_senses},
-                        {"stale_senses", oc.stale_senses},
-                        {"empty_senses", oc.empty_senses}});
-  }
-#endif
+  tracker.report(std::cout, object_json);
   if (recording) recording->print(std::cout);
   nlohmann::json trial;
   if (o.op) {
@@ -344,18 +305,8 @@ nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print
                             nudge::app::add_robot_options(sub, o->robot);
                             nudge::app::add_record_options(sub, o->record);
                             sub.add_flag("--true-pose", o->true_pose, "--operator: the controller sees the true object pose");
-                            sub.add_option("--object-source", o->object_source,
-                                           "Object pose the controller sees: sim (the simulated camera with --operator, "
-                                           "else the true pose) or ros2 (a tracker's geometry_msgs/PoseStamped, docs/ros2.md)")
-                                ->check(CLI::IsMember({"sim", "ros2"}))
-                                ->capture_default_str();
-                            sub.add_option("--ros2-object-topic", o->ros2_object_topic,
-                                           "--object-source ros2: the PoseStamped topic (default /object_pose)");
-                            sub.add_option("--ros2-object-frame", o->ros2_object_frame,
-                                           "--object-source ros2: header.frame_id a pose must have (default: any)");
-                            sub.add_option("--object-option", o->object_options,
-                                           "--object-source ros2: KEY=VALUE, repeated (domain, interface, peers, insecure, "
-                                           "partition, base_T_tracker, stale_after_s, connect_timeout_s; docs/ros2.md)");
+                            nudge::app::add_object_options(sub, o->object, "sim",
+                                                           "the simulated camera with --operator, else the true pose");
                             return [o]() -> int { o->quiet = nudge::app::quiet(); return run_loop(*o); };
                           }};
 

@@ -1,6 +1,7 @@
 // `nudge slave`: the robot side of a distributed setup. Runs the shared-control law on the
 // slave (kinematic, MuJoCo, or a ROS 2 arm) at 1 kHz with the newest operator command from DDS and
-// publishes the slave state, the cues and rt/joint_states. See docs/distributed.md.
+// publishes the slave state, the cues and rt/joint_states. --object-source ros2: the controller
+// takes the object pose from a ROS 2 tracker (as `nudge loop`'s). See docs/distributed.md.
 #include <iostream>
 
 #include "command.hpp"
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "net_app.hpp"
+#include "object_args.hpp"
 #include "nudge/model/urdf.hpp"
 #include "nudge/slaves/slaves.hpp"
 #include "slave_args.hpp"
@@ -27,12 +29,14 @@ namespace {
 struct SlaveOptions {
   nudge::net::app::CommonOptions common;
   nudge::app::SlaveArgs slave;
+  nudge::app::ObjectArgs object;  // slave: the slave's own object pose; ros2: a tracker's
   double exit_idle_s = 0.0;
 };
 
 int run_slave(SlaveOptions& o) {
   using namespace nudge;
   net::app::finish_common(o.common);
+  nudge::app::check_object_args(o.object);
   const net::app::Config cfg = net::app::read_config(o.common);
   const model::Model robot = sim::scene_robot(cfg.scene);
   const slaves::BackendOptions backend = app::backend_options(o.slave);
@@ -66,6 +70,9 @@ int run_slave(SlaveOptions& o) {
   nc.passivity = o.common.passivity;
   net::SlaveNode node(controller, slave, nc, net::app::random_session());
   node.set_extra_cost(setup.extra_cost.get());
+  // Waits connect_timeout_s for a first pose: a silent tracker fails here, naming the topic.
+  nudge::app::ObjectTracker tracker(o.object);
+  node.set_object_source(tracker.source());
   std::vector<std::string> names;
   for (int i = 0; i < robot.nq; ++i) names.push_back(robot.joints[i].name);
   const net::LinkArm link_arm = net::app::link_arm(cfg.scene, robot.nq);
@@ -155,6 +162,9 @@ int run_slave(SlaveOptions& o) {
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()},
                     {"remote_energy_credited_J", node.passivity().remote_credit().credited_J().sum()},
                     {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()}};
+  nlohmann::json object_json = {{"source", o.object.ros2() ? "ros2 tracker" : "slave"}};
+  tracker.report(std::cerr, object_json);
+  j["object"] = object_json;
   const auto& ss = slave.state();
   j["final"] = {{"object_grasped", ss.object_grasped}, {"object_z_m", ss.base_T_object.translation().z()}};
   const std::string text = j.dump(2);
@@ -170,6 +180,8 @@ static nudge::app::Registrar reg{"slave", "robot side over DDS: shared-control l
                                    auto o = std::make_shared<SlaveOptions>();
                                    nudge::net::app::add_common_options(sub, o->common);
                                    nudge::app::add_slave_options(sub, o->slave);
+                                   nudge::app::add_object_options(sub, o->object, "slave",
+                                                                  "the slave backend's own object pose");
                                    sub.add_option("--exit-idle", o->exit_idle_s,
                                                   "exit once commands have stopped for this long (s; 0: never)");
                                    sub.add_option("--ros-namespace", o->common.dds.ros_namespace,

@@ -71,7 +71,10 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
 
   const hw::SlaveState& s = slave_.state();
   in_.q = s.q;
-  in_.base_T_object = s.base_T_object;
+  // The object pose source is asked every tick (its staleness runs on this clock), followed or not.
+  const bool object_sensed = object_source_ == nullptr || object_source_->sense(s, now_ns, sensed_T_object_);
+  have_sensed_ = have_sensed_ || (object_source_ != nullptr && object_sensed);
+  in_.base_T_object = have_sensed_ ? sensed_T_object_ : s.base_T_object;
   const bool vv = controller_.config().coupling.mode == control::CouplingMode::kVelocityVelocity;
   if (follow) {
     ++c_.following_ticks;
@@ -108,7 +111,7 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
     in_.master.x = g * x;
     in_.master.xd = g * xd;
     in_.master.clutch = cmd.msg.master.clutch;
-    in_.object_valid = true;
+    in_.object_valid = object_sensed;
     close_gripper_ = cmd.msg.close_gripper;
   } else {
     // Stale or not yet continuous: emergency stop. The controller ramps the joint command
@@ -151,7 +154,7 @@ void SlaveNode::step(std::int64_t now_ns, bool have, const Received<CommandMsg>&
   st.gripper_closed = s2.gripper_closed;
   st.object_grasped = s2.object_grasped;
   st.base_T_tool = out_.base_T_tool;
-  st.base_T_object = s2.base_T_object;
+  st.base_T_object = have_sensed_ ? sensed_T_object_ : s2.base_T_object;
   st.cue_dof = map.dof;
   st.cues.setZero();
   st.operator_basis.setZero();

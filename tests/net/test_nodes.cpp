@@ -403,6 +403,60 @@ TEST(SlaveNodeLink, StatesNameTheCommanderAndAReleaseStopsAtOnce) {
   EXPECT_EQ(st.link_state, LinkState::kWaiting);
 }
 
+// An object pose source (a tracker) on the slave: the controller works on its pose, the
+// states carry it, and without a pose (none yet, stale) the autonomy holds still, as in
+// runtime::ControlLoop.
+namespace {
+struct ScriptedTracker : hw::ObjectPoseSource {
+  bool fresh = false;
+  Pose pose = Pose::Identity();
+  int calls = 0;
+  bool sense(const hw::SlaveState&, hw::TimeNs, Pose& base_T_object) noexcept override {
+    ++calls;
+    if (fresh) base_T_object = pose;
+    return fresh;
+  }
+};
+}  // namespace
+
+TEST(SlaveNodeObject, TheControllerAndTheStatesUseTheTrackersPoseAndHoldWithoutOne) {
+  SlaveRig<> rig(control::parse_condition("S+PV"), SlaveNodeConfig{}, sim::default_scene().q_home);
+  ScriptedTracker tracker;
+  tracker.pose = sim::object_rest_pose(rig.scene);
+  tracker.pose.translation() += Vec3(0.05, -0.04, 0.0);  // not where the slave has it
+  rig.node.set_object_source(&tracker);
+  StreamReceiver rx(LinkParams{});
+  Received<CommandMsg> latest;
+  StateMsg st;
+  bool have = false;
+  auto tick = [&](int k) {
+    const std::int64_t t = static_cast<std::int64_t>(k) * kMs;
+    if (accepted(rx.on_sample(5, k, t, latest.arrival))) {
+      latest.msg = command(k, Vec6::Zero());
+      have = true;
+    }
+    rig.node.step(t, have, latest, st);
+  };
+  for (int k = 1; k <= 100; ++k) tick(k);
+  ASSERT_TRUE(rig.node.following());
+  EXPECT_EQ(tracker.calls, 100) << "asked every tick";
+  EXPECT_TRUE(rig.node.output().task.primary.isZero(0.0)) << "no pose yet: the autonomy holds still";
+  EXPECT_TRUE(st.base_T_object.isApprox(rig.slave.state().base_T_object, 0.0)) << "before the first pose: the slave's";
+
+  tracker.fresh = true;
+  tick(101);
+  EXPECT_FALSE(rig.node.output().task.primary.isZero(1e-9)) << "a pose: the autonomy moves";
+  EXPECT_TRUE(st.base_T_object.isApprox(tracker.pose, 0.0)) << "the state carries the tracker's pose";
+  const Vec3 tool_p_object = rig.node.output().base_T_tool.inverse() * tracker.pose.translation();
+  EXPECT_NEAR(rig.node.output().task.distance_m, tool_p_object.norm(), 0.05)
+      << "the distance is to the tracker's object (aim offset aside), not the slave's";
+
+  tracker.fresh = false;  // stale
+  tick(102);
+  EXPECT_TRUE(rig.node.output().task.primary.isZero(0.0)) << "stale: holds still again";
+  EXPECT_TRUE(st.base_T_object.isApprox(tracker.pose, 0.0)) << "the last pose it had";
+}
+
 TEST(MasterNodeLink, ATakeOverRequestStandsUntilTheSlaveNamesThisMaster) {
   HandHeldHandle handle(0.0);
   handle.configure({});

@@ -41,6 +41,9 @@ if(TARGET nudge AND TARGET haptic_driver_standin)
   add_test(NAME ros2_loop_object
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loop_object.sh $<TARGET_FILE:nudge> $<TARGET_FILE:haptic_driver_standin>)
   set_tests_properties(ros2_loop_object PROPERTIES LABELS ros2 TIMEOUT 90)
+  add_test(NAME ros2_slave_object
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slave_object.sh $<TARGET_FILE:nudge> $<TARGET_FILE:haptic_driver_standin>)
+  set_tests_properties(ros2_slave_object PROPERTIES LABELS ros2 TIMEOUT 90)
 endif()
 
 # The independent ROS 2 client (@foxglove/ros2, npm folder tests/ros2/peer) in a private

@@ -13,6 +13,7 @@
 
 #include "nudge/control/controller.hpp"
 #include "nudge/hw/master_device.hpp"
+#include "nudge/hw/object_source.hpp"
 #include "nudge/hw/slave.hpp"
 #include "nudge/net/link.hpp"
 #include "nudge/net/messages.hpp"
@@ -53,6 +54,12 @@ class SlaveNode {
   // A constraint cost of the slave backend (slaves::SlaveSetup::extra_cost, e.g. MuJoCo's
   // table), added to H(q) like the joint limits; null: none. Non-RT; not owned.
   void set_extra_cost(const control::CostTerm* cost) noexcept { in_.extra_cost = cost; }
+  // Where the controller gets the object pose (a ROS 2 tracker, a simulated camera), as
+  // runtime::ControlLoop::set_object_source: no pose from it (none yet, stale) -> the
+  // autonomy holds still. The state then carries the source's newest pose (the slave's own
+  // before the source's first). Null (the default): the slave's own object pose. Non-RT;
+  // not owned; it must outlive the node.
+  void set_object_source(hw::ObjectPoseSource* source) noexcept { object_source_ = source; }
 
   bool following() const noexcept { return gate_.following(); }
   const SlaveNodeCounters& counters() const noexcept { return c_; }
@@ -75,6 +82,9 @@ class SlaveNode {
   SlavePassivity pc_;
   control::ControlInput in_;
   control::ControlOutput out_;
+  hw::ObjectPoseSource* object_source_ = nullptr;
+  Pose sensed_T_object_ = Pose::Identity();  // the source's newest pose (valid once have_sensed_)
+  bool have_sensed_ = false;
   Wrench f_prev_ = Wrench::Zero();  // cue force of the previous tick (master axes)
   Vec6 pv_offset_ = Vec6::Zero();
   Vec6 v_port_ = Vec6::Zero();
