@@ -71,6 +71,8 @@ SampleVerdict StreamReceiver::bind(const SampleMeta& s, std::int64_t now_ns, Sam
   stats_.bound_session = s.session;
   last_seq_ = s.sequence;
   last_arrival_ns_ = now_ns;
+  anchor_seq_ = s.sequence;
+  anchor_ns_ = now_ns;
   ++stats_.accepted;
   arrival = Arrival{now_ns, run_, s.session, s.sequence, false};
   return verdict;
@@ -109,13 +111,24 @@ SampleVerdict StreamReceiver::on_sample(const SampleMeta& s, std::int64_t now_ns
     return SampleVerdict::kReordered;
   }
   const std::uint64_t step = s.sequence - last_seq_;
-  // A real sender counts one per tick: in the time since the last accepted sample it can
-  // have advanced by elapsed / period; twice that plus the window absorbs arrival jitter.
-  const std::uint64_t elapsed_ticks = silent_ns > 0 ? static_cast<std::uint64_t>(silent_ns / period_ns_) : 0;
-  if (step > max_jump_ && step - max_jump_ > 2 * elapsed_ticks) {
+  // A real sender counts one per tick: in the time since a reference sample it can have
+  // advanced by elapsed / period; twice that plus the window absorbs arrival jitter. The
+  // references: the last accepted sample, and the anchor (link.hpp; anchor_seq_ <= last_seq_).
+  const auto ticks_since = [this](std::int64_t ns) {
+    return ns > 0 ? static_cast<std::uint64_t>(ns / period_ns_) : std::uint64_t{0};
+  };
+  const auto possible = [this](std::uint64_t steps, std::uint64_t ticks) {
+    return steps <= max_jump_ || steps - max_jump_ <= 2 * ticks;
+  };
+  const std::uint64_t anchor_ticks = ticks_since(now_ns - anchor_ns_);
+  if (!possible(step, ticks_since(silent_ns)) && !possible(s.sequence - anchor_seq_, anchor_ticks)) {
     ++stats_.jumps;
     stats_.last_jump_ns = now_ns;
     return SampleVerdict::kJump;
+  }
+  if (now_ns - anchor_ns_ > kAnchorHorizonNs || s.sequence - anchor_seq_ > anchor_ticks) {
+    anchor_seq_ = s.sequence;
+    anchor_ns_ = now_ns;
   }
   const bool stale = silent_ns > stale_ns_;
   const std::uint64_t skipped = step - 1;

@@ -264,6 +264,32 @@ TEST(StreamReceiver, AfterAGapTheSequenceMayAdvanceByTheElapsedTime) {
   EXPECT_EQ(r.on_sample(from(3, 2100 + window + 2 * 10), 2010 * kMs, a), SampleVerdict::kAccepted);
 }
 
+// A receiver stall (its listener thread descheduled, its socket buffer full): the samples of
+// the first 64 ms of a 300 ms stall wait in the buffer, the rest are dropped; when the
+// thread runs again it takes the backlog within a millisecond, then the live samples, far
+// ahead of the backlog though not of the stream. They are taken (netns_outsiders saw such
+// false jumps of a real master under load), and a jump beyond the stream still is not.
+TEST(StreamReceiver, AfterAReceiverStallTheLiveSamplesBehindABacklogAreTaken) {
+  LinkParams p;
+  StreamReceiver r(p);
+  Arrival a;
+  std::uint64_t seq = 0;
+  for (int k = 0; k < 500; ++k) ASSERT_TRUE(accepted(r.on_sample(from(3, ++seq), k * kMs, a)));  // seq 500 at 499 ms
+  const std::int64_t resume = 800 * kMs;  // the stall: 500 ms .. 800 ms
+  for (int k = 0; k < 64; ++k)  // the backlog: samples of 500..563 ms, all taken at 800 ms
+    ASSERT_TRUE(accepted(r.on_sample(from(3, ++seq), resume + k * 10000, a))) << "backlog sample " << seq;
+  // The live sample of 800 ms: 237 ahead of the backlog's last, taken within 1 ms of it.
+  EXPECT_EQ(r.on_sample(from(3, 801), resume + kMs, a), SampleVerdict::kAccepted);
+  EXPECT_EQ(r.stats().jumps, 0u);
+  for (std::uint64_t q = 802; q < 900; ++q) ASSERT_TRUE(accepted(r.on_sample(from(3, q), resume + (q - 800) * kMs, a)));
+  // Still refused: 10^9 ahead, and 10^4 ahead (more than the stream has run since any sample).
+  const std::int64_t t = resume + 100 * kMs;
+  EXPECT_EQ(r.on_sample(from(3, 1000000000ull), t, a), SampleVerdict::kJump);
+  EXPECT_EQ(r.on_sample(from(3, 900 + 10000), t, a), SampleVerdict::kJump);
+  EXPECT_EQ(r.stats().jumps, 2u);
+  EXPECT_EQ(r.on_sample(from(3, 900), t, a), SampleVerdict::kAccepted) << "the real sender continues";
+}
+
 TEST(StreamReceiver, ReleaseFreesTheLinkForTheNextMasterAndStopsTheGate) {
   LinkParams p;
   p.resume_samples = 5;
@@ -336,8 +362,16 @@ TEST(StreamReceiverProperty, OneSenderAtATimeAndOnlyPossibleSequenceSteps) {
     StreamReceiver r(p);
     Sender senders[4] = {{1, 10, 0}, {2, 10, 0}, {1, 20, 0}, {3, 30, 0}};  // #2 copies #0's session
     bool bound = false;
-    std::uint64_t b_session = 0, b_source = 0, b_seq = 0;
-    std::int64_t b_arrival = 0, t = 0;
+    std::uint64_t b_session = 0, b_source = 0, b_seq = 0, anchor_seq = 0;
+    std::int64_t b_arrival = 0, anchor_t = 0, t = 0;
+    // link.hpp's bound: possible from the last accepted sample or from the anchor.
+    const auto ticks = [](std::int64_t ns) { return ns > 0 ? static_cast<std::uint64_t>(ns / 1000000) : 0u; };
+    const auto possible = [&](std::uint64_t seq) {
+      const auto from = [&](std::uint64_t ref, std::int64_t ref_t) {
+        return seq - ref <= p.max_sequence_jump || seq - ref - p.max_sequence_jump <= 2 * ticks(t - ref_t);
+      };
+      return from(b_seq, b_arrival) || from(anchor_seq, anchor_t);
+    };
     for (int e = 0; e < 4000; ++e) {
       const int i = static_cast<int>(rng() % 4);
       const std::uint64_t kind = rng() % 100;
@@ -367,8 +401,9 @@ TEST(StreamReceiverProperty, OneSenderAtATimeAndOnlyPossibleSequenceSteps) {
         case SampleVerdict::kReleased: {
           ASSERT_TRUE(same) << "accepted a sample of another sender";
           ASSERT_GT(m.sequence, b_seq);
-          const std::uint64_t allowed = p.max_sequence_jump + 2 * static_cast<std::uint64_t>((t - b_arrival) / 1000000);
-          ASSERT_LE(m.sequence - b_seq, allowed) << "accepted an impossible jump";
+          ASSERT_TRUE(possible(m.sequence)) << "accepted an impossible jump";
+          ASSERT_LE(m.sequence - b_seq, p.max_sequence_jump + 2 * ticks(t - b_arrival) + 2 * 1000 + 2)
+              << "never looser than the 1 s anchor horizon allows";
           ASSERT_EQ(v == SampleVerdict::kReleased, h == Handover::kRelease);
           break;
         }
@@ -379,8 +414,7 @@ TEST(StreamReceiverProperty, OneSenderAtATimeAndOnlyPossibleSequenceSteps) {
           break;
         case SampleVerdict::kJump:
           ASSERT_TRUE(same && m.sequence > b_seq);
-          ASSERT_GT(m.sequence - b_seq, p.max_sequence_jump + 2 * static_cast<std::uint64_t>((t - b_arrival) / 1000000))
-              << "refused a possible step";
+          ASSERT_FALSE(possible(m.sequence)) << "refused a possible step";
           ++jumps_refused;
           break;
         case SampleVerdict::kDuplicate: ASSERT_TRUE(same && m.sequence == b_seq); break;
@@ -393,6 +427,11 @@ TEST(StreamReceiverProperty, OneSenderAtATimeAndOnlyPossibleSequenceSteps) {
         ASSERT_EQ(a.sequence, m.sequence);
         ASSERT_EQ(a.arrival_ns, t);
         bound = v != SampleVerdict::kReleased;
+        const bool rebind = v == SampleVerdict::kNewSession || v == SampleVerdict::kTakenOver;
+        if (rebind || t - anchor_t > 1000000000 || m.sequence - anchor_seq > ticks(t - anchor_t)) {
+          anchor_seq = m.sequence;
+          anchor_t = t;
+        }
         b_session = m.session;
         b_source = m.source;
         b_seq = m.sequence;

@@ -38,7 +38,11 @@ struct LinkParams {
   // Sequence numbers advance by one per sender tick. A sample whose number is more than
   // max_sequence_jump + 2 x (time since the last accepted sample) / sender_period_s ahead
   // is refused: no real sender counts that fast (the factor 2 and the window absorb arrival
-  // jitter), so a sample numbered 10^9 ahead cannot lock the real sender out.
+  // jitter), so a sample numbered 10^9 ahead cannot lock the real sender out. The same
+  // bound from the anchor (StreamReceiver: the accepted sample of the last kAnchorHorizonNs
+  // that ran most ahead of one per tick) also admits a sample: after a receiver stall the
+  // last accepted samples can be a backlog, old when they arrive, and the live sample after
+  // them is then far ahead of them though not of the stream.
   std::uint32_t max_sequence_jump = 100;
   double sender_period_s = 1e-3;
   double alarm_hold_s = 1.0;     // an alarm bit stays set this long after its last event
@@ -126,6 +130,14 @@ class StreamReceiver {
   bool bound_ = false;
   std::uint64_t session_ = 0, source_ = 0, last_seq_ = 0;
   std::int64_t last_arrival_ns_ = 0;
+  // The anchor of the sequence bound (LinkParams::max_sequence_jump): refreshed by an accepted
+  // sample ahead of its one-per-tick extrapolation, or once it is older than the horizon. 1 s:
+  // a receiver stall (a descheduled listener thread whose socket buffer overflowed) of up to
+  // 1 s then costs no refused samples; the bound never gets looser than 2 s of ticks beyond
+  // the stream, so a jump of 10^9 (or 10^4) stays refused.
+  static constexpr std::int64_t kAnchorHorizonNs = 1'000'000'000;
+  std::uint64_t anchor_seq_ = 0;
+  std::int64_t anchor_ns_ = 0;
   std::uint32_t run_ = 0;
   StreamStats stats_;
 };
