@@ -33,7 +33,7 @@ file(WRITE ${_defs_cpp}.new "${_defs}")
 configure_file(${_defs_cpp}.new ${_defs_cpp} COPYONLY)
 
 nudge_add_module(mcap
-  SOURCES writer.cpp recorder.cpp tick_fill.cpp ros2_channels.cpp ${_defs_cpp}
+  SOURCES writer.cpp recorder.cpp tick_fill.cpp node_fill.cpp ros2_channels.cpp ${_defs_cpp}
   PUBLIC_DEPS nudge::runtime Threads::Threads
   PRIVATE_DEPS ${NUDGE_ZSTD_LIBRARY} ${NUDGE_LZ4_LIBRARY})
 target_include_directories(nudge_mcap PRIVATE ${NUDGE_ZSTD_INCLUDE_DIR} ${NUDGE_LZ4_INCLUDE_DIR}

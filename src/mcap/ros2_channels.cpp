@@ -179,6 +179,8 @@ std::string ros2msg_schema(std::string_view type) {
   return out;
 }
 
+static_assert(kGuidanceFields.size() <= 64, "TickRecord::guidance_unavailable has one bit per guidance field");
+
 std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_names, const Ros2ChannelOptions& o,
                                          const std::map<std::string, std::string>& trial_metadata) {
   if (joint_names.empty() || joint_names.size() > static_cast<std::size_t>(kMaxDof))
@@ -234,12 +236,18 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
         w.vec3(r.master_twist.data());
         w.vec3(r.master_twist.data() + 3);
       }));
-  out.push_back(
+  const bool master_wrench = o.master_wrench;
+  RecordChannel wrench =
       channel("/nudge/master/wrench", "geometry_msgs/msg/WrenchStamped", [=](const TickRecord& r, CdrWriter& w) {
         w.header(r.t_ns + offset, master);
-        w.vec3(r.master_wrench.data());
-        w.vec3(r.master_wrench.data() + 3);
-      }));
+        constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+        const std::array<double, 6> none{nan, nan, nan, nan, nan, nan};
+        const std::array<double, 6>& v = master_wrench ? r.master_wrench : none;
+        w.vec3(v.data());
+        w.vec3(v.data() + 3);
+      });
+  if (!master_wrench) wrench.metadata["unavailable"] = "wrench";
+  out.push_back(std::move(wrench));
   out.push_back(channel("/nudge/tool/pose", "geometry_msgs/msg/PoseStamped", [=](const TickRecord& r, CdrWriter& w) {
     w.header(r.t_ns + offset, base);
     w.pose(r.base_p_tool_m, r.base_q_tool_wxyz);
@@ -275,7 +283,7 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
         runtime::GuidanceArray v;
         runtime::guidance_array(g, v);
         for (std::size_t k = 0; k < v.size(); ++k)
-          if (unavailable[k]) v[k] = std::numeric_limits<double>::quiet_NaN();
+          if (unavailable[k] || ((r.guidance_unavailable >> k) & 1u) != 0) v[k] = std::numeric_limits<double>::quiet_NaN();
         w.multi_array("guidance", v.data(), v.size());
       });
   std::string fields;
@@ -329,6 +337,13 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
     }
     trial.metadata["fields"] = names;
     out.push_back(std::move(trial));
+  }
+  if (o.cue_wrench) {
+    out.push_back(channel("/nudge/cue_wrench", "geometry_msgs/msg/WrenchStamped", [=](const TickRecord& r, CdrWriter& w) {
+      w.header(r.t_ns + offset, master);
+      w.vec3(r.cue_wrench.data());
+      w.vec3(r.cue_wrench.data() + 3);
+    }));
   }
   return out;
 }

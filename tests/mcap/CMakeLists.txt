@@ -15,7 +15,7 @@ else()
   message(STATUS "mcap: read-back tests skipped (needs node and npm ci in tests/mcap/reader: scripts/setup.sh)")
 endif()
 nudge_add_test(nudge_mcap_tests
-  SOURCES test_writer.cpp test_recorder.cpp test_ros2_channels.cpp
+  SOURCES test_writer.cpp test_recorder.cpp test_ros2_channels.cpp test_node_fill.cpp
   DEPS nudge::mcap nlohmann_json::nlohmann_json
   LABELS mcap)
 target_compile_definitions(nudge_mcap_tests PRIVATE ${_mcap_reader_defs})

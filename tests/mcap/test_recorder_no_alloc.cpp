@@ -7,6 +7,7 @@
 #include "mcap_test_util.hpp"
 #include "nudge/mcap/recorder.hpp"
 #include "nudge/mcap/ros2_channels.hpp"
+#include "nudge/mcap/node_fill.hpp"
 #include "nudge/mcap/tick_fill.hpp"
 
 #include <Eigen/Geometry>
@@ -163,4 +164,30 @@ TEST(McapRecorderNoAlloc, Ros2EncodersAllocateNothingOnceTheBufferHasGrown) {
   // The three /tf cases were encoded: two transforms (k % 3 == 0), one, none (8 bytes).
   EXPECT_EQ(tf_max, tf_warm);
   EXPECT_EQ(tf_min, 8u);
+}
+
+// fill_from_slave / fill_from_master run inside the 1 kHz tick of `nudge slave --record` and
+// `nudge master --record`: no allocation, with and without the peer's message.
+TEST(McapRecorderNoAlloc, NodeFillsAllocateNothing) {
+  nudge::net::StateMsg s;
+  s.q.setConstant(0.3);
+  s.base_T_tool = Eigen::Translation3d(0.1, 0.2, 0.3) * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY());
+  nudge::net::CommandMsg c;
+  c.master.x << 0.01, 0.02, 0.03, 0.1, 0.2, 0.3;
+  nudge::hw::MasterSample m;
+  m.valid = true;
+  m.x = c.master.x;
+  nudge::net::PortEnergy e;
+  const nudge::Wrench w = nudge::Wrench::Constant(0.5);
+  TickRecord r;
+  const auto counts = nudge_test::count_allocations([&] {
+    for (std::uint64_t k = 0; k < 1000; ++k) {
+      fill_from_slave({k, static_cast<std::int64_t>(k) * 1'000'000, 1'000'000}, 6, s, k % 2 == 0, c, e, r);
+      fill_from_master({k, static_cast<std::int64_t>(k) * 1'000'000, 1'000'000}, 6, m, w, w, c, e, k % 3 != 1, s, r);
+    }
+  });
+  EXPECT_EQ(counts.news, 0);
+  EXPECT_EQ(counts.mallocs, 0);
+  EXPECT_DOUBLE_EQ(r.q_rad[0], 0.3);  // k = 999: the state was there
+  EXPECT_EQ(r.tick, 999u);
 }

@@ -79,6 +79,12 @@ struct TickRecord {
   double task_error_rad = 0.0;
   std::int32_t trial_phase = 0, trial_event = 0;
   std::uint8_t clutch = 0;
+  // The networked programs (`nudge slave`, `nudge master`; mcap/node_fill.hpp): the cue
+  // wrench in master axes [f N; tau Nm] (Ros2ChannelOptions::cue_wrench), and the
+  // /nudge/guidance fields this record does not have (bit k: kGuidanceFields[k], written as
+  // NaN, e.g. the slave's fields on the master before its first state arrived).
+  std::array<double, 6> cue_wrench{};
+  std::uint64_t guidance_unavailable = 0;
 };
 static_assert(std::is_trivially_copyable_v<TickRecord>);
 

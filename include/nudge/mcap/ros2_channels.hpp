@@ -50,6 +50,15 @@ struct Ros2ChannelOptions {
   // Names of kGuidanceFields the source does not have: written as NaN (listed in the
   // channel's metadata "unavailable"). Throws std::invalid_argument on an unknown name.
   std::vector<std::string> guidance_unavailable;
+  // false: the source has no device wrench (`nudge slave`: the master's device is remote):
+  // /nudge/master/wrench is written with NaN force and torque, and its channel's metadata
+  // "unavailable" says "wrench".
+  bool master_wrench = true;
+  // true: one more channel, /nudge/cue_wrench (geometry_msgs/msg/WrenchStamped, frame
+  // master_frame_id): TickRecord::cue_wrench (`nudge slave`: the cue wrench it sends,
+  // net::StateMsg::cue_wrench; `nudge master`: the channel force it renders,
+  // net::MasterNode::channel_force). Written after the trial channels.
+  bool cue_wrench = false;
   // true: two more channels for simulated trials, /nudge/operator/hand_wrench
   // (geometry_msgs/msg/WrenchStamped: hand_wrench, frame master_frame_id) and /nudge/trial
   // (std_msgs/msg/Float64MultiArray: kTrialFields).
@@ -67,7 +76,9 @@ inline constexpr std::array<std::string_view, 4> kTrialFields = {"phase", "event
 using runtime::kGuidanceFields;
 
 // The nine channels above, in that order (eleven with options.trial: the two trial channels
-// last). joint_names: the robot's joints (1..kMaxDof, non-empty, unique), in order; an
+// after them; one more with options.cue_wrench, last). A record's
+// TickRecord::guidance_unavailable bits are NaN in its /nudge/guidance message, on top of
+// options.guidance_unavailable. joint_names: the robot's joints (1..kMaxDof, non-empty, unique), in order; an
 // encoder throws (failing the recording) for a record whose n_joints differs. Throws
 // std::invalid_argument on bad names. trial_metadata: added to the /nudge/trial channel's
 // metadata (the phase and event names).
