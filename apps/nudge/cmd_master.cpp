@@ -17,7 +17,9 @@
 
 #include "net_app.hpp"
 #include "nudge/devices/backends.hpp"
+#include "nudge/mcap/node_fill.hpp"
 #include "nudge/sim/operator.hpp"
+#include "record_args.hpp"
 
 namespace {
 
@@ -29,6 +31,7 @@ struct MasterOptions {
   std::uint64_t trial_seed = 1;
   bool exit_on_success = true;
   bool take_over = false;
+  nudge::app::RecordArgs record;
 };
 
 // The simulated operator's hand on the simulated master, looking at the remote slave.
@@ -65,6 +68,12 @@ int run_master(MasterOptions& o) {
   net::app::finish_common(o.common);
   const net::app::Config cfg = net::app::read_config(o.common);
   const double dt = cfg.control.common.dt_s;
+  const model::Model arm = sim::scene_robot(cfg.scene);
+  // --record: the file is opened before the device and the network (a bad path fails here,
+  // naming the option); the tick pushes one record per tick (mcap/node_fill.hpp).
+  std::unique_ptr<app::LoopRecording> recording;
+  if (!o.record.path.empty())
+    recording = std::make_unique<app::LoopRecording>(o.record, arm, mcap::master_channel_options(), app::epoch_offset_ns());
 
   auto device = devices::make_master_device(o.device);
   hw::DeviceConfig dc = device->default_config();
@@ -94,7 +103,6 @@ int run_master(MasterOptions& o) {
   mc.map = control::axis_map_for(cfg.control, cfg.condition);
   net::MasterNode node(*device, mc, net::app::random_session());
   if (o.take_over) node.set_handover(net::Handover::kTakeOver);
-  const model::Model arm = sim::scene_robot(cfg.scene);
   const net::LinkArm link_arm = net::app::link_arm(cfg.scene, arm.nq);
   net::MasterEndpoint ep(o.common.dds, o.common.link, node.session(), link_arm);
   std::fprintf(stderr, "nudge master: device %s, %s, %s, session %s; waiting for a slave\n", o.device.c_str(),
@@ -118,6 +126,9 @@ int run_master(MasterOptions& o) {
   std::int64_t t_start = 0, t_success = 0;
   double max_wrench = 0.0, max_cue = 0.0;
   net::CommandMsg cmd;
+  mcap::TickRecord record;  // --record: filled by the tick, copied into the recorder's ring
+  std::uint64_t record_tick = 0;
+  std::int64_t prev_tick_ns = 0;
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "master");
   net::app::AlarmMonitor alarms(ep, "master", link_arm);
@@ -125,6 +136,12 @@ int run_master(MasterOptions& o) {
     if (t_start == 0) t_start = now;
     if (ep.latest(rs)) have = true;
     if (node.step(now, have, rs, cmd)) ep.publish(cmd);
+    if (recording) {
+      mcap::fill_from_master({record_tick++, now, prev_tick_ns > 0 ? now - prev_tick_ns : 0}, arm.nq, node.sample(),
+                             node.wrench(), node.channel_force(), cmd, node.passivity().energy(), have, rs.msg, record);
+      recording->push_tick(record);
+    }
+    prev_tick_ns = now;
     max_wrench = std::max(max_wrench, node.wrench().head<3>().norm());
     max_cue = std::max(max_cue, node.channel_force().head<3>().norm());  // the slave's cues as rendered
     if (!success && have &&
@@ -169,11 +186,23 @@ int run_master(MasterOptions& o) {
   for (const auto& [k, v] : device_counters) j["device_counters"][k] = v;
   j["max_force_N"] = max_wrench;
   j["max_cue_force_N"] = max_cue;
+  j["last_state"] = nlohmann::json::object();
+  if (have) j["last_state"] = {{"sequence", rs.msg.sequence},
+                               {"q_rad", std::vector<double>(rs.msg.q.data(), rs.msg.q.data() + arm.nq)}};
+  if (recording) {
+    recording->finish();
+    recording->print(std::cerr);
+    j["recording"] = recording->to_json();
+  }
   if (op) j["operator"] = {{"phase", sim::to_string(op->phase())}, {"submovements", op->submovements()},
                            {"grasp_attempts", op->grasp_attempts()}};
   const std::string text = j.dump(2);
   if (!o.common.summary_file.empty()) std::ofstream(o.common.summary_file) << text << "\n";
   std::cout << text << std::endl;
+  if (recording && !recording->error().empty()) {
+    std::fprintf(stderr, "nudge master: error: %s\n", recording->error().c_str());
+    return 1;
+  }
   return success || !o.exit_on_success ? 0 : 1;
 }
 
@@ -197,6 +226,7 @@ static nudge::app::Registrar reg{"master", "operator side over DDS: master devic
                                                 "do not exit when the block is lifted");
                                    sub.add_flag("--take-over", o->take_over,
                                                 "take over a slave whose master went silent (>= 0.5 s; check the robot first)");
+                                   nudge::app::add_record_options(sub, o->record);
                                    return [o]() { return run_master(*o); };
                                  }};
 

@@ -18,7 +18,9 @@
 #include <vector>
 
 #include "net_app.hpp"
+#include "nudge/mcap/node_fill.hpp"
 #include "nudge/model/urdf.hpp"
+#include "record_args.hpp"
 #include "nudge/slaves/slaves.hpp"
 #include "slave_args.hpp"
 
@@ -27,6 +29,7 @@ namespace {
 struct SlaveOptions {
   nudge::net::app::CommonOptions common;
   nudge::app::SlaveArgs slave;
+  nudge::app::RecordArgs record;
   double exit_idle_s = 0.0;
 };
 
@@ -55,6 +58,13 @@ int run_slave(SlaveOptions& o) {
     o.common.dds.robot_description = text.str();
   } else {
     o.common.dds.robot_description = model::to_urdf(robot);
+  }
+  // --record: the file is opened before the slave backend and the network (a bad path fails
+  // here, naming the option); the tick pushes one record per tick (mcap/node_fill.hpp).
+  std::unique_ptr<app::LoopRecording> recording;
+  if (!o.record.path.empty()) {
+    mcap::Ros2ChannelOptions ro = mcap::slave_channel_options(robot.flange_T_tool);
+    recording = std::make_unique<app::LoopRecording>(o.record, robot, ro, app::epoch_offset_ns());
   }
   slaves::SlaveSetup setup = slaves::make_slave(o.slave.backend, robot, cfg.scene, backend);
   hw::Slave& slave = setup.reset_home(cfg.scene);
@@ -94,11 +104,14 @@ int run_slave(SlaveOptions& o) {
   bool have = false, was_following = false, ever = false;
   std::int64_t last_arrival = 0, last_cmd_ns = 0, prev_tick_ns = 0;
   double gap_since_command_ms = 0;  // longest tick interval since the last accepted command
+  mcap::TickRecord record;  // --record: filled by the tick, copied into the recorder's ring
+  std::uint64_t record_tick = 0;
   // This thread runs the loop; the DDS threads, made before, keep their scheduling.
   const runtime::RtSetupReport rt = net::app::apply_loop_rt(o.common, "slave");
   net::app::AlarmMonitor alarms(ep, "slave", link_arm);
   const std::uint64_t ticks = net::app::run_periodic(controller.config().dt_s, o.common.duration_s, [&](std::int64_t now) {
-    const double gap_ms = prev_tick_ns > 0 ? (now - prev_tick_ns) * 1e-6 : 0.0;
+    const std::int64_t period_ns = prev_tick_ns > 0 ? now - prev_tick_ns : 0;
+    const double gap_ms = period_ns * 1e-6;
     prev_tick_ns = now;
     if (ep.latest(rc)) {
       have = true;
@@ -109,6 +122,10 @@ int run_slave(SlaveOptions& o) {
     }
     node.step(now, have, rc, st);
     ep.publish(st);
+    if (recording) {
+      mcap::fill_from_slave({record_tick++, now, period_ns}, robot.nq, st, have, rc.msg, node.passivity().energy(), record);
+      recording->push_tick(record);
+    }
     const bool f = node.following();
     ever = ever || f;
     if (was_following && !f && stops.size() < stops.capacity()) {
@@ -156,10 +173,20 @@ int run_slave(SlaveOptions& o) {
                     {"remote_energy_credited_J", node.passivity().remote_credit().credited_J().sum()},
                     {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()}};
   const auto& ss = slave.state();
-  j["final"] = {{"object_grasped", ss.object_grasped}, {"object_z_m", ss.base_T_object.translation().z()}};
+  j["final"] = {{"object_grasped", ss.object_grasped}, {"object_z_m", ss.base_T_object.translation().z()},
+                {"q_rad", std::vector<double>(ss.q.data(), ss.q.data() + robot.nq)}};
+  if (recording) {
+    recording->finish();
+    recording->print(std::cerr);
+    j["recording"] = recording->to_json();
+  }
   const std::string text = j.dump(2);
   if (!o.common.summary_file.empty()) std::ofstream(o.common.summary_file) << text << "\n";
   std::cout << text << std::endl;
+  if (recording && !recording->error().empty()) {
+    std::fprintf(stderr, "nudge slave: error: %s\n", recording->error().c_str());
+    return 1;
+  }
   return 0;
 }
 
@@ -170,6 +197,7 @@ static nudge::app::Registrar reg{"slave", "robot side over DDS: shared-control l
                                    auto o = std::make_shared<SlaveOptions>();
                                    nudge::net::app::add_common_options(sub, o->common);
                                    nudge::app::add_slave_options(sub, o->slave);
+                                   nudge::app::add_record_options(sub, o->record);
                                    sub.add_option("--exit-idle", o->exit_idle_s,
                                                   "exit once commands have stopped for this long (s; 0: never)");
                                    sub.add_option("--ros-namespace", o->common.dds.ros_namespace,

@@ -1,6 +1,6 @@
 #pragma once
 // --record FILE.mcap and --record-compression for the commands that run the 1 kHz loop
-// (loop) and for the simulated trial (trial: push_waiting after the trial, from its log
+// (loop; slave and master: their tick fills and pushes the record itself, push_tick) and for the simulated trial (trial: push_waiting after the trial, from its log
 // rows; docs/recording.md). The loop's log ring is drained on the command's own (non-RT)
 // thread; each record becomes a mcap::TickRecord (mcap::fill_from_log) pushed into the
 // mcap::Recorder, whose thread encodes the ROS 2 channels (mcap::ros2_channels) and writes.
@@ -75,6 +75,14 @@ class LoopRecording {
     mcap::fill_from_log(r, nq_, tick_);
     ++offered_;
     recorder_->push(tick_);
+  }
+
+  // A record the tick filled itself (`nudge slave`, `nudge master`: mcap/node_fill.hpp), from
+  // the real-time thread: Recorder::push (no allocation, lock or wait; a full ring counts a
+  // drop).
+  void push_tick(const mcap::TickRecord& r) noexcept {
+    ++offered_;
+    recorder_->push(r);
   }
 
   // Back-pressure instead of a drop, for producers that may wait (a simulation, not the
