@@ -2,7 +2,7 @@
 // Filling a TickRecord from what `nudge slave` and `nudge master` have in their tick (the
 // networked nodes, net::SlaveNode / net::MasterNode, docs/recording.md): called by the tick
 // itself, after the node's step, before mcap::Recorder::push. Real-time safe: no
-// allocation, lock, I/O or exception (tests/mcap/test_node_fill_no_alloc.cpp).
+// allocation, lock, I/O or exception (tests/mcap/test_recorder_no_alloc.cpp).
 //
 // What a side does not have is never written as a made-up value: doubles are NaN, and the
 // /nudge/guidance fields are flagged unavailable, for every record (the channel options
