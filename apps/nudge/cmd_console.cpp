@@ -19,6 +19,7 @@
 #include "nudge/console/session.hpp"
 #include "nudge/sim/trial.hpp"
 #include "nudge/slaves/slaves.hpp"
+#include "record_args.hpp"
 #include "robot_args.hpp"
 #include "slave_args.hpp"
 
@@ -39,6 +40,7 @@ struct ConsoleOptions {
   double rate_hz = 100.0, duration_s = 0.0;
   std::string config;  // trial YAML: its control:, robot: and scene: sections
   nudge::app::RobotArgs robot;
+  nudge::app::RecordArgs record;
 };
 
 std::filesystem::path default_web_root() {
@@ -77,8 +79,15 @@ int run_console(const ConsoleOptions& o) {
 
   // The backend's constraint costs (MuJoCo: the table, a real obstacle there) join the cues.
   slaves::SlaveSetup setup = slaves::make_slave(o.slave.backend, sim::scene_robot(so.scene), so.scene, app::backend_options(o.slave));
+  // --record: opened before the session starts its loop (a bad path fails here, naming the
+  // option). Every tick of the loop, across its restarts (trials, resets, conditions),
+  // drained on the server's thread whether or not a page is connected (docs/recording.md).
+  std::unique_ptr<app::LoopRecording> recording;
+  if (!o.record.path.empty()) recording = std::make_unique<app::LoopRecording>(o.record, sim::scene_robot(so.scene));
   console::SessionOptions sopt = so;
   console::ConsoleSession session(std::move(sopt), std::move(setup.slave), std::move(setup.extra_cost));
+  if (recording)
+    session.set_log_tap([&](const runtime::LogRecord& r, std::uint64_t tick) { recording->push(r, tick); });
 
   console::ServerOptions srv;
   srv.bind_address = o.bind;
@@ -109,6 +118,7 @@ int run_console(const ConsoleOptions& o) {
   hooks.make_state = [&] { return session.make_state(); };
   hooks.welcome = [&] { return session.scene_json(); };
   hooks.on_commander_left = [&](console::ClientId) { session.commander_left(); };
+  hooks.idle = [&] { session.service(); };
   console::ConsoleServer server(srv, hooks);
   server_ptr = &server;
   server.start();
@@ -124,12 +134,21 @@ int run_console(const ConsoleOptions& o) {
     if (o.duration_s > 0 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(o.duration_s)) break;
   }
   server.stop();
+  session.stop_loop();  // its last records to --record; the server's thread has stopped, so this is the only producer
   const auto st = server.stats();
   const auto t = session.timing();
   std::cout << "nudge console: stopped. connections " << st.connections << ", messages " << st.messages << ", dropped "
             << st.dropped << ", from watchers " << st.from_watchers << ", states sent " << st.states_sent
             << "; loop ticks " << t.counters.ticks << ", overruns " << t.counters.overruns << ", watchdog trips "
             << t.counters.watchdog_trips << std::endl;
+  if (recording) {
+    recording->finish();
+    recording->print(std::cout);
+    if (!recording->error().empty()) {
+      std::cerr << "nudge console: error: " << recording->error() << "\n";
+      return 1;
+    }
+  }
   return 0;
 }
 
@@ -162,6 +181,7 @@ static nudge::app::Registrar reg{
       sub.add_option("--state-rate", o->rate_hz, "State messages per second")->check(CLI::Range(1.0, 1000.0))
           ->capture_default_str();
       sub.add_option("--duration", o->duration_s, "Exit after this many seconds (0: until Ctrl-C)");
+      nudge::app::add_record_options(sub, o->record);
       return [o]() -> int { return run_console(*o); };
     }};
 

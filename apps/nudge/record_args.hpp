@@ -77,6 +77,15 @@ class LoopRecording {
     recorder_->push(tick_);
   }
 
+  // The same with the tick number given (`nudge console`: its loop restarts at every trial,
+  // ConsoleSession::set_log_tap numbers the ticks on across the restarts).
+  void push(const runtime::LogRecord& r, std::uint64_t tick) noexcept {
+    mcap::fill_from_log(r, nq_, tick_);
+    tick_.tick = tick;
+    ++offered_;
+    recorder_->push(tick_);
+  }
+
   // A record the tick filled itself (`nudge slave`, `nudge master`: mcap/node_fill.hpp), from
   // the real-time thread: Recorder::push (no allocation, lock or wait; a full ring counts a
   // drop).

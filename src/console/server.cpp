@@ -330,7 +330,11 @@ struct ConsoleServer::Impl {
   }
 
   void tick() {
-    if (clients.empty() || !hooks.make_state) return;
+    if (clients.empty()) {
+      if (hooks.idle) hooks.idle();
+      return;
+    }
+    if (!hooks.make_state) return;
     std::string text = hooks.make_state();
     if (text.empty()) return;
     std::uint64_t sent = 0, skipped = 0;

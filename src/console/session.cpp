@@ -92,7 +92,10 @@ ConsoleSession::~ConsoleSession() {
 }
 
 void ConsoleSession::rebuild(const control::Condition& c) {
-  if (loop_) loop_->stop();
+  if (loop_) {
+    loop_->stop();
+    drain_to_tap();
+  }
   loop_.reset();
   cond_ = c;
   controller_ = std::make_unique<control::Controller>(control::make_controller(model_, opt_.control, c));
@@ -119,6 +122,7 @@ void ConsoleSession::rebuild(const control::Condition& c) {
 
 void ConsoleSession::restart_home() {
   loop_->stop();
+  drain_to_tap();
   slave_->reset(opt_.scene.q_home, sim::object_rest_pose(opt_.scene));
   controller_->set_hold(false);
   loop_->reset();
@@ -281,10 +285,37 @@ std::string ConsoleSession::handle(const ClientMessage& msg, std::uint64_t from)
   return "";
 }
 
+void ConsoleSession::tap_record(const runtime::LogRecord& r) {
+  if (rebase_) {  // a new run of the loop: its count starts again, this one goes on
+    tick_offset_ = next_tick_ - r.tick;
+    rebase_ = false;
+  }
+  const std::uint64_t tick = tick_offset_ + r.tick;
+  next_tick_ = tick + 1;
+  tap_(r, tick);
+}
+
+void ConsoleSession::drain_to_tap() {
+  if (tap_) loop_->drain_log([this](const runtime::LogRecord& r) { tap_record(r); });
+  rebase_ = true;
+}
+
+void ConsoleSession::stop_loop() {
+  loop_->stop();
+  drain_to_tap();
+}
+
+void ConsoleSession::service() {
+  loop_->snapshot(snap_);
+  poll_log();
+}
+
 void ConsoleSession::poll_log() {
   const bool in_trial = study_ && study_->phase() == StudyPhase::kTrial;
   TrialMetricsResult res;
-  if (recorder_.poll(snap_, in_trial, *loop_, res)) {
+  TrialRecorder::RecordSink sink;
+  if (tap_) sink = [this](const runtime::LogRecord& r) { tap_record(r); };
+  if (recorder_.poll(snap_, in_trial, *loop_, res, sink)) {
     end_log(true);
     const std::string log = recorder_.log_name();
     if (auto e = study_->finish_trial(res, log); !e.empty()) study_error(e);

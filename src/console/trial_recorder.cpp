@@ -33,7 +33,7 @@ void TrialRecorder::end(bool keep, const std::filesystem::path& logs_dir) {
 }
 
 bool TrialRecorder::poll(const runtime::LoopSnapshot& snap, bool in_trial, runtime::ControlLoop& loop,
-                         TrialMetricsResult& result) {
+                         TrialMetricsResult& result, const RecordSink& sink) {
   // Lift detected on the snapshot: lift-off ends the metrics (a copy of the meter is taken
   // there), the trial ends once the block has been held for scene.lift_hold_s; a drop during
   // the hold discards the copy. Ticks after the end do not count.
@@ -49,6 +49,7 @@ bool TrialRecorder::poll(const runtime::LoopSnapshot& snap, bool in_trial, runti
   }
   bool snapped = false;
   loop.drain_log([&](const runtime::LogRecord& r) {
+    if (sink) sink(r);
     if (!recording_) return;
     const double t = r.t_ns * 1e-9;
     if (lift_off_now && !snapped && t > t_snap) {

@@ -19,9 +19,9 @@ if(NUDGE_CONSOLE_HAS_SESSION)
   set_source_files_properties(test_server_socket.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 endif()
 if(NUDGE_CONSOLE_HAS_SESSION)
-  # A latched slave stall released from the page ("acknowledge").
+  # A latched slave stall released from the page ("acknowledge"); the log tap of --record.
   nudge_add_test(nudge_console_ack_tests
-    SOURCES test_session_ack.cpp
+    SOURCES test_session_ack.cpp test_session_log_tap.cpp
     DEPS nudge::console nudge::sim nlohmann_json::nlohmann_json
     LABELS console)
 endif()

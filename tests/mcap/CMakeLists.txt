@@ -27,7 +27,7 @@ nudge_add_test(nudge_mcap_alloc_tests
 # `nudge loop --record` end to end (the CLI, the loop, the recorder, the reader).
 if(TARGET nudge)
   nudge_add_test(nudge_mcap_cli_tests
-    SOURCES test_loop_record.cpp test_export.cpp test_trial_record.cpp test_net_record.cpp
+    SOURCES test_loop_record.cpp test_export.cpp test_trial_record.cpp test_net_record.cpp test_console_record.cpp
     DEPS nudge::mcap nlohmann_json::nlohmann_json
     LABELS mcap)
   target_compile_definitions(nudge_mcap_cli_tests PRIVATE ${_mcap_reader_defs} NUDGE_BINARY="$<TARGET_FILE:nudge>")

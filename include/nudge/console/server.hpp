@@ -44,6 +44,8 @@ struct ServerHooks {
   std::function<std::string()> welcome;
   // The commander released control, disconnected or was pre-empted (e.g. stop the robot).
   std::function<void(ClientId)> on_commander_left;
+  // Called at the state rate while no client is connected (make_state is not).
+  std::function<void()> idle;
 };
 
 struct ServerStats {

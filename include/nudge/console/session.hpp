@@ -13,6 +13,7 @@
 // is older than its timeout, for every device (the browser's handle, the simulated master
 // driven by pushed hand forces: PushedHandDevice, the local hardware devices).
 #include <cstdint>
+#include <functional>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -82,6 +83,20 @@ class ConsoleSession {
   std::string make_state();
   // Static description sent once per connection (table, block, gripper, conditions).
   std::string scene_json() const;
+  // Every record of the loop's log, in order, with a tick number that runs on over the
+  // loop's restarts (a trial start, a reset, a condition change: each restarts the loop's
+  // own count), for `nudge console --record`. Called on the session's thread (the server's)
+  // from make_state, service and the handlers that restart the loop; flush_log at exit.
+  using LogTap = std::function<void(const runtime::LogRecord&, std::uint64_t tick)>;
+  void set_log_tap(LogTap tap) { tap_ = std::move(tap); }
+  // While no page is connected nothing calls make_state: the server calls this at the state
+  // rate instead, so that the log is drained (no record lost to a full ring) and the trial
+  // logic sees the loop as with a page.
+  void service();
+  // At exit, once the server has stopped: stops the loop (as the destructor would) and hands
+  // the records still in the ring to the tap, so that the loop's tick count and the tap's
+  // agree. Nothing may be called after it but the accessors and the destructor.
+  void stop_loop();
 
   std::string condition() const { return control::to_string(cond_); }
   const StudySession* study() const { return study_.get(); }
@@ -99,6 +114,8 @@ class ConsoleSession {
   void restart_home();                        // same condition, robot home
   void push_browser_input(const InputMsg& m);
   void poll_log();
+  void tap_record(const runtime::LogRecord& r);
+  void drain_to_tap();  // before the loop is reset or replaced: its last records to the tap
   void end_log(bool keep);
   void abort_recording();                     // a running trial aborted / training stopped
   std::string study_error(const std::string& e);
@@ -125,6 +142,9 @@ class ConsoleSession {
   std::unique_ptr<StudySession> study_;
   std::string last_error_;
   std::uint64_t stopped_by_ = 0;
+  LogTap tap_;
+  std::uint64_t tick_offset_ = 0, next_tick_ = 0;
+  bool rebase_ = true;  // the next record starts a new run of the loop's own tick count
 };
 
 }  // namespace nudge::console

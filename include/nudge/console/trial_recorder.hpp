@@ -5,6 +5,7 @@
 // the end of a trial: the block lifted lift_height_m and held for scene.lift_hold_s
 // (sim::LiftDetector, as the virtual trials); the metrics end at lift-off.
 // Server thread only.
+#include <functional>
 #include <filesystem>
 #include <string>
 
@@ -30,7 +31,10 @@ class TrialRecorder {
   // Drains the loop's log (always: the loop's ring must not fill). in_trial: a recorded
   // trial is running, so lift-off and the hold are watched on the snapshot. Returns true
   // when the trial is complete (block held): then `result` holds the metrics at lift-off.
-  bool poll(const runtime::LoopSnapshot& snap, bool in_trial, runtime::ControlLoop& loop, TrialMetricsResult& result);
+  // sink (if set) gets every record drained, recording or not, before the trial's use of it.
+  using RecordSink = std::function<void(const runtime::LogRecord&)>;
+  bool poll(const runtime::LoopSnapshot& snap, bool in_trial, runtime::ControlLoop& loop, TrialMetricsResult& result,
+            const RecordSink& sink = {});
 
  private:
   model::Model model_;
