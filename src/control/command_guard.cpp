@@ -35,11 +35,16 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
   }
 
   // Velocity limits: scale the whole vector so the gripper keeps its direction.
-  double ratio = 0.0;
-  for (int i = 0; i < kMaxDof; ++i) ratio = std::max(ratio, std::abs(target[i]) / lim_.qd_max[i]);
-  if (ratio > 1.0) {
-    target /= ratio;
-    flags |= kGuardVelocityScaled;
+  // The ratios only when a joint is over its limit: |t| ≤ qd_max gives a rounded ratio ≤ 1.
+  bool over = false;
+  for (int i = 0; i < kMaxDof; ++i) over |= std::abs(target[i]) > lim_.qd_max[i];
+  if (over) {
+    double ratio = 0.0;
+    for (int i = 0; i < kMaxDof; ++i) ratio = std::max(ratio, std::abs(target[i]) / lim_.qd_max[i]);
+    if (ratio > 1.0) {
+      target /= ratio;
+      flags |= kGuardVelocityScaled;
+    }
   }
 
   // Position limits, per joint (safety before direction): no joint faster than it can still

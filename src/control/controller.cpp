@@ -143,11 +143,22 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
   for (int i = 0; i < n_dirs; ++i) operator_twist.noalias() += out.lambda[i] * out.task.basis.col(i).head<6>();
   out.tool_twist = out.task.primary + operator_twist;
 
-  // Cap the gripper's speed, keeping the twist's direction.
-  const double v = out.tool_twist.head<3>().norm(), w = out.tool_twist.tail<3>().norm();
-  const double scale = std::max({1.0, v / config_.max_tool_speed_m_s, w / config_.max_tool_rate_rad_s});
-  bool limited = scale > 1.0;
-  if (limited) out.tool_twist /= scale;
+  // Cap the gripper's speed, keeping the twist's direction. The norms and the ratios are
+  // needed only near or over a cap: below (1 − 1e-12)·cap², the rounded norm is below the cap
+  // and its rounded ratio at most 1, so the scale would be 1 (the same result without two
+  // square roots and two divisions on the common tick). Tiny caps (squares in the subnormal
+  // range, where that margin does not hold) always take the exact path.
+  const double v2 = out.tool_twist.head<3>().squaredNorm(), w2 = out.tool_twist.tail<3>().squaredNorm();
+  const double v_cap = config_.max_tool_speed_m_s, w_cap = config_.max_tool_rate_rad_s;
+  const double v_below2 = v_cap > 1e-100 ? v_cap * v_cap * (1.0 - 1e-12) : 0.0;
+  const double w_below2 = w_cap > 1e-100 ? w_cap * w_cap * (1.0 - 1e-12) : 0.0;
+  bool limited = false;
+  if (!(v2 < v_below2 && w2 < w_below2)) {
+    const double v = std::sqrt(v2), w = std::sqrt(w2);
+    const double scale = std::max({1.0, v / v_cap, w / w_cap});
+    limited = scale > 1.0;
+    if (limited) out.tool_twist /= scale;
+  }
 
   // Force cues (eqs. 9, 14): f_i = −∇Hᵀ J_G⁻¹ n_i = −(J_G⁻ᵀ ∇H)·n_i; ∇H also drives the
   // secondary motion of a redundant arm.

@@ -84,14 +84,23 @@ void master_feedback(const CouplingParams& p, const FeedbackGains& gains, const 
     const double n2 = v.squaredNorm();
     return std::isfinite(n2) ? std::sqrt(n2) : v.stableNorm();
   };
-  const double f = norm(t.head<3>()), r = norm(t.tail<3>());
-  if (f > p.max_force_N) {
-    t.head<3>() *= p.max_force_N / f;
-    saturated = true;
+  // The norms themselves only near or over a limit: a squared norm below (1 − 1e-12)·limit²
+  // has its rounded square root below the limit (no square root on the common tick; limits
+  // whose squares are subnormal always take the exact path).
+  auto clearly_below = [](double n2, double lim) { return lim > 1e-100 && n2 < lim * lim * (1.0 - 1e-12); };
+  if (!clearly_below(t.head<3>().squaredNorm(), p.max_force_N)) {
+    const double f = norm(t.head<3>());
+    if (f > p.max_force_N) {
+      t.head<3>() *= p.max_force_N / f;
+      saturated = true;
+    }
   }
-  if (r > p.max_torque_Nm) {
-    t.tail<3>() *= p.max_torque_Nm / r;
-    saturated = true;
+  if (!clearly_below(t.tail<3>().squaredNorm(), p.max_torque_Nm)) {
+    const double r = norm(t.tail<3>());
+    if (r > p.max_torque_Nm) {
+      t.tail<3>() *= p.max_torque_Nm / r;
+      saturated = true;
+    }
   }
   tau = t;
 }
