@@ -10,9 +10,13 @@ void MasterDynamics::step(const Wrench& tau, const Wrench& tau_h, double dt) noe
   if (tau_h.allFinite()) total += tau_h;
 
   // Workspace walls: the mechanical end stops of a grounded device.
+  // The radius itself only near or beyond the wall: below (1 − 1e-12)·R² the rounded
+  // radius is below R (no square root on the common tick).
   const Vec3 p = s_.x.head<3>();
-  const double r = p.norm();
-  if (r > p_.workspace_radius_m) {
+  const double r2 = p.squaredNorm(), wall = p_.workspace_radius_m;
+  const bool inside = wall > 1e-100 && wall < 1e100 && r2 < wall * wall * (1.0 - 1e-12);
+  const double r = inside ? 0.0 : std::sqrt(r2);
+  if (!inside && r > wall) {
     const Vec3 n = p / r;
     const double vn = s_.xd.head<3>().dot(n);
     const double b = 2.0 * std::sqrt(p_.wall_stiffness_N_per_m * p_.mass[0]);

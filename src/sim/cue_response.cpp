@@ -46,7 +46,15 @@ void CueResponse::step(const Wrench& felt, const Wrench& own, const bool driven[
     double felt2 = 0.0, own2 = 0.0;
     for (int j = 3 * g; j < 3 * g + 3; ++j)
       if (driven[j]) felt2 += felt[j] * felt[j], own2 += own[j] * own[j];
-    const double threshold = std::max(p_.detect_N * lever, p_.weber * std::sqrt(own2));
+    // ‖felt‖ > max(detect·lever, weber·‖own‖): with felt2 below (1 − 1e-12)·(detect·lever)²
+    // the rounded ‖felt‖ is below detect·lever and nothing is felt (no square roots on the
+    // common tick; the exact test otherwise, and for magnitudes near under- or overflow).
+    const double detect = p_.detect_N * lever;
+    if (detect > 1e-100 && detect < 1e100 && felt2 < detect * detect * (1.0 - 1e-12)) {
+      now.felt[g] = false;
+      continue;
+    }
+    const double threshold = std::max(detect, p_.weber * std::sqrt(own2));
     now.felt[g] = finite && std::sqrt(felt2) > threshold;
   }
 

@@ -90,7 +90,9 @@ VirtualOperator::Percept VirtualOperator::perceive(double t) noexcept {
   Percept pc;
   pc.grasped = s.grasped;
   pc.base_T_object = Pose::Identity();
-  pc.base_T_object.linear() = s.q_obj.toRotationMatrix();
+  // Through a unit quaternion, as a person's percept of an orientation is a rotation (this
+  // also keeps the percepts' bits as when the history stored quaternions).
+  pc.base_T_object.linear() = Eigen::Quaterniond(s.r_obj).toRotationMatrix();
   pc.base_T_object.translation() = s.p_obj;
   // Noise on the relative pose: SD grows with the gripper-object distance; depth (along
   // the viewing direction X_B, the operator looks over the robot) is less precise.
@@ -99,7 +101,7 @@ VirtualOperator::Percept VirtualOperator::perceive(double t) noexcept {
   const Vec3 n(p_.percept_depth_factor * sd * gauss(), sd * gauss(), sd * gauss());
   const Vec3 w(gauss(), gauss(), gauss());
   pc.base_T_tool = Pose::Identity();
-  pc.base_T_tool.linear() = exp_so3(p_.percept_angle_rad * w) * s.q_tool.toRotationMatrix();
+  pc.base_T_tool.linear() = exp_so3(p_.percept_angle_rad * w) * Eigen::Quaterniond(s.r_tool).toRotationMatrix();
   pc.base_T_tool.translation() = s.p_tool + n;
   return pc;
 }
@@ -416,9 +418,9 @@ void VirtualOperator::step(const OperatorObservation& obs, OperatorAction& act) 
   hist_head_ = (hist_head_ + 1) % kHistory;
   Sample& s = hist_[hist_head_];
   s.p_tool = obs.base_T_tool.translation();
-  s.q_tool = Eigen::Quaterniond(obs.base_T_tool.linear());
+  s.r_tool = obs.base_T_tool.linear();
   s.p_obj = obs.base_T_object.translation();
-  s.q_obj = Eigen::Quaterniond(obs.base_T_object.linear());
+  s.r_obj = obs.base_T_object.linear();
   s.grasped = obs.object_grasped;
   hist_t_[hist_head_] = obs.t_s;
   hist_count_ = std::min(hist_count_ + 1, kHistory);

@@ -124,8 +124,14 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
     t = tick * dt;
     std::int32_t event = kEvNone;
     in.q = ss.q;
-    for (int i = 0; i < robot.nq; ++i)
-      res.limit_margin = std::min(res.limit_margin, std::min(ss.q[i] - robot.q_min[i], robot.q_max[i] - ss.q[i]) / q_range[i]);
+    for (int i = 0; i < robot.nq; ++i) {
+      // The division only when the margin might be a new minimum: m > b + |b|·1e-12 with
+      // b = min·range (range > 0; 1e-300 covers b's rounding where it underflows) means
+      // m/range > min, whose rounding is then ≥ min.
+      const double m = std::min(ss.q[i] - robot.q_min[i], robot.q_max[i] - ss.q[i]);
+      const double b = res.limit_margin * q_range[i];
+      if (!(m > b + std::abs(b) * 1e-12 + 1e-300)) res.limit_margin = std::min(res.limit_margin, m / q_range[i]);
+    }
     in.object_valid = camera.sense_pose(ss.base_T_object, tick * dt_ns, sensed);
     in.base_T_object = sensed;
     if (observer && in.object_valid) observer->on_camera(t, sensed);

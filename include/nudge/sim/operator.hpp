@@ -98,9 +98,11 @@ class VirtualOperator {
     Vec6 x0 = Vec6::Zero(), dx = Vec6::Zero();  // start and displacement (or pulse peak)
     bool clutch = false;
   };
+  // The rotations are stored as observed and turned into quaternions only when a sample is
+  // perceived (perceive(): a few samples per second instead of two conversions per tick).
   struct Sample {
     Vec3 p_tool, p_obj;
-    Eigen::Quaterniond q_tool, q_obj;
+    Mat3 r_tool, r_obj;
     bool grasped;
   };
   struct Percept {
