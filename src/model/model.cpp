@@ -81,11 +81,19 @@ Model::AxisPermutation classify_rotation(const Mat3& r) {
 }
 
 // out = r · rotation, where perm describes `rotation` (a signed permutation: column copies).
+// The column picked by a branch on the index and the sign applied by negation rather than
+// by indexing r in memory and multiplying by ±1: the same values (x·(±1) is ±x), fewer
+// instructions, and the branches are the same at every tick for a given joint.
 inline void compose_rotation(const Mat3& r, const Model::AxisPermutation& perm, const Mat3& rotation, Mat3& out) {
   if (perm.index[0] >= 0) {
-    out.col(0) = perm.sign[0] * r.col(perm.index[0]);
-    out.col(1) = perm.sign[1] * r.col(perm.index[1]);
-    out.col(2) = perm.sign[2] * r.col(perm.index[2]);
+    for (int j = 0; j < 3; ++j) {
+      const int k = perm.index[j];
+      const Vec3 c = k == 0 ? r.col(0) : (k == 1 ? r.col(1) : r.col(2));
+      if (perm.sign[j] < 0.0)
+        out.col(j) = -c;
+      else
+        out.col(j) = c;
+    }
   } else {
     out.noalias() = r * rotation;
   }

@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+
 #include "nudge/control/command_guard.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/control/coupling.hpp"
@@ -171,4 +176,47 @@ TEST(CommandGuard, NoJointPassesItsLimit) {
   }
   EXPECT_LE(q_peak, 1.0 + 1e-9);
   EXPECT_GT(q_peak, 0.99);
+}
+
+// master_feedback computes the force and torque norms only near or over their limits; at and
+// around the limits (a few ulps and 1e-12 relative either side) its wrench and flag are bit
+// for bit those of the plain formula: t scaled by limit/‖t‖ whenever ‖t‖ > limit.
+TEST(Coupling, SaturationNearTheLimitsIsThePlainFormula) {
+  const ControlSettings s = default_control_settings();
+  const CouplingParams& p = s.shared_pv;
+  const AxisMap map = AxisMap::shared_default();
+  const FeedbackGains gains = feedback_gains(p, map);
+  const MasterState m;
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int saturated_count = 0;
+  for (int it = 0; it < 20000; ++it) {
+    DirVec dir(map.dof);
+    for (int i = 0; i < map.dof; ++i) dir[i] = u(g);
+    // The wrench these cues make, then scaled so its force part sits at the limit (the cues
+    // of the shared map act on translations and rotations alike).
+    Wrench t0 = -(gains.k.cwiseProduct(m.x) + gains.b.cwiseProduct(m.xd));
+    for (int i = 0; i < map.dof; ++i) t0[map.axis[i]] += p.cue_gain * map.sign[i] * dir[i];
+    const double f0 = t0.head<3>().norm(), r0 = t0.tail<3>().norm();
+    const double target = (it % 2 == 0) ? p.max_force_N / std::max(f0, 1e-300) : p.max_torque_Nm / std::max(r0, 1e-300);
+    double scale = target * (1.0 + (it % 3 == 0 ? 1e-12 : 1e-15) * u(g));
+    for (int k = static_cast<int>(it % 7) - 3; k != 0; k += (k > 0 ? -1 : 1))
+      scale = std::nextafter(scale, k > 0 ? 2.0 * scale : 0.0);
+    const DirVec cues = scale * dir;
+    Wrench tau;
+    bool sat = false;
+    master_feedback(p, gains, map, m, cues, tau, sat);
+    // The plain formula.
+    Wrench t = -(gains.k.cwiseProduct(m.x) + gains.b.cwiseProduct(m.xd));
+    for (int i = 0; i < map.dof; ++i) t[map.axis[i]] += p.cue_gain * map.sign[i] * cues[i];
+    bool ref_sat = false;
+    const double f = t.head<3>().norm(), r = t.tail<3>().norm();
+    if (f > p.max_force_N) t.head<3>() *= p.max_force_N / f, ref_sat = true;
+    if (r > p.max_torque_Nm) t.tail<3>() *= p.max_torque_Nm / r, ref_sat = true;
+    ASSERT_EQ(sat, ref_sat) << it;
+    ASSERT_EQ(std::memcmp(tau.data(), t.data(), sizeof(double) * 6), 0) << it;
+    saturated_count += sat;
+  }
+  EXPECT_GT(saturated_count, 1000);   // both sides of the limits were tried
+  EXPECT_LT(saturated_count, 19000);
 }
