@@ -31,7 +31,7 @@ namespace {
 struct SlaveOptions {
   nudge::net::app::CommonOptions common;
   nudge::app::SlaveArgs slave;
-  nudge::app::ObjectArgs object;  // slave: the slave's own object pose; ros2: a tracker's
+  nudge::app::ObjectArgs object;  // sim: the slave backend's own object pose; ros2: a tracker's
   nudge::app::RecordArgs record;
   double exit_idle_s = 0.0;
 };
@@ -179,7 +179,7 @@ int run_slave(SlaveOptions& o) {
   j["passivity"] = {{"energy_in_J", e.in.sum()}, {"energy_out_J", e.out.sum()}, {"dissipated_J", node.passivity().dissipated_J()},
                     {"remote_energy_credited_J", node.passivity().remote_credit().credited_J().sum()},
                     {"remote_claim_capped_ticks", node.passivity().remote_credit().capped_ticks()}};
-  nlohmann::json object_json = {{"source", o.object.ros2() ? "ros2 tracker" : "slave"}};
+  nlohmann::json object_json = {{"source", o.object.ros2() ? "ros2 tracker" : "slave backend"}};
   tracker.report(std::cerr, object_json);
   j["object"] = object_json;
   const auto& ss = slave.state();
@@ -207,8 +207,8 @@ static nudge::app::Registrar reg{"slave", "robot side over DDS: shared-control l
                                    auto o = std::make_shared<SlaveOptions>();
                                    nudge::net::app::add_common_options(sub, o->common);
                                    nudge::app::add_slave_options(sub, o->slave);
-                                   nudge::app::add_object_options(sub, o->object, "slave",
-                                                                  "the slave backend's own object pose");
+                                   nudge::app::add_object_options(sub, o->object, "sim",
+                                                                  "the slave backend's own object pose: the simulation's for kinematic and mujoco");
                                    nudge::app::add_record_options(sub, o->record);
                                    sub.add_option("--exit-idle", o->exit_idle_s,
                                                   "exit once commands have stopped for this long (s; 0: never)");
