@@ -32,7 +32,9 @@ TEST(ConsoleRecord, EveryTickWithoutAPageReadBackByAnIndependentReader) {
   EXPECT_GT(written, 200u);  // 2 s at 1 kHz on however loaded a machine
   EXPECT_NE(r.out.find("loop ticks " + std::to_string(written + dropped) + ","), std::string::npos)
       << "every tick of the loop offered to the recorder: " << r.out;
-  if (dropped == 0) EXPECT_NE(r.out.find(" 0 missing ticks"), std::string::npos) << r.out;
+  if (dropped == 0) {
+    EXPECT_NE(r.out.find(" 0 missing ticks"), std::string::npos) << r.out;
+  }
   const auto m = mcap_test::read_with_mcap_core(file, "--decode 1 --pick 0," + std::to_string(written - 1));
   EXPECT_EQ(m["statistics"]["messageCount"].get<std::uint64_t>(), written * 9);  // the nine ROS 2 channels
   EXPECT_EQ(m["cdr"]["/joint_states"]["decoded"], written);
@@ -41,6 +43,8 @@ TEST(ConsoleRecord, EveryTickWithoutAPageReadBackByAnIndependentReader) {
   ASSERT_EQ(g.size(), 2u);
   const auto tick = mcap_cli::guidance_index("tick");
   EXPECT_EQ(g[0]["msg"]["data"][tick], 0.0);
-  if (dropped == 0) EXPECT_EQ(g[1]["msg"]["data"][tick].get<double>(), static_cast<double>(written - 1));
+  if (dropped == 0) {
+    EXPECT_EQ(g[1]["msg"]["data"][tick].get<double>(), static_cast<double>(written - 1));
+  }
   fs::remove_all(dir);
 }
