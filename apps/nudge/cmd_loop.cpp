@@ -30,6 +30,7 @@
 
 #include "command.hpp"
 #include "object_args.hpp"
+#include "ros2_topics_args.hpp"
 #include "nudge/control/condition.hpp"
 #include "nudge/devices/backends.hpp"
 #include "nudge/devices/sim_operator.hpp"
@@ -67,6 +68,7 @@ struct LoopOptions {
   nudge::app::ObjectArgs object;
   nudge::app::RobotArgs robot;
   nudge::app::RecordArgs record;
+  nudge::app::Ros2TopicsArgs ros2_topics;
 };
 
 nlohmann::json to_json(const nudge::runtime::TimingSummary& s) {
@@ -92,8 +94,21 @@ int run_loop(const LoopOptions& o) {
   // Opened before anything runs: a bad path fails here, not after the trial.
   std::optional<nudge::app::LoopRecording> recording;
   if (!o.record.path.empty()) recording.emplace(o.record, robot);
+#if NUDGE_HAVE_NET
+  // --ros2-topics: made before the loop (a bad option or a refused network fails here). The
+  // arm's driver publishes /joint_states with --slave ros2, so nudge does not.
+  std::optional<nudge::app::LoopRos2Topics> ros2_topics;
+  if (o.ros2_topics.on) ros2_topics.emplace(o.ros2_topics, robot, scene.robot.urdf, o.slave.backend != "ros2");
+#else
+  if (o.ros2_topics.on) throw std::invalid_argument("--ros2-topics: this build has no DDS (module net)");
+#endif
+  if (!o.ros2_topics.on && !o.ros2_topics.options.empty())
+    throw std::invalid_argument("--ros2-topics-option needs --ros2-topics");
   auto log_sink = [&](const rt::LogRecord& r) {
     if (recording) recording->push(r);
+#if NUDGE_HAVE_NET
+    if (ros2_topics) ros2_topics->push(r);
+#endif
   };
   // The backend's constraint costs (MuJoCo: the table proximity) are cues too.
   nudge::slaves::SlaveSetup setup = nudge::slaves::make_slave(o.slave.backend, robot, scene, nudge::app::backend_options(o.slave));
@@ -274,6 +289,10 @@ int run_loop(const LoopOptions& o) {
     if (o.op) j["trial"] = trial;
     j["object"] = object_json;
     if (recording) j["record"] = recording->to_json();
+#if NUDGE_HAVE_NET
+    if (ros2_topics)
+      j["ros2_topics"] = {{"offered", ros2_topics->counters().offered}, {"published", ros2_topics->counters().published}};
+#endif
     std::ofstream(o.json) << j.dump(2) << "\n";
   }
   if (recording && !recording->error().empty()) throw std::runtime_error(recording->error());
@@ -304,6 +323,7 @@ nudge::app::Registrar reg{"loop", "Run the 1 kHz control loop headless and print
                             nudge::app::add_slave_options(sub, o->slave);
                             nudge::app::add_robot_options(sub, o->robot);
                             nudge::app::add_record_options(sub, o->record);
+                            nudge::app::add_ros2_topics_options(sub, o->ros2_topics);
                             sub.add_flag("--true-pose", o->true_pose, "--operator: the controller sees the true object pose");
                             nudge::app::add_object_options(sub, o->object, "sim",
                                                            "the simulated camera with --operator, else the true pose");

@@ -181,6 +181,41 @@ std::string ros2msg_schema(std::string_view type) {
 
 static_assert(kGuidanceFields.size() <= 64, "TickRecord::guidance_unavailable has one bit per guidance field");
 
+runtime::GuidanceValues guidance_values(const TickRecord& r) noexcept {
+  runtime::GuidanceValues g;
+  g.lambda = r.lambda;
+  g.cues = r.cues;
+  g.cost_H = r.cost_H;
+  g.operator_dof = r.operator_dof;
+  g.mode = r.mode;
+  g.step_result = r.step_result;
+  g.slave_status = r.slave_status;
+  g.task_status = r.task_status;
+  g.guard_flags = r.guard_flags;
+  g.distance_m = r.distance_m;
+  g.gripper_opening_m = r.gripper_opening_m;
+  g.close_gripper = r.close_gripper;
+  g.gripper_closed = r.gripper_closed;
+  g.object_grasped = r.object_grasped;
+  g.table_contact = r.table_contact;
+  g.energy_in_J = r.energy_in_J;
+  g.energy_out_J = r.energy_out_J;
+  g.tick = static_cast<double>(r.tick);
+  g.period_s = static_cast<double>(r.period_ns) * 1e-9;
+  g.compute_s = static_cast<double>(r.compute_ns) * 1e-9;
+  g.n_joints = r.n_joints;
+  return g;
+}
+
+runtime::TfInput tf_input(const TickRecord& r) noexcept {
+  runtime::TfInput in;
+  in.base_p_tool = r.base_p_tool_m;
+  in.base_q_tool_wxyz = r.base_q_tool_wxyz;
+  in.base_p_object = r.base_p_object_m;
+  in.base_q_object_wxyz = r.base_q_object_wxyz;
+  return in;
+}
+
 std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_names, const Ros2ChannelOptions& o,
                                          const std::map<std::string, std::string>& trial_metadata) {
   if (joint_names.empty() || joint_names.size() > static_cast<std::size_t>(kMaxDof))
@@ -258,28 +293,7 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
   }));
   RecordChannel guidance =
       channel("/nudge/guidance", "std_msgs/msg/Float64MultiArray", [unavailable](const TickRecord& r, CdrWriter& w) {
-        runtime::GuidanceValues g;
-        g.lambda = r.lambda;
-        g.cues = r.cues;
-        g.cost_H = r.cost_H;
-        g.operator_dof = r.operator_dof;
-        g.mode = r.mode;
-        g.step_result = r.step_result;
-        g.slave_status = r.slave_status;
-        g.task_status = r.task_status;
-        g.guard_flags = r.guard_flags;
-        g.distance_m = r.distance_m;
-        g.gripper_opening_m = r.gripper_opening_m;
-        g.close_gripper = r.close_gripper;
-        g.gripper_closed = r.gripper_closed;
-        g.object_grasped = r.object_grasped;
-        g.table_contact = r.table_contact;
-        g.energy_in_J = r.energy_in_J;
-        g.energy_out_J = r.energy_out_J;
-        g.tick = static_cast<double>(r.tick);
-        g.period_s = static_cast<double>(r.period_ns) * 1e-9;
-        g.compute_s = static_cast<double>(r.compute_ns) * 1e-9;
-        g.n_joints = r.n_joints;
+        const runtime::GuidanceValues g = guidance_values(r);
         runtime::GuidanceArray v;
         runtime::guidance_array(g, v);
         for (std::size_t k = 0; k < v.size(); ++k)
@@ -300,11 +314,7 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
   const std::array<std::string, 4> ids = {o.base_frame_id, o.flange_frame_id, o.tool_frame_id, o.object_frame_id};
   const std::optional<Pose> flange_T_tool = o.flange_T_tool;
   out.push_back(channel("/tf", "tf2_msgs/msg/TFMessage", [=](const TickRecord& r, CdrWriter& w) {
-    runtime::TfInput in;
-    in.base_p_tool = r.base_p_tool_m;
-    in.base_q_tool_wxyz = r.base_q_tool_wxyz;
-    in.base_p_object = r.base_p_object_m;
-    in.base_q_object_wxyz = r.base_q_object_wxyz;
+    const runtime::TfInput in = tf_input(r);
     std::array<runtime::TfTransform, runtime::kMaxTfDynamic + 1> t;
     std::array<runtime::TfTransform, runtime::kMaxTfDynamic> dyn;
     std::size_t n = runtime::tf_dynamic(in, flange_T_tool ? &*flange_T_tool : nullptr, dyn);

@@ -20,6 +20,7 @@ include(NudgeRos2Interfaces)
 
 nudge_add_module(net
   SOURCES link.cpp passivity.cpp nodes.cpp messages.cpp wire.cpp dds_config.cpp dds_endpoints.cpp keys.cpp
+          ros2_view_writer.cpp ros2_topics.cpp
   PUBLIC_DEPS nudge::runtime nudge::control Eigen3::Eigen nudge::ros2_msgs
   PRIVATE_DEPS CycloneDDS::ddsc OpenSSL::Crypto)
 target_include_directories(nudge_net PRIVATE ${CMAKE_CURRENT_BINARY_DIR})

@@ -22,6 +22,7 @@
 #include "std_msgs/msg/Float64MultiArray.h"
 #include "std_msgs/msg/String.h"
 #include "tf2_msgs/msg/TFMessage.h"
+#include "ros2_view_writer.hpp"
 #include "wire.hpp"
 
 namespace nudge::net {
@@ -436,71 +437,11 @@ struct SlaveEndpoint::Impl : SlaveBase {
   Impl(const DdsOptions& o, const std::vector<std::string>& names, const LinkParams& l, const LinkArm& arm)
       : SlaveBase(o, l, &nudge_msgs_msg_dds__SlaveState__desc, kStateTopic, &nudge_msgs_msg_dds__OperatorCommand__desc,
                   kCommandTopic, 0, arm),
-        names_(names),
         decimation_(o.joint_states_decimation),
         tf_decimation_(o.tf_decimation),
-        flange_T_tool_(o.tf_model != nullptr ? std::optional<Pose>(o.tf_model->flange_T_tool) : o.flange_T_tool),
         tf_model_(o.tf_model),
-        robot_description_(o.robot_description) {
-    if (names_.empty() || names_.size() > static_cast<std::size_t>(kMaxDof))
-      throw std::invalid_argument("SlaveEndpoint: 1 to " + std::to_string(kMaxDof) + " joint names, got " +
-                                  std::to_string(names_.size()));
-    std::string ns_prefix = "rt/";
-    if (!o.ros_namespace.empty()) {
-      std::string ns = o.ros_namespace;
-      while (!ns.empty() && ns.front() == '/') ns.erase(ns.begin());
-      while (!ns.empty() && ns.back() == '/') ns.pop_back();
-      if (!ns.empty()) ns_prefix += ns + "/";
-    }
-    for (std::size_t i = 0; i < frame_ids_.size(); ++i) frame_ids_[i] = std::string(runtime::kTfFrameIds[i]);
-    if (decimation_ > 0) {
-      const std::string topic = ns_prefix + "joint_states";
-      // ROS 2 nodes use the default partition; reliable keep-last-1 matches both reliable
-      // and best-effort ROS subscribers and never blocks the writer.
-      dds_qos_t* q = ros_qos(DDS_DURABILITY_VOLATILE, 1);
-      js_topic_ = check_permitted(dds_create_topic(participant_, &sensor_msgs_msg_dds__JointState__desc, topic.c_str(), q, nullptr),
-                        topic);
-      js_writer_ = check_permitted(dds_create_writer(participant_, js_topic_, q, nullptr), "writer " + topic);
-      dds_delete_qos(q);
-      for (std::size_t i = 0; i < names_.size(); ++i) name_ptrs_[i] = names_[i].data();
-    }
-    if (tf_decimation_ > 0) {
-      // tf2_ros::TransformBroadcaster's QoS: reliable, volatile, keep last 100.
-      dds_qos_t* q = ros_qos(DDS_DURABILITY_VOLATILE, 100);
-      tf_writer_ = make_writer(&tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", q);
-      dds_delete_qos(q);
-      // /nudge/guidance: as /joint_states (only the newest state matters).
-      q = ros_qos(DDS_DURABILITY_VOLATILE, 1);
-      guidance_writer_ = make_writer(&std_msgs_msg_dds__Float64MultiArray__desc, "rt/nudge/guidance", q);
-      dds_delete_qos(q);
-      guidance_label_ = std::string("guidance");
-      guidance_dim_.label = guidance_label_.data();
-      guidance_dim_.size = static_cast<std::uint32_t>(runtime::kGuidanceFields.size());
-      guidance_dim_.stride = guidance_dim_.size;
-      if (flange_T_tool_) {
-        // tf2_ros::StaticTransformBroadcaster's QoS: reliable, transient local, keep last 1;
-        // one message with every static transform, sent once.
-        q = ros_qos(DDS_DURABILITY_TRANSIENT_LOCAL, 1);
-        const dds_entity_t w = make_writer(&tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static", q);
-        dds_delete_qos(q);
-        geometry_msgs_msg_dds__TransformStamped_ t{};
-        to_ros_time(t.header.stamp);
-        fill_transform(runtime::tf_flange_tool(*flange_T_tool_), t);
-        tf2_msgs_msg_dds__TFMessage_ m{};
-        m.transforms = {1, 1, &t, false};
-        if (dds_write(w, &m) < 0) throw std::runtime_error("DDS: cannot write rt/tf_static");
-      }
-    }
-    if (!robot_description_.empty()) {
-      // robot_state_publisher's QoS: reliable, transient local, keep last 1 (a node started
-      // later still gets it). Written once; the writer keeps it for late joiners.
-      dds_qos_t* q = ros_qos(DDS_DURABILITY_TRANSIENT_LOCAL, 1);
-      const dds_entity_t w = make_writer(&std_msgs_msg_dds__String__desc, (ns_prefix + "robot_description").c_str(), q);
-      dds_delete_qos(q);
-      std_msgs_msg_dds__String_ m{};
-      m.data = robot_description_.data();
-      if (dds_write(w, &m) < 0) throw std::runtime_error("DDS: cannot write robot_description");
-    }
+        view_(participant_, view_options(o, names),
+              [this](dds_entity_t e, const std::string& what) { return check_permitted(e, what); }) {
     start_writer_thread();
   }
   ~Impl() override { teardown(); }
@@ -514,52 +455,28 @@ struct SlaveEndpoint::Impl : SlaveBase {
     if (!js && !tf) return;
     builtin_interfaces_msg_dds__Time_ stamp{};  // one stamp for every topic of this state
     to_ros_time(stamp);
-    if (js) write_joint_states(m, stamp);
+    if (js) view_.write_joint_states(m.q.data(), m.qd.data(), stamp);
     if (tf) {
-      write_tf(m, stamp);
-      write_guidance(m);
+      view_.write_tf(tf_input(m), stamp);
+      view_.write_guidance(guidance(m));
     }
   }
 
  private:
-  static dds_qos_t* ros_qos(dds_durability_kind_t durability, std::int32_t depth) {
-    dds_qos_t* q = dds_create_qos();
-    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(1));
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
-    dds_qset_durability(q, durability);
-    return q;
+  static detail::Ros2ViewWriterOptions view_options(const DdsOptions& o, const std::vector<std::string>& names) {
+    detail::Ros2ViewWriterOptions v;
+    v.joint_names = names;
+    v.ros_namespace = o.ros_namespace;
+    v.joint_states = o.joint_states_decimation > 0;
+    v.tf_and_guidance = o.tf_decimation > 0;
+    v.flange_T_tool = o.tf_model != nullptr ? std::optional<Pose>(o.tf_model->flange_T_tool) : o.flange_T_tool;
+    v.robot_description = o.robot_description;
+    return v;
   }
 
-  dds_entity_t make_writer(const dds_topic_descriptor_t* desc, const std::string& topic, const dds_qos_t* q) {
-    const dds_entity_t t = check_permitted(dds_create_topic(participant_, desc, topic.c_str(), q, nullptr), topic);
-    return check_permitted(dds_create_writer(participant_, t, q, nullptr), "writer " + topic);
-  }
-
-  void fill_transform(const runtime::TfTransform& t, geometry_msgs_msg_dds__TransformStamped_& out) noexcept {
-    out.header.frame_id = frame_ids_[static_cast<std::size_t>(t.parent)].data();
-    out.child_frame_id = frame_ids_[static_cast<std::size_t>(t.child)].data();
-    out.transform.translation = {t.p[0], t.p[1], t.p[2]};
-    out.transform.rotation = {t.q_wxyz[1], t.q_wxyz[2], t.q_wxyz[3], t.q_wxyz[0]};  // x y z w
-  }
-
-  void write_joint_states(const StateMsg& m, const builtin_interfaces_msg_dds__Time_& stamp) noexcept {
-    sensor_msgs_msg_dds__JointState_ js{};
-    js.header.stamp = stamp;
-    js.header.frame_id = wire::kEmptyFrame;
-    double pos[kMaxDof], vel[kMaxDof];
-    const auto n = static_cast<std::uint32_t>(names_.size());
-    for (std::uint32_t i = 0; i < n; ++i) {
-      pos[i] = m.q[static_cast<int>(i)];
-      vel[i] = m.qd[static_cast<int>(i)];
-    }
-    js.name = {n, n, name_ptrs_.data(), false};
-    js.position = {n, n, pos, false};
-    js.velocity = {n, n, vel, false};
-    js.effort = {0, 0, nullptr, false};
-    dds_write(js_writer_, &js);
-  }
-
-  void write_tf(const StateMsg& m, const builtin_interfaces_msg_dds__Time_& stamp) noexcept {
+  // /tf: the model's forward kinematics of the state's q when the arm is known (the q that
+  // /joint_states carries with the same stamp), else the state's tool pose.
+  runtime::TfInput tf_input(const StateMsg& m) noexcept {
     runtime::TfInput in;
     if (tf_model_ != nullptr) {
       model::forward_kinematics(*tf_model_, m.q, fk_);  // fixed size: no allocation
@@ -568,20 +485,11 @@ struct SlaveEndpoint::Impl : SlaveBase {
       runtime::pose_to_arrays(m.base_T_tool, in.base_p_tool, in.base_q_tool_wxyz);
     }
     runtime::pose_to_arrays(m.base_T_object, in.base_p_object, in.base_q_object_wxyz);
-    std::array<runtime::TfTransform, runtime::kMaxTfDynamic> list;
-    const std::size_t n = runtime::tf_dynamic(in, flange_T_tool_ ? &*flange_T_tool_ : nullptr, list);
-    std::array<geometry_msgs_msg_dds__TransformStamped_, runtime::kMaxTfDynamic> ts{};
-    for (std::size_t i = 0; i < n; ++i) {
-      ts[i].header.stamp = stamp;
-      fill_transform(list[i], ts[i]);
-    }
-    tf2_msgs_msg_dds__TFMessage_ msg{};
-    msg.transforms = {static_cast<std::uint32_t>(n), static_cast<std::uint32_t>(n), ts.data(), false};
-    dds_write(tf_writer_, &msg);
+    return in;
   }
 
   // The fields a slave does not have (its loop's tick timing) are NaN, as in recordings.
-  void write_guidance(const StateMsg& m) noexcept {
+  runtime::GuidanceValues guidance(const StateMsg& m) const noexcept {
     runtime::GuidanceValues g;
     for (int i = 0; i < 6; ++i) {
       g.lambda[static_cast<std::size_t>(i)] = i < m.cue_dof ? m.lambda[i] : 0.0;
@@ -607,29 +515,15 @@ struct SlaveEndpoint::Impl : SlaveBase {
     g.tick = static_cast<double>(m.sequence);
     g.period_s = std::numeric_limits<double>::quiet_NaN();
     g.compute_s = std::numeric_limits<double>::quiet_NaN();
-    g.n_joints = static_cast<double>(names_.size());
-    runtime::guidance_array(g, guidance_);
-    std_msgs_msg_dds__Float64MultiArray_ msg{};
-    msg.layout.dim = {1, 1, &guidance_dim_, false};
-    msg.layout.data_offset = 0;
-    const auto n = static_cast<std::uint32_t>(guidance_.size());
-    msg.data = {n, n, guidance_.data(), false};
-    dds_write(guidance_writer_, &msg);
+    g.n_joints = static_cast<double>(view_.options().joint_names.size());
+    return g;
   }
 
-  std::vector<std::string> names_;  // the arm's nq joints
-  std::array<char*, kMaxDof> name_ptrs_{};
   int decimation_, tf_decimation_;
-  std::optional<Pose> flange_T_tool_;
   const model::Model* tf_model_;
   model::Data fk_;  // writer thread only
-  std::string robot_description_;
-  std::array<std::string, 4> frame_ids_;  // by runtime::TfFrame
-  std::string guidance_label_;
-  std_msgs_msg_dds__MultiArrayDimension_ guidance_dim_{};
-  runtime::GuidanceArray guidance_{};
+  detail::Ros2ViewWriter view_;
   unsigned count_ = 0;
-  dds_entity_t js_topic_ = 0, js_writer_ = 0, tf_writer_ = 0, guidance_writer_ = 0;
 };
 
 SlaveEndpoint::SlaveEndpoint(const DdsOptions& options, const std::vector<std::string>& joint_names,

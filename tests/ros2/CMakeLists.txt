@@ -66,6 +66,15 @@ if(TARGET nudge)
   set_tests_properties(ros2_slave_topics_peer PROPERTIES LABELS "netns;ros2" SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
 
+# `nudge loop --ros2-topics` seen by the same independent client in a private network
+# namespace: root only.
+if(TARGET nudge)
+  add_test(NAME ros2_loop_topics_peer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loop_peer_netns.sh $<TARGET_FILE:nudge>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/peer ${PROJECT_SOURCE_DIR}/third_party/ros2_interfaces)
+  set_tests_properties(ros2_loop_topics_peer PROPERTIES LABELS "netns;ros2" SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
+
 # ros2/nudge_msgs as a ROS 2 workspace would build it: package.xml and CMakeLists.txt agree
 # with msg/ and with the packages the messages use.
 add_test(NAME ros2_nudge_msgs_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/nudge_msgs_package.sh ${PROJECT_SOURCE_DIR}/ros2/nudge_msgs)

@@ -86,6 +86,12 @@ std::vector<RecordChannel> ros2_channels(const std::vector<std::string>& joint_n
                                          const Ros2ChannelOptions& options = {},
                                          const std::map<std::string, std::string>& trial_metadata = {});
 
+// The /nudge/guidance values of a record (before the unavailable fields are set to NaN), and
+// its /tf input: one mapping for the recording and the live topics of `nudge loop
+// --ros2-topics`, so that both show the same numbers.
+runtime::GuidanceValues guidance_values(const TickRecord& r) noexcept;
+runtime::TfInput tf_input(const TickRecord& r) noexcept;
+
 // The ros2msg schema of a type ("geometry_msgs/msg/PoseStamped" or "geometry_msgs/PoseStamped"):
 // its .msg text, then each type it uses (depth first, each once) after a line of 80 '=' and
 // "MSG: pkg/Name". Throws std::invalid_argument for a type (or a nested one) not in
