@@ -41,20 +41,13 @@ wait "$loop_pid"; loop_rc=$?
 [ "$loop_rc" = 0 ] || [ "$loop_rc" = 3 ] || fail "nudge loop exited with $loop_rc"
 [ -f "$work/peer.json" ] || fail "the peer wrote nothing"
 
-python3 - "$work/peer.json" "$work/q.txt" <<'PY' || fail "no /tf sample paired with a /joint_states sample"
-import json, sys
-got = json.load(open(sys.argv[1]))
-st = lambda m: (m["header"]["stamp"]["sec"], m["header"]["stamp"].get("nanosec", m["header"]["stamp"].get("nsec")))
-js = {st(m): m for m in got.get("/joint_states", {}).get("last", [])}
-pairs = [js[st(m["transforms"][0])]["position"] for m in got.get("/tf", {}).get("last", [])
-         if m["transforms"] and st(m["transforms"][0]) in js]
-assert pairs, "no pair"
-open(sys.argv[2], "w").write("\n".join(" ".join(repr(v) for v in q) for q in pairs[-10:]) + "\n")
-PY
+python3 "$(dirname "$0")/tf_fk.py" pairs "$work/peer.json" "$work/q.txt" || fail "no /tf sample paired with a /joint_states sample"
 "$nudge" kinematics < "$work/q.txt" > "$work/fk.jsonl" 2> "$work/kinematics.txt" || fail "nudge kinematics failed"
 
-python3 - "$work/peer.json" "$work/fk.jsonl" "$work/loop.json" <<'PY'
-import json, math, sys
+TF_FK_DIR="$(dirname "$0")" python3 - "$work/peer.json" "$work/fk.jsonl" "$work/loop.json" <<'PY'
+import json, math, os, sys
+sys.path.insert(0, os.environ["TF_FK_DIR"])
+import tf_fk
 got = json.load(open(sys.argv[1]))
 fk = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
 loop = json.load(open(sys.argv[3]))
@@ -78,20 +71,8 @@ if count("/tf_static"):
 if count("/tf"):
     frames = {tuple((t["header"]["frame_id"], t["child_frame_id"]) for t in m["transforms"]) for m in got["/tf"]["last"]}
     check(frames == {(("base", "flange"), ("base", "object"))}, f"/tf frames {sorted(frames)}")
-    st = lambda m: (m["header"]["stamp"]["sec"], m["header"]["stamp"].get("nanosec", m["header"]["stamp"].get("nsec")))
-    js = {st(m): m for m in got["/joint_states"]["last"]}
-    pairs = [m for m in got["/tf"]["last"] if m["transforms"] and st(m["transforms"][0]) in js][-10:]
-    check(len(pairs) == len(fk) and len(fk) > 0, f"{len(fk)} /tf samples paired with /joint_states by stamp")
-    worst_p = worst_r = 0.0
-    for tf, f in zip(pairs, fk):
-        t = tf["transforms"][0]["transform"]
-        p = [t["translation"][k] for k in "xyz"]
-        x, y, z, w = (t["rotation"][k] for k in "xyzw")
-        R = [1 - 2*(y*y + z*z), 2*(x*y - w*z), 2*(x*z + w*y),
-             2*(x*y + w*z), 1 - 2*(x*x + z*z), 2*(y*z - w*x),
-             2*(x*z - w*y), 2*(y*z + w*x), 1 - 2*(x*x + y*y)]
-        worst_p = max(worst_p, max(abs(a - b) for a, b in zip(p, f["position"])))
-        worst_r = max(worst_r, max(abs(a - b) for a, b in zip(R, f["rotation"])))
+    n_pairs, worst_p, worst_r = tf_fk.compare(got, fk)
+    check(n_pairs == len(fk) and len(fk) > 0, f"{len(fk)} /tf samples paired with /joint_states by stamp")
     check(worst_p < 1e-6 and worst_r < 1e-6, f"base -> flange = forward kinematics of the flange at the same joints: |dp| {worst_p:.2e} m, |dR| {worst_r:.2e}")
 if count("/nudge/guidance"):
     msgs = got["/nudge/guidance"]["first"] + got["/nudge/guidance"]["last"]
