@@ -43,7 +43,6 @@ constexpr detail::OptionParser kOptions{"device option"};
 [[noreturn]] void bad(const std::string& k, const std::string& v, const std::string& why) { kOptions.bad(k, v, why); }
 int parse_int(const std::string& k, const std::string& s, int lo, int hi) { return kOptions.to_int(k, s, lo, hi); }
 double parse_double(const std::string& k, const std::string& s) { return kOptions.to_double(k, s); }
-bool parse_bool(const std::string& k, const std::string& s) { return kOptions.to_bool(k, s); }
 
 // Integer nanoseconds: a double of seconds since 1970 resolves only ~0.2 µs, too coarse for
 // the finite difference of 1 kHz poses.

@@ -35,9 +35,7 @@ dds_entity_t check(dds_entity_t e, const std::string& what) {
 
 // KEY=VALUE parsing (option_parser.hpp), refusals worded "object option 'key' = 'value': why".
 constexpr detail::OptionParser kOptions{"object option"};
-int parse_int(const std::string& k, const std::string& s, int lo, int hi) { return kOptions.to_int(k, s, lo, hi); }
 double parse_double(const std::string& k, const std::string& s) { return kOptions.to_double(k, s); }
-bool parse_bool(const std::string& k, const std::string& s) { return kOptions.to_bool(k, s); }
 
 std::int64_t stamp_ns(const builtin_interfaces_msg_dds__Time_& t) {
   return static_cast<std::int64_t>(t.sec) * 1000000000LL + static_cast<std::int64_t>(t.nanosec);
