@@ -8,7 +8,9 @@
 // long silence). Invariants, from the rules of link.hpp checked against this target's own
 // bookkeeping: a sample is accepted only from the bound sender (or binds a free link, or takes
 // over with a request after handover_quiet_s of silence); accepted sequence numbers increase
-// by at most max_sequence_jump + 2 x the elapsed sender ticks; every sample is counted once;
+// by at most max_sequence_jump + 2 x the elapsed sender ticks since the last accepted sample
+// or since the anchor (link.hpp: the freshest accepted sample of the last second), and never
+// by more than that bound from the last sample plus 2 s of ticks; every sample is counted once;
 // the gate follows only the bound sender's fresh, continuous stream and never on a release.
 #include <algorithm>
 
@@ -26,8 +28,9 @@ int nudge_fuzz_net_session(const std::uint8_t* data, std::size_t size) {
     std::uint64_t session, source, seq;
   } senders[4] = {{1, 10, 0}, {2, 10, 0}, {1, 20, 0}, {3, 30, 0}};
   bool bound = false;
-  std::uint64_t b_session = 0, b_source = 0, b_seq = 0, samples = 0;
-  std::int64_t b_arrival = 0, now = 1'000'000'000;
+  std::uint64_t b_session = 0, b_source = 0, b_seq = 0, samples = 0, anchor_seq = 0;
+  std::int64_t b_arrival = 0, anchor_ns = 0, now = 1'000'000'000;
+  const auto ticks = [](std::int64_t ns) { return ns > 0 ? static_cast<std::uint64_t>(ns / 1'000'000) : std::uint64_t{0}; };
   Arrival latest;
   bool have = false;
   const std::int64_t quiet = static_cast<std::int64_t>(p.handover_quiet_s * 1e9);
@@ -45,7 +48,11 @@ int nudge_fuzz_net_session(const std::uint8_t* data, std::size_t size) {
     const SampleVerdict v = rx.on_sample(m, now, a);
     ++samples;
     const bool same = bound && m.session == b_session && m.source == b_source;
-    const std::uint64_t allowed = p.max_sequence_jump + 2 * static_cast<std::uint64_t>((now - b_arrival) / 1'000'000);
+    const auto within = [&](std::uint64_t ref, std::int64_t ref_ns) {
+      return m.sequence - ref <= p.max_sequence_jump || m.sequence - ref - p.max_sequence_jump <= 2 * ticks(now - ref_ns);
+    };
+    const bool possible = m.sequence > b_seq && (within(b_seq, b_arrival) || within(anchor_seq, anchor_ns));
+    const std::uint64_t loosest = p.max_sequence_jump + 2 * ticks(now - b_arrival) + 2 * 1000 + 2;
     switch (v) {
       case SampleVerdict::kNewSession:
         NUDGE_FUZZ_CHECK(!bound && h != Handover::kRelease, "bound a link that was not free");
@@ -57,7 +64,7 @@ int nudge_fuzz_net_session(const std::uint8_t* data, std::size_t size) {
       case SampleVerdict::kAccepted:
       case SampleVerdict::kReleased:
         NUDGE_FUZZ_CHECK(same, "accepted a sample of another sender");
-        NUDGE_FUZZ_CHECK(m.sequence > b_seq && m.sequence - b_seq <= allowed, "accepted an impossible sequence step");
+        NUDGE_FUZZ_CHECK(possible && m.sequence - b_seq <= loosest, "accepted an impossible sequence step");
         NUDGE_FUZZ_CHECK((v == SampleVerdict::kReleased) == (h == Handover::kRelease), "release not honoured");
         break;
       case SampleVerdict::kForeign:
@@ -65,7 +72,7 @@ int nudge_fuzz_net_session(const std::uint8_t* data, std::size_t size) {
         NUDGE_FUZZ_CHECK(!(h == Handover::kTakeOver && now - b_arrival >= quiet), "refused a due take-over");
         break;
       case SampleVerdict::kJump:
-        NUDGE_FUZZ_CHECK(same && m.sequence > b_seq && m.sequence - b_seq > allowed, "refused a possible step");
+        NUDGE_FUZZ_CHECK(same && m.sequence > b_seq && !possible, "refused a possible step");
         break;
       case SampleVerdict::kDuplicate: NUDGE_FUZZ_CHECK(same && m.sequence == b_seq, "not a duplicate"); break;
       case SampleVerdict::kReordered: NUDGE_FUZZ_CHECK(same && m.sequence < b_seq, "not reordered"); break;
@@ -74,6 +81,11 @@ int nudge_fuzz_net_session(const std::uint8_t* data, std::size_t size) {
     if (accepted(v)) {
       NUDGE_FUZZ_CHECK(a.session == m.session && a.sequence == m.sequence && a.arrival_ns == now, "arrival not filled");
       bound = v != SampleVerdict::kReleased;
+      const bool rebind = v == SampleVerdict::kNewSession || v == SampleVerdict::kTakenOver;
+      if (rebind || now - anchor_ns > 1'000'000'000 || m.sequence - anchor_seq > ticks(now - anchor_ns)) {
+        anchor_seq = m.sequence;
+        anchor_ns = now;
+      }
       b_session = m.session;
       b_source = m.source;
       b_seq = m.sequence;
