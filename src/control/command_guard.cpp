@@ -2,8 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace nudge::control {
+
+namespace {
+// The left side of "too fast for the room left" (filter()): v·(½v/a + 1.5·dt), v ≥ 0.
+inline double stopping_need(double v, double a, double dt) noexcept { return v * (0.5 * v / a + 1.5 * dt); }
+}  // namespace
+
+CommandGuard::CommandGuard(const GuardLimits& limits) : lim_(limits) {
+  for (int i = 0; i < kMaxDof; ++i) {
+    const double need = stopping_need(lim_.qd_max[i], lim_.qdd_max[i], lim_.dt_s);
+    // With a margin, so that a compiler contracting the two expressions differently (FMA)
+    // cannot matter. Not finite (a limit of 0 or ∞): no shortcut, every test is made.
+    room_clear_[i] = std::isfinite(need) && need >= 0.0 ? need * (1.0 + 1e-9) + 1e-300
+                                                        : std::numeric_limits<double>::infinity();
+  }
+}
 
 std::uint32_t CommandGuard::stop(JointVec& command) noexcept {
   if (!last_.allFinite()) last_.setZero();
@@ -60,11 +76,17 @@ std::uint32_t CommandGuard::filter(const JointVec& q, const JointVec& request, J
       // still stop within the room left, decelerating by a·dt per tick:
       // v²/(2a) + 1.5·v·dt ≤ room. The test needs no square root; the largest allowed v
       // (its root) is computed only when a joint must be clipped.
-      auto too_fast = [&](double v, double room) { return v > 0.0 && (room <= 0.0 || v * (0.5 * v / a + 1.5 * dt) > room); };
+      auto too_fast = [&](double v, double room) { return v > 0.0 && (room <= 0.0 || stopping_need(v, a, dt) > room); };
       auto v_max = [&](double room) {
         return room <= 0.0 ? 0.0 : a * (-1.5 * dt + std::sqrt(2.25 * dt * dt + 2.0 * room / a));
       };
       const double room_up = lim_.q_max[i] - q[i], room_down = q[i] - lim_.q_min[i];
+      // Far from both limits at speeds within the limit, every test below is false: the
+      // need is monotone in v, also as rounded, and at most room_clear_ (no division).
+      const double vmax = lim_.qd_max[i];
+      if (room_up > room_clear_[i] && room_down > room_clear_[i] && std::abs(target[i]) <= vmax &&
+          std::abs(last_[i]) <= vmax)
+        continue;
       if (too_fast(target[i], room_up)) {
         target[i] = v_max(room_up);
         flags |= kGuardPositionBrake;

@@ -179,6 +179,57 @@ TEST(CommandGuard, BrakingJointStopsAtItsLimitOthersKeepTheirDirection) {
   }
 }
 
+// The braking rule at its edge, for every joint, both limits, and the two speeds it reads
+// (the wanted one and the last command): a speed v toward a limit is cut exactly when
+// v·(½v/a + 1.5·dt) exceeds the room left (the header's rule, evaluated here). The guard
+// skips the test far from the limits; at and a few ulps around the edge it must not.
+TEST(CommandGuard, BrakingStartsExactlyWhereTheRoomRunsOut) {
+  const GuardLimits lim = viper_limits();
+  const double dt = lim.dt_s;
+  for (int i = 0; i < kViperDof; ++i) {
+    const double a = lim.qdd_max[i];
+    for (const double v_frac : {1.0, 0.999, 0.5}) {
+      const double v = lim.qd_max[i] * v_frac;
+      const double need = v * (0.5 * v / a + 1.5 * dt);
+      for (const double rel : {-1e-6, -1e-12, -4e-16, 0.0, 4e-16, 1e-12, 1e-6, 1e-3}) {
+        for (const bool up : {true, false}) {
+          for (const bool as_last : {false, true}) {
+            JointVec q = mid_range(lim);
+            q[i] = up ? lim.q_max[i] - need * (1.0 + rel) : lim.q_min[i] + need * (1.0 + rel);
+            const double room = up ? lim.q_max[i] - q[i] : q[i] - lim.q_min[i];  // as the guard rounds it
+            JointVec speed = JointVec::Zero();
+            speed[i] = up ? v : -v;
+            CommandGuard g(lim);
+            g.reset(speed);  // the last command, moving toward the limit
+            JointVec request = speed, cmd = JointVec::Zero();
+            const int j = (i + 1) % kViperDof;
+            const double step_j = lim.qdd_max[j] * dt;
+            if (as_last) {
+              // Joint i asked to rest: only its last speed can need braking. A braking joint
+              // leaves the common factor α, which joint j's large change then sets alone.
+              request[i] = 0.0;
+              request[j] = 10.0 * step_j;
+            }
+            const std::uint32_t flags = g.filter(q, request, cmd);
+            const bool must_brake = need > room;
+            SCOPED_TRACE(testing::Message() << "joint " << i << " v " << v << " rel " << rel << (up ? " up" : " down")
+                                            << (as_last ? " (last)" : " (wanted)"));
+            if (as_last) {
+              const double alpha = must_brake ? 0.1 : std::min(0.1, a * dt / v);
+              EXPECT_NEAR(cmd[j], alpha * request[j], 1e-12 * step_j);
+              const double cmd_i = must_brake ? speed[i] - std::copysign(a * dt, speed[i]) : (1.0 - alpha) * speed[i];
+              EXPECT_NEAR(cmd[i], cmd_i, 1e-12);
+            } else {
+              EXPECT_EQ((flags & kGuardPositionBrake) != 0, must_brake);
+              if (!must_brake) EXPECT_EQ(cmd[i], speed[i]);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
 // ------------------------------------------------------------------ joint-limit cost H(q)
 
 namespace {

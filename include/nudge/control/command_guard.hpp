@@ -37,7 +37,7 @@ struct GuardLimits {
 class CommandGuard {
  public:
   CommandGuard() = default;
-  explicit CommandGuard(const GuardLimits& limits) : lim_(limits) {}
+  explicit CommandGuard(const GuardLimits& limits);
   void reset(const JointVec& qd = JointVec::Zero()) noexcept {
     last_ = qd;
     stopping_ = false;
@@ -52,6 +52,10 @@ class CommandGuard {
 
  private:
   GuardLimits lim_{};
+  // Per joint, the braking test's left side v·(½v/a + 1.5·dt) at v = qd_max, as filter()
+  // rounds it: with room beyond it and |v| ≤ qd_max, no speed is too fast (the rounded
+  // operations are monotone), so the test's division is needed only near a limit.
+  JointVec room_clear_ = JointVec::Zero();
   JointVec last_ = JointVec::Zero();
   JointVec stop_step_ = JointVec::Zero();  // per-tick decrement of |q̇| during a stop
   int stop_ticks_left_ = 0;
