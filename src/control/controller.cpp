@@ -114,7 +114,10 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
   // closes, a VV clutch; about one tick in nine of a study), their results are the last ones.
   const bool redundant = model_.nq > 6;
   if (!kin_valid_ || std::memcmp(q_kin_.data(), in.q.data(), sizeof(double) * kMaxDof) != 0) {
-    model::forward_kinematics(model_, in.q, data_);
+    if (in.kinematics)
+      data_ = *in.kinematics;
+    else
+      model::forward_kinematics(model_, in.q, data_);
     model::damped_inverse_local(model_, data_, model::Frame::kTool, config_.damping, j_inv_, inverse_,
                                 redundant ? &null_ : nullptr);
     cost_h_ = cost_.value_and_gradient(in.q, cost_grad_);

@@ -224,6 +224,25 @@ void forward_kinematics(const Model& m, const JointVec& q, Data& data) {
     forward_kinematics_n<6>(m, q, data);
 }
 
+bool same_kinematics(const Model& a, const Model& b) noexcept {
+  auto same_pose = [](const Pose& x, const Pose& y) { return x.matrix() == y.matrix(); };
+  auto same_perm = [](const Model::AxisPermutation& x, const Model::AxisPermutation& y) {
+    for (int j = 0; j < 3; ++j)
+      if (x.index[j] != y.index[j] || x.sign[j] != y.sign[j]) return false;
+    return true;
+  };
+  if (a.nq != b.nq || !same_pose(a.last_T_flange, b.last_T_flange) || !same_pose(a.flange_T_tool, b.flange_T_tool) ||
+      a.joint4_p_wrist != b.joint4_p_wrist || !same_perm(a.fk_rotation[a.nq], b.fk_rotation[b.nq]))
+    return false;
+  for (int i = 0; i < a.nq; ++i) {
+    const Joint &ja = a.joints[i], &jb = b.joints[i];
+    if (ja.type != jb.type || ja.q_offset != jb.q_offset || !same_pose(ja.parent_T_joint, jb.parent_T_joint) ||
+        !same_perm(a.fk_rotation[i], b.fk_rotation[i]))
+      return false;
+  }
+  return true;
+}
+
 const Pose& frame_pose(const Data& data, Frame frame) {
   return frame == Frame::kTool ? data.base_T_tool : data.base_T_flange;
 }

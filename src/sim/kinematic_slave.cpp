@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "nudge/math/lie.hpp"
@@ -19,6 +20,11 @@ const model::Data& KinematicSlave::kinematics() const noexcept {
     q_data_ = state_.q;
   }
   return data_;
+}
+
+const model::Data* KinematicSlave::current_kinematics() const noexcept {
+  // Bit for bit (not ==, which equates −0 and +0): the data must be exactly those of q.
+  return std::memcmp(state_.q.data(), q_data_.data(), sizeof(double) * kMaxDof) == 0 ? &data_ : nullptr;
 }
 
 void KinematicSlave::reset(const JointVec& q0, const Pose& base_T_object) {

@@ -8,6 +8,7 @@
 #include "nudge/control/controller.hpp"
 #include "nudge/math/lie.hpp"
 #include "nudge/sim/camera.hpp"
+#include "nudge/sim/kinematic_slave.hpp"
 
 namespace nudge::sim {
 namespace {
@@ -118,12 +119,17 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   const control::AxisMap& cue_map = ctl.axis_map();
   JointVec q_range = JointVec::Ones();
   for (int i = 0; i < robot.nq; ++i) q_range[i] = robot.q_max[i] - robot.q_min[i];
+  // A kinematic slave with the controller's chain has, while it carries the block, the
+  // forward kinematics of the q the controller gets next: handed over, computed once.
+  const auto* kinematic_slave = dynamic_cast<const KinematicSlave*>(&slave);
+  if (kinematic_slave && !model::same_kinematics(kinematic_slave->robot(), ctl.model())) kinematic_slave = nullptr;
   if (observer) observer->on_tick(0.0, slave);  // setup done: from here on nothing allocates
   for (; tick < max_ticks; ++tick) {
     const hw::SlaveState& ss = slave.state();
     t = tick * dt;
     std::int32_t event = kEvNone;
     in.q = ss.q;
+    in.kinematics = kinematic_slave ? kinematic_slave->current_kinematics() : nullptr;
     for (int i = 0; i < robot.nq; ++i) {
       // The division only when the margin might be a new minimum: m > b + |b|·1e-12 with
       // b = min·range (range > 0; 1e-300 covers b's rounding where it underflows) means

@@ -376,3 +376,49 @@ TEST(Controller, ExtraCostTermJoinsTheCues) {
   EXPECT_TRUE(out.cues.allFinite());
   EXPECT_EQ(out.cost, 0.0);
 }
+
+// ControlInput::kinematics: a caller that has the forward kinematics at exactly q (the
+// kinematic slave while it carries the block) hands them over, and the tick gives the same
+// bits as when it computes them itself, in every condition and over a moving trajectory
+// (with ticks at rest, where the controller's own cache takes over).
+TEST(Controller, HandedOverKinematicsGiveTheSameBits) {
+  const model::Model m = model::viper850(tool_transform());
+  for (const Condition& cond : kPaperConditions) {
+    Controller own = make_controller(m, default_control_settings(), cond);
+    Controller handed = make_controller(m, default_control_settings(), cond);
+    JointVec q = ready_q();
+    const Pose obj = object_near(m, q, 0.4, 0.2);
+    ControlInput in = input_at(q, obj);
+    in.master.x << 0.01, -0.02, 0.0, 0.0, 0.05, 0.0;
+    in.master.xd << 0.05, 0.02, 0.0, 0.1, 0.0, 0.0;
+    ControlOutput out_own, out_handed;
+    model::Data fk;
+    for (int tick = 0; tick < 400; ++tick) {
+      in.q = q;
+      in.kinematics = nullptr;
+      const StepResult r_own = own.step(in, out_own);
+      model::forward_kinematics(m, q, fk);
+      in.kinematics = &fk;
+      const StepResult r_handed = handed.step(in, out_handed);
+      ASSERT_EQ(r_own, r_handed) << to_string(cond) << " tick " << tick;
+      ASSERT_EQ(out_own.qd_command, out_handed.qd_command) << to_string(cond) << " tick " << tick;
+      ASSERT_EQ(out_own.master_wrench, out_handed.master_wrench) << to_string(cond) << " tick " << tick;
+      ASSERT_EQ(out_own.cues, out_handed.cues) << to_string(cond) << " tick " << tick;
+      ASSERT_EQ(out_own.base_T_tool.matrix(), out_handed.base_T_tool.matrix()) << to_string(cond) << " tick " << tick;
+      if (tick % 50 >= 40) continue;  // ten ticks at rest in every fifty
+      q += out_own.qd_command * 1e-3;
+    }
+    EXPECT_GT((q - ready_q()).norm(), 1e-3) << to_string(cond) << ": the arm moved";
+    // And the handed-over data are what the tick uses (the caller's promise is not checked
+    // on the 1 kHz path): kinematics of another q give another gripper pose.
+    in.q = q;
+    in.q.head<kViperDof>().array() += 0.01;
+    model::forward_kinematics(m, q, fk);
+    in.kinematics = &fk;
+    EXPECT_FALSE(is_error(handed.step(in, out_handed)));
+    EXPECT_EQ(out_handed.base_T_tool.matrix(), fk.base_T_tool.matrix());
+    in.kinematics = nullptr;
+    own.step(in, out_own);
+    EXPECT_NE(out_own.base_T_tool.matrix(), fk.base_T_tool.matrix());
+  }
+}

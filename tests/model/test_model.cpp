@@ -137,3 +137,37 @@ TEST(DampedInverse, SigmaEstimateBoundsTheSmallestSingularValue) {
     EXPECT_NEAR(info.sigma_min_wrist, expected(vc), 1e-9 * sc + 1e-13);
   }
 }
+
+// same_kinematics: what forward kinematics reads decides, names and limits do not.
+TEST(Model, SameKinematicsComparesWhatForwardKinematicsReads) {
+  const Pose tool = make_pose(Mat3::Identity(), Vec3(0.0, 0.0, 0.17));
+  const Model a = viper850(tool);
+  Model b = viper850(tool);
+  EXPECT_TRUE(same_kinematics(a, b));
+  b.name = "renamed";
+  b.joints[2].q_max -= 0.1;
+  b.joints[4].qd_max *= 0.5;
+  finalize(b);
+  EXPECT_TRUE(same_kinematics(a, b)) << "names and limits do not change the kinematics";
+  EXPECT_FALSE(same_kinematics(a, viper850())) << "another tool";
+  Model c = viper850(tool);
+  c.joints[3].q_offset += 1e-12;
+  EXPECT_FALSE(same_kinematics(a, c));
+  Model d = viper850(tool);
+  d.joints[1].parent_T_joint.translation().x() += 1e-9;
+  finalize(d);
+  EXPECT_FALSE(same_kinematics(a, d));
+  Model e = viper850(tool);
+  e.last_T_flange.linear() = e.last_T_flange.linear() * Eigen::AngleAxisd(1e-6, Vec3::UnitX()).toRotationMatrix();
+  finalize(e);
+  EXPECT_FALSE(same_kinematics(a, e)) << "a flange rotation that is no longer an axis permutation";
+  // Where same_kinematics holds, forward kinematics agrees bit for bit.
+  std::mt19937 rng(7);
+  for (int n = 0; n < 100; ++n) {
+    const JointVec q = random_q(a, rng);
+    Data da, db;
+    forward_kinematics(a, q, da);
+    forward_kinematics(b, q, db);
+    ASSERT_EQ(da.base_T_tool.matrix(), db.base_T_tool.matrix());
+  }
+}

@@ -57,6 +57,11 @@ struct ControlInput {
   MasterState master;                     // handle x, ẋ, clutch
   const CostTerm* extra_cost = nullptr;    // optional further constraint cost (e.g. the table)
   bool stop = false;  // lost link / stale master: ramp to rest within stop_time_s, no law, no cue
+  // Optional: forward kinematics of this controller's model() at exactly in.q, when the
+  // caller has them already (a simulated slave that evaluated its new pose); step() then
+  // skips its own. Same model, same q bit for bit: the caller's promise (sim::run_trial
+  // checks the models once per trial), so the results are the same bits either way.
+  const model::Data* kinematics = nullptr;
 };
 
 // What one tick did (ruckig's convention: >= 0 the law ran or a stop was requested, < 0 the

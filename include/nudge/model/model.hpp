@@ -81,6 +81,10 @@ struct Data {
 // be finite.
 void forward_kinematics(const Model& model, const JointVec& q, Data& data);
 
+// True when forward_kinematics gives the same bits for both models at every q: the same
+// chain, offsets, joint types, flange, tool and wrist point (names and limits may differ).
+bool same_kinematics(const Model& a, const Model& b) noexcept;
+
 const Pose& frame_pose(const Data& data, Frame frame);
 
 // Geometric Jacobian mapping q̇ to the twist [v; ω] of the frame's origin, expressed in

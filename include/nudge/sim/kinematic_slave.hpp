@@ -27,6 +27,10 @@ class KinematicSlave final : public hw::Slave {
   const model::Model& robot() const noexcept { return model_; }
   // Gripper pose of the last step (forward kinematics of state().q).
   const Pose& base_T_tool() const noexcept { return kinematics().base_T_tool; }
+  // Forward kinematics of state().q when they are at hand (a step evaluates them while a
+  // block is held, to carry it), else nullptr. For the controller's next tick at the same q
+  // (control::ControlInput::kinematics): the same bits, computed once.
+  const model::Data* current_kinematics() const noexcept;
   // The grasp check made when the fingers last met the block's width.
   const GraspCheck& last_grasp_check() const noexcept { return last_check_; }
 
