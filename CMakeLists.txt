@@ -17,6 +17,10 @@ option(NUDGE_WITH_DDS "Build the Cyclone DDS transport" ON)
 option(NUDGE_WITH_REFERENCE_LIBS "Use ViSP and KDL in tests and benchmarks (never linked into the product)" ON)
 option(NUDGE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 set(NUDGE_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
+# Empty: the compiler's default target (any x86-64). E.g. x86-64-v3 (AVX2, FMA) runs studies
+# about 20 % faster (docs/performance.md) with other bits in the results; exported with the
+# targets, since Eigen's alignment and so the ABI of nudge's types depend on it.
+set(NUDGE_ARCH "" CACHE STRING "CPU target for -march, e.g. x86-64-v3; empty: portable")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -28,6 +28,11 @@ function(nudge_add_module name)
   # may not inline a global function into another in the same file). Private: not
   # imposed on a program that links nudge.
   target_compile_options(nudge_${name} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno -fno-semantic-interposition>)
+  # Public: a program built for another target would lay out Eigen's fixed-size types with
+  # another alignment than nudge's libraries (a crash, not an error message).
+  if(NUDGE_ARCH)
+    target_compile_options(nudge_${name} PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-march=${NUDGE_ARCH}>)
+  endif()
   install(TARGETS nudge_${name} EXPORT nudgeTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
