@@ -132,7 +132,7 @@ TEST(CommandGuard, StopRampsToRestWithinStopTime) {
   GuardLimits lim = uniform_limits(10.0, 2.0, 10.0);
   lim.stop_time_s = 0.003;
   CommandGuard g(lim);
-  JointVec q = JointVec::Zero(), cmd, req;
+  JointVec q = JointVec::Zero(), cmd, req = JointVec::Zero();  // the padding joint at rest
   req << 1.5, -0.75, 0.3, 0.0, 0.009, -1.5;
   for (int i = 0; i < 2000; ++i) g.filter(q, req, cmd);
   ASSERT_TRUE(cmd.isApprox(req, 1e-12));
