@@ -130,6 +130,7 @@ StepResult Controller::step(const ControlInput& in, ControlOutput& out) noexcept
   TaskInput task_in;
   task_in.base_T_tool = data_.base_T_tool;
   task_in.base_T_object = in.base_T_object;
+  task_in.want_error = in.want_task_error;
   task_->evaluate(task_in, out.task);
   if (!in.object_valid) out.task.primary.setZero();  // no fresh object pose: autonomy holds still
   // VV clutch: the slave holds still while the handle is repositioned (Sect. II-C), so the

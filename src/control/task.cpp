@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -20,6 +21,8 @@ inline Vec3 object_in_tool(const TaskInput& in) {
 inline double angle_between_unit(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
+
+constexpr double kNotComputed = std::numeric_limits<double>::quiet_NaN();  // TaskInput::want_error false
 
 // n1..n4 of eq. 5 written straight into the first four columns of `n` (vector algebra
 // instead of building P_s and [s]x: this runs every tick).
@@ -63,7 +66,7 @@ void evaluate_bearing_at(const TaskInput& in, const ApproachParams& p, bool hold
   out.status = TaskStatus::kOk;
   out.primary.setZero();
   out.s = d > 1e-12 ? Vec3(g_p_o / d) : s_d;
-  out.error = angle_between_unit(out.s, s_d);
+  out.error = in.want_error ? angle_between_unit(out.s, s_d) : kNotComputed;
   out.basis.resize(6, 4);
 
   if (hold) {
@@ -120,7 +123,7 @@ double add_line_autonomy(const TaskInput& in, double k_roll, double sphere_gain,
   const Vec3 t = s_goal - s * s.dot(s_goal);  // towards s_goal, normal to s
   const double t_norm = t.norm();
   const double line_angle = std::atan2(t_norm, s.dot(s_goal));
-  out.error = std::sqrt(out.error * out.error + theta_roll * theta_roll + line_angle * line_angle);
+  if (in.want_error) out.error = std::sqrt(out.error * out.error + theta_roll * theta_roll + line_angle * line_angle);
   if (t_norm < 1e-9) return line_angle;  // on the line (antipodal: below the object, out of reach)
   // ds/dt = −P_s v / d for a velocity v of F_V: v = −k d θ t̂ turns s towards s_goal at rate k θ.
   const Vec3 v = (-sphere_gain * d * line_angle / t_norm) * t;
@@ -166,7 +169,7 @@ void TeleopTask::evaluate(const TaskInput& in, TaskOutput& out) const noexcept {
   const Vec3 g_p_o = object_in_tool(in);
   out.distance_m = g_p_o.norm();
   out.s = out.distance_m > 1e-12 ? Vec3(g_p_o / out.distance_m) : Vec3::UnitZ();
-  out.error = angle_between_unit(out.s, Vec3::UnitZ());
+  out.error = in.want_error ? angle_between_unit(out.s, Vec3::UnitZ()) : kNotComputed;
   out.status = TaskStatus::kOk;
   out.primary.setZero();
   out.basis.resize(6, 6);
@@ -199,7 +202,7 @@ void ApproachAxisRollTask::evaluate(const TaskInput& in, TaskOutput& out) const 
       if (theta > std::numbers::pi / 2) theta -= std::numbers::pi;
       if (theta < -std::numbers::pi / 2) theta += std::numbers::pi;
       out.primary += k_roll_ * theta * n.col(1);
-      out.error = std::hypot(out.error, theta);
+      if (in.want_error) out.error = std::hypot(out.error, theta);
     }
   }
   out.basis.resize(6, 3);
@@ -235,7 +238,7 @@ void AutonomousGraspTask::evaluate(const TaskInput& in, TaskOutput& out) const n
     const double vz = std::clamp(a_.distance_gain * rest, 0.0, a_.lift_speed_m_s);
     out.primary.setZero();
     out.primary.head<3>() = in.base_T_tool.linear().transpose() * Vec3(0.0, 0.0, vz);
-    out.error = std::max(0.0, rest);
+    out.error = in.want_error ? std::max(0.0, rest) : kNotComputed;
   } else if (out.status == TaskStatus::kOk) {
     const double d = out.distance_m;
     const double line_angle = add_line_autonomy(in, k_roll_, a_.sphere_gain, d, out);

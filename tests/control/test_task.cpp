@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
+#include <cmath>
+#include <cstring>
 #include <random>
 
 #include "nudge/control/task.hpp"
@@ -236,4 +238,53 @@ TEST(TeleopTask, BasisIsIdentityOrBaseAxes) {
   // A unit base-x command moves the tool along base x.
   const Twist u = out.basis.col(0);
   EXPECT_TRUE((in.base_T_tool.linear() * u.head<3>()).isApprox(Vec3::UnitX()));
+}
+
+// want_error = false skips the error (left NaN) and nothing else: every other output of every
+// task is the same bit for bit, approaching (every status) and holding. With it true the
+// error is a finite angle, and for the bearing tasks at least the angle between s and Z_G.
+TEST(PrimaryTasks, SkippingTheErrorLeavesEveryOtherOutputBitForBit) {
+  const ApproachParams aim{1.0, 0.02, 0.10, 0.10};  // autonomous_grasp needs an aim offset
+  const TaskKind kinds[] = {TaskKind::kTeleop, TaskKind::kApproachAxis, TaskKind::kApproachAxisRoll,
+                            TaskKind::kApproachLine, TaskKind::kAutonomousGrasp};
+  auto same_bits = [](const auto& a, const auto& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+  };
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int checked = 0;
+  for (const TaskKind kind : kinds) {
+    for (const bool hold : {false, true}) {
+      const auto with = make_task(kind, aim, 1.0, AutonomyParams{});
+      const auto without = make_task(kind, aim, 1.0, AutonomyParams{});
+      with->set_hold(hold);
+      without->set_hold(hold);
+      for (int trial = 0; trial < 200; ++trial) {
+        TaskInput in;
+        in.base_T_tool = make_pose(exp_so3(Vec3(u(rng), u(rng), u(rng)) * 3.0), Vec3(u(rng), u(rng), u(rng)) * 0.5);
+        // Some objects right at the aim point or behind the gripper, for the other statuses.
+        const double scale = trial % 10 == 0 ? 1e-3 : 0.4;
+        in.base_T_object = make_pose(exp_so3(Vec3(u(rng), u(rng), u(rng)) * 3.0),
+                                     in.base_T_tool.translation() + Vec3(u(rng), u(rng), u(rng)) * scale);
+        TaskOutput a, b;
+        with->evaluate(in, a);
+        in.want_error = false;
+        without->evaluate(in, b);
+        ASSERT_TRUE(std::isfinite(a.error)) << task_name(kind);
+        EXPECT_GE(a.error, 0.0);
+        if (kind != TaskKind::kAutonomousGrasp || !hold) {
+          EXPECT_GE(a.error, std::atan2(a.s.cross(Vec3::UnitZ()).norm(), a.s.dot(Vec3::UnitZ())) * (1 - 1e-12))
+              << task_name(kind);
+        }
+        EXPECT_TRUE(std::isnan(b.error)) << task_name(kind);
+        EXPECT_TRUE(same_bits(a.primary, b.primary)) << task_name(kind) << " hold " << hold;
+        EXPECT_TRUE(same_bits(a.basis, b.basis)) << task_name(kind) << " hold " << hold;
+        EXPECT_TRUE(same_bits(a.s, b.s)) << task_name(kind);
+        EXPECT_EQ(std::memcmp(&a.distance_m, &b.distance_m, sizeof(double)), 0);
+        EXPECT_EQ(a.status, b.status);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 5 * 2 * 200);
 }

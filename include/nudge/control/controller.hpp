@@ -62,6 +62,9 @@ struct ControlInput {
   // skips its own. Same model, same q bit for bit: the caller's promise (sim::run_trial
   // checks the models once per trial), so the results are the same bits either way.
   const model::Data* kinematics = nullptr;
+  // false: ControlOutput::task.error is not computed (NaN); for callers that neither log nor
+  // show it (a study's trials without logs). See TaskInput::want_error.
+  bool want_task_error = true;
 };
 
 // What one tick did (ruckig's convention: >= 0 the law ran or a stop was requested, < 0 the

@@ -17,6 +17,10 @@ namespace nudge::control {
 struct TaskInput {
   Pose base_T_tool = Pose::Identity();    // gripper frame F_G from forward kinematics
   Pose base_T_object = Pose::Identity();  // object frame F_O from the exteroceptive sensor
+  // TaskOutput::error is for logs and displays only (nothing in the control law reads it);
+  // false skips it (an atan2 and more per tick) and leaves it NaN. Every other output is
+  // the same, bit for bit.
+  bool want_error = true;
 };
 
 enum class TaskStatus {
@@ -30,7 +34,8 @@ struct TaskOutput {
   DirBasis basis;                 // operator directions n_i, tool frame (eq. 5), 6 x k
   Vec3 s = Vec3::UnitZ();         // bearing of the object (eq. 1), tool axes, seen from F_V
   double distance_m = 0.0;        // d = ||ⱽP_O||, from F_V (= ||ᴳP_O|| when aim_offset_m = 0)
-  double error = 0.0;             // task error norm (angle between s and s_d for bearing tasks, rad)
+  double error = 0.0;             // task error norm (angle between s and s_d for bearing tasks, rad);
+                                  // NaN when TaskInput::want_error is false
   TaskStatus status = TaskStatus::kOk;
 };
 
