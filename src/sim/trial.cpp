@@ -105,6 +105,8 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
   res.slave = std::string(slave.name());
 
   control::ControlInput in;
+  in.extra_cost = extra_cost;
+  in.want_task_error = logging;  // read by the log rows only
   control::ControlOutput out;
   OperatorObservation obs;
   OperatorAction act;
@@ -142,8 +144,6 @@ TrialResult run_trial(const TrialConfig& cfg, const control::Condition& conditio
     in.base_T_object = sensed;
     if (observer && in.object_valid) observer->on_camera(t, sensed);
     in.master = master.state();
-    in.extra_cost = extra_cost;
-    in.want_task_error = logging;  // read by the log rows only
     const control::StepResult sr = ctl.step(in, out);
     if (sr == control::StepResult::kLimited) ++res.limited_ticks;
     if (control::is_stop(sr)) ++res.stopped_ticks;

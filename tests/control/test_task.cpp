@@ -252,7 +252,7 @@ TEST(PrimaryTasks, SkippingTheErrorLeavesEveryOtherOutputBitForBit) {
   };
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  int checked = 0;
+  int checked = 0, statuses[3] = {};  // bearing tasks approaching: kOk, kNearObject, kAntipodal
   for (const TaskKind kind : kinds) {
     for (const bool hold : {false, true}) {
       const auto with = make_task(kind, aim, 1.0, AutonomyParams{});
@@ -262,10 +262,12 @@ TEST(PrimaryTasks, SkippingTheErrorLeavesEveryOtherOutputBitForBit) {
       for (int trial = 0; trial < 200; ++trial) {
         TaskInput in;
         in.base_T_tool = make_pose(exp_so3(Vec3(u(rng), u(rng), u(rng)) * 3.0), Vec3(u(rng), u(rng), u(rng)) * 0.5);
-        // Some objects right at the aim point or behind the gripper, for the other statuses.
-        const double scale = trial % 10 == 0 ? 1e-3 : 0.4;
-        in.base_T_object = make_pose(exp_so3(Vec3(u(rng), u(rng), u(rng)) * 3.0),
-                                     in.base_T_tool.translation() + Vec3(u(rng), u(rng), u(rng)) * scale);
+        // Objects anywhere around the gripper, and some within d_min of the aim point F_V (0.10
+        // behind the TCP on Z_G) or straight behind it, for the near-object and antipodal statuses.
+        Vec3 tool_p_object = Vec3(u(rng), u(rng), u(rng)) * 0.4;
+        if (trial % 10 == 0) tool_p_object = Vec3(0.0, 0.0, -0.10) + Vec3(u(rng), u(rng), u(rng)) * 0.005;
+        if (trial % 10 == 1) tool_p_object = Vec3(0.0, 0.0, -0.5);
+        in.base_T_object = make_pose(exp_so3(Vec3(u(rng), u(rng), u(rng)) * 3.0), in.base_T_tool * tool_p_object);
         TaskOutput a, b;
         with->evaluate(in, a);
         in.want_error = false;
@@ -282,9 +284,11 @@ TEST(PrimaryTasks, SkippingTheErrorLeavesEveryOtherOutputBitForBit) {
         EXPECT_TRUE(same_bits(a.s, b.s)) << task_name(kind);
         EXPECT_EQ(std::memcmp(&a.distance_m, &b.distance_m, sizeof(double)), 0);
         EXPECT_EQ(a.status, b.status);
+        if (kind != TaskKind::kTeleop && !hold) ++statuses[static_cast<int>(a.status)];
         ++checked;
       }
     }
   }
   EXPECT_EQ(checked, 5 * 2 * 200);
+  for (int st = 0; st < 3; ++st) EXPECT_GT(statuses[st], 0) << "status " << st << " never reached";
 }
